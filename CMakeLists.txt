@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(pursuit VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(PURSUIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(PURSUIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Deterministic floating point everywhere (same results in one process or five): no FMA contraction.
+add_compile_options(-ffp-contract=off)
+if(PURSUIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Project code is held to warnings-as-errors; generated and third-party code is not.
+function(pursuit_strict target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+endfunction()
+
+set(PURSUIT_QOS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/bus/qos)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_subdirectory(idl)
+add_subdirectory(bus)
+add_subdirectory(world)
+add_subdirectory(agents)
+add_subdirectory(tools)
+
+if(PURSUIT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,90 @@
+#pragma once
+// The Bus interface: how a node (WorldNode, ChaserNode, EscapeeNode, tools) talks to the others.
+// Two implementations: LocalBus (in-process, deterministic, bus/local_bus.hpp) and DdsBus (Fast DDS,
+// bus/dds/dds_bus.hpp). Node code never sees threads: a bus calls every handler and timer of a node
+// on one thread, inside that node's run loop (LocalNetwork::run or DdsBus::spin).
+
+#include <cstdint>
+#include <functional>
+
+#include "bus/counters.hpp"
+#include "bus/faults.hpp"
+#include "bus/messages.hpp"
+
+namespace pursuit::bus {
+
+/// Nanoseconds on the bus's clock: virtual time in LocalBus, a steady clock in DdsBus.
+using Nanos = int64_t;
+constexpr Nanos kMillis = 1'000'000;
+
+/// A handler for samples of type T (the paper's ON_MESSAGE events).
+template <class T>
+using Handler = std::function<void(const T&)>;
+
+/// Identifies a pending timer.
+using TimerId = uint64_t;
+
+/// How a sample that a receiver was owed failed to arrive now.
+enum class LossKind : uint8_t { kDropped = 0, kDelayed = 1 };
+
+/// Told to a receiver at once when fault injection drops or delays a sample meant for it, so that
+/// a barrier waiting for that sample can go on without waiting for a deadline.
+struct Lost {
+  Topic topic = Topic::kReport;
+  int32_t sender = 0;
+  uint32_t round = 0;
+  uint32_t cycle = 0;
+  LossKind kind = LossKind::kDropped;
+};
+
+/// One participant's view of the message bus.
+class Bus {
+ public:
+  virtual ~Bus() = default;
+
+  /// This participant's id: a robot id, kWorldId, or a tool id (>= kFirstToolId).
+  virtual int32_t self() const = 0;
+
+  /// Publishing. Per-robot topics are chosen by the sample's robot_id field.
+  virtual void publish(const Experiment& msg) = 0;
+  virtual void publish(const RobotStatus& msg) = 0;
+  virtual void publish(const Observation& msg) = 0;  // pursuit/obs/<msg.robot_id>
+  virtual void publish(const TeamReport& msg) = 0;   // pursuit/report/<msg.robot_id>
+  virtual void publish(const Action& msg) = 0;       // pursuit/action/<msg.robot_id>
+  virtual void publish(const WorldState& msg) = 0;
+  virtual void publish(const RoundResult& msg) = 0;
+  virtual void publish(const Control& msg) = 0;
+  virtual void publish(const HumanInput& msg) = 0;
+
+  /// Subscribing. A second subscription to the same topic replaces the first.
+  virtual void subscribe(Handler<Experiment> handler) = 0;
+  virtual void subscribe(Handler<RobotStatus> handler) = 0;
+  virtual void subscribe(int32_t robot_id, Handler<Observation> handler) = 0;
+  virtual void subscribe(int32_t robot_id, Handler<TeamReport> handler) = 0;
+  virtual void subscribe(int32_t robot_id, Handler<Action> handler) = 0;
+  virtual void subscribe(Handler<WorldState> handler) = 0;
+  virtual void subscribe(Handler<RoundResult> handler) = 0;
+  virtual void subscribe(Handler<Control> handler) = 0;
+  virtual void subscribe(Handler<HumanInput> handler) = 0;
+  /// Called when fault injection drops or delays a sample on a topic this participant reads.
+  virtual void on_lost(Handler<Lost> handler) = 0;
+
+  /// Remote readers matched to this participant's writer on `topic` (per-robot topics: for
+  /// `robot_id`). The start-up hand-shake waits on this so that no first sample is lost.
+  virtual int matched_readers(Topic topic, int32_t robot_id = 0) const = 0;
+
+  /// Receiver-side fault injection applied to every sample read from now on.
+  virtual void set_faults(const FaultParams& faults) = 0;
+
+  /// The bus clock.
+  virtual Nanos now() const = 0;
+  /// Calls `fire` once, `after` ns from now, unless cancelled first. In LocalBus a timer fires only
+  /// when nothing else can be delivered (virtual time), so deadlines never race with messages.
+  virtual TimerId set_timer(Nanos after, std::function<void()> fire) = 0;
+  virtual void cancel_timer(TimerId id) = 0;
+
+  /// Counters of this participant's incoming links (faults, rejects); nodes add their own rejects.
+  virtual Counters& counters() = 0;
+};
+
+}  // namespace pursuit::bus

@@ -1,0 +1,35 @@
+#include "bus/messages.hpp"
+
+#include <array>
+
+namespace pursuit::bus {
+namespace {
+constexpr std::array<const char*, kTopicCount> kKindNames = {
+    "experiment", "status", "obs", "report", "action", "state", "round", "control", "human"};
+}  // namespace
+
+const char* topic_kind_name(Topic topic) { return kKindNames[static_cast<int>(topic)]; }
+
+std::string topic_name(Topic topic, int32_t robot_id) {
+  std::string name = std::string("pursuit/") + topic_kind_name(topic);
+  if (topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction) {
+    name += "/" + std::to_string(robot_id);
+  }
+  return name;
+}
+
+bool parse_topic_kind(const std::string& name, Topic* out) {
+  for (int i = 0; i < kTopicCount; ++i) {
+    if (name == kKindNames[i]) {
+      *out = static_cast<Topic>(i);
+      return true;
+    }
+  }
+  if (name == "observation") {
+    *out = Topic::kObservation;
+    return true;
+  }
+  return false;
+}
+
+}  // namespace pursuit::bus

@@ -1,0 +1,230 @@
+#pragma once
+// Plain message structs: one per DDS topic of DESIGN.md, mirroring idl/pursuit.idl field for field.
+// No DDS here: cores and nodes use these; only bus/dds converts them to and from the IDL types.
+// All types are fixed-size (bounded arrays) so that LocalBus never allocates per message.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace pursuit::bus {
+
+/// Robot ids follow the paper: the escapee is -1, chasers are 1..n, the world is 0.
+constexpr int32_t kEscapeeId = -1;
+constexpr int32_t kWorldId = 0;
+/// Ids at or above this are tools (ctl, viewer, recorder, human controller): they never act.
+constexpr int32_t kFirstToolId = 1000;
+/// Bounds of the wire types (the IDL uses the same numbers).
+constexpr int kMaxChasers = 15;
+constexpr int kMaxRobots = kMaxChasers + 1;
+constexpr int kMaxPercepts = kMaxRobots - 1;
+constexpr int kMaxLinkCounters = 2 * kMaxRobots;
+constexpr std::size_t kMaxConfigText = 16384;
+
+/// Which topic a sample travels on; per-robot topics add the robot id to the name.
+enum class Topic : uint8_t {
+  kExperiment = 0,  // pursuit/experiment
+  kStatus,          // pursuit/status
+  kObservation,     // pursuit/obs/<id>
+  kReport,          // pursuit/report/<id>
+  kAction,          // pursuit/action/<id>
+  kState,           // pursuit/state
+  kRound,           // pursuit/round
+  kControl,         // pursuit/control
+  kHuman,           // pursuit/human
+};
+constexpr int kTopicCount = 9;
+/// The topic's name on the wire; per-robot topics take the robot id ("pursuit/obs/2", "pursuit/obs/-1").
+std::string topic_name(Topic topic, int32_t robot_id = 0);
+/// Short name of a topic kind ("obs", "report", ...), as used in fault flags and counters.
+const char* topic_kind_name(Topic topic);
+/// Parses a kind name back; returns false if unknown.
+bool parse_topic_kind(const std::string& name, Topic* out);
+
+enum class Role : uint8_t { kChaser = 0, kEscapee = 1 };
+
+/// Bit flags: which of a robot's view fields saw a percept.
+enum FieldBits : uint8_t { kFarField = 1, kNearField = 2 };
+
+/// A contact state change as the paper's reward table needs it (Table 1).
+enum class Contact : uint8_t {
+  kNone = 0,      // not touching, and was not touching
+  kFirst = 1,     // touching now, was not touching last cycle ("single hit")
+  kRepeated = 2,  // touching now and last cycle ("repeatedly hit")
+  kFreed = 3,     // not touching now, was touching last cycle ("solved from hit")
+};
+
+/// A global pose: x, y in arena units, heading in radians, counter-clockwise from +x.
+struct Pose {
+  double x = 0.0;
+  double y = 0.0;
+  double heading = 0.0;
+};
+
+/// One robot seen by another, in the seer's own polar frame (angle 0 = its heading, CCW positive).
+struct Percept {
+  int32_t id = 0;
+  Role role = Role::kChaser;
+  uint8_t fields = 0;     // FieldBits
+  double distance = 0.0;  // centre to centre
+  double angle = 0.0;     // radians in (-pi, pi]
+};
+
+/// pursuit/experiment: what every process needs to join. Transient-local, so late joiners get it.
+struct Experiment {
+  uint64_t experiment_id = 0;  // hash of config text and seed
+  std::string config_text;     // the whole effective config, TOML; at most kMaxConfigText bytes
+};
+
+enum class StatusKind : uint8_t { kReady = 0, kSaving = 1, kSaved = 2, kBye = 3 };
+
+/// Counts one receiver kept about one incoming link (topic kind, sender).
+struct LinkCounters {
+  Topic topic = Topic::kObservation;
+  int32_t sender = 0;
+  uint32_t dropped = 0;     // injected loss
+  uint32_t delayed = 0;     // injected delay
+  uint32_t duplicated = 0;  // injected duplicates
+  uint32_t stale = 0;       // samples of a past cycle or round, ignored
+  uint32_t rejected = 0;    // failed validation (bad id, NaN, wrong experiment, ...)
+};
+
+/// pursuit/status: robots -> world (ready after loading tables, saving, bye with its counters).
+struct RobotStatus {
+  uint64_t experiment_id = 0;
+  int32_t robot_id = 0;
+  StatusKind kind = StatusKind::kReady;
+  uint32_t rounds_trained = 0;  // rounds in the robot's Q-table (0 for the escapee)
+  uint32_t deadline_expiries = 0;
+  uint8_t link_count = 0;
+  std::array<LinkCounters, kMaxLinkCounters> links{};
+};
+
+/// pursuit/obs/<id>: what the world tells one robot at the start of cycle (round, cycle).
+struct Observation {
+  uint64_t experiment_id = 0;
+  uint32_t round = 0;  // 1-based
+  uint32_t cycle = 0;  // 0-based within the round
+  int32_t robot_id = 0;
+  Pose pose;           // own global pose
+  double speed = 0.0;  // own speed this cycle (units per cycle, signed: backward < 0)
+  uint8_t percept_count = 0;
+  std::array<Percept, kMaxPercepts> percepts{};
+  double wall_distance = 0.0;  // to the nearest wall or obstacle edge, from the robot's centre
+  double wall_angle = 0.0;     // its relative angle
+  double wall_ahead = 0.0;     // free distance straight ahead to a wall or obstacle
+  Contact wall_contact = Contact::kNone;      // walls and obstacles
+  Contact teammate_contact = Contact::kNone;  // other chasers (for the escapee: any chaser)
+  bool escapee_contact = false;               // touching the escapee (chasers only)
+  bool round_over = false;   // final observation of the round: answer it, then the next round starts
+  bool captured = false;     // with round_over: the chasers won
+  int32_t captor = 0;        // with captured: the chaser that seized the escapee
+  bool evaluation = false;   // an evaluation round: frozen greedy policy, no learning
+  uint8_t escapee_strategy = 0;  // EscapeeStrategy in force (the world applies control switches)
+};
+
+/// pursuit/report/<id>: the paper's ON_MESSAGE, chaser -> its teammates.
+struct TeamReport {
+  uint64_t experiment_id = 0;
+  uint32_t round = 0;
+  uint32_t cycle = 0;
+  int32_t robot_id = 0;
+  Pose pose;  // global
+  double speed = 0.0;
+  bool escapee_seen = false;
+  double escapee_distance = 0.0;  // relative to the reporter, in the reporter's frame
+  double escapee_angle = 0.0;
+};
+
+/// The paper's Simple Action Set, plus kSteer for the escapee's continuous heading.
+enum class Move : uint8_t {
+  kForward = 0,
+  kStop = 1,
+  kTurnLeft = 2,
+  kTurnRight = 3,
+  kBackward = 4,
+  kLeftBack = 5,
+  kRightBack = 6,
+  kSteer = 7,  // turn by Action::turn (clamped to the robot's turn limit), then forward
+};
+constexpr int kSimpleMoveCount = 7;
+constexpr int kMoveCount = 8;
+
+/// pursuit/action/<id>: a robot's move for cycle (round, cycle).
+struct Action {
+  uint64_t experiment_id = 0;
+  uint32_t round = 0;
+  uint32_t cycle = 0;
+  int32_t robot_id = 0;
+  Move move = Move::kStop;
+  double turn = 0.0;  // radians, only for kSteer
+};
+
+/// One robot in a WorldState.
+struct RobotPose {
+  int32_t id = 0;
+  Pose pose;
+};
+
+/// pursuit/state: all poses and the paper's Environment area, world -> viewers and recorders.
+struct WorldState {
+  uint64_t experiment_id = 0;
+  uint32_t round = 0;
+  uint32_t cycle = 0;
+  uint8_t robot_count = 0;
+  std::array<RobotPose, kMaxRobots> robots{};
+  uint32_t rounds_done = 0;
+  uint32_t captures = 0;
+  uint32_t last_capture_cycles = 0;  // "Used Steps"
+  uint32_t sleep_ms = 0;
+  bool paused = false;
+  uint8_t escapee_strategy = 0;
+  uint64_t state_hash = 0;
+};
+
+/// pursuit/round: the outcome of one round, world -> all.
+struct RoundResult {
+  uint64_t experiment_id = 0;
+  uint32_t round = 0;
+  bool captured = false;
+  uint32_t cycles = 0;
+  int32_t captor = 0;
+  uint64_t state_hash = 0;  // hash of the world state at the round's end
+  bool evaluation = false;  // an evaluation round (not counted as training)
+  bool last = false;        // no round follows: robots save and say bye
+};
+
+enum class Command : uint8_t {
+  kRun = 0,
+  kStop = 1,
+  kPause = 2,
+  kResume = 3,
+  kSave = 4,
+  kEscapeeStrategy = 5,
+  kSleepTime = 6,
+};
+
+/// Escapee strategies (the paper's RunnerAIBase subclasses).
+enum class EscapeeStrategy : uint8_t { kBack = 0, kRandom = 1, kHuman = 2 };
+
+/// pursuit/control: ctl and viewer -> world (which relays to robots what concerns them).
+struct Control {
+  uint64_t experiment_id = 0;  // 0 = whatever experiment is running on the domain
+  int32_t sender = 0;
+  uint32_t sequence = 0;
+  Command command = Command::kRun;
+  EscapeeStrategy strategy = EscapeeStrategy::kBack;  // kEscapeeStrategy
+  uint32_t sleep_ms = 0;                              // kSleepTime
+};
+
+/// Bit flags of HumanInput::keys.
+enum KeyBits : uint8_t { kKeyUp = 1, kKeyDown = 2, kKeyLeft = 4, kKeyRight = 8 };
+
+/// pursuit/human: arrow keys held, terminal or web controller -> escapee.
+struct HumanInput {
+  uint64_t experiment_id = 0;
+  uint32_t sequence = 0;
+  uint8_t keys = 0;  // KeyBits
+};
+
+}  // namespace pursuit::bus

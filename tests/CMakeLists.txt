@@ -1,0 +1,25 @@
+include(GoogleTest)
+
+# Shared scenario builders and process helpers for tests.
+file(GLOB PURSUIT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_library(pursuit_test_support STATIC ${PURSUIT_TEST_SUPPORT})
+target_include_directories(pursuit_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_test_support PUBLIC pursuit_bus GTest::gtest)
+
+# pursuit_add_tests(<name> <libs...>): one GoogleTest binary from the calling folder's *_test.cpp.
+function(pursuit_add_tests name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE ${ARGN} pursuit_test_support GTest::gtest_main)
+  pursuit_strict(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+foreach(dir bus world agents tools integration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

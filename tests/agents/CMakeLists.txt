@@ -1,0 +1,1 @@
+pursuit_add_tests(pursuit_agents_tests pursuit_agents)

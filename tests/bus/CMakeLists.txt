@@ -1,0 +1,1 @@
+pursuit_add_tests(pursuit_bus_tests pursuit_bus)

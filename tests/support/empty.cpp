@@ -1,0 +1,1 @@
+// Keeps pursuit_test_support non-empty before any support file exists.

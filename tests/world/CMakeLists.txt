@@ -1,0 +1,1 @@
+pursuit_add_tests(pursuit_world_tests pursuit_world)

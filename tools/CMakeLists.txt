@@ -1,0 +1,1 @@
+# tools: executables (filled in as the nodes land).
