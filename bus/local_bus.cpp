@@ -1,0 +1,417 @@
+#include "bus/local_bus.hpp"
+
+#include <chrono>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+namespace pursuit::bus {
+namespace {
+
+// A FIFO that reallocates only when it grows, and keeps a retired buffer alive until the sample
+// being delivered is done with (handlers publish while a reference to the front is held).
+template <class T>
+class Ring {
+ public:
+  Ring() : buf_(new T[kInitial]), cap_(kInitial) {}
+  void push(const T& msg) {
+    if (count_ == cap_) grow();
+    buf_[(head_ + count_) & (cap_ - 1)] = msg;
+    count_++;
+  }
+  const T& front() const { return buf_[head_]; }
+  void pop() {
+    head_ = (head_ + 1) & (cap_ - 1);
+    count_--;
+  }
+  bool empty() const { return count_ == 0; }
+  void release_retired() {
+    if (!retired_.empty()) retired_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kInitial = 16;
+  void grow() {
+    std::unique_ptr<T[]> bigger(new T[cap_ * 2]);
+    for (std::size_t i = 0; i < count_; ++i) bigger[i] = buf_[(head_ + i) & (cap_ - 1)];
+    retired_.push_back(std::move(buf_));
+    buf_ = std::move(bigger);
+    cap_ *= 2;
+    head_ = 0;
+  }
+  std::unique_ptr<T[]> buf_;
+  std::size_t cap_;
+  std::size_t head_ = 0;
+  std::size_t count_ = 0;
+  std::vector<std::unique_ptr<T[]>> retired_;
+};
+
+struct Tag {
+  Topic topic = Topic::kExperiment;
+  int32_t key = 0;  // robot id of per-robot topics
+};
+
+bool faulted(Topic topic) {
+  return topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction ||
+         topic == Topic::kState;
+}
+
+// The sender whose link a fault decision is about: the world for what it publishes, else the robot.
+int32_t fault_sender(const Observation&) { return kWorldId; }
+int32_t fault_sender(const WorldState&) { return kWorldId; }
+int32_t fault_sender(const TeamReport& m) { return m.robot_id; }
+int32_t fault_sender(const Action& m) { return m.robot_id; }
+
+int64_t wall_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+int robot_slot(int32_t robot_id) {
+  if (robot_id < kEscapeeId || robot_id > kMaxChasers) return -1;
+  return robot_id + 1;
+}
+
+struct LocalNetwork::Queues {
+  Ring<Tag> order;
+  Ring<Experiment> experiment;
+  Ring<RobotStatus> status;
+  Ring<Observation> observation;
+  Ring<TeamReport> report;
+  Ring<Action> action;
+  Ring<WorldState> state;
+  Ring<RoundResult> round;
+  Ring<Control> control;
+  Ring<HumanInput> human;
+
+  void release_retired() {
+    order.release_retired();
+    experiment.release_retired();
+    status.release_retired();
+    observation.release_retired();
+    report.release_retired();
+    action.release_retired();
+    state.release_retired();
+    round.release_retired();
+    control.release_retired();
+    human.release_retired();
+  }
+};
+
+namespace {
+template <class T>
+Ring<T>& ring(LocalNetwork::Queues& q);
+}  // namespace
+
+LocalNetwork::LocalNetwork() : queues_(std::make_unique<Queues>()) {}
+LocalNetwork::~LocalNetwork() = default;
+
+LocalBus& LocalNetwork::attach(int32_t self) {
+  endpoints_.push_back(std::make_unique<LocalBus>(*this, self));
+  return *endpoints_.back();
+}
+
+int LocalNetwork::subscribers(Topic topic, int32_t key, const LocalBus* except) const {
+  const int slot = robot_slot(key);
+  int n = 0;
+  for (const auto& e : endpoints_) {
+    if (e.get() == except) continue;
+    bool has = false;
+    switch (topic) {
+      case Topic::kExperiment: has = static_cast<bool>(e->experiment_); break;
+      case Topic::kStatus: has = static_cast<bool>(e->status_); break;
+      case Topic::kObservation: has = slot >= 0 && e->observation_[slot]; break;
+      case Topic::kReport: has = slot >= 0 && e->report_[slot]; break;
+      case Topic::kAction: has = slot >= 0 && e->action_[slot]; break;
+      case Topic::kState: has = static_cast<bool>(e->state_); break;
+      case Topic::kRound: has = static_cast<bool>(e->round_); break;
+      case Topic::kControl: has = static_cast<bool>(e->control_); break;
+      case Topic::kHuman: has = static_cast<bool>(e->human_); break;
+    }
+    n += has ? 1 : 0;
+  }
+  return n;
+}
+
+#define PURSUIT_RING(Type, member) \
+  template <>                      \
+  Ring<Type>& ring<Type>(LocalNetwork::Queues & q) { return q.member; }
+namespace {
+PURSUIT_RING(Experiment, experiment)
+PURSUIT_RING(RobotStatus, status)
+PURSUIT_RING(Observation, observation)
+PURSUIT_RING(TeamReport, report)
+PURSUIT_RING(Action, action)
+PURSUIT_RING(WorldState, state)
+PURSUIT_RING(RoundResult, round)
+PURSUIT_RING(Control, control)
+PURSUIT_RING(HumanInput, human)
+}  // namespace
+#undef PURSUIT_RING
+
+template <class T>
+void LocalNetwork::enqueue(Topic topic, int32_t key, const T& msg) {
+  // A sample nobody reads costs nothing (WorldState without a viewer, for instance).
+  if (subscribers(topic, key, nullptr) == 0) return;
+  ring<T>(*queues_).push(msg);
+  queues_->order.push(Tag{topic, key});
+}
+
+bool LocalNetwork::deliver_one() {
+  Queues& q = *queues_;
+  if (q.order.empty()) return false;
+  const Tag tag = q.order.front();
+  q.order.pop();
+  const int slot = robot_slot(tag.key);
+  // Endpoints attached during delivery are not served this sample: iterate over a fixed count.
+  const std::size_t n = endpoints_.size();
+  switch (tag.topic) {
+    case Topic::kExperiment: {
+      const Experiment& m = q.experiment.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (endpoints_[i]->experiment_) endpoints_[i]->experiment_(m);
+      }
+      q.experiment.pop();
+      break;
+    }
+    case Topic::kStatus: {
+      const RobotStatus& m = q.status.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (endpoints_[i]->status_) endpoints_[i]->status_(m);
+      }
+      q.status.pop();
+      break;
+    }
+    case Topic::kObservation: {
+      const Observation& m = q.observation.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        LocalBus& e = *endpoints_[i];
+        if (e.observation_[slot]) {
+          e.receive(Topic::kObservation, m, e.observation_[slot]);
+        }
+      }
+      q.observation.pop();
+      break;
+    }
+    case Topic::kReport: {
+      const TeamReport& m = q.report.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        LocalBus& e = *endpoints_[i];
+        if (e.report_[slot]) {
+          e.receive(Topic::kReport, m, e.report_[slot]);
+        }
+      }
+      q.report.pop();
+      break;
+    }
+    case Topic::kAction: {
+      const Action& m = q.action.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        LocalBus& e = *endpoints_[i];
+        if (e.action_[slot]) {
+          e.receive(Topic::kAction, m, e.action_[slot]);
+        }
+      }
+      q.action.pop();
+      break;
+    }
+    case Topic::kState: {
+      const WorldState& m = q.state.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        LocalBus& e = *endpoints_[i];
+        if (e.state_) {
+          e.receive(Topic::kState, m, e.state_);
+        }
+      }
+      q.state.pop();
+      break;
+    }
+    case Topic::kRound: {
+      const RoundResult& m = q.round.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (endpoints_[i]->round_) endpoints_[i]->round_(m);
+      }
+      q.round.pop();
+      break;
+    }
+    case Topic::kControl: {
+      const Control& m = q.control.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (endpoints_[i]->control_) endpoints_[i]->control_(m);
+      }
+      q.control.pop();
+      break;
+    }
+    case Topic::kHuman: {
+      const HumanInput& m = q.human.front();
+      for (std::size_t i = 0; i < n; ++i) {
+        if (endpoints_[i]->human_) endpoints_[i]->human_(m);
+      }
+      q.human.pop();
+      break;
+    }
+  }
+  q.release_retired();
+  delivered_++;
+  return true;
+}
+
+TimerId LocalNetwork::add_timer(Nanos after, std::function<void()> fire) {
+  const TimerId id = next_timer_id_++;
+  timers_.push_back(Timer{now_ + (after < 0 ? 0 : after), timer_seq_++, id, std::move(fire)});
+  return id;
+}
+
+void LocalNetwork::cancel_timer(TimerId id) {
+  for (std::size_t i = 0; i < timers_.size(); ++i) {
+    if (timers_[i].id == id) {
+      timers_.erase(timers_.begin() + static_cast<std::ptrdiff_t>(i));
+      return;
+    }
+  }
+}
+
+bool LocalNetwork::fire_next_timer(Nanos limit) {
+  if (timers_.empty()) return false;
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < timers_.size(); ++i) {
+    if (std::tie(timers_[i].due, timers_[i].seq) < std::tie(timers_[best].due, timers_[best].seq)) best = i;
+  }
+  if (timers_[best].due > limit) return false;
+  Timer timer = std::move(timers_[best]);
+  timers_.erase(timers_.begin() + static_cast<std::ptrdiff_t>(best));
+  if (timer.due > now_) {
+    if (real_time_) {
+      if (real_start_ns_ < 0) real_start_ns_ = wall_ns() - now_;
+      const int64_t wait = real_start_ns_ + timer.due - wall_ns();
+      if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    }
+    now_ = timer.due;
+  }
+  timer.fire();
+  return true;
+}
+
+bool LocalNetwork::run(const std::function<bool()>& done) {
+  constexpr Nanos kForever = INT64_MAX;
+  while (!done()) {
+    if (deliver_one()) continue;
+    if (!fire_next_timer(kForever)) return false;
+  }
+  return true;
+}
+
+void LocalNetwork::run_for(Nanos duration) {
+  const Nanos limit = now_ + duration;
+  for (;;) {
+    if (deliver_one()) continue;
+    if (!fire_next_timer(limit)) break;
+  }
+  if (now_ < limit) now_ = limit;
+}
+
+// ---- LocalBus ----
+
+LocalBus::LocalBus(LocalNetwork& network, int32_t self) : network_(network), self_(self) {}
+
+void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg); }
+void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg); }
+void LocalBus::publish(const Observation& msg) {
+  network_.enqueue(Topic::kObservation, msg.robot_id, msg);
+}
+void LocalBus::publish(const TeamReport& msg) { network_.enqueue(Topic::kReport, msg.robot_id, msg); }
+void LocalBus::publish(const Action& msg) { network_.enqueue(Topic::kAction, msg.robot_id, msg); }
+void LocalBus::publish(const WorldState& msg) { network_.enqueue(Topic::kState, 0, msg); }
+void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound, 0, msg); }
+void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg); }
+void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg); }
+
+void LocalBus::subscribe(Handler<Experiment> h) { experiment_ = std::move(h); }
+void LocalBus::subscribe(Handler<RobotStatus> h) { status_ = std::move(h); }
+void LocalBus::subscribe(Handler<WorldState> h) { state_ = std::move(h); }
+void LocalBus::subscribe(Handler<RoundResult> h) { round_ = std::move(h); }
+void LocalBus::subscribe(Handler<Control> h) { control_ = std::move(h); }
+void LocalBus::subscribe(Handler<HumanInput> h) { human_ = std::move(h); }
+void LocalBus::subscribe(int32_t robot_id, Handler<Observation> h) {
+  const int slot = robot_slot(robot_id);
+  if (slot >= 0) observation_[slot] = std::move(h);
+}
+void LocalBus::subscribe(int32_t robot_id, Handler<TeamReport> h) {
+  const int slot = robot_slot(robot_id);
+  if (slot >= 0) report_[slot] = std::move(h);
+}
+void LocalBus::subscribe(int32_t robot_id, Handler<Action> h) {
+  const int slot = robot_slot(robot_id);
+  if (slot >= 0) action_[slot] = std::move(h);
+}
+
+int LocalBus::matched_readers(Topic topic, int32_t robot_id) const {
+  return network_.subscribers(topic, robot_id, this);
+}
+
+void LocalBus::set_faults(const FaultParams& faults) {
+  faults_ = faults;
+  faulty_ = faults_.any();
+  if (faulty_ && !delayed_) delayed_ = std::make_unique<Delayed>();
+}
+
+TimerId LocalBus::set_timer(Nanos after, std::function<void()> fire) {
+  return network_.add_timer(after, std::move(fire));
+}
+void LocalBus::cancel_timer(TimerId id) { network_.cancel_timer(id); }
+
+void LocalBus::release_delayed(uint32_t round, uint32_t cycle) {
+  if (!delayed_ || (delayed_->observation.size() == 0 && delayed_->report.size() == 0 &&
+                    delayed_->action.size() == 0 && delayed_->state.size() == 0)) {
+    return;
+  }
+  // Due samples go out in topic order; each handler sees them before the sample that released them.
+  delayed_->observation.release_due(round, cycle, [&](const Observation& m, int32_t) {
+    if (observation_[robot_slot(m.robot_id)]) observation_[robot_slot(m.robot_id)](m);
+  });
+  delayed_->report.release_due(round, cycle, [&](const TeamReport& m, int32_t) {
+    if (report_[robot_slot(m.robot_id)]) report_[robot_slot(m.robot_id)](m);
+  });
+  delayed_->action.release_due(round, cycle, [&](const Action& m, int32_t) {
+    if (action_[robot_slot(m.robot_id)]) action_[robot_slot(m.robot_id)](m);
+  });
+  delayed_->state.release_due(round, cycle, [&](const WorldState& m, int32_t) {
+    if (state_) state_(m);
+  });
+}
+
+template <class T>
+void LocalBus::receive(Topic topic, const T& msg, const Handler<T>& handler) {
+  if (!faulty_ || !faulted(topic)) {
+    handler(msg);
+    return;
+  }
+  release_delayed(msg.round, msg.cycle);
+  const int32_t sender = fault_sender(msg);
+  const FaultDecision d = decide_fault(faults_, topic, sender, self_, msg.round, msg.cycle);
+  if (d.drop) {
+    counters_.dropped(topic, sender);
+    if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDropped});
+    return;
+  }
+  if (d.delay_cycles > 0) {
+    if (delay_line(msg).hold(msg, sender, msg.round, msg.cycle, d.delay_cycles)) {
+      counters_.delayed(topic, sender);
+      if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDelayed});
+    } else {
+      counters_.dropped(topic, sender);
+      if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDropped});
+    }
+    return;
+  }
+  handler(msg);
+  if (d.duplicate) {
+    counters_.duplicated(topic, sender);
+    handler(msg);
+  }
+}
+
+}  // namespace pursuit::bus

@@ -1,0 +1,155 @@
+#pragma once
+// The in-process bus: every node of an experiment in one process, one thread, deterministic.
+// A LocalNetwork holds one FIFO of published samples and the timers; each node gets its own
+// LocalBus endpoint (its identity, subscriptions, counters and receiver-side faults). Samples are
+// delivered in publish order, each to its subscribers in the order they subscribed; a timer fires
+// only when nothing else can be delivered, on virtual time. This is the fast training mode and the
+// oracle the distributed mode is tested against (DESIGN.md, "Determinism").
+
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "bus/bus.hpp"
+#include "bus/delay_line.hpp"
+
+namespace pursuit::bus {
+
+class LocalBus;
+
+/// The shared medium and scheduler of an in-process experiment.
+class LocalNetwork {
+ public:
+  LocalNetwork();
+  ~LocalNetwork();
+  LocalNetwork(const LocalNetwork&) = delete;
+  LocalNetwork& operator=(const LocalNetwork&) = delete;
+
+  /// A new endpoint for participant `self`; the network owns it and outlives it.
+  LocalBus& attach(int32_t self);
+
+  /// Delivers samples and fires timers until `done()` is true (returns true) or nothing is left to
+  /// deliver and no timer is pending (returns false: the experiment is stuck or over).
+  bool run(const std::function<bool()>& done);
+  /// Delivers what is queued and fires due timers up to `until` virtual ns (for tests).
+  void run_for(Nanos duration);
+
+  /// Virtual time: advanced only by firing timers.
+  Nanos now() const { return now_; }
+  /// When true, a timer waits for the real time it is due (so a person can watch); default false.
+  void set_real_time(bool on) { real_time_ = on; }
+
+  /// Samples delivered so far (all endpoints), for benchmarks and tests.
+  uint64_t delivered() const { return delivered_; }
+
+  struct Queues;  // per-type sample FIFOs (defined in the .cpp)
+
+ private:
+  friend class LocalBus;
+  struct Timer {
+    Nanos due = 0;
+    uint64_t seq = 0;
+    TimerId id = 0;
+    std::function<void()> fire;
+  };
+
+  template <class T>
+  void enqueue(Topic topic, int32_t key, const T& msg);
+  bool deliver_one();
+  bool fire_next_timer(Nanos limit);
+  TimerId add_timer(Nanos after, std::function<void()> fire);
+  void cancel_timer(TimerId id);
+  int subscribers(Topic topic, int32_t key, const LocalBus* except) const;
+
+  std::unique_ptr<Queues> queues_;
+  std::vector<std::unique_ptr<LocalBus>> endpoints_;
+  std::vector<Timer> timers_;
+  TimerId next_timer_id_ = 1;
+  uint64_t timer_seq_ = 0;
+  Nanos now_ = 0;
+  bool real_time_ = false;
+  int64_t real_start_ns_ = -1;
+  uint64_t delivered_ = 0;
+};
+
+/// One node's endpoint on a LocalNetwork.
+class LocalBus final : public Bus {
+ public:
+  LocalBus(LocalNetwork& network, int32_t self);
+
+  int32_t self() const override { return self_; }
+
+  void publish(const Experiment& msg) override;
+  void publish(const RobotStatus& msg) override;
+  void publish(const Observation& msg) override;
+  void publish(const TeamReport& msg) override;
+  void publish(const Action& msg) override;
+  void publish(const WorldState& msg) override;
+  void publish(const RoundResult& msg) override;
+  void publish(const Control& msg) override;
+  void publish(const HumanInput& msg) override;
+
+  void subscribe(Handler<Experiment> handler) override;
+  void subscribe(Handler<RobotStatus> handler) override;
+  void subscribe(int32_t robot_id, Handler<Observation> handler) override;
+  void subscribe(int32_t robot_id, Handler<TeamReport> handler) override;
+  void subscribe(int32_t robot_id, Handler<Action> handler) override;
+  void subscribe(Handler<WorldState> handler) override;
+  void subscribe(Handler<RoundResult> handler) override;
+  void subscribe(Handler<Control> handler) override;
+  void subscribe(Handler<HumanInput> handler) override;
+  void on_lost(Handler<Lost> handler) override { lost_ = std::move(handler); }
+
+  int matched_readers(Topic topic, int32_t robot_id = 0) const override;
+  void set_faults(const FaultParams& faults) override;
+
+  Nanos now() const override { return network_.now(); }
+  TimerId set_timer(Nanos after, std::function<void()> fire) override;
+  void cancel_timer(TimerId id) override;
+  Counters& counters() override { return counters_; }
+
+ private:
+  friend class LocalNetwork;
+  /// Handlers of one per-robot topic, by robot slot (escapee, world, chasers 1..15).
+  template <class T>
+  using PerRobot = std::array<Handler<T>, kMaxRobots + 1>;
+
+  template <class T>
+  void receive(Topic topic, const T& msg, const Handler<T>& handler);
+  void release_delayed(uint32_t round, uint32_t cycle);
+
+  LocalNetwork& network_;
+  int32_t self_;
+  Counters counters_;
+  FaultParams faults_;
+  bool faulty_ = false;
+  Handler<Lost> lost_;
+
+  Handler<Experiment> experiment_;
+  Handler<RobotStatus> status_;
+  PerRobot<Observation> observation_;
+  PerRobot<TeamReport> report_;
+  PerRobot<Action> action_;
+  Handler<WorldState> state_;
+  Handler<RoundResult> round_;
+  Handler<Control> control_;
+  Handler<HumanInput> human_;
+
+  // Delayed samples per faulted topic; allocated only when faults are set.
+  struct Delayed {
+    DelayLine<Observation, 16> observation;
+    DelayLine<TeamReport> report;
+    DelayLine<Action> action;
+    DelayLine<WorldState, 16> state;
+  };
+  std::unique_ptr<Delayed> delayed_;
+  DelayLine<Observation, 16>& delay_line(const Observation&) { return delayed_->observation; }
+  DelayLine<TeamReport>& delay_line(const TeamReport&) { return delayed_->report; }
+  DelayLine<Action>& delay_line(const Action&) { return delayed_->action; }
+  DelayLine<WorldState, 16>& delay_line(const WorldState&) { return delayed_->state; }
+};
+
+/// Slot of a robot id in per-robot tables: escapee 0, world 1, chasers 2..; -1 if out of range.
+int robot_slot(int32_t robot_id);
+
+}  // namespace pursuit::bus
