@@ -1,0 +1,100 @@
+#pragma once
+// Teammate behaviour forecast (Section IV.A): a Kalman filter per teammate, fed by its TeamReports
+// (global pose and speed), that predicts where it is and where it heads when a report is missing or
+// late, and gives the learner the nearest teammate's expected heading and speed.
+//
+// Model: the world moves a robot once per cycle, turn first, then along its heading by its signed
+// speed. The filter's state is (x, y, heading, speed, turn rate) per cycle (CTRV); a step is
+//   heading' = heading + turn,  x' = x + speed cos heading',  y' = y + speed sin heading',
+//   turn' = damping * turn.
+// The measurement (x, y, heading, speed) is linear in the state; the step is not, so this is an
+// extended Kalman filter. Time is counted in cycles, never in wall time.
+
+#include <cstdint>
+
+#include <Eigen/Dense>
+
+#include "agents/cooperation_params.hpp"
+#include "bus/geometry.hpp"
+#include "bus/messages.hpp"
+
+namespace pursuit::agents {
+
+/// Running statistics of forecast errors (distance between predicted and reported position).
+struct ForecastErrorStats {
+  uint64_t count = 0;
+  double sum = 0.0;
+  double sum_sq = 0.0;
+  double max = 0.0;
+
+  /// Adds one error.
+  void add(double error);
+  /// Adds every error of `other` (to sum over teammates or chasers for the run summary).
+  void merge(const ForecastErrorStats& other);
+  /// Mean error (0 when empty).
+  double mean() const;
+  /// Root mean square error (0 when empty).
+  double rms() const;
+};
+
+/// One teammate's forecast (construct one per teammate; reset() at each round).
+class TeammateForecast {
+ public:
+  /// A filter with the noise levels of `params`.
+  explicit TeammateForecast(const CooperationParams& params = {});
+
+  /// Forgets the track (new round); keeps the error statistics.
+  void reset();
+  /// Takes the teammate's report of cycle `cycle`. Before correcting, the prediction for `cycle`
+  /// is compared with the reported position and the error counted (in gap_error_stats() too when
+  /// at least one report was missed). Returns false (nothing changed) for a report that is not
+  /// finite or not after the last one taken.
+  bool update(uint32_t cycle, const bus::Pose& pose, double speed);
+  /// The teammate's predicted pose at `cycle` (no mutation). At or before the last report's cycle:
+  /// the filtered pose of that report. Without a track: a zero pose (check has_track()).
+  bus::Pose predict(uint32_t cycle) const;
+  /// True once a report was taken this round.
+  bool has_track() const { return has_track_; }
+  /// Cycle of the last report taken.
+  uint32_t last_cycle() const { return last_cycle_; }
+
+  /// Expected velocity (units per cycle, global frame) of the move made in cycle `cycle` (i.e. the
+  /// step from `cycle` to `cycle + 1`): where the teammate is heading.
+  bus::Point expected_velocity(uint32_t cycle) const;
+  /// Expected heading after the move of cycle `cycle` (radians, global, wrapped).
+  double expected_heading(uint32_t cycle) const;
+  /// Current speed estimate (signed units per cycle).
+  double expected_speed() const;
+  /// Current turn rate estimate (radians per cycle).
+  double turn_rate() const;
+
+  /// Errors of every prediction compared with a report (one-step and across gaps).
+  const ForecastErrorStats& error_stats() const { return errors_; }
+  /// Errors of predictions across at least one missing report only.
+  const ForecastErrorStats& gap_error_stats() const { return gap_errors_; }
+  /// Clears both statistics.
+  void clear_stats();
+
+ private:
+  using State = Eigen::Matrix<double, 5, 1>;
+  using Cov = Eigen::Matrix<double, 5, 5>;
+  State step(const State& s) const;
+  Cov jacobian(const State& s) const;
+  void propagate(State* s, Cov* p, uint32_t steps) const;
+
+  double speed_noise_;
+  double turn_noise_;
+  double position_noise_;
+  double heading_noise_;
+  double report_speed_noise_;
+  double damping_;
+
+  bool has_track_ = false;
+  uint32_t last_cycle_ = 0;
+  State x_ = State::Zero();
+  Cov p_ = Cov::Identity();
+  ForecastErrorStats errors_;
+  ForecastErrorStats gap_errors_;
+};
+
+}  // namespace pursuit::agents
