@@ -91,6 +91,9 @@ class HumanControl final : public EscapeeStrategy {
   bus::Action decide(const bus::Observation& obs) override;
   void reset_round(uint32_t round) override;
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kHuman; }
+  /// A cycle that another strategy decided: ages the held input as a decision would, so that a
+  /// switch to HumanControl does not replay keys from long ago.
+  void skip_cycle() { decisions_++; }
   /// True if an input is held and is not older than human_timeout_cycles decisions.
   bool input_fresh() const;
 

@@ -1,0 +1,263 @@
+#include "agents/escapee_node.hpp"
+
+#include <cmath>
+#include <exception>
+
+#include <spdlog/spdlog.h>
+
+namespace pursuit::agents {
+
+namespace {
+
+std::shared_ptr<spdlog::logger> escapee_logger() {
+  if (auto existing = spdlog::get("escapee")) return existing;
+  return spdlog::default_logger()->clone("escapee");
+}
+
+bool finite(double v) { return std::isfinite(v); }
+
+// True (with the reason) when an observation's content is unusable.
+bool content_reject(const bus::Observation& obs, bus::Reject* why) {
+  if (obs.round == 0) {
+    *why = bus::Reject::kOutOfRange;
+    return true;
+  }
+  if (!finite(obs.pose.x) || !finite(obs.pose.y) || !finite(obs.pose.heading) ||
+      !finite(obs.speed) || !finite(obs.wall_distance) || !finite(obs.wall_angle) ||
+      !finite(obs.wall_ahead)) {
+    *why = bus::Reject::kNotFinite;
+    return true;
+  }
+  if (obs.percept_count > bus::kMaxPercepts ||
+      obs.escapee_strategy > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
+    *why = bus::Reject::kOutOfRange;
+    return true;
+  }
+  for (int i = 0; i < obs.percept_count; ++i) {
+    if (!finite(obs.percepts[i].distance) || !finite(obs.percepts[i].angle)) {
+      *why = bus::Reject::kNotFinite;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+EscapeeNode::EscapeeNode(bus::Bus& bus, const EscapeeParams& params, uint64_t experiment_id,
+                         uint64_t seed)
+    : bus_(bus),
+      params_(params),
+      experiment_id_(experiment_id),
+      log_(escapee_logger()),
+      back_(params, seed),
+      random_(params, seed),
+      human_(params) {
+  error_ = params_.check();
+  if (error_.empty() && bus_.self() != bus::kEscapeeId) {
+    error_ = "escapee node needs a bus whose self() is " + std::to_string(bus::kEscapeeId) +
+             ", got " + std::to_string(bus_.self());
+  }
+  strategy_ = params_.strategy_kind();
+}
+
+EscapeeNode::~EscapeeNode() {
+  if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+}
+
+void EscapeeNode::start() {
+  if (started_ || !error_.empty()) return;
+  started_ = true;
+  // Handlers run on the bus's thread; nothing may escape them (bus.hpp).
+  bus_.subscribe(bus::kEscapeeId, bus::Handler<bus::Observation>([this](const bus::Observation& m) {
+    try {
+      on_observation(m);
+    } catch (const std::exception& e) {
+      error_ = std::string("observation handler: ") + e.what();
+      log_->error("{}", error_);
+    }
+  }));
+  bus_.subscribe(bus::Handler<bus::RoundResult>([this](const bus::RoundResult& m) {
+    try {
+      on_round(m);
+    } catch (const std::exception& e) {
+      error_ = std::string("round handler: ") + e.what();
+      log_->error("{}", error_);
+    }
+  }));
+  bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& m) {
+    try {
+      on_control(m);
+    } catch (const std::exception& e) {
+      log_->error("control handler: {}", e.what());
+    }
+  }));
+  bus_.subscribe(bus::Handler<bus::HumanInput>([this](const bus::HumanInput& m) {
+    try {
+      on_human(m);
+    } catch (const std::exception& e) {
+      log_->error("human input handler: {}", e.what());
+    }
+  }));
+  poll_ready();
+}
+
+void EscapeeNode::poll_ready() {
+  poll_timer_ = 0;
+  if (ready_ || finished_) return;
+  // Announce only once the world reads both our actions and our status: a reliable sample
+  // published before its reader matched would be lost, and the world would wait forever.
+  if (bus_.matched_readers(bus::Topic::kAction, bus::kEscapeeId) >= 1 &&
+      bus_.matched_readers(bus::Topic::kStatus) >= 1) {
+    bus::RobotStatus status;
+    status.experiment_id = experiment_id_;
+    status.robot_id = bus::kEscapeeId;
+    status.kind = bus::StatusKind::kReady;
+    bus_.publish(status);
+    ready_ = true;
+    log_->info("ready (initial strategy {})", escapee_strategy_name(strategy_));
+    return;
+  }
+  poll_timer_ = bus_.set_timer(static_cast<bus::Nanos>(params_.ready_poll_ms) * bus::kMillis,
+                               [this] { poll_ready(); });
+}
+
+bool EscapeeNode::accept(const bus::Observation& obs) {
+  const auto reject = [this](bus::Reject why) {
+    bus_.counters().reject(bus::Topic::kObservation, bus::kWorldId, why);
+    log_->debug("observation rejected: {}", bus::reject_name(why));
+    return false;
+  };
+  if (obs.experiment_id != experiment_id_) return reject(bus::Reject::kWrongExperiment);
+  if (obs.robot_id != bus::kEscapeeId) return reject(bus::Reject::kWrongSender);
+  bus::Reject why{};
+  if (content_reject(obs, &why)) return reject(why);
+  if (answered_any_) {
+    if (obs.round < last_round_) return reject(bus::Reject::kStaleRound);
+    if (obs.round == last_round_) {
+      if (last_over_) {
+        // The round is over: its final observation again is a duplicate, anything else is stale.
+        const bool same = obs.round_over && obs.cycle == last_cycle_;
+        return reject(same ? bus::Reject::kDuplicate : bus::Reject::kStaleRound);
+      }
+      if (obs.cycle < last_cycle_) return reject(bus::Reject::kStaleCycle);
+      // The final observation may carry the last cycle's number; a plain one may not repeat.
+      if (obs.cycle == last_cycle_ && !obs.round_over) return reject(bus::Reject::kDuplicate);
+    }
+  }
+  return true;
+}
+
+EscapeeStrategy& EscapeeNode::strategy_for(bus::EscapeeStrategy kind, uint32_t round) {
+  EscapeeStrategy* chosen = &back_;
+  if (kind == bus::EscapeeStrategy::kRandom) chosen = &random_;
+  if (kind == bus::EscapeeStrategy::kHuman) chosen = &human_;
+  // Reset lazily, on the strategy's first use in a round: a strategy switched to mid-round then
+  // draws from the same round stream it would have drawn from had it run from the start.
+  const auto slot = static_cast<std::size_t>(kind);
+  if (reset_for_round_[slot] != round) {
+    chosen->reset_round(round);
+    reset_for_round_[slot] = round;
+  }
+  if (kind != strategy_) {
+    log_->debug("round {}: strategy {} -> {}", round, escapee_strategy_name(strategy_),
+                escapee_strategy_name(kind));
+  }
+  strategy_ = kind;
+  return *chosen;
+}
+
+void EscapeeNode::on_observation(const bus::Observation& obs) {
+  if (finished_ || !accept(obs)) return;
+  answered_any_ = true;
+  last_round_ = obs.round;
+  last_cycle_ = obs.cycle;
+  last_over_ = obs.round_over;
+
+  bus::Action action;
+  if (obs.round_over) {
+    action.move = bus::Move::kStop;
+    rounds_done_++;
+  } else {
+    const auto kind = static_cast<bus::EscapeeStrategy>(obs.escapee_strategy);
+    action = strategy_for(kind, obs.round).decide(obs);
+    if (kind != bus::EscapeeStrategy::kHuman) human_.skip_cycle();
+  }
+  action.experiment_id = experiment_id_;
+  action.round = obs.round;
+  action.cycle = obs.cycle;
+  action.robot_id = bus::kEscapeeId;
+  bus_.publish(action);
+  actions_sent_++;
+}
+
+void EscapeeNode::on_round(const bus::RoundResult& result) {
+  if (result.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongExperiment);
+    return;
+  }
+  if (result.round == 0) {
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kOutOfRange);
+    return;
+  }
+  if (result.round < last_result_round_) {
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kStaleRound);
+    return;
+  }
+  if (result.round == last_result_round_) {
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kDuplicate);
+    return;
+  }
+  last_result_round_ = result.round;
+  log_->debug("round {} over: {} after {} cycles", result.round,
+              result.captured ? "captured" : "escaped", result.cycles);
+  if (result.last) say_bye();
+}
+
+void EscapeeNode::on_control(const bus::Control& control) {
+  if (control.experiment_id != 0 && control.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
+    return;
+  }
+  if (static_cast<uint8_t>(control.command) > static_cast<uint8_t>(bus::Command::kSleepTime) ||
+      static_cast<uint8_t>(control.strategy) > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kOutOfRange);
+    return;
+  }
+  // Nothing to do here: the world applies strategy switches through Observation.escapee_strategy
+  // (so every process sees the switch at the same cycle), pauses by withholding observations, and
+  // ends the run with RoundResult.last. The escapee has no Q-table to save.
+  if (control.command == bus::Command::kEscapeeStrategy) {
+    log_->debug("strategy {} requested; applied when the world's observations carry it",
+                escapee_strategy_name(control.strategy));
+  }
+}
+
+void EscapeeNode::on_human(const bus::HumanInput& input) {
+  if (input.experiment_id != 0 && input.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kHuman, bus::kFirstToolId, bus::Reject::kWrongExperiment);
+    return;
+  }
+  if (!human_.on_input(input)) {
+    bus_.counters().reject(bus::Topic::kHuman, bus::kFirstToolId, bus::Reject::kStaleCycle);
+  }
+}
+
+void EscapeeNode::say_bye() {
+  if (finished_) return;
+  if (poll_timer_ != 0) {
+    bus_.cancel_timer(poll_timer_);
+    poll_timer_ = 0;
+  }
+  bus::RobotStatus status;
+  status.experiment_id = experiment_id_;
+  status.robot_id = bus::kEscapeeId;
+  status.kind = bus::StatusKind::kBye;
+  bus_.counters().fill(&status);
+  bus_.publish(status);
+  finished_ = true;
+  log_->info("bye after {} rounds, {} actions, {} samples rejected", rounds_done_, actions_sent_,
+             bus_.counters().rejected_total());
+}
+
+}  // namespace pursuit::agents

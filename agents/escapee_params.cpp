@@ -1,0 +1,50 @@
+#include "agents/escapee_params.hpp"
+
+namespace pursuit::agents {
+
+bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out) {
+  if (name == "back") {
+    *out = bus::EscapeeStrategy::kBack;
+  } else if (name == "random") {
+    *out = bus::EscapeeStrategy::kRandom;
+  } else if (name == "human") {
+    *out = bus::EscapeeStrategy::kHuman;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* escapee_strategy_name(bus::EscapeeStrategy strategy) {
+  switch (strategy) {
+    case bus::EscapeeStrategy::kBack:
+      return "back";
+    case bus::EscapeeStrategy::kRandom:
+      return "random";
+    case bus::EscapeeStrategy::kHuman:
+      return "human";
+  }
+  return "unknown";
+}
+
+std::string EscapeeParams::check() const {
+  bus::EscapeeStrategy kind{};
+  if (!parse_escapee_strategy(strategy, &kind)) {
+    return "escapee.strategy (\"" + strategy + "\") must be one of back, random, human";
+  }
+  if (!(random_turn >= 0.0 && random_turn <= bus::kPi)) return "escapee.random_turn must be in [0, pi]";
+  if (!(back_jitter >= 0.0 && back_jitter <= bus::kPi)) return "escapee.back_jitter must be in [0, pi]";
+  if (!(wall_margin >= 0.0)) return "escapee.wall_margin must be >= 0";
+  if (!(human_turn >= 0.0 && human_turn <= bus::kPi)) return "escapee.human_turn must be in [0, pi]";
+  if (human_timeout_cycles == 0) return "escapee.human_timeout_cycles must be >= 1";
+  if (ready_poll_ms == 0) return "escapee.ready_poll_ms must be >= 1";
+  return "";
+}
+
+bus::EscapeeStrategy EscapeeParams::strategy_kind() const {
+  bus::EscapeeStrategy kind = bus::EscapeeStrategy::kBack;
+  parse_escapee_strategy(strategy, &kind);
+  return kind;
+}
+
+}  // namespace pursuit::agents
