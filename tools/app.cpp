@@ -1,0 +1,87 @@
+#include "tools/app.hpp"
+
+#include <spdlog/cfg/env.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <unistd.h>
+#include <vector>
+
+namespace pursuit::tools {
+namespace {
+std::atomic<bus::DdsBus*> g_bus{nullptr};
+volatile std::sig_atomic_t g_signals = 0;
+
+extern "C" void on_stop_signal(int) {
+  g_signals = g_signals + 1;
+  if (g_signals > 1) _exit(130);  // a second Ctrl-C: the user insists
+  if (bus::DdsBus* b = g_bus.load()) b->request_stop();
+}
+}  // namespace
+
+void setup_logging(const std::string& name, const std::string& log_file) {
+  std::vector<spdlog::sink_ptr> sinks;
+  sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
+  if (!log_file.empty()) sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file));
+  auto logger = std::make_shared<spdlog::logger>(name, sinks.begin(), sinks.end());
+  spdlog::set_default_logger(logger);
+  spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");
+  spdlog::cfg::load_env_levels();
+  spdlog::flush_on(spdlog::level::info);
+}
+
+void stop_on_signals(bus::DdsBus* bus) {
+  g_bus.store(bus);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool stop_signalled() { return g_signals > 0; }
+
+std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms) {
+  std::optional<bus::Experiment> got;
+  bus.subscribe(bus::Handler<bus::Experiment>([&](const bus::Experiment& e) {
+    if (!got && (want == 0 || e.experiment_id == want)) got = e;
+  }));
+  bool timed_out = false;
+  const bus::TimerId timer =
+      bus.set_timer(static_cast<bus::Nanos>(timeout_ms) * bus::kMillis, [&] { timed_out = true; });
+  bus.spin([&] { return got.has_value() || timed_out; });
+  bus.cancel_timer(timer);
+  bus.subscribe(bus::Handler<bus::Experiment>(nullptr));
+  if (!got) return std::nullopt;
+  Joined j;
+  j.id = got->experiment_id;
+  j.text = got->config_text;
+  j.config = parse_config(j.text, "experiment " + format_experiment_id(j.id));
+  if (experiment_id(j.text) != j.id) {
+    throw ConfigError("experiment " + format_experiment_id(j.id) +
+                      ": config text does not hash to its id (corrupted or another build)");
+  }
+  return j;
+}
+
+uint64_t parse_experiment_id(const std::string& text) {
+  try {
+    std::size_t used = 0;
+    const uint64_t id = std::stoull(text, &used, 0);
+    if (used == text.size()) return id;
+  } catch (const std::exception&) {
+  }
+  throw ConfigError("--experiment " + text + ": expected a decimal or 0x hex id");
+}
+
+std::string format_experiment_id(uint64_t id) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "0x%016llx", static_cast<unsigned long long>(id));
+  return buf;
+}
+
+}  // namespace pursuit::tools

@@ -1,0 +1,39 @@
+#pragma once
+// What every executable of tools/ shares: logging set-up, SIGINT/SIGTERM -> DdsBus::request_stop,
+// and joining an experiment from its pursuit/experiment sample.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "bus/dds/dds_bus.hpp"
+#include "tools/config.hpp"
+
+namespace pursuit::tools {
+
+/// Sets the default spdlog logger to `name`, to stderr (and `log_file` if given); the level comes
+/// from SPDLOG_LEVEL (default info).
+void setup_logging(const std::string& name, const std::string& log_file = "");
+
+/// SIGINT and SIGTERM ask `bus` to stop its spin loop (async-signal-safe); a second signal exits.
+void stop_on_signals(bus::DdsBus* bus);
+/// True once SIGINT or SIGTERM arrived.
+bool stop_signalled();
+
+/// A joined experiment: its id, its canonical text and the parsed config.
+struct Joined {
+  uint64_t id = 0;
+  std::string text;
+  ExperimentConfig config;
+};
+
+/// Waits (spinning `bus`) for the pursuit/experiment sample with id `want` (0 = the first seen),
+/// at most `timeout_ms`. Returns nothing on timeout or stop; throws ConfigError on a bad text.
+std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms);
+
+/// Parses an experiment id given on the command line (decimal or 0x hex); throws ConfigError.
+uint64_t parse_experiment_id(const std::string& text);
+/// The id as it is printed everywhere: 16 hex digits.
+std::string format_experiment_id(uint64_t id);
+
+}  // namespace pursuit::tools

@@ -1,0 +1,595 @@
+#include "tools/config.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <type_traits>
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+namespace pursuit::tools {
+namespace {
+
+// ---------- value formatting ----------
+
+std::string format_double(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  // Shortest text that reads back to the same double, so canonical configs stay readable.
+  for (int precision = 1; precision < 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    if (std::strtod(buf, nullptr) == v) {
+      s = buf;
+      break;
+    }
+  }
+  if (s.find_first_of(".eE") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+template <class T>
+std::string format_value(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "true" : "false";
+  } else if constexpr (std::is_same_v<T, double>) {
+    return format_double(v);
+  } else if constexpr (std::is_integral_v<T>) {
+    return std::to_string(v);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return quote(v);
+  } else {
+    std::string out = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out += (i ? ", " : "") + std::string("{x = ") + format_double(v[i].x) + ", y = " +
+             format_double(v[i].y) + ", width = " + format_double(v[i].width) +
+             ", height = " + format_double(v[i].height) + "}";
+    }
+    return out + "]";
+  }
+}
+
+template <class T>
+std::string format_bound(T v) {
+  if constexpr (std::is_same_v<T, double>) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+  } else {
+    return std::to_string(v);
+  }
+}
+
+// ---------- reading ----------
+
+class Reader {
+ public:
+  Reader(const toml::table* section, std::string name, std::string origin)
+      : section_(section), name_(std::move(name)), origin_(std::move(origin)) {}
+
+  template <class T>
+  void operator()(const char* key, T& value, const char* /*help*/) {
+    read(key, value);
+  }
+  template <class T, class B>
+  void operator()(const char* key, T& value, const char* /*help*/, B lo, B hi) {
+    if (!read(key, value)) return;
+    if constexpr (std::is_arithmetic_v<T>) {
+      const T min = static_cast<T>(lo);
+      const T max = static_cast<T>(hi);
+      if (!(value >= min && value <= max)) {
+        fail(std::string(key) + " = " + format_value(value) + " is out of range [" +
+             format_bound(min) + ", " + format_bound(max) + "]");
+      }
+    }
+  }
+  const std::set<std::string>& seen() const { return seen_; }
+
+ private:
+  [[noreturn]] void fail(const std::string& what) const {
+    throw ConfigError(origin_ + ": " + name_ + "." + what);
+  }
+
+  template <class T>
+  bool read(const char* key, T& value) {
+    seen_.insert(key);
+    if (!section_) return false;
+    const toml::node* node = section_->get(key);
+    if (!node) return false;
+    if constexpr (std::is_same_v<T, bool>) {
+      const auto* b = node->as_boolean();
+      if (!b) fail(std::string(key) + ": expected true or false");
+      value = b->get();
+    } else if constexpr (std::is_same_v<T, double>) {
+      if (const auto* f = node->as_floating_point()) {
+        value = f->get();
+      } else if (const auto* i = node->as_integer()) {
+        value = static_cast<double>(i->get());
+      } else {
+        fail(std::string(key) + ": expected a number");
+      }
+      if (!std::isfinite(value)) fail(std::string(key) + ": must be a finite number");
+    } else if constexpr (std::is_integral_v<T>) {
+      const auto* i = node->as_integer();
+      if (!i) fail(std::string(key) + ": expected an integer");
+      const int64_t raw = i->get();
+      if (raw < static_cast<int64_t>(std::numeric_limits<T>::min()) ||
+          (raw > 0 && static_cast<uint64_t>(raw) > static_cast<uint64_t>(std::numeric_limits<T>::max()))) {
+        fail(std::string(key) + " = " + std::to_string(raw) + " does not fit its type");
+      }
+      value = static_cast<T>(raw);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      const auto* s = node->as_string();
+      if (!s) fail(std::string(key) + ": expected a string");
+      value = s->get();
+    } else {
+      const auto* arr = node->as_array();
+      if (!arr) fail(std::string(key) + ": expected an array of {x, y, width, height}");
+      value.clear();
+      for (std::size_t n = 0; n < arr->size(); ++n) {
+        const auto* t = arr->get(n)->as_table();
+        if (!t) fail(std::string(key) + "[" + std::to_string(n) + "]: expected {x, y, width, height}");
+        bus::Rect r;
+        double* fields[] = {&r.x, &r.y, &r.width, &r.height};
+        const char* names[] = {"x", "y", "width", "height"};
+        for (int k = 0; k < 4; ++k) {
+          const toml::node* f = t->get(names[k]);
+          if (!f || !(f->is_floating_point() || f->is_integer())) {
+            fail(std::string(key) + "[" + std::to_string(n) + "]." + names[k] + ": missing or not a number");
+          }
+          *fields[k] = f->is_integer() ? static_cast<double>(f->as_integer()->get()) : f->as_floating_point()->get();
+        }
+        for (const auto& [k, v] : *t) {
+          const std::string kk(k.str());
+          if (kk != "x" && kk != "y" && kk != "width" && kk != "height") {
+            fail(std::string(key) + "[" + std::to_string(n) + "]: unknown field " + kk);
+          }
+        }
+        value.push_back(r);
+      }
+    }
+    return true;
+  }
+
+  const toml::table* section_;
+  std::string name_;
+  std::string origin_;
+  std::set<std::string> seen_;
+};
+
+// ---------- writing and describing ----------
+
+class Writer {
+ public:
+  explicit Writer(std::ostringstream& out) : out_(out) {}
+  template <class T>
+  void operator()(const char* key, T& value, const char* /*help*/) {
+    out_ << key << " = " << format_value(value) << "\n";
+  }
+  template <class T, class B>
+  void operator()(const char* key, T& value, const char* help, B, B) {
+    (*this)(key, value, help);
+  }
+
+ private:
+  std::ostringstream& out_;
+};
+
+class Describer {
+ public:
+  Describer(std::ostringstream& out, std::string section) : out_(out), section_(std::move(section)) {}
+  template <class T>
+  void operator()(const char* key, T& value, const char* help) {
+    line(key, format_value(value), help, "");
+  }
+  template <class T, class B>
+  void operator()(const char* key, T& value, const char* help, B lo, B hi) {
+    line(key, format_value(value), help,
+         "  [" + format_bound(static_cast<T>(lo)) + ", " + format_bound(static_cast<T>(hi)) + "]");
+  }
+
+ private:
+  void line(const char* key, const std::string& value, const char* help, const std::string& range) {
+    std::string lhs = section_ + "." + key + " = " + value;
+    if (lhs.size() < 44) lhs.resize(44, ' ');
+    out_ << "  " << lhs << " " << help << range << "\n";
+  }
+  std::ostringstream& out_;
+  std::string section_;
+};
+
+// ---------- faults ----------
+
+struct FaultKind {
+  const char* name;
+  bus::Topic topic;
+  bus::FaultRule bus::FaultParams::*rule;
+};
+constexpr FaultKind kFaultKinds[] = {
+    {"obs", bus::Topic::kObservation, &bus::FaultParams::observation},
+    {"report", bus::Topic::kReport, &bus::FaultParams::report},
+    {"action", bus::Topic::kAction, &bus::FaultParams::action},
+    {"state", bus::Topic::kState, &bus::FaultParams::state},
+};
+
+// A fault rule as a params struct, so it reads, writes and describes like any section.
+struct RuleParams {
+  bus::FaultRule& r;
+  template <class V>
+  void visit(V& v) {
+    v("loss", r.loss, "probability a sample is dropped", 0.0, 1.0);
+    v("delay_cycles", r.delay_cycles, "a delayed sample arrives this many cycles late", 0u, 1000u);
+    v("delay", r.delay, "probability a sample is delayed (when delay_cycles > 0)", 0.0, 1.0);
+    v("duplicate", r.duplicate, "probability a sample is delivered twice", 0.0, 1.0);
+  }
+};
+
+struct FaultSeed {
+  uint64_t& seed;
+  template <class V>
+  void visit(V& v) {
+    v("seed", seed, "fault seed: the same seed gives the same faults", uint64_t{0},
+      static_cast<uint64_t>(std::numeric_limits<int64_t>::max()));
+  }
+};
+
+// "report:1->2" <-> (topic, sender, receiver)
+std::string link_key(const bus::LinkFault& l) {
+  const char* name = "?";
+  for (const FaultKind& k : kFaultKinds) {
+    if (k.topic == l.topic) name = k.name;
+  }
+  return std::string(name) + ":" + std::to_string(l.sender) + "->" + std::to_string(l.receiver);
+}
+
+bool parse_link_key(const std::string& key, bus::LinkFault* out) {
+  const auto colon = key.find(':');
+  const auto arrow = key.find("->");
+  if (colon == std::string::npos || arrow == std::string::npos || arrow < colon) return false;
+  const std::string kind = key.substr(0, colon);
+  bool found = false;
+  for (const FaultKind& k : kFaultKinds) {
+    if (kind == k.name) {
+      out->topic = k.topic;
+      found = true;
+    }
+  }
+  if (!found) return false;
+  try {
+    std::size_t used = 0;
+    const std::string from = key.substr(colon + 1, arrow - colon - 1);
+    const std::string to = key.substr(arrow + 2);
+    out->sender = std::stoi(from, &used);
+    if (used != from.size()) return false;
+    out->receiver = std::stoi(to, &used);
+    if (used != to.size()) return false;
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
+// ---------- sections ----------
+
+template <class P>
+void read_section(const toml::table& root, const char* name, P& params, const std::string& origin,
+                  std::set<std::string>* seen) {
+  const toml::node* node = root.get(name);
+  const toml::table* section = node ? node->as_table() : nullptr;
+  if (node && !section) throw ConfigError(origin + ": [" + name + "] must be a table");
+  Reader reader(section, name, origin);
+  params.visit(reader);
+  seen->insert(reader.seen().begin(), reader.seen().end());
+}
+
+void check_unknown(const toml::table* section, const std::string& name, const std::set<std::string>& seen,
+                   const std::string& origin, const std::set<std::string>& subtables = {}) {
+  if (!section) return;
+  for (const auto& [k, v] : *section) {
+    const std::string key(k.str());
+    if (!seen.count(key) && !subtables.count(key)) {
+      throw ConfigError(origin + ": unknown key " + name + "." + key);
+    }
+  }
+}
+
+void read_faults(const toml::table& root, bus::FaultParams& faults, const std::string& origin) {
+  const toml::node* node = root.get("faults");
+  if (!node) return;
+  const toml::table* section = node->as_table();
+  if (!section) throw ConfigError(origin + ": [faults] must be a table");
+  std::set<std::string> seen;
+  FaultSeed seed{faults.seed};
+  Reader seed_reader(section, "faults", origin);
+  seed.visit(seed_reader);
+  seen = seed_reader.seen();
+  std::set<std::string> subtables{"links"};
+  for (const FaultKind& k : kFaultKinds) {
+    subtables.insert(k.name);
+    const toml::node* sub = section->get(k.name);
+    if (!sub) continue;
+    if (!sub->as_table()) throw ConfigError(origin + ": faults." + k.name + " must be a table");
+    RuleParams rule{faults.*(k.rule)};
+    Reader r(sub->as_table(), std::string("faults.") + k.name, origin);
+    rule.visit(r);
+    check_unknown(sub->as_table(), std::string("faults.") + k.name, r.seen(), origin);
+  }
+  if (const toml::node* links = section->get("links")) {
+    if (!links->as_table()) throw ConfigError(origin + ": faults.links must be a table of \"kind:from->to\"");
+    for (const auto& [k, v] : *links->as_table()) {
+      const std::string key(k.str());
+      bus::LinkFault link;
+      if (!parse_link_key(key, &link)) {
+        throw ConfigError(origin + ": faults.links.\"" + key + "\": expected \"obs|report|action|state:FROM->TO\"");
+      }
+      if (!v.as_table()) throw ConfigError(origin + ": faults.links.\"" + key + "\" must be a table");
+      RuleParams rule{link.rule};
+      Reader r(v.as_table(), "faults.links.\"" + key + "\"", origin);
+      rule.visit(r);
+      check_unknown(v.as_table(), "faults.links.\"" + key + "\"", r.seen(), origin);
+      faults.links.push_back(link);
+    }
+  }
+  check_unknown(section, "faults", seen, origin, subtables);
+}
+
+// Puts `value` (TOML syntax, or a bare string) at the dotted `path` of `root`.
+void apply_override(toml::table& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set " + assignment + ": expected KEY=VALUE");
+  }
+  std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  std::vector<std::string> parts;
+  // Dots separate keys, except inside a link key ("faults.links.report:1->2.loss").
+  std::string part;
+  for (char c : path) {
+    if (c == '.') {
+      parts.push_back(part);
+      part.clear();
+    } else {
+      part += c;
+    }
+  }
+  parts.push_back(part);
+  for (const std::string& p : parts) {
+    if (p.empty()) throw ConfigError("--set " + assignment + ": empty key part");
+  }
+  if (parts.size() < 2) throw ConfigError("--set " + assignment + ": KEY must be section.key");
+  toml::table* cur = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* next = cur->get(parts[i]);
+    if (!next) {
+      cur->insert_or_assign(parts[i], toml::table{});
+      next = cur->get(parts[i]);
+    }
+    if (!next->as_table()) throw ConfigError("--set " + assignment + ": " + parts[i] + " is not a table");
+    cur = next->as_table();
+  }
+  toml::table parsed;
+  bool ok = true;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    ok = false;
+  }
+  if (ok && parsed.get("v")) {
+    parsed.get("v")->visit([&](auto&& node) { cur->insert_or_assign(parts.back(), node); });
+  } else {
+    cur->insert_or_assign(parts.back(), text);  // a bare word is a string: --set escapee.strategy=random
+  }
+}
+
+template <class P>
+void write_section(std::ostringstream& out, const char* name, P& params) {
+  out << "[" << name << "]\n";
+  Writer w(out);
+  params.visit(w);
+  out << "\n";
+}
+
+template <class P>
+void describe_section(std::ostringstream& out, const char* name, P& params) {
+  Describer d(out, name);
+  params.visit(d);
+}
+
+template <class P>
+void check_params(const P& params, const std::string& origin) {
+  const std::string err = params.check();
+  if (!err.empty()) throw ConfigError(origin + ": " + err);
+}
+
+}  // namespace
+
+std::string LaunchParams::check() const {
+  if (mode != "distributed" && mode != "inprocess") {
+    return "run.mode = \"" + mode + "\": expected distributed or inprocess";
+  }
+  if (qtable_dir.empty()) return "run.qtable_dir must not be empty";
+  return "";
+}
+
+uint64_t fnv1a64(const void* data, std::size_t size, uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+ExperimentConfig parse_config(const std::string& text, const std::string& origin,
+                              const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
+                      std::string(e.description()));
+  }
+  for (const std::string& o : overrides) apply_override(root, o);
+
+  static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run"};
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (!kSections.count(key)) throw ConfigError(origin + ": unknown section [" + key + "]");
+  }
+
+  ExperimentConfig c;
+  std::set<std::string> seen;
+  read_section(root, "world", c.world, origin, &seen);
+  check_unknown(root.get_as<toml::table>("world"), "world", seen, origin);
+  seen.clear();
+  read_section(root, "chaser", c.chaser, origin, &seen);
+  check_unknown(root.get_as<toml::table>("chaser"), "chaser", seen, origin);
+  seen.clear();
+  read_section(root, "escapee", c.escapee, origin, &seen);
+  check_unknown(root.get_as<toml::table>("escapee"), "escapee", seen, origin);
+  seen.clear();
+  read_section(root, "bus", c.bus, origin, &seen);
+  check_unknown(root.get_as<toml::table>("bus"), "bus", seen, origin);
+  seen.clear();
+  read_section(root, "run", c.run, origin, &seen);
+  read_section(root, "run", c.launch, origin, &seen);
+  check_unknown(root.get_as<toml::table>("run"), "run", seen, origin);
+  read_faults(root, c.faults, origin);
+
+  check_params(c.world, origin);
+  check_params(c.chaser, origin);
+  check_params(c.escapee, origin);
+  check_params(c.bus, origin);
+  check_params(c.run, origin);
+  check_params(c.launch, origin);
+  c.run.faults = c.faults;
+  return c;
+}
+
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (path.empty()) return parse_config("", "defaults", overrides);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open the config file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_config(text.str(), path, overrides);
+}
+
+std::string to_toml(const ExperimentConfig& config) {
+  ExperimentConfig c = config;  // visit() takes non-const references
+  std::ostringstream out;
+  out << "# Pursuit experiment (effective config: every key, canonical form)\n\n";
+  write_section(out, "world", c.world);
+  write_section(out, "chaser", c.chaser);
+  write_section(out, "escapee", c.escapee);
+  write_section(out, "bus", c.bus);
+  out << "[run]\n";
+  Writer w(out);
+  c.run.visit(w);
+  c.launch.visit(w);
+  out << "\n[faults]\n";
+  FaultSeed seed{c.faults.seed};
+  seed.visit(w);
+  out << "\n";
+  for (const FaultKind& k : kFaultKinds) {
+    out << "[faults." << k.name << "]\n";
+    RuleParams rule{c.faults.*(k.rule)};
+    rule.visit(w);
+    out << "\n";
+  }
+  for (bus::LinkFault& link : c.faults.links) {
+    out << "[faults.links.\"" << link_key(link) << "\"]\n";
+    RuleParams rule{link.rule};
+    rule.visit(w);
+    out << "\n";
+  }
+  return out.str();
+}
+
+uint64_t experiment_id(const std::string& canonical_text) {
+  const uint64_t h = fnv1a64(canonical_text.data(), canonical_text.size());
+  return h == 0 ? 1 : h;  // 0 means "any experiment" on the control topic
+}
+
+std::string describe_keys() {
+  ExperimentConfig c;
+  std::ostringstream out;
+  describe_section(out, "world", c.world);
+  describe_section(out, "chaser", c.chaser);
+  describe_section(out, "escapee", c.escapee);
+  describe_section(out, "bus", c.bus);
+  describe_section(out, "run", c.run);
+  describe_section(out, "run", c.launch);
+  FaultSeed seed{c.faults.seed};
+  describe_section(out, "faults", seed);
+  RuleParams rule{c.faults.report};
+  describe_section(out, "faults.<obs|report|action|state>", rule);
+  out << "  faults.links.\"<kind>:<from>-><to>\".<loss|delay_cycles|delay|duplicate>  per-link override\n";
+  return out.str();
+}
+
+std::vector<std::string> fault_flag_overrides(const std::vector<std::string>& loss,
+                                              const std::vector<std::string>& delay,
+                                              const std::vector<std::string>& dup) {
+  std::vector<std::string> out;
+  auto convert = [&](const std::vector<std::string>& flags, const char* flag, const char* field) {
+    for (const std::string& f : flags) {
+      const auto eq = f.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == f.size()) {
+        throw ConfigError(std::string("--") + flag + " " + f + ": expected KIND=VALUE or KIND:FROM-TO=VALUE");
+      }
+      std::string target = f.substr(0, eq);
+      const std::string value = f.substr(eq + 1);
+      std::string key;
+      const auto colon = target.find(':');
+      if (colon == std::string::npos) {
+        key = "faults." + target;
+      } else {
+        // KIND:FROM-TO (a dash between two ids; ids may be negative: report:1-2, obs:0--1)
+        const std::string ids = target.substr(colon + 1);
+        const auto dash = ids.find('-', ids[0] == '-' ? 1 : 0);
+        if (dash == std::string::npos) {
+          throw ConfigError(std::string("--") + flag + " " + f + ": expected KIND:FROM-TO=VALUE");
+        }
+        key = "faults.links." + target.substr(0, colon) + ":" + ids.substr(0, dash) + "->" + ids.substr(dash + 1);
+      }
+      bool known = false;
+      for (const FaultKind& k : kFaultKinds) known |= target.substr(0, colon) == k.name;
+      if (!known) {
+        throw ConfigError(std::string("--") + flag + " " + f + ": unknown kind (obs, report, action, state)");
+      }
+      out.push_back(key + "." + field + "=" + value);
+    }
+  };
+  convert(loss, "loss", "loss");
+  convert(delay, "delay", "delay_cycles");
+  convert(dup, "dup", "duplicate");
+  return out;
+}
+
+}  // namespace pursuit::tools

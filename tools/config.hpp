@@ -1,0 +1,75 @@
+#pragma once
+// The experiment file (TOML): sections [world], [chaser], [escapee], [bus], [faults], [run]. Every
+// value has a default; `--set KEY=VALUE` overrides any key; a bad file or value is one line that
+// names the key. The effective config is written back as canonical TOML: that text is what the
+// world publishes on pursuit/experiment, and its hash is the experiment id.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "agents/chaser_params.hpp"
+#include "agents/escapee_params.hpp"
+#include "bus/dds/dds_options.hpp"
+#include "bus/faults.hpp"
+#include "world/world_node.hpp"
+#include "world/world_params.hpp"
+
+namespace pursuit::tools {
+
+/// [run] keys that only the launcher and the robot processes use (the world's are WorldRunParams).
+struct LaunchParams {
+  std::string mode = "distributed";  // distributed | inprocess
+  std::string qtable_dir = "qtables";
+  bool fresh = false;
+
+  template <class V>
+  void visit(V& v) {
+    v("mode", mode, "distributed (one process per robot over DDS) | inprocess (LocalBus)");
+    v("qtable_dir", qtable_dir, "folder of the chasers' Q-table files");
+    v("fresh", fresh, "start new Q-tables (old files are kept as backups)");
+  }
+  std::string check() const;
+};
+
+/// Everything an experiment is made of.
+struct ExperimentConfig {
+  world::WorldParams world;
+  agents::ChaserParams chaser;
+  agents::EscapeeParams escapee;
+  bus::DdsOptions bus;
+  bus::FaultParams faults;
+  world::WorldRunParams run;
+  LaunchParams launch;
+};
+
+/// A config error: its message is one line naming the file, key or flag.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Parses TOML text (from a file or the experiment topic) over the defaults, then applies the
+/// `KEY=VALUE` overrides in order, then checks every section. `origin` names the text in errors.
+ExperimentConfig parse_config(const std::string& text, const std::string& origin,
+                              const std::vector<std::string>& overrides = {});
+/// Reads and parses a file (empty path: defaults only).
+ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+/// The whole effective config as canonical TOML (every key, fixed order, exact doubles).
+std::string to_toml(const ExperimentConfig& config);
+/// The experiment id: a 64-bit hash of the canonical config text (the seed is part of it).
+uint64_t experiment_id(const std::string& canonical_text);
+/// Every key with its default and help, one per line ("world.far_range = 200  far field ...").
+std::string describe_keys();
+
+/// Fault flags: `--loss report=0.3`, `--delay report=2`, `--dup action=0.05`, or per link
+/// `--loss report:1-2=0.5` (sender 1 to receiver 2). Returns the `--set` overrides they stand for.
+std::vector<std::string> fault_flag_overrides(const std::vector<std::string>& loss,
+                                              const std::vector<std::string>& delay,
+                                              const std::vector<std::string>& dup);
+
+/// FNV-1a 64 over bytes.
+uint64_t fnv1a64(const void* data, std::size_t size, uint64_t h = 0xcbf29ce484222325ULL);
+
+}  // namespace pursuit::tools

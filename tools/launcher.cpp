@@ -1,0 +1,169 @@
+#include "tools/launcher.hpp"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+namespace pursuit::tools {
+namespace {
+
+bool is_fastdds_file(const std::string& name) {
+  return name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 ||
+         name.rfind("fast_datasharing_", 0) == 0;
+}
+
+}  // namespace
+
+std::set<std::string> fastdds_shm_files() {
+  std::set<std::string> out;
+  if (DIR* d = opendir("/dev/shm")) {
+    while (dirent* e = readdir(d)) {
+      if (is_fastdds_file(e->d_name)) out.insert(e->d_name);
+    }
+    closedir(d);
+  }
+  return out;
+}
+
+std::set<std::string> shm_files_in_use() {
+  std::set<std::string> out;
+  DIR* proc = opendir("/proc");
+  if (!proc) return out;
+  while (dirent* p = readdir(proc)) {
+    const char* pid = p->d_name;
+    if (*pid < '0' || *pid > '9') continue;
+    // Open descriptors...
+    const std::string fd_dir = std::string("/proc/") + pid + "/fd";
+    if (DIR* fds = opendir(fd_dir.c_str())) {
+      while (dirent* f = readdir(fds)) {
+        char target[PATH_MAX];
+        const std::string link = fd_dir + "/" + f->d_name;
+        const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+        if (n <= 0) continue;
+        target[n] = '\0';
+        if (std::strncmp(target, "/dev/shm/", 9) == 0) out.insert(target + 9);
+      }
+      closedir(fds);
+    }
+    // ...and mappings (shared memory segments stay mapped after their descriptor is closed).
+    std::ifstream maps(std::string("/proc/") + pid + "/maps");
+    std::string line;
+    while (std::getline(maps, line)) {
+      const auto at = line.find("/dev/shm/");
+      if (at == std::string::npos) continue;
+      std::string name = line.substr(at + 9);
+      const auto del = name.find(" (deleted)");
+      if (del != std::string::npos) name.resize(del);
+      out.insert(name);
+    }
+  }
+  closedir(proc);
+  return out;
+}
+
+std::string executable_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = '\0';
+  std::string path(buf);
+  return path.substr(0, path.rfind('/'));
+}
+
+ProcessGroup::ProcessGroup() : shm_before_(fastdds_shm_files()) {}
+
+ProcessGroup::~ProcessGroup() {
+  poll();
+  stop_all(std::chrono::milliseconds(2000));
+}
+
+std::size_t ProcessGroup::spawn(const std::string& name, const std::vector<std::string>& argv,
+                                const std::string& log_path) {
+  if (argv.empty()) throw std::invalid_argument("spawn " + name + ": empty command");
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const int log = open(log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (log < 0) throw std::runtime_error(log_path + ": cannot open log file: " + std::strerror(errno));
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(log);
+    throw std::runtime_error("spawn " + name + ": fork failed: " + std::strerror(errno));
+  }
+  if (pid == 0) {
+    // Child: own stdio, no stdin, default signal handling, then exec.
+    dup2(log, STDOUT_FILENO);
+    dup2(log, STDERR_FILENO);
+    const int null = open("/dev/null", O_RDONLY);
+    if (null >= 0) dup2(null, STDIN_FILENO);
+    signal(SIGINT, SIG_IGN);  // Ctrl-C goes to the launcher, which stops the children in order
+    signal(SIGTERM, SIG_DFL);
+    execv(args[0], args.data());
+    const char* msg = "exec failed\n";
+    (void)!write(STDERR_FILENO, msg, std::strlen(msg));
+    _exit(127);
+  }
+  close(log);
+  children_.push_back(Child{name, pid, true, -1});
+  return children_.size() - 1;
+}
+
+bool ProcessGroup::poll() {
+  bool any = false;
+  for (Child& c : children_) {
+    if (!c.running) continue;
+    int status = 0;
+    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    if (r == c.pid) {
+      c.running = false;
+      c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    } else if (r < 0 && errno == ECHILD) {
+      c.running = false;
+    } else {
+      any = true;
+    }
+  }
+  return any;
+}
+
+bool ProcessGroup::wait_all(std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (poll()) {
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling a child's exit status
+  }
+  return true;
+}
+
+void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
+  if (!poll()) return;
+  for (const Child& c : children_) {
+    if (c.running) kill(c.pid, SIGTERM);
+  }
+  if (wait_all(grace)) return;
+  for (const Child& c : children_) {
+    if (c.running) kill(c.pid, SIGKILL);
+  }
+  wait_all(std::chrono::milliseconds(2000));
+}
+
+int ProcessGroup::clean_shm() {
+  const std::set<std::string> in_use = shm_files_in_use();
+  int removed = 0;
+  for (const std::string& f : fastdds_shm_files()) {
+    if (shm_before_.count(f) || in_use.count(f)) continue;
+    if (unlink(("/dev/shm/" + f).c_str()) == 0) removed++;
+  }
+  return removed;
+}
+
+}  // namespace pursuit::tools

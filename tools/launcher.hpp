@@ -1,0 +1,58 @@
+#pragma once
+// Child processes of `pursuit run` (distributed mode) and of tests: spawn with a log file each,
+// watch, stop (SIGTERM, then SIGKILL after a grace period), and remove the Fast DDS shared-memory
+// files they left in /dev/shm, and only theirs.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace pursuit::tools {
+
+/// One child process.
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = false;
+  int exit_code = -1;  // when exited: its code, or 128 + signal
+};
+
+/// A set of children that never outlives its owner: the destructor stops what is still running.
+class ProcessGroup {
+ public:
+  ProcessGroup();
+  ~ProcessGroup();
+  ProcessGroup(const ProcessGroup&) = delete;
+  ProcessGroup& operator=(const ProcessGroup&) = delete;
+
+  /// Starts argv[0] (a path) with stdout and stderr to `log_path` (appended); returns its index.
+  std::size_t spawn(const std::string& name, const std::vector<std::string>& argv, const std::string& log_path);
+  /// Reaps children that exited (no blocking). Returns true if any is still running.
+  bool poll();
+  /// Waits at most `timeout` for every child to exit; returns true if all did.
+  bool wait_all(std::chrono::milliseconds timeout);
+  /// SIGTERM to all running children, SIGKILL to those still running after `grace`.
+  void stop_all(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+  /// Removes the Fast DDS files in /dev/shm that appeared since this group was made and that no
+  /// live process holds open (so a concurrent run's files are never touched). Returns the count.
+  int clean_shm();
+
+  const std::vector<Child>& children() const { return children_; }
+  const Child& child(std::size_t i) const { return children_[i]; }
+
+ private:
+  std::vector<Child> children_;
+  std::set<std::string> shm_before_;
+};
+
+/// The Fast DDS files now in /dev/shm (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
+std::set<std::string> fastdds_shm_files();
+/// The /dev/shm files some live process has open or mapped.
+std::set<std::string> shm_files_in_use();
+/// The folder of the running executable (where pursuit-world and the others are built).
+std::string executable_dir();
+
+}  // namespace pursuit::tools
