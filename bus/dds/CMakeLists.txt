@@ -1,0 +1,19 @@
+# libpursuit_bus_dds: DdsBus over Fast DDS, the QoS profiles, and IDL <-> struct conversion.
+# The only library that includes Fast DDS or generated IDL headers; it keeps them out of its
+# public headers (DdsBus hides them behind a pimpl, convert.hpp is included by tests only).
+add_library(pursuit_bus_dds STATIC
+  dds_options.cpp
+  convert.cpp
+  receive_faults.cpp
+  dds_bus.cpp)
+target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus pursuit_idl PRIVATE fastrtps fastcdr spdlog::spdlog)
+# Where the QoS XML lives when DdsOptions::qos_file is empty.
+target_compile_definitions(pursuit_bus_dds PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
+pursuit_strict(pursuit_bus_dds)
+
+# The bare Fast DDS baseline: the system's message pattern with no computation (pursuit bench).
+add_executable(pursuit-dds-baseline baseline_main.cpp)
+target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_idl fastrtps fastcdr)
+target_compile_definitions(pursuit-dds-baseline PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
+pursuit_strict(pursuit-dds-baseline)

@@ -1,0 +1,370 @@
+#include "bus/dds/convert.hpp"
+
+#include <cmath>
+
+namespace pursuit::bus {
+namespace {
+
+// The IDL repeats the bounds as numbers; a change on one side only must not compile.
+static_assert(wire::kMaxChasers == kMaxChasers);
+static_assert(wire::kMaxRobots == kMaxRobots);
+static_assert(wire::kMaxPercepts == kMaxPercepts);
+static_assert(wire::kMaxLinkCounters == kMaxLinkCounters);
+static_assert(wire::kMaxConfigText == static_cast<long>(kMaxConfigText));
+static_assert(std::tuple_size<decltype(Observation::percepts)>::value == kMaxPercepts);
+
+// Collects the first reason to reject while a sample is converted field by field.
+class Checker {
+ public:
+  double finite(double v) {
+    if (!std::isfinite(v)) fail(Reject::kNotFinite);
+    return v;
+  }
+  /// An enum stored as an octet: valid if below `count`.
+  template <class E>
+  E enumerated(uint8_t v, int count) {
+    if (v >= count) {
+      fail(Reject::kOutOfRange);
+      return E{};
+    }
+    return static_cast<E>(v);
+  }
+  /// A bit set: valid if no bit above `mask` is set.
+  uint8_t bits(uint8_t v, uint8_t mask) {
+    if ((v & ~mask) != 0) fail(Reject::kOutOfRange);
+    return v;
+  }
+  int count(uint8_t v, int bound) {
+    if (v > bound) {
+      fail(Reject::kOversized);
+      return 0;
+    }
+    return v;
+  }
+  /// A robot id as the paper numbers them: escapee -1, chasers 1..kMaxChasers (0 allowed if `world`).
+  int32_t robot(int32_t id, bool world) {
+    if (!(id == kEscapeeId || (id >= 1 && id <= kMaxChasers) || (world && id == kWorldId))) {
+      fail(Reject::kOutOfRange);
+    }
+    return id;
+  }
+  void same_robot(int32_t id, int32_t topic_id) {
+    if (id != topic_id) fail(Reject::kWrongSender);
+  }
+  void fail(Reject reason) {
+    if (!reason_) reason_ = reason;
+  }
+  std::optional<Reject> verdict() const { return reason_; }
+
+ private:
+  std::optional<Reject> reason_;
+};
+
+constexpr int kRoleCount = 2;
+constexpr int kContactCount = 4;
+constexpr int kStatusKindCount = 4;
+constexpr int kCommandCount = 7;
+constexpr int kStrategyCount = 3;
+constexpr uint8_t kFieldMask = kFarField | kNearField;
+constexpr uint8_t kKeyMask = kKeyUp | kKeyDown | kKeyLeft | kKeyRight;
+
+template <class E>
+uint8_t u8(E e) {
+  return static_cast<uint8_t>(e);
+}
+
+void pose_to_wire(const Pose& in, wire::GlobalPose* out) {
+  out->x(in.x);
+  out->y(in.y);
+  out->heading(in.heading);
+}
+
+Pose pose_from_wire(const wire::GlobalPose& in, Checker& c) {
+  return Pose{c.finite(in.x()), c.finite(in.y()), c.finite(in.heading())};
+}
+
+}  // namespace
+
+std::string to_wire(const Experiment& in, wire::Experiment* out) {
+  if (in.config_text.size() > kMaxConfigText) {
+    return "experiment config text has " + std::to_string(in.config_text.size()) +
+           " bytes, more than the wire bound of " + std::to_string(kMaxConfigText);
+  }
+  out->experiment_id(in.experiment_id);
+  out->config_text() = in.config_text;
+  return "";
+}
+
+void to_wire(const RobotStatus& in, wire::RobotStatus* out) {
+  out->experiment_id(in.experiment_id);
+  out->robot_id(in.robot_id);
+  out->kind(u8(in.kind));
+  out->rounds_trained(in.rounds_trained);
+  out->deadline_expiries(in.deadline_expiries);
+  out->link_count(in.link_count);
+  for (int i = 0; i < kMaxLinkCounters; ++i) {
+    const LinkCounters& l = in.links[i];
+    wire::LinkCounters& w = out->links()[i];
+    w.topic(u8(l.topic));
+    w.sender(l.sender);
+    w.dropped(l.dropped);
+    w.delayed(l.delayed);
+    w.duplicated(l.duplicated);
+    w.stale(l.stale);
+    w.rejected(l.rejected);
+  }
+}
+
+void to_wire(const Observation& in, wire::Observation* out) {
+  out->experiment_id(in.experiment_id);
+  out->round(in.round);
+  out->cycle(in.cycle);
+  out->robot_id(in.robot_id);
+  pose_to_wire(in.pose, &out->pose());
+  out->speed(in.speed);
+  out->percept_count(in.percept_count);
+  for (int i = 0; i < kMaxPercepts; ++i) {
+    const Percept& p = in.percepts[i];
+    wire::Percept& w = out->percepts()[i];
+    w.id(p.id);
+    w.role(u8(p.role));
+    w.fields(p.fields);
+    w.distance(p.distance);
+    w.angle(p.angle);
+  }
+  out->wall_distance(in.wall_distance);
+  out->wall_angle(in.wall_angle);
+  out->wall_ahead(in.wall_ahead);
+  out->wall_contact(u8(in.wall_contact));
+  out->teammate_contact(u8(in.teammate_contact));
+  out->escapee_contact(in.escapee_contact);
+  out->round_over(in.round_over);
+  out->captured(in.captured);
+  out->captor(in.captor);
+  out->evaluation(in.evaluation);
+  out->escapee_strategy(in.escapee_strategy);
+}
+
+void to_wire(const TeamReport& in, wire::TeamReport* out) {
+  out->experiment_id(in.experiment_id);
+  out->round(in.round);
+  out->cycle(in.cycle);
+  out->robot_id(in.robot_id);
+  pose_to_wire(in.pose, &out->pose());
+  out->speed(in.speed);
+  out->escapee_seen(in.escapee_seen);
+  out->escapee_distance(in.escapee_distance);
+  out->escapee_angle(in.escapee_angle);
+}
+
+void to_wire(const Action& in, wire::Action* out) {
+  out->experiment_id(in.experiment_id);
+  out->round(in.round);
+  out->cycle(in.cycle);
+  out->robot_id(in.robot_id);
+  out->move(u8(in.move));
+  out->turn(in.turn);
+}
+
+void to_wire(const WorldState& in, wire::WorldState* out) {
+  out->experiment_id(in.experiment_id);
+  out->round(in.round);
+  out->cycle(in.cycle);
+  out->robot_count(in.robot_count);
+  for (int i = 0; i < kMaxRobots; ++i) {
+    out->robots()[i].id(in.robots[i].id);
+    pose_to_wire(in.robots[i].pose, &out->robots()[i].pose());
+  }
+  out->rounds_done(in.rounds_done);
+  out->captures(in.captures);
+  out->last_capture_cycles(in.last_capture_cycles);
+  out->sleep_ms(in.sleep_ms);
+  out->paused(in.paused);
+  out->escapee_strategy(in.escapee_strategy);
+  out->state_hash(in.state_hash);
+}
+
+void to_wire(const RoundResult& in, wire::RoundResult* out) {
+  out->experiment_id(in.experiment_id);
+  out->round(in.round);
+  out->captured(in.captured);
+  out->cycles(in.cycles);
+  out->captor(in.captor);
+  out->state_hash(in.state_hash);
+  out->evaluation(in.evaluation);
+  out->last(in.last);
+}
+
+void to_wire(const Control& in, wire::Control* out) {
+  out->experiment_id(in.experiment_id);
+  out->sender(in.sender);
+  out->sequence(in.sequence);
+  out->command(u8(in.command));
+  out->strategy(u8(in.strategy));
+  out->sleep_ms(in.sleep_ms);
+}
+
+void to_wire(const HumanInput& in, wire::HumanInput* out) {
+  out->experiment_id(in.experiment_id);
+  out->sequence(in.sequence);
+  out->keys(in.keys);
+}
+
+std::optional<Reject> from_wire(const wire::Experiment& in, Experiment* out) {
+  // fixed_string truncates at its bound, so this guards a future unbounded IDL change.
+  if (in.config_text().size() > kMaxConfigText) return Reject::kOversized;
+  out->experiment_id = in.experiment_id();
+  out->config_text.assign(in.config_text().c_str(), in.config_text().size());
+  return std::nullopt;
+}
+
+std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out) {
+  Checker c;
+  out->experiment_id = in.experiment_id();
+  out->robot_id = c.robot(in.robot_id(), false);
+  out->kind = c.enumerated<StatusKind>(in.kind(), kStatusKindCount);
+  out->rounds_trained = in.rounds_trained();
+  out->deadline_expiries = in.deadline_expiries();
+  const int n = c.count(in.link_count(), kMaxLinkCounters);
+  out->link_count = static_cast<uint8_t>(n);
+  out->links = {};
+  for (int i = 0; i < n; ++i) {
+    const wire::LinkCounters& w = in.links()[i];
+    LinkCounters& l = out->links[i];
+    l.topic = c.enumerated<Topic>(w.topic(), kTopicCount);
+    l.sender = w.sender();
+    l.dropped = w.dropped();
+    l.delayed = w.delayed();
+    l.duplicated = w.duplicated();
+    l.stale = w.stale();
+    l.rejected = w.rejected();
+  }
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::Observation& in, int32_t topic_id, Observation* out) {
+  Checker c;
+  c.same_robot(in.robot_id(), topic_id);
+  out->experiment_id = in.experiment_id();
+  out->round = in.round();
+  out->cycle = in.cycle();
+  out->robot_id = in.robot_id();
+  out->pose = pose_from_wire(in.pose(), c);
+  out->speed = c.finite(in.speed());
+  const int n = c.count(in.percept_count(), kMaxPercepts);
+  out->percept_count = static_cast<uint8_t>(n);
+  out->percepts = {};
+  for (int i = 0; i < n; ++i) {
+    const wire::Percept& w = in.percepts()[i];
+    Percept& p = out->percepts[i];
+    p.id = c.robot(w.id(), false);
+    p.role = c.enumerated<Role>(w.role(), kRoleCount);
+    p.fields = c.bits(w.fields(), kFieldMask);
+    p.distance = c.finite(w.distance());
+    p.angle = c.finite(w.angle());
+  }
+  out->wall_distance = c.finite(in.wall_distance());
+  out->wall_angle = c.finite(in.wall_angle());
+  out->wall_ahead = c.finite(in.wall_ahead());
+  out->wall_contact = c.enumerated<Contact>(in.wall_contact(), kContactCount);
+  out->teammate_contact = c.enumerated<Contact>(in.teammate_contact(), kContactCount);
+  out->escapee_contact = in.escapee_contact();
+  out->round_over = in.round_over();
+  out->captured = in.captured();
+  out->captor = in.captor();
+  out->evaluation = in.evaluation();
+  out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::TeamReport& in, int32_t topic_id, TeamReport* out) {
+  Checker c;
+  c.same_robot(in.robot_id(), topic_id);
+  out->experiment_id = in.experiment_id();
+  out->round = in.round();
+  out->cycle = in.cycle();
+  out->robot_id = in.robot_id();
+  out->pose = pose_from_wire(in.pose(), c);
+  out->speed = c.finite(in.speed());
+  out->escapee_seen = in.escapee_seen();
+  out->escapee_distance = c.finite(in.escapee_distance());
+  out->escapee_angle = c.finite(in.escapee_angle());
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action* out) {
+  Checker c;
+  c.same_robot(in.robot_id(), topic_id);
+  out->experiment_id = in.experiment_id();
+  out->round = in.round();
+  out->cycle = in.cycle();
+  out->robot_id = in.robot_id();
+  out->move = c.enumerated<Move>(in.move(), kMoveCount);
+  out->turn = c.finite(in.turn());
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out) {
+  Checker c;
+  out->experiment_id = in.experiment_id();
+  out->round = in.round();
+  out->cycle = in.cycle();
+  const int n = c.count(in.robot_count(), kMaxRobots);
+  out->robot_count = static_cast<uint8_t>(n);
+  out->robots = {};
+  for (int i = 0; i < n; ++i) {
+    out->robots[i].id = c.robot(in.robots()[i].id(), false);
+    out->robots[i].pose = pose_from_wire(in.robots()[i].pose(), c);
+  }
+  out->rounds_done = in.rounds_done();
+  out->captures = in.captures();
+  out->last_capture_cycles = in.last_capture_cycles();
+  out->sleep_ms = in.sleep_ms();
+  out->paused = in.paused();
+  out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
+  out->state_hash = in.state_hash();
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out) {
+  out->experiment_id = in.experiment_id();
+  out->round = in.round();
+  out->captured = in.captured();
+  out->cycles = in.cycles();
+  out->captor = in.captor();
+  out->state_hash = in.state_hash();
+  out->evaluation = in.evaluation();
+  out->last = in.last();
+  return std::nullopt;
+}
+
+std::optional<Reject> from_wire(const wire::Control& in, Control* out) {
+  Checker c;
+  out->experiment_id = in.experiment_id();
+  out->sender = in.sender();
+  out->sequence = in.sequence();
+  out->command = c.enumerated<Command>(in.command(), kCommandCount);
+  out->strategy = c.enumerated<EscapeeStrategy>(in.strategy(), kStrategyCount);
+  out->sleep_ms = in.sleep_ms();
+  return c.verdict();
+}
+
+std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out) {
+  Checker c;
+  out->experiment_id = in.experiment_id();
+  out->sequence = in.sequence();
+  out->keys = c.bits(in.keys(), kKeyMask);
+  return c.verdict();
+}
+
+int32_t claimed_sender(const wire::Experiment&) { return kWorldId; }
+int32_t claimed_sender(const wire::RobotStatus& in) { return in.robot_id(); }
+int32_t claimed_sender(const wire::Observation&) { return kWorldId; }
+int32_t claimed_sender(const wire::TeamReport& in) { return in.robot_id(); }
+int32_t claimed_sender(const wire::Action& in) { return in.robot_id(); }
+int32_t claimed_sender(const wire::WorldState&) { return kWorldId; }
+int32_t claimed_sender(const wire::RoundResult&) { return kWorldId; }
+int32_t claimed_sender(const wire::Control& in) { return in.sender(); }
+int32_t claimed_sender(const wire::HumanInput&) { return kFirstToolId; }
+
+}  // namespace pursuit::bus

@@ -1,0 +1,52 @@
+#pragma once
+// Conversion between the plain message structs (bus/messages.hpp) and the generated wire types
+// (idl/pursuit.idl), written once. Receiving validates: a sample with a NaN or infinite number, a
+// robot id that does not match its per-robot topic, an enum out of range or a count over its bound
+// is rejected with a reason and never delivered. Pure functions, testable without a participant.
+// Only bus/dds and its tests include this header (it pulls in generated code).
+
+#include <optional>
+#include <string>
+
+#include "bus/counters.hpp"
+#include "bus/messages.hpp"
+#include "pursuit.h"
+
+namespace pursuit::bus {
+
+/// Plain -> wire. Returns "" or, for a config text over kMaxConfigText, an error naming it.
+std::string to_wire(const Experiment& in, wire::Experiment* out);
+void to_wire(const RobotStatus& in, wire::RobotStatus* out);
+void to_wire(const Observation& in, wire::Observation* out);
+void to_wire(const TeamReport& in, wire::TeamReport* out);
+void to_wire(const Action& in, wire::Action* out);
+void to_wire(const WorldState& in, wire::WorldState* out);
+void to_wire(const RoundResult& in, wire::RoundResult* out);
+void to_wire(const Control& in, wire::Control* out);
+void to_wire(const HumanInput& in, wire::HumanInput* out);
+
+/// Wire -> plain. Returns the reason to reject the sample, or nullopt if `out` holds it.
+/// Per-robot topics take the robot id of the topic the sample was read from.
+std::optional<Reject> from_wire(const wire::Experiment& in, Experiment* out);
+std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out);
+std::optional<Reject> from_wire(const wire::Observation& in, int32_t topic_id, Observation* out);
+std::optional<Reject> from_wire(const wire::TeamReport& in, int32_t topic_id, TeamReport* out);
+std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action* out);
+std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out);
+std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out);
+std::optional<Reject> from_wire(const wire::Control& in, Control* out);
+std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out);
+
+/// The sender a received sample is counted against (its link), before it is trusted: the topic's
+/// robot for per-robot topics, the claimed id for status and control, else world or tool.
+int32_t claimed_sender(const wire::Experiment&);
+int32_t claimed_sender(const wire::RobotStatus& in);
+int32_t claimed_sender(const wire::Observation&);
+int32_t claimed_sender(const wire::TeamReport& in);
+int32_t claimed_sender(const wire::Action& in);
+int32_t claimed_sender(const wire::WorldState&);
+int32_t claimed_sender(const wire::RoundResult&);
+int32_t claimed_sender(const wire::Control& in);
+int32_t claimed_sender(const wire::HumanInput&);
+
+}  // namespace pursuit::bus

@@ -1,0 +1,632 @@
+#include "bus/dds/dds_bus.hpp"
+
+#include <fastdds/dds/core/condition/GuardCondition.hpp>
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "bus/dds/convert.hpp"
+#include "bus/dds/receive_faults.hpp"
+#include "pursuitPubSubTypes.h"
+
+namespace pursuit::bus {
+namespace {
+
+// Not `dds`: that alias at any enclosing scope collides with Fast DDS's ::dds namespace.
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastrtps::rtps;
+using eprosima::fastrtps::Duration_t;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+// spin() wakes at least this often, to see request_stop() (a signal handler can only set a flag).
+constexpr Nanos kStopPoll = 10 * kMillis;
+
+// The wire type, its type support and topic kind of each plain message.
+template <class T>
+struct WireOf;
+template <>
+struct WireOf<Experiment> {
+  using Type = wire::Experiment;
+  using PubSub = wire::ExperimentPubSubType;
+  static constexpr Topic kTopic = Topic::kExperiment;
+};
+template <>
+struct WireOf<RobotStatus> {
+  using Type = wire::RobotStatus;
+  using PubSub = wire::RobotStatusPubSubType;
+  static constexpr Topic kTopic = Topic::kStatus;
+};
+template <>
+struct WireOf<Observation> {
+  using Type = wire::Observation;
+  using PubSub = wire::ObservationPubSubType;
+  static constexpr Topic kTopic = Topic::kObservation;
+};
+template <>
+struct WireOf<TeamReport> {
+  using Type = wire::TeamReport;
+  using PubSub = wire::TeamReportPubSubType;
+  static constexpr Topic kTopic = Topic::kReport;
+};
+template <>
+struct WireOf<Action> {
+  using Type = wire::Action;
+  using PubSub = wire::ActionPubSubType;
+  static constexpr Topic kTopic = Topic::kAction;
+};
+template <>
+struct WireOf<WorldState> {
+  using Type = wire::WorldState;
+  using PubSub = wire::WorldStatePubSubType;
+  static constexpr Topic kTopic = Topic::kState;
+};
+template <>
+struct WireOf<RoundResult> {
+  using Type = wire::RoundResult;
+  using PubSub = wire::RoundResultPubSubType;
+  static constexpr Topic kTopic = Topic::kRound;
+};
+template <>
+struct WireOf<Control> {
+  using Type = wire::Control;
+  using PubSub = wire::ControlPubSubType;
+  static constexpr Topic kTopic = Topic::kControl;
+};
+template <>
+struct WireOf<HumanInput> {
+  using Type = wire::HumanInput;
+  using PubSub = wire::HumanInputPubSubType;
+  static constexpr Topic kTopic = Topic::kHuman;
+};
+
+bool per_robot(Topic t) { return t == Topic::kObservation || t == Topic::kReport || t == Topic::kAction; }
+
+template <class W, class T>
+std::optional<Reject> convert_in(const W& in, int32_t topic_id, T* out) {
+  if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
+                std::is_same_v<T, Action>) {
+    return from_wire(in, topic_id, out);
+  } else {
+    (void)topic_id;
+    return from_wire(in, out);
+  }
+}
+
+// The QoS profile (without _writer/_reader) of a topic kind.
+std::string profile_of(Topic t, const DdsOptions& o) {
+  if (per_robot(t)) return "per_cycle_" + o.profile;
+  return topic_kind_name(t);
+}
+
+std::shared_ptr<spdlog::logger> dds_logger() {
+  auto log = spdlog::get("dds");
+  if (!log) {
+    log = spdlog::default_logger()->clone("dds");
+    spdlog::register_logger(log);
+  }
+  return log;
+}
+
+Nanos steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+Duration_t to_duration(Nanos ns) {
+  ns = std::max<Nanos>(ns, 0);
+  return Duration_t(static_cast<int32_t>(ns / 1'000'000'000), static_cast<uint32_t>(ns % 1'000'000'000));
+}
+
+class SpinWaker;
+
+// One topic of this participant: its writer and reader, each made on first use.
+struct Endpoint {
+  Endpoint(Topic k, int32_t id) : kind(k), robot_id(id) {}
+  virtual ~Endpoint() = default;
+  /// Takes every available sample, validates it and delivers it.
+  virtual void drain() = 0;
+
+  Topic kind;
+  int32_t robot_id;
+  fdds::Topic* topic = nullptr;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DataReader* reader = nullptr;
+  std::unique_ptr<fdds::DataReaderListener> listener;  // dispatch = listener only
+  std::atomic<bool> pending{false};                     // set by the listener, cleared by spin
+};
+
+}  // namespace
+
+struct DdsBus::Impl final : FaultSink {
+  template <class T>
+  struct Typed final : Endpoint {
+    Typed(Impl* i, int32_t id) : Endpoint(WireOf<T>::kTopic, id), impl(i) {}
+    void drain() override { impl->drain(*this); }
+    Impl* impl;
+    Handler<T> handler;
+    typename WireOf<T>::Type in;   // preallocated: samples are taken into it, no allocation
+    typename WireOf<T>::Type out;  // preallocated: samples are converted into it to be written
+  };
+
+  // Wakes spin() in listener mode; runs on Fast DDS threads and only sets flags.
+  class Listener final : public fdds::DataReaderListener {
+   public:
+    Listener(Impl* impl, Endpoint* ep) : impl_(impl), ep_(ep) {}
+    void on_data_available(fdds::DataReader*) override {
+      try {
+        ep_->pending.store(true);
+        impl_->wake();
+      } catch (...) {
+        // Nothing may escape into Fast DDS; the next poll of spin() still sees `pending`.
+      }
+    }
+
+   private:
+    Impl* impl_;
+    Endpoint* ep_;
+  };
+
+  struct Timer {
+    Nanos due = 0;
+    TimerId id = 0;
+    std::function<void()> fire;
+  };
+
+  explicit Impl(const DdsOptions& o) : opt(o), faults(o.self_id), log(dds_logger()) {}
+  ~Impl() override { teardown(); }
+
+  void start();
+  void teardown();
+
+  template <class T>
+  Typed<T>& endpoint(int32_t id);
+  Endpoint& endpoint_of(Topic kind, int32_t id);
+  fdds::Topic* topic_for(Endpoint& ep, const std::string& type_name);
+  template <class T>
+  void make_writer(Typed<T>& ep);
+  void make_writer_of(Topic kind, Endpoint& ep);
+  template <class T>
+  void make_reader(Typed<T>& ep);
+
+  template <class T>
+  void publish(const T& msg, int32_t id);
+  template <class T>
+  void subscribe(int32_t id, Handler<T> handler);
+  template <class T>
+  void drain(Typed<T>& ep);
+  template <class T>
+  void handle(int32_t id, const T& msg);
+
+  void deliver(const Observation& m) override { handle(m.robot_id, m); }
+  void deliver(const TeamReport& m) override { handle(m.robot_id, m); }
+  void deliver(const Action& m) override { handle(m.robot_id, m); }
+  void deliver(const WorldState& m) override { handle(0, m); }
+  void lost(const Lost& l) override {
+    if (lost_handler) lost_handler(l);
+  }
+
+  void wake() {
+    {
+      std::lock_guard<std::mutex> lock(wake_mutex);
+      woken = true;
+    }
+    wake_cv.notify_one();
+  }
+  bool fire_one_due_timer();
+  Nanos next_timer_due() const;
+  void wait_and_drain(Nanos timeout);
+
+  DdsOptions opt;
+  ReceiveFaults faults;
+  Counters counters;
+  Handler<Lost> lost_handler;
+  std::shared_ptr<spdlog::logger> log;
+  uint64_t delivered = 0;
+
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::map<std::pair<int, int32_t>, std::unique_ptr<Endpoint>> endpoints;  // by (kind, robot id)
+
+  fdds::WaitSet waitset;
+  fdds::GuardCondition never;  // keeps the WaitSet non-empty before the first subscription
+  std::vector<std::pair<const fdds::Condition*, Endpoint*>> conditions;
+  fdds::ConditionSeq active;
+
+  std::mutex wake_mutex;
+  std::condition_variable wake_cv;
+  bool woken = false;
+
+  std::vector<Timer> timers;
+  TimerId next_timer = 1;
+};
+
+// ---- set-up and tear-down ----
+
+void DdsBus::Impl::start() {
+  const std::string bad = opt.check();
+  if (!bad.empty()) throw std::runtime_error(bad);
+  const std::string qos_path = qos_file_path(opt);
+  if (!std::ifstream(qos_path).good()) {
+    throw std::runtime_error("bus.qos_file: cannot read QoS profiles '" + qos_path + "'");
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory->load_XML_profiles_file(qos_path) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("bus.qos_file: '" + qos_path + "' is not a valid Fast DDS profiles file");
+  }
+
+  fdds::DomainParticipantQos pqos;
+  if (factory->get_participant_qos_from_profile("pursuit_participant", pqos) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("bus.qos_file: '" + qos_path + "' has no participant profile 'pursuit_participant'");
+  }
+  pqos.name("pursuit." + std::to_string(opt.self_id));
+  pqos.wire_protocol().participant_id = opt.participant_id;
+
+  // Transports are chosen here, not in XML, so one [bus] key switches them.
+  pqos.transport().use_builtin_transports = false;
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->maxInitialPeersRange = opt.peers_range;
+  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+  if (opt.transport != "udp") pqos.transport().user_transports.push_back(shm);
+  if (opt.transport != "shm") pqos.transport().user_transports.push_back(udp);
+
+  auto& builtin = pqos.wire_protocol().builtin;
+  if (opt.discovery == "peers") {
+    std::stringstream list(opt.peers);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+      frtps::Locator_t loc;
+      const std::size_t colon = item.find(':');
+      frtps::IPLocator::setIPv4(loc, item.substr(0, colon));
+      // Port 0: Fast DDS tries the well-known ports of participant ids 0..peers_range-1.
+      loc.port = colon == std::string::npos ? 0 : static_cast<uint32_t>(std::stoul(item.substr(colon + 1)));
+      builtin.initialPeersList.push_back(loc);
+    }
+  } else if (opt.discovery == "server") {
+    eprosima::fastdds::rtps::RemoteServerList_t servers;
+    if (!eprosima::fastdds::rtps::load_environment_server_info(opt.server, servers)) {
+      throw std::runtime_error("bus.server: cannot parse '" + opt.server + "' as IP:PORT");
+    }
+    builtin.discovery_config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
+    builtin.discovery_config.m_DiscoveryServers = servers;
+    // Fast DDS's 450 ms sync period makes the first match take about a second.
+    builtin.discovery_config.discoveryServer_client_syncperiod = to_duration(100 * kMillis);
+  }
+
+  // No participant listener: with the default mask it would swallow on_data_available (2.9 trap).
+  participant = factory->create_participant(static_cast<fdds::DomainId_t>(opt.domain), pqos, nullptr,
+                                            fdds::StatusMask::none());
+  if (participant == nullptr) {
+    throw std::runtime_error("Fast DDS refused a participant on domain " + std::to_string(opt.domain) +
+                             " (participant id " + std::to_string(opt.participant_id) +
+                             ", transport " + opt.transport + ")");
+  }
+  publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher == nullptr || subscriber == nullptr) {
+    throw std::runtime_error("Fast DDS refused a publisher or subscriber");
+  }
+  // Every profile must be there now, not at the first publish of a topic an hour later.
+  for (int k = 0; k < kTopicCount; ++k) {
+    const std::string p = profile_of(static_cast<Topic>(k), opt);
+    fdds::DataWriterQos wq;
+    fdds::DataReaderQos rq;
+    if (publisher->get_datawriter_qos_from_profile(p + "_writer", wq) != ReturnCode_t::RETCODE_OK ||
+        subscriber->get_datareader_qos_from_profile(p + "_reader", rq) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("bus.qos_file: '" + qos_path + "' lacks profile " + p + "_writer or " +
+                               p + "_reader");
+    }
+  }
+  auto reg = [this](auto* pubsub) {
+    fdds::TypeSupport type(pubsub);
+    if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("Fast DDS refused type " + type.get_type_name());
+    }
+  };
+  reg(new wire::ExperimentPubSubType());
+  reg(new wire::RobotStatusPubSubType());
+  reg(new wire::ObservationPubSubType());
+  reg(new wire::TeamReportPubSubType());
+  reg(new wire::ActionPubSubType());
+  reg(new wire::WorldStatePubSubType());
+  reg(new wire::RoundResultPubSubType());
+  reg(new wire::ControlPubSubType());
+  reg(new wire::HumanInputPubSubType());
+  waitset.attach_condition(never);
+  log->debug("participant {} on domain {} ({}, {}, data-sharing {}, {} discovery, {} dispatch)",
+             opt.self_id, opt.domain, opt.profile, opt.transport, opt.data_sharing ? "on" : "off",
+             opt.discovery, opt.dispatch);
+}
+
+void DdsBus::Impl::teardown() {
+  // Conditions belong to the readers: detach them before the readers go.
+  for (const auto& [cond, ep] : conditions) waitset.detach_condition(*cond);
+  conditions.clear();
+  waitset.detach_condition(never);
+  if (participant != nullptr) {
+    participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    participant = nullptr;
+  }
+  endpoints.clear();  // listeners last: no reader can call them any more
+}
+
+// ---- endpoints ----
+
+template <class T>
+DdsBus::Impl::Typed<T>& DdsBus::Impl::endpoint(int32_t id) {
+  const Topic kind = WireOf<T>::kTopic;
+  if (!per_robot(kind)) id = 0;
+  auto& slot = endpoints[{static_cast<int>(kind), id}];
+  if (!slot) {
+    auto ep = std::make_unique<Typed<T>>(this, id);
+    typename WireOf<T>::PubSub pubsub;
+    ep->topic = topic_for(*ep, pubsub.getName());
+    slot = std::move(ep);
+  }
+  return static_cast<Typed<T>&>(*slot);
+}
+
+Endpoint& DdsBus::Impl::endpoint_of(Topic kind, int32_t id) {
+  switch (kind) {
+    case Topic::kExperiment: return endpoint<Experiment>(id);
+    case Topic::kStatus: return endpoint<RobotStatus>(id);
+    case Topic::kObservation: return endpoint<Observation>(id);
+    case Topic::kReport: return endpoint<TeamReport>(id);
+    case Topic::kAction: return endpoint<Action>(id);
+    case Topic::kState: return endpoint<WorldState>(id);
+    case Topic::kRound: return endpoint<RoundResult>(id);
+    case Topic::kControl: return endpoint<Control>(id);
+    case Topic::kHuman: return endpoint<HumanInput>(id);
+  }
+  throw std::invalid_argument("unknown topic kind " + std::to_string(static_cast<int>(kind)));
+}
+
+fdds::Topic* DdsBus::Impl::topic_for(Endpoint& ep, const std::string& type_name) {
+  const std::string name = topic_name(ep.kind, ep.robot_id);
+  fdds::Topic* t = participant->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) throw std::runtime_error("Fast DDS refused topic " + name);
+  return t;
+}
+
+template <class T>
+void DdsBus::Impl::make_writer(Typed<T>& ep) {
+  if (ep.writer != nullptr) return;
+  fdds::DataWriterQos qos;
+  publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
+  if (!opt.data_sharing) qos.data_sharing().off();
+  ep.writer = publisher->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
+  if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
+}
+
+void DdsBus::Impl::make_writer_of(Topic kind, Endpoint& ep) {
+  switch (kind) {
+    case Topic::kExperiment: return make_writer(static_cast<Typed<Experiment>&>(ep));
+    case Topic::kStatus: return make_writer(static_cast<Typed<RobotStatus>&>(ep));
+    case Topic::kObservation: return make_writer(static_cast<Typed<Observation>&>(ep));
+    case Topic::kReport: return make_writer(static_cast<Typed<TeamReport>&>(ep));
+    case Topic::kAction: return make_writer(static_cast<Typed<Action>&>(ep));
+    case Topic::kState: return make_writer(static_cast<Typed<WorldState>&>(ep));
+    case Topic::kRound: return make_writer(static_cast<Typed<RoundResult>&>(ep));
+    case Topic::kControl: return make_writer(static_cast<Typed<Control>&>(ep));
+    case Topic::kHuman: return make_writer(static_cast<Typed<HumanInput>&>(ep));
+  }
+}
+
+template <class T>
+void DdsBus::Impl::make_reader(Typed<T>& ep) {
+  if (ep.reader != nullptr) return;
+  fdds::DataReaderQos qos;
+  subscriber->get_datareader_qos_from_profile(profile_of(ep.kind, opt) + "_reader", qos);
+  if (!opt.data_sharing) qos.data_sharing().off();
+  if (opt.dispatch == "listener") {
+    ep.listener = std::make_unique<Listener>(this, &ep);
+    ep.reader = subscriber->create_datareader(ep.topic, qos, ep.listener.get(),
+                                              fdds::StatusMask::data_available());
+  } else {
+    ep.reader = subscriber->create_datareader(ep.topic, qos, nullptr, fdds::StatusMask::none());
+  }
+  if (ep.reader == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + ep.topic->get_name());
+  if (opt.dispatch != "listener") {
+    fdds::StatusCondition& cond = ep.reader->get_statuscondition();
+    cond.set_enabled_statuses(fdds::StatusMask::data_available());
+    waitset.attach_condition(cond);
+    conditions.emplace_back(&cond, &ep);
+  } else {
+    ep.pending.store(true);  // samples may have come before the listener could see them
+  }
+}
+
+// ---- data path ----
+
+template <class T>
+void DdsBus::Impl::publish(const T& msg, int32_t id) {
+  Typed<T>& ep = endpoint<T>(id);
+  make_writer(ep);
+  if constexpr (std::is_same_v<T, Experiment>) {
+    const std::string bad = to_wire(msg, &ep.out);
+    if (!bad.empty()) {
+      log->error("not published: {}", bad);
+      return;
+    }
+  } else {
+    to_wire(msg, &ep.out);
+  }
+  if (ep.writer->write(&ep.out) != true) log->warn("write on {} failed", ep.topic->get_name());
+}
+
+template <class T>
+void DdsBus::Impl::subscribe(int32_t id, Handler<T> handler) {
+  Typed<T>& ep = endpoint<T>(id);
+  ep.handler = std::move(handler);
+  make_reader(ep);
+}
+
+template <class T>
+void DdsBus::Impl::drain(Typed<T>& ep) {
+  fdds::SampleInfo info;
+  while (ep.reader->take_next_sample(&ep.in, &info) == ReturnCode_t::RETCODE_OK) {
+    if (!info.valid_data) continue;  // a dispose or unregister notice, not a sample
+    T msg;
+    if (const std::optional<Reject> reason = convert_in(ep.in, ep.robot_id, &msg)) {
+      counters.reject(ep.kind, claimed_sender(ep.in), *reason);
+      continue;
+    }
+    if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
+                  std::is_same_v<T, Action> || std::is_same_v<T, WorldState>) {
+      faults.receive(msg, counters, *this);
+    } else {
+      handle(ep.robot_id, msg);
+    }
+  }
+}
+
+template <class T>
+void DdsBus::Impl::handle(int32_t id, const T& msg) {
+  auto it = endpoints.find({static_cast<int>(WireOf<T>::kTopic), per_robot(WireOf<T>::kTopic) ? id : 0});
+  if (it == endpoints.end()) return;
+  // A copy: the handler may subscribe again, replacing the function that is running.
+  const Handler<T> handler = static_cast<Typed<T>&>(*it->second).handler;
+  if (!handler) return;
+  delivered++;
+  handler(msg);
+}
+
+// ---- spin and timers ----
+
+bool DdsBus::Impl::fire_one_due_timer() {
+  if (timers.empty()) return false;
+  auto first = std::min_element(timers.begin(), timers.end(), [](const Timer& a, const Timer& b) {
+    return a.due != b.due ? a.due < b.due : a.id < b.id;
+  });
+  if (first->due > steady_ns()) return false;
+  std::function<void()> fire = std::move(first->fire);
+  timers.erase(first);
+  fire();
+  return true;
+}
+
+Nanos DdsBus::Impl::next_timer_due() const {
+  Nanos due = INT64_MAX;
+  for (const Timer& t : timers) due = std::min(due, t.due);
+  return due;
+}
+
+void DdsBus::Impl::wait_and_drain(Nanos timeout) {
+  if (opt.dispatch == "listener") {
+    {
+      std::unique_lock<std::mutex> lock(wake_mutex);
+      wake_cv.wait_for(lock, std::chrono::nanoseconds(timeout), [this] { return woken; });
+      woken = false;
+    }
+    for (auto& [key, ep] : endpoints) {
+      if (ep->reader != nullptr && ep->pending.exchange(false)) ep->drain();
+    }
+    return;
+  }
+  active.clear();
+  if (waitset.wait(active, to_duration(timeout)) != ReturnCode_t::RETCODE_OK) return;
+  for (const fdds::Condition* cond : active) {
+    for (const auto& [c, ep] : conditions) {
+      if (c == cond) ep->drain();
+    }
+  }
+}
+
+}  // namespace pursuit::bus
+
+namespace pursuit::bus {
+
+DdsBus::DdsBus(const DdsOptions& options) : impl_(std::make_unique<Impl>(options)) { impl_->start(); }
+DdsBus::~DdsBus() = default;
+
+int32_t DdsBus::self() const { return impl_->opt.self_id; }
+
+void DdsBus::publish(const Experiment& msg) { impl_->publish(msg, 0); }
+void DdsBus::publish(const RobotStatus& msg) { impl_->publish(msg, 0); }
+void DdsBus::publish(const Observation& msg) { impl_->publish(msg, msg.robot_id); }
+void DdsBus::publish(const TeamReport& msg) { impl_->publish(msg, msg.robot_id); }
+void DdsBus::publish(const Action& msg) { impl_->publish(msg, msg.robot_id); }
+void DdsBus::publish(const WorldState& msg) { impl_->publish(msg, 0); }
+void DdsBus::publish(const RoundResult& msg) { impl_->publish(msg, 0); }
+void DdsBus::publish(const Control& msg) { impl_->publish(msg, 0); }
+void DdsBus::publish(const HumanInput& msg) { impl_->publish(msg, 0); }
+
+void DdsBus::subscribe(Handler<Experiment> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::subscribe(Handler<RobotStatus> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::subscribe(int32_t id, Handler<Observation> h) { impl_->subscribe(id, std::move(h)); }
+void DdsBus::subscribe(int32_t id, Handler<TeamReport> h) { impl_->subscribe(id, std::move(h)); }
+void DdsBus::subscribe(int32_t id, Handler<Action> h) { impl_->subscribe(id, std::move(h)); }
+void DdsBus::subscribe(Handler<WorldState> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::subscribe(Handler<RoundResult> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::subscribe(Handler<Control> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::subscribe(Handler<HumanInput> h) { impl_->subscribe(0, std::move(h)); }
+void DdsBus::on_lost(Handler<Lost> h) { impl_->lost_handler = std::move(h); }
+
+int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
+  Endpoint& ep = impl_->endpoint_of(topic, per_robot(topic) ? robot_id : 0);
+  impl_->make_writer_of(topic, ep);
+  fdds::PublicationMatchedStatus status;
+  ep.writer->get_publication_matched_status(status);
+  // Our own reader on the topic matches too; it is not a remote one.
+  return std::max(0, status.current_count - (ep.reader != nullptr ? 1 : 0));
+}
+
+void DdsBus::set_faults(const FaultParams& faults) { impl_->faults.set(faults); }
+
+Nanos DdsBus::now() const { return steady_ns(); }
+
+TimerId DdsBus::set_timer(Nanos after, std::function<void()> fire) {
+  const TimerId id = impl_->next_timer++;
+  impl_->timers.push_back(Impl::Timer{steady_ns() + std::max<Nanos>(after, 0), id, std::move(fire)});
+  return id;
+}
+
+void DdsBus::cancel_timer(TimerId id) {
+  auto& timers = impl_->timers;
+  timers.erase(std::remove_if(timers.begin(), timers.end(), [id](const Impl::Timer& t) { return t.id == id; }),
+               timers.end());
+}
+
+Counters& DdsBus::counters() { return impl_->counters; }
+
+bool DdsBus::spin(const std::function<bool()>& done) {
+  Impl& im = *impl_;
+  while (true) {
+    if (stop_requested()) return false;
+    if (done()) return true;
+    if (im.fire_one_due_timer()) continue;
+    const Nanos until_timer = im.next_timer_due() - steady_ns();
+    im.wait_and_drain(std::clamp<Nanos>(until_timer, 0, kStopPoll));
+  }
+}
+
+uint64_t DdsBus::delivered() const { return impl_->delivered; }
+const DdsOptions& DdsBus::options() const { return impl_->opt; }
+
+}  // namespace pursuit::bus

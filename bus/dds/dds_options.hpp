@@ -1,0 +1,48 @@
+#pragma once
+// How a DdsBus joins the system: domain, QoS profile, transport, discovery. It is the [bus] section
+// of an experiment file (bus/params.hpp convention), plus two per-process fields the mains set.
+
+#include <cstdint>
+#include <string>
+
+namespace pursuit::bus {
+
+/// Options of one DdsBus (one DomainParticipant).
+struct DdsOptions {
+  int32_t domain = 0;                 // DDS domain id
+  std::string profile = "reliable";   // QoS of the per-cycle topics: reliable | best_effort
+  std::string transport = "default";  // default (shared memory + UDPv4) | udp | shm
+  bool data_sharing = true;           // Fast DDS data-sharing between processes of one host
+  std::string discovery = "multicast";  // multicast | peers | server
+  std::string peers;                  // discovery = peers: "IP[:port],IP[:port],..."
+  uint32_t peers_range = 16;          // participants tried per peer given without a port
+  std::string server;                 // discovery = server: "IP:PORT[;IP:PORT]" of `fastdds discovery`
+  std::string qos_file;               // QoS XML; empty = bus/qos/pursuit_qos.xml of the source tree
+  std::string dispatch = "waitset";   // how spin() learns of data: waitset | listener
+
+  // Per process, set by the main from its flags (not part of the shared [bus] section).
+  int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
+  int32_t participant_id = -1;  // Fast DDS participant id (fixes its ports); -1 = first free
+
+  /// The [bus] keys (bus/params.hpp convention).
+  template <class V>
+  void visit(V& v) {
+    v("domain", domain, "DDS domain id (pick one per experiment on a shared network)", 0, 232);
+    v("profile", profile, "QoS of per-cycle topics: reliable | best_effort");
+    v("transport", transport, "default (shared memory + UDPv4) | udp | shm");
+    v("data_sharing", data_sharing, "Fast DDS data-sharing between processes on one host");
+    v("discovery", discovery, "multicast | peers (bus.peers) | server (bus.server)");
+    v("peers", peers, "discovery = peers: comma-separated IP[:port] initial peers");
+    v("peers_range", peers_range, "participants tried on a peer given without a port", 1, 120);
+    v("server", server, "discovery = server: IP:PORT of a `fastdds discovery` server");
+    v("qos_file", qos_file, "QoS profiles XML; empty = the build's bus/qos/pursuit_qos.xml");
+    v("dispatch", dispatch, "how spin() learns of data: waitset | listener");
+  }
+  /// "" if the options are consistent, else a one-line message naming the key.
+  std::string check() const;
+};
+
+/// The QoS file a DdsBus loads for `options` (resolves the empty default).
+std::string qos_file_path(const DdsOptions& options);
+
+}  // namespace pursuit::bus
