@@ -1,0 +1,275 @@
+#include "agents/q_table_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+namespace pursuit::agents {
+namespace {
+
+constexpr char kMagic[8] = {'P', 'U', 'R', 'S', 'U', 'I', 'T', 'Q'};
+constexpr uint64_t kFnvOffset = 0xcbf29ce484222325ULL;
+constexpr uint64_t kFnvPrime = 0x100000001b3ULL;
+
+uint64_t fnv1a(uint64_t h, const unsigned char* p, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= kFnvPrime;
+  }
+  return h;
+}
+
+void put_u32(unsigned char* p, uint32_t v) {
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
+}
+void put_u64(unsigned char* p, uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
+}
+uint32_t get_u32(const unsigned char* p) {
+  uint32_t v = 0;
+  for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(p[i]) << (8 * i);
+  return v;
+}
+uint64_t get_u64(const unsigned char* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
+  return v;
+}
+
+std::string sys_error(const std::string& path, const char* what) {
+  return path + ": " + what + ": " + std::strerror(errno);
+}
+
+std::string hex(uint64_t v) {
+  std::ostringstream out;
+  out << "0x" << std::hex << v;
+  return out.str();
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+std::string dir_of(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  if (slash == std::string::npos) return ".";
+  if (slash == 0) return "/";
+  return path.substr(0, slash);
+}
+
+// Writes all of `data` or reports why not.
+bool write_all(int fd, const unsigned char* data, std::size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    data += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+std::string make_dirs(const std::string& dir) {
+  if (dir.empty() || exists(dir)) return "";
+  const std::string parent = dir_of(dir);
+  if (parent != dir) {
+    const std::string err = make_dirs(parent);
+    if (!err.empty()) return err;
+  }
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) return sys_error(dir, "cannot create folder");
+  return "";
+}
+
+}  // namespace
+
+std::string qtable_path(const std::string& dir, int32_t robot_id) {
+  return dir + "/chaser-" + std::to_string(robot_id) + ".qtable";
+}
+
+std::string qtable_temp_path(const std::string& path) { return path + ".tmp"; }
+
+std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature, uint64_t seed) {
+  const std::vector<double>& values = table.values();
+  std::vector<unsigned char> bytes(kQTableHeaderBytes + values.size() * 8);
+  unsigned char* h = bytes.data();
+  std::memcpy(h, kMagic, 8);
+  put_u32(h + 8, kQTableFormatVersion);
+  put_u32(h + 12, table.actions());
+  put_u32(h + 16, table.states());
+  put_u32(h + 20, table.rounds_trained());
+  put_u64(h + 24, signature);
+  put_u64(h + 32, seed);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    uint64_t bits = 0;
+    std::memcpy(&bits, &values[i], 8);
+    put_u64(h + kQTableHeaderBytes + 8 * i, bits);
+  }
+  uint64_t sum = fnv1a(kFnvOffset, h, 40);
+  sum = fnv1a(sum, h + kQTableHeaderBytes, bytes.size() - kQTableHeaderBytes);
+  put_u64(h + 40, sum);
+
+  const std::string temp = qtable_temp_path(path);
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return sys_error(temp, "cannot create");
+  if (!write_all(fd, bytes.data(), bytes.size())) {
+    const std::string err = sys_error(temp, "cannot write");
+    ::close(fd);
+    ::unlink(temp.c_str());
+    return err;
+  }
+  if (::fsync(fd) != 0) {
+    const std::string err = sys_error(temp, "cannot fsync");
+    ::close(fd);
+    ::unlink(temp.c_str());
+    return err;
+  }
+  if (::close(fd) != 0) {
+    const std::string err = sys_error(temp, "cannot close");
+    ::unlink(temp.c_str());
+    return err;
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string err = sys_error(path, "cannot rename temp file over");
+    ::unlink(temp.c_str());
+    return err;
+  }
+  // The rename is durable only once the folder's entry is on disk.
+  const std::string dir = dir_of(path);
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) return sys_error(dir, "cannot open folder to fsync");
+  const bool synced = ::fsync(dfd) == 0;
+  const std::string err = synced ? "" : sys_error(dir, "cannot fsync folder");
+  ::close(dfd);
+  return err;
+}
+
+std::string load_qtable(const std::string& path, const QTableShape& expected, QTable* table,
+                        QTableFileInfo* info) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return sys_error(path, "cannot open Q-table");
+  std::vector<unsigned char> bytes;
+  unsigned char chunk[65536];
+  for (;;) {
+    const ssize_t r = ::read(fd, chunk, sizeof chunk);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      const std::string err = sys_error(path, "cannot read Q-table");
+      ::close(fd);
+      return err;
+    }
+    if (r == 0) break;
+    bytes.insert(bytes.end(), chunk, chunk + r);
+  }
+  ::close(fd);
+
+  const std::string where = path + ": ";
+  if (bytes.empty()) return where + "empty Q-table file";
+  if (bytes.size() < kQTableHeaderBytes) {
+    return where + "truncated Q-table header (" + std::to_string(bytes.size()) + " bytes, need " +
+           std::to_string(kQTableHeaderBytes) + ")";
+  }
+  const unsigned char* h = bytes.data();
+  if (std::memcmp(h, kMagic, 8) != 0) return where + "not a Q-table file (bad magic)";
+  QTableFileInfo head;
+  head.version = get_u32(h + 8);
+  head.action_count = get_u32(h + 12);
+  head.state_count = get_u32(h + 16);
+  head.rounds_trained = get_u32(h + 20);
+  head.signature = get_u64(h + 24);
+  head.seed = get_u64(h + 32);
+  head.checksum = get_u64(h + 40);
+  if (info) *info = head;
+  if (head.version != kQTableFormatVersion) {
+    return where + "Q-table format version " + std::to_string(head.version) + ", this build reads " +
+           std::to_string(kQTableFormatVersion);
+  }
+  const uint64_t cells = static_cast<uint64_t>(head.action_count) * head.state_count;
+  const uint64_t want = kQTableHeaderBytes + cells * 8;
+  if (bytes.size() != want) {
+    return where + (bytes.size() < want ? "truncated Q-table (" : "Q-table has trailing bytes (") +
+           std::to_string(bytes.size()) + " bytes, header says " + std::to_string(want) + ")";
+  }
+  uint64_t sum = fnv1a(kFnvOffset, h, 40);
+  sum = fnv1a(sum, h + kQTableHeaderBytes, bytes.size() - kQTableHeaderBytes);
+  if (sum != head.checksum) {
+    return where + "Q-table checksum mismatch (file corrupted: " + hex(sum) + " != " +
+           hex(head.checksum) + ")";
+  }
+  if (head.action_count != expected.actions) {
+    return where + "Q-table has " + std::to_string(head.action_count) + " actions, this chaser has " +
+           std::to_string(expected.actions) + " (chaser.advanced differs?)";
+  }
+  if (head.state_count != expected.states) {
+    return where + "Q-table has " + std::to_string(head.state_count) + " states, this chaser has " +
+           std::to_string(expected.states) + " (the state grid changed)";
+  }
+  if (head.signature != expected.signature) {
+    return where + "Q-table state-space signature " + hex(head.signature) + " != this chaser's " +
+           hex(expected.signature) + " (the state grid changed)";
+  }
+  QTable loaded(head.state_count, head.action_count);
+  std::vector<double>& values = loaded.values();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const uint64_t bits = get_u64(h + kQTableHeaderBytes + 8 * i);
+    std::memcpy(&values[i], &bits, 8);
+  }
+  loaded.set_rounds_trained(head.rounds_trained);
+  *table = std::move(loaded);
+  return "";
+}
+
+std::string backup_qtable(const std::string& path, std::string* backup) {
+  for (int n = 1; n < 1000000; ++n) {
+    const std::string name = path + ".bak-" + std::to_string(n);
+    if (exists(name)) continue;
+    if (::rename(path.c_str(), name.c_str()) != 0) return sys_error(path, "cannot back up Q-table");
+    if (backup) *backup = name;
+    return "";
+  }
+  return path + ": cannot back up Q-table: no free .bak-<n> name";
+}
+
+std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64_t seed,
+                              double init_scale, QTable* table) const {
+  auto start_new = [&] {
+    QTable fresh_table(shape.states, shape.actions);
+    fresh_table.randomize(seed, robot_id, init_scale);
+    *table = std::move(fresh_table);
+  };
+  if (dir_.empty()) {
+    start_new();
+    return "";
+  }
+  const std::string err = make_dirs(dir_);
+  if (!err.empty()) return err;
+  const std::string path = qtable_path(dir_, robot_id);
+  if (!exists(path)) {
+    start_new();
+    return "";
+  }
+  if (fresh_) {
+    const std::string backup_err = backup_qtable(path, nullptr);
+    if (!backup_err.empty()) return backup_err;
+    start_new();
+    return "";
+  }
+  return load_qtable(path, shape, table);
+}
+
+std::string QTableStore::save(int32_t robot_id, const QTable& table, uint64_t signature,
+                              uint64_t seed) const {
+  if (dir_.empty()) return "";
+  const std::string err = make_dirs(dir_);
+  if (!err.empty()) return err;
+  return save_qtable(qtable_path(dir_, robot_id), table, signature, seed);
+}
+
+}  // namespace pursuit::agents

@@ -1,0 +1,228 @@
+#include "agents/q_table_file.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace pursuit::agents {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<char> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const std::string& path, const std::vector<char>& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// A fresh folder per test, removed afterwards.
+class QTableFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = (fs::temp_directory_path() /
+            ("pursuit-qtable-" + std::to_string(::getpid()) + "-" + std::to_string(rd())))
+               .string();
+    fs::create_directories(dir_);
+    table_ = QTable(20, 9);
+    table_.randomize(11, 1, 0.5);
+    table_.at(3, 4) = -1.25e-7;
+    table_.set_rounds_trained(1234);
+    path_ = qtable_path(dir_, 1);
+    ASSERT_EQ(save_qtable(path_, table_, kSignature, 99), "");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Loads path_ with a wrong table shape or a damaged file; checks the error and the file.
+  void expect_load_error(const QTableShape& shape, const std::string& reason) {
+    const std::vector<char> before = read_bytes(path_);
+    QTable out(1, 1);
+    out.at(0, 0) = 42.0;
+    const std::string err = load_qtable(path_, shape, &out);
+    EXPECT_NE(err.find(path_), std::string::npos) << err;
+    EXPECT_NE(err.find(reason), std::string::npos) << err;
+    EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+    EXPECT_EQ(read_bytes(path_), before);  // a failed load never touches the file
+    EXPECT_EQ(out.states(), 1u);           // nor the table
+    EXPECT_EQ(out.at(0, 0), 42.0);
+  }
+
+  static constexpr uint64_t kSignature = 0x1234abcd5678ef00ULL;
+  const QTableShape shape_{kSignature, 9, 20};
+  std::string dir_;
+  std::string path_;
+  QTable table_;
+};
+
+TEST_F(QTableFileTest, RoundTripKeepsEveryBitAndHeader) {
+  QTable out;
+  QTableFileInfo info;
+  ASSERT_EQ(load_qtable(path_, shape_, &out, &info), "");
+  EXPECT_EQ(out.values(), table_.values());
+  EXPECT_EQ(out.rounds_trained(), 1234u);
+  EXPECT_EQ(info.version, kQTableFormatVersion);
+  EXPECT_EQ(info.signature, kSignature);
+  EXPECT_EQ(info.seed, 99u);
+  EXPECT_EQ(info.action_count, 9u);
+  EXPECT_EQ(info.state_count, 20u);
+  EXPECT_EQ(fs::file_size(path_), kQTableHeaderBytes + 20u * 9u * 8u);
+  EXPECT_FALSE(fs::exists(qtable_temp_path(path_)));
+  EXPECT_EQ(path_, dir_ + "/chaser-1.qtable");
+}
+
+TEST_F(QTableFileTest, BodyIsLittleEndianDoubles) {
+  const std::vector<char> bytes = read_bytes(path_);
+  double first = 0.0;
+  uint64_t bits = 0;
+  for (int i = 0; i < 8; ++i) {
+    bits |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[kQTableHeaderBytes + i])) << (8 * i);
+  }
+  std::memcpy(&first, &bits, 8);
+  EXPECT_EQ(first, table_.at(0, 0));
+  EXPECT_EQ(std::string(bytes.data(), 8), "PURSUITQ");
+}
+
+TEST_F(QTableFileTest, TruncatedFileIsAnError) {
+  std::vector<char> bytes = read_bytes(path_);
+  bytes.resize(bytes.size() - 5);
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "truncated");
+  bytes.resize(20);
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "truncated");
+}
+
+TEST_F(QTableFileTest, EmptyFileIsAnError) {
+  write_bytes(path_, {});
+  expect_load_error(shape_, "empty");
+}
+
+TEST_F(QTableFileTest, FlippedByteIsAChecksumError) {
+  std::vector<char> bytes = read_bytes(path_);
+  bytes[kQTableHeaderBytes + 77] = static_cast<char>(bytes[kQTableHeaderBytes + 77] ^ 0x10);
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "checksum");
+}
+
+TEST_F(QTableFileTest, FlippedHeaderByteIsAChecksumError) {
+  std::vector<char> bytes = read_bytes(path_);
+  bytes[20] = static_cast<char>(bytes[20] ^ 0x01);  // rounds trained
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "checksum");
+}
+
+TEST_F(QTableFileTest, WrongMagicIsAnError) {
+  std::vector<char> bytes = read_bytes(path_);
+  bytes[0] = 'X';
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "magic");
+}
+
+TEST_F(QTableFileTest, WrongVersionIsAnError) {
+  std::vector<char> bytes = read_bytes(path_);
+  bytes[8] = 7;
+  write_bytes(path_, bytes);
+  expect_load_error(shape_, "version 7");
+}
+
+TEST_F(QTableFileTest, WrongSignatureIsAnError) {
+  expect_load_error({kSignature ^ 1, 9, 20}, "signature");
+}
+
+TEST_F(QTableFileTest, WrongActionCountIsAnError) {
+  expect_load_error({kSignature, 7, 20}, "9 actions");
+}
+
+TEST_F(QTableFileTest, WrongStateCountIsAnError) {
+  expect_load_error({kSignature, 9, 21}, "20 states");
+}
+
+TEST_F(QTableFileTest, MissingFileIsAnErrorNamingIt) {
+  QTable out;
+  const std::string err = load_qtable(dir_ + "/chaser-9.qtable", shape_, &out);
+  EXPECT_NE(err.find("chaser-9.qtable"), std::string::npos) << err;
+}
+
+TEST_F(QTableFileTest, CrashBetweenWriteAndRenameLeavesTheOldTable) {
+  // A save that died after writing its temp file: a half-written temp, never renamed.
+  const std::vector<char> half(100, '\x5a');
+  write_bytes(qtable_temp_path(path_), half);
+  QTable out;
+  ASSERT_EQ(load_qtable(path_, shape_, &out), "");
+  EXPECT_EQ(out.values(), table_.values());
+  // And the next save replaces the stale temp file.
+  table_.at(0, 0) = 5.0;
+  ASSERT_EQ(save_qtable(path_, table_, kSignature, 99), "");
+  ASSERT_EQ(load_qtable(path_, shape_, &out), "");
+  EXPECT_EQ(out.at(0, 0), 5.0);
+  EXPECT_FALSE(fs::exists(qtable_temp_path(path_)));
+}
+
+TEST_F(QTableFileTest, SaveIntoAMissingFolderIsAnError) {
+  const std::string err = save_qtable(dir_ + "/no/such/chaser-1.qtable", table_, kSignature, 1);
+  EXPECT_NE(err.find("no/such"), std::string::npos) << err;
+}
+
+TEST_F(QTableFileTest, StoreLoadsAnExistingTable) {
+  const QTableStore store(dir_, false);
+  QTable out;
+  ASSERT_EQ(store.open(1, shape_, 5, 0.01, &out), "");
+  EXPECT_EQ(out.values(), table_.values());
+  EXPECT_EQ(out.rounds_trained(), 1234u);
+}
+
+TEST_F(QTableFileTest, StoreStartsNewWhenNoFile) {
+  const QTableStore store(dir_ + "/sub", false);
+  QTable out;
+  ASSERT_EQ(store.open(2, shape_, 5, 0.01, &out), "");
+  QTable expected(20, 9);
+  expected.randomize(5, 2, 0.01);
+  EXPECT_EQ(out.values(), expected.values());
+  EXPECT_EQ(out.rounds_trained(), 0u);
+  ASSERT_EQ(store.save(2, out, kSignature, 5), "");
+  EXPECT_TRUE(fs::exists(dir_ + "/sub/chaser-2.qtable"));
+}
+
+TEST_F(QTableFileTest, StoreFreshBacksUpAndNeverDeletes) {
+  const QTableStore store(dir_, true);
+  const std::vector<char> original = read_bytes(path_);
+  QTable out;
+  ASSERT_EQ(store.open(1, shape_, 5, 0.01, &out), "");
+  EXPECT_EQ(out.rounds_trained(), 0u);
+  EXPECT_FALSE(fs::exists(path_));
+  EXPECT_EQ(read_bytes(path_ + ".bak-1"), original);
+  ASSERT_EQ(store.save(1, out, kSignature, 5), "");
+  ASSERT_EQ(store.open(1, shape_, 5, 0.01, &out), "");
+  EXPECT_TRUE(fs::exists(path_ + ".bak-2"));
+  EXPECT_EQ(read_bytes(path_ + ".bak-1"), original);
+}
+
+TEST_F(QTableFileTest, StoreReportsABadTable) {
+  write_bytes(path_, {'x'});
+  const QTableStore store(dir_, false);
+  QTable out;
+  const std::string err = store.open(1, shape_, 5, 0.01, &out);
+  EXPECT_NE(err.find(path_), std::string::npos) << err;
+}
+
+TEST_F(QTableFileTest, StoreWithoutFolderKeepsTablesInMemory) {
+  const QTableStore store("", false);
+  QTable out;
+  ASSERT_EQ(store.open(1, shape_, 5, 0.01, &out), "");
+  EXPECT_EQ(out.states(), 20u);
+  EXPECT_EQ(store.save(1, out, kSignature, 5), "");
+}
+
+}  // namespace
+}  // namespace pursuit::agents
