@@ -1,0 +1,85 @@
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <ctime>
+
+#include "bus/random.hpp"
+#include "world/world.hpp"
+
+namespace pursuit::world {
+namespace {
+
+// 10,000 cycles of seeded random moves over rounds that restart on capture or max_cycles; returns
+// the hash of every cycle's state folded together.
+uint64_t run_cycles(const WorldParams& p, uint64_t seed, int cycles) {
+  WorldState s;
+  uint32_t round = 1;
+  if (!start_round(p, s, round, training_start_rng(seed, round))) return 0;
+  bus::Rng rng(seed);
+  uint64_t folded = 0;
+  bus::Observation obs;
+  for (int t = 0; t < cycles; ++t) {
+    for (int i = 0; i < s.robot_count; ++i) build_observation(p, s, i, {}, &obs);
+    Moves moves{};
+    for (int i = 0; i < s.robot_count; ++i) {
+      moves[i].move = static_cast<bus::Move>(rng.below(bus::kMoveCount));
+      moves[i].turn = rng.uniform(-1.0, 1.0);
+    }
+    const StepEvents ev = step(p, s, moves);
+    folded = bus::mix64(folded ^ state_hash(s));
+    if (ev.round_over) {
+      round++;
+      if (!start_round(p, s, round, training_start_rng(seed, round))) return 0;
+    }
+  }
+  return folded;
+}
+
+WorldParams hash_params() {
+  WorldParams p;
+  p.max_cycles = 300;
+  p.obstacles = {{250, 250, 100, 100}};
+  return p;
+}
+
+TEST(DeterminismTest, TenThousandCyclesGiveTheKnownHash) {
+  const uint64_t h = run_cycles(hash_params(), 20240601, 10000);
+  // The one value: a change here means the world's physics or sampling changed (on purpose or not).
+  EXPECT_EQ(h, 0x7bcc24592d0d5622ull) << std::hex << "0x" << h;
+}
+
+TEST(DeterminismTest, SameSeedSameHashDifferentSeedDifferentHash) {
+  const WorldParams p = hash_params();
+  EXPECT_EQ(run_cycles(p, 1, 2000), run_cycles(p, 1, 2000));
+  EXPECT_NE(run_cycles(p, 1, 2000), run_cycles(p, 2, 2000));
+}
+
+TEST(WorldPerfTest, StepAndSenseFourRobotsWellUnderAMicrosecond) {
+#if !defined(NDEBUG) || defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "timing is only meaningful in an optimised build without sanitizers";
+#endif
+  const WorldParams p;
+  WorldState s;
+  ASSERT_TRUE(start_round(p, s, 1, training_start_rng(9, 1)));
+  bus::Rng rng(9);
+  bus::Observation obs;
+  constexpr int kCycles = 200000;
+  uint32_t round = 1;
+  // Process CPU time, so that other jobs on a shared machine do not count against the world.
+  const std::clock_t t0 = std::clock();
+  for (int t = 0; t < kCycles; ++t) {
+    for (int i = 0; i < s.robot_count; ++i) build_observation(p, s, i, {}, &obs);
+    Moves moves{};
+    for (int i = 0; i < s.robot_count; ++i) moves[i].move = static_cast<bus::Move>(rng.below(7));
+    if (step(p, s, moves).round_over) {
+      round++;
+      start_round(p, s, round, training_start_rng(9, round));
+    }
+  }
+  const double ns = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC * 1e9 / kCycles;
+  std::printf("world step + 4 observations: %.0f ns per cycle\n", ns);
+  EXPECT_LT(ns, 1000.0);
+}
+
+}  // namespace
+}  // namespace pursuit::world
