@@ -1,0 +1,38 @@
+#pragma once
+// Scenario builders for the escapee and cooperation tests: observations made from global poses
+// with a simple model of the paper's view fields, and synthetic teammate tracks.
+
+#include <cstdint>
+#include <vector>
+
+#include "bus/geometry.hpp"
+#include "bus/messages.hpp"
+
+namespace pursuit::coop_test {
+
+/// The paper's view fields: a far-field fan of +-half_angle out to far_range, a near-field circle.
+struct ViewFields {
+  double far_range = 200.0;
+  double far_half_angle = bus::kPi / 4.0;
+  double near_range = 50.0;
+};
+
+/// The escapee's observation at `escapee` with the chasers at `chasers` (ids 1..n): only chasers
+/// inside its far or near field become percepts. Walls are far away unless the caller sets them.
+bus::Observation escapee_observation(const bus::Pose& escapee, const std::vector<bus::Pose>& chasers,
+                                     const ViewFields& fields = {}, uint32_t round = 1,
+                                     uint32_t cycle = 0, uint64_t experiment_id = 0);
+
+/// One reported sample of a synthetic teammate track.
+struct TrackPoint {
+  uint32_t cycle = 0;
+  bus::Pose pose;
+  double speed = 0.0;
+};
+
+/// A track moved as the world moves a robot: each cycle turn by `turn`, then go `speed` along the
+/// new heading. Returns cycles 0..cycles-1 starting at `start`.
+std::vector<TrackPoint> ctrv_track(const bus::Pose& start, double speed, double turn,
+                                   uint32_t cycles);
+
+}  // namespace pursuit::coop_test
