@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bus/random.hpp"
 #include "tests/support/coop_scenarios.hpp"
 
 namespace pursuit::agents {
@@ -53,12 +54,12 @@ TEST(TeammateForecastTest, StraightTrackIsPredictedWithinBounds) {
   for (uint32_t c = 0; c < 40; ++c) {
     if (c >= 3) {
       // One step ahead, after a short warm-up.
-      EXPECT_LT(position_error(f.predict(c), track[c].pose), 0.01) << "cycle " << c;
+      EXPECT_LT(position_error(f.predict(c), track[c].pose), 1e-3) << "cycle " << c;
     }
     ASSERT_TRUE(f.update(c, track[c].pose, track[c].speed));
   }
   // Twenty cycles ahead without any report.
-  EXPECT_LT(position_error(f.predict(59), track[59].pose), 0.1);
+  EXPECT_LT(position_error(f.predict(59), track[59].pose), 1e-2);
   EXPECT_NEAR(f.expected_speed(), 2.5, 0.01);
   EXPECT_NEAR(f.turn_rate(), 0.0, 0.01);
   EXPECT_NEAR(f.expected_heading(39), 0.3, 0.01);
@@ -77,7 +78,7 @@ TEST(TeammateForecastTest, TurningTrackIsPredictedWithinBounds) {
   TeammateForecast f(params);
   for (uint32_t c = 0; c < 100; ++c) {
     if (c >= 10) {
-      EXPECT_LT(position_error(f.predict(c), track[c].pose), 0.05) << "cycle " << c;
+      EXPECT_LT(position_error(f.predict(c), track[c].pose), 1e-3) << "cycle " << c;
     }
     ASSERT_TRUE(f.update(c, track[c].pose, track[c].speed));
   }
@@ -85,11 +86,12 @@ TEST(TeammateForecastTest, TurningTrackIsPredictedWithinBounds) {
   EXPECT_NEAR(bus::wrap_angle(f.expected_heading(99) - track[99].pose.heading), 0.12, 0.01);
   // Five cycles ahead: the forecast follows the arc; a straight-line guess would miss by metres.
   const double arc_error = position_error(f.predict(104), track[104].pose);
-  EXPECT_LT(arc_error, 0.2);
+  EXPECT_LT(arc_error, 0.01);
   const double straight_guess_error =
       position_error({track[99].pose.x + 5 * 3.0 * std::cos(track[99].pose.heading),
                       track[99].pose.y + 5 * 3.0 * std::sin(track[99].pose.heading), 0.0},
                      track[104].pose);
+  EXPECT_GT(straight_guess_error, 1.0);
   EXPECT_GT(straight_guess_error, 10.0 * arc_error);
 }
 
@@ -103,7 +105,8 @@ TEST(TeammateForecastTest, DampedTurnStaysCloseOnATurningTrack) {
     if (c >= 10) late.add(position_error(f.predict(c), track[c].pose));
     ASSERT_TRUE(f.update(c, track[c].pose, track[c].speed));
   }
-  EXPECT_LT(late.max, 0.2);
+  // Measured: about 0.07 (the fading turn rate undershoots a steady turn by design).
+  EXPECT_LT(late.max, 0.1);
 }
 
 TEST(TeammateForecastTest, MissingReportsArePredicted) {
@@ -123,6 +126,43 @@ TEST(TeammateForecastTest, MissingReportsArePredicted) {
   EXPECT_EQ(f.gap_error_stats().count, 1u);
   EXPECT_LT(f.gap_error_stats().max, 0.2);
   EXPECT_LT(position_error(f.predict(26), track[26].pose), 0.05);
+}
+
+TEST(TeammateForecastTest, ChaserLikeTrackWithLostReportsBeatsHoldingTheLastReport) {
+  // A chaser's motion: simple actions (forward, turn in place, steer) held for 1..6 cycles; the
+  // reports of two cycles in five are lost. Measured with the defaults: mean forecast error 0.26
+  // against 1.42 for "the teammate is still where it last reported".
+  bus::Rng rng(99);
+  bus::Pose truth{0.0, 0.0, 0.0};
+  double speed = 0.0;
+  double turn = 0.0;
+  uint32_t hold = 0;
+  TeammateForecast f;
+  bus::Pose last_report;
+  ForecastErrorStats forecast;
+  ForecastErrorStats naive;
+  for (uint32_t c = 0; c < 2000; ++c) {
+    if (hold == 0) {
+      const uint32_t action = rng.below(4);
+      hold = 1 + rng.below(6);
+      speed = action == 0 || action == 3 ? 2.0 : 0.0;
+      turn = action == 1 ? 0.3 : action == 2 ? -0.3 : action == 3 ? 0.1 : 0.0;
+    }
+    if (c % 5 >= 3 && f.has_track()) {
+      forecast.add(position_error(f.predict(c), truth));
+      naive.add(position_error(last_report, truth));
+    } else {
+      ASSERT_TRUE(f.update(c, truth, speed));
+      last_report = truth;
+    }
+    truth.heading = bus::wrap_angle(truth.heading + turn);
+    truth.x += speed * std::cos(truth.heading);
+    truth.y += speed * std::sin(truth.heading);
+    hold--;
+  }
+  EXPECT_LT(forecast.mean(), 0.35);
+  EXPECT_LT(forecast.mean(), 0.3 * naive.mean());
+  EXPECT_EQ(f.gap_error_stats().count, 399u);  // every report after a loss
 }
 
 TEST(TeammateForecastTest, BackwardMotionIsPredicted) {
