@@ -15,7 +15,7 @@ struct EscapeeParams {
   std::string strategy = "back";      // initial strategy: back, random, human (the world applies it)
   double random_turn = 0.5;           // RandomAI: max heading change per cycle
   double back_jitter = 0.05;          // BackAI: uniform noise on the flee heading, +-
-  double wall_margin = 20.0;          // BackAI slides along / RandomAI turns from a wall this close
+  double wall_margin = 30.0;          // BackAI slides along / RandomAI turns from a wall this close
   uint32_t human_timeout_cycles = 10;  // HumanControl: input older than this many cycles means stop
   double human_turn = 0.5;            // HumanControl: steering turn for up+left / up+right
   uint32_t ready_poll_ms = 20;        // EscapeeNode: poll period of the start-up hand-shake
