@@ -2,6 +2,7 @@
 //   --mode echo  answers every sample with a marked copy (see below), prints "ready" once every
 //                answer writer has matched a remote reader, and runs until SIGTERM/SIGINT or
 //                --seconds pass;
+//   --mode idle  subscribes and publishes like echo, prints "ready" at once, runs until a signal;
 //   --mode ping  sends --count actions on pursuit/action/2 and waits for each answer on
 //                pursuit/action/3 (an echo probe answers), then prints round trips/s as JSON.
 // The mark: per-robot samples of robot 2 come back as robot 3; shared samples whose marker field
@@ -134,6 +135,17 @@ int run_echo(DdsBus& bus, const Args& a) {
   return 0;
 }
 
+// Readers and a writer of its own, no peer needed: for the clean-exit test.
+int run_idle(DdsBus& bus, const Args& a) {
+  subscribe_echo(bus);
+  bus.publish(Experiment{1, "idle"});
+  std::printf("ready %d\n", static_cast<int>(getpid()));
+  std::fflush(stdout);
+  const Nanos end = bus.now() + static_cast<Nanos>(a.seconds * 1e9);
+  bus.spin([&] { return bus.now() > end; });
+  return 0;
+}
+
 int run_ping(DdsBus& bus, const Args& a) {
   uint32_t answered = 0;
   bool got = false;
@@ -197,7 +209,7 @@ int main(int argc, char** argv) {
     sa.sa_handler = on_signal;
     sigaction(SIGTERM, &sa, nullptr);
     sigaction(SIGINT, &sa, nullptr);
-    const int rc = a.mode == "ping" ? run_ping(bus, a) : run_echo(bus, a);
+    const int rc = a.mode == "ping" ? run_ping(bus, a) : a.mode == "idle" ? run_idle(bus, a) : run_echo(bus, a);
     g_bus.store(nullptr);
     return rc;
   } catch (const std::exception& e) {

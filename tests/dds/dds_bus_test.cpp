@@ -1,0 +1,193 @@
+// DdsBus in one process (two participants): options and QoS file errors, rejected samples,
+// faults over real DDS, timers, request_stop, matched readers.
+#include "bus/dds/dds_bus.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include "tests/dds/samples.hpp"
+
+namespace pursuit::bus {
+namespace {
+
+using namespace testing;
+
+DdsOptions options(int domain, int32_t self) {
+  DdsOptions o;
+  o.domain = domain;
+  o.self_id = self;
+  return o;
+}
+
+// Spins `bus` until `cond` holds or `ms` pass; returns cond().
+bool spin_until(DdsBus& bus, const std::function<bool()>& cond, int ms = 5000) {
+  const Nanos end = bus.now() + ms * kMillis;
+  bus.spin([&] { return cond() || bus.now() > end; });
+  return cond();
+}
+
+std::string error_of(const DdsOptions& o) {
+  try {
+    DdsBus bus(o);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DdsBusTest, BadOptionsAreAnErrorNamingTheKey) {
+  DdsOptions o = options(random_domain(), 0);
+  o.profile = "fast";
+  EXPECT_NE(error_of(o).find("bus.profile"), std::string::npos);
+  o = options(random_domain(), 0);
+  o.discovery = "peers";
+  o.peers = "10.0.0.1:7412,not-an-ip";
+  EXPECT_NE(error_of(o).find("not-an-ip"), std::string::npos);
+  o.peers = "10.0.0.1:7412,10.0.0.2";
+  EXPECT_EQ(o.check(), "");
+  o = options(random_domain(), 0);
+  o.discovery = "server";
+  o.server = "127.0.0.1";
+  EXPECT_NE(error_of(o).find("bus.server"), std::string::npos);
+}
+
+TEST(DdsBusTest, MissingOrInvalidQosFileIsAOneLineError) {
+  DdsOptions o = options(random_domain(), 0);
+  o.qos_file = "/nonexistent/pursuit_qos.xml";
+  const std::string missing = error_of(o);
+  EXPECT_NE(missing.find("/nonexistent/pursuit_qos.xml"), std::string::npos) << missing;
+  EXPECT_EQ(missing.find('\n'), std::string::npos);
+
+  const std::string path = ::testing::TempDir() + "pursuit_bad_qos.xml";
+  std::ofstream(path) << "<dds><profiles><participant profile_name=";
+  o.qos_file = path;
+  const std::string invalid = error_of(o);
+  EXPECT_NE(invalid.find("not a valid"), std::string::npos) << invalid;
+  std::remove(path.c_str());
+}
+
+TEST(DdsBusTest, RejectedSamplesAreCountedAndNeverDelivered) {
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  DdsBus chaser(options(domain, 2));
+  std::vector<Observation> got;
+  chaser.subscribe(2, [&](const Observation& m) { got.push_back(m); });
+  ASSERT_TRUE(spin_until(world, [&] { return world.matched_readers(Topic::kObservation, 2) >= 1; }));
+
+  Observation nan = sample_observation();
+  nan.speed = std::numeric_limits<double>::quiet_NaN();
+  Observation oversized = sample_observation();
+  oversized.percept_count = 200;
+  Observation bad_enum = sample_observation();
+  bad_enum.wall_contact = static_cast<Contact>(9);
+  Observation good = sample_observation();
+  good.cycle = 999;
+  for (const Observation* m : {&nan, &oversized, &bad_enum, &good}) world.publish(*m);
+
+  ASSERT_TRUE(spin_until(chaser, [&] { return !got.empty(); }));
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(diff(got[0], good), "");
+  EXPECT_EQ(chaser.counters().rejected(Reject::kNotFinite), 1u);
+  EXPECT_EQ(chaser.counters().rejected(Reject::kOversized), 1u);
+  EXPECT_EQ(chaser.counters().rejected(Reject::kOutOfRange), 1u);
+  EXPECT_EQ(chaser.counters().rejected_total(), 3u);
+}
+
+TEST(DdsBusTest, InjectedFaultsOverDdsFollowTheDecision) {
+  const int domain = random_domain();
+  DdsBus sender(options(domain, 3));
+  DdsBus receiver(options(domain, 1));
+  FaultParams p;
+  p.seed = 99;
+  p.report.loss = 0.25;
+  p.report.duplicate = 0.25;
+  receiver.set_faults(p);
+  std::vector<uint32_t> delivered;
+  std::vector<uint32_t> lost;
+  receiver.subscribe(3, [&](const TeamReport& m) { delivered.push_back(m.cycle); });
+  receiver.on_lost([&](const Lost& l) { lost.push_back(l.cycle); });
+  ASSERT_TRUE(spin_until(sender, [&] { return sender.matched_readers(Topic::kReport, 3) >= 1; }));
+
+  constexpr uint32_t kCycles = 60;
+  std::vector<uint32_t> want_delivered;
+  std::vector<uint32_t> want_lost;
+  TeamReport r = sample_report();
+  r.robot_id = 3;
+  // One cycle at a time, as in the lockstep (the reader keeps the last 16 samples only).
+  for (uint32_t c = 0; c < kCycles; ++c) {
+    r.cycle = c;
+    sender.publish(r);
+    const FaultDecision d = decide_fault(p, Topic::kReport, 3, 1, r.round, c);
+    if (d.drop) {
+      want_lost.push_back(c);
+    } else {
+      want_delivered.push_back(c);
+      if (d.duplicate) want_delivered.push_back(c);
+    }
+    ASSERT_TRUE(spin_until(receiver, [&] {
+      return delivered.size() + lost.size() >= want_delivered.size() + want_lost.size();
+    })) << "cycle " << c;
+  }
+  EXPECT_EQ(delivered, want_delivered);
+  EXPECT_EQ(lost, want_lost);
+  EXPECT_FALSE(want_lost.empty());
+}
+
+TEST(DdsBusTest, TimersFireFromSpinInDueOrder) {
+  DdsBus bus(options(random_domain(), 0));
+  std::vector<int> fired;
+  bus.set_timer(30 * kMillis, [&] { fired.push_back(3); });
+  bus.set_timer(10 * kMillis, [&] { fired.push_back(1); });
+  const TimerId cancelled = bus.set_timer(20 * kMillis, [&] { fired.push_back(2); });
+  bus.cancel_timer(cancelled);
+  ASSERT_TRUE(spin_until(bus, [&] { return fired.size() == 2; }));
+  EXPECT_EQ(fired, (std::vector<int>{1, 3}));
+}
+
+TEST(DdsBusTest, RequestStopEndsSpin) {
+  DdsBus bus(options(random_domain(), 0));
+  bus.set_timer(5 * kMillis, [&] { bus.request_stop(); });
+  const Nanos start = bus.now();
+  EXPECT_FALSE(bus.spin([] { return false; }));
+  EXPECT_TRUE(bus.stop_requested());
+  EXPECT_LT(bus.now() - start, 2000 * kMillis);
+}
+
+TEST(DdsBusTest, MatchedReadersCountsOnlyOtherParticipants) {
+  const int domain = random_domain();
+  DdsBus ctl(options(domain, kFirstToolId));
+  ctl.subscribe([](const Control&) {});
+  EXPECT_EQ(ctl.matched_readers(Topic::kControl), 0);
+  DdsBus world(options(domain, kWorldId));
+  world.subscribe([](const Control&) {});
+  ASSERT_TRUE(spin_until(ctl, [&] { return ctl.matched_readers(Topic::kControl) >= 1; }));
+  EXPECT_EQ(ctl.matched_readers(Topic::kControl), 1);
+}
+
+TEST(DdsBusTest, ListenerDispatchDeliversOnTheSpinThread) {
+  const int domain = random_domain();
+  DdsOptions o = options(domain, 2);
+  o.dispatch = "listener";
+  DdsBus chaser(o);
+  DdsBus world(options(domain, kWorldId));
+  const std::thread::id spin_thread = std::this_thread::get_id();
+  bool same_thread = false;
+  int got = 0;
+  chaser.subscribe(2, [&](const Observation&) {
+    same_thread = std::this_thread::get_id() == spin_thread;
+    got++;
+  });
+  ASSERT_TRUE(spin_until(world, [&] { return world.matched_readers(Topic::kObservation, 2) >= 1; }));
+  world.publish(sample_observation());
+  ASSERT_TRUE(spin_until(chaser, [&] { return got == 1; }));
+  EXPECT_TRUE(same_thread);
+}
+
+}  // namespace
+}  // namespace pursuit::bus
