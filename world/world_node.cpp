@@ -1,0 +1,748 @@
+#include "world/world_node.hpp"
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <bitset>
+#include <cmath>
+#include <exception>
+#include <utility>
+
+#include "world/physics.hpp"
+#include "world/sensing.hpp"
+
+namespace pursuit::world {
+namespace {
+
+// How often the hand-shake re-checks that every robot's observation topic has a reader.
+constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
+// Window of the trailing training capture rate recorded at checkpoints.
+constexpr uint32_t kTrainWindow = 100;
+
+std::shared_ptr<spdlog::logger> world_logger() {
+  std::shared_ptr<spdlog::logger> log = spdlog::get("world");
+  if (log) return log;
+  try {
+    return spdlog::stderr_color_mt("world");
+  } catch (const spdlog::spdlog_ex&) {
+    return spdlog::get("world");  // registered by another node in this process meanwhile
+  }
+}
+
+int popcount(uint32_t mask) { return static_cast<int>(std::bitset<32>(mask).count()); }
+
+std::string robot_name(int32_t id) {
+  return id == bus::kEscapeeId ? std::string("escapee (-1)") : "chaser " + std::to_string(id);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// WorldRunParams
+
+bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out) {
+  if (name == "back") {
+    *out = bus::EscapeeStrategy::kBack;
+  } else if (name == "random") {
+    *out = bus::EscapeeStrategy::kRandom;
+  } else if (name == "human") {
+    *out = bus::EscapeeStrategy::kHuman;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* escapee_strategy_name(bus::EscapeeStrategy strategy) {
+  switch (strategy) {
+    case bus::EscapeeStrategy::kBack: return "back";
+    case bus::EscapeeStrategy::kRandom: return "random";
+    case bus::EscapeeStrategy::kHuman: return "human";
+  }
+  return "unknown";
+}
+
+std::string WorldRunParams::check() const {
+  bus::EscapeeStrategy s;
+  if (!parse_escapee_strategy(escapee_strategy, &s)) {
+    return "run.escapee_strategy = \"" + escapee_strategy + "\": expected back, random or human";
+  }
+  if (ready_timeout_ms == 0) return "run.ready_timeout_ms must be > 0";
+  if (action_deadline_ms == 0) return "run.action_deadline_ms must be > 0";
+  // Checkpoints: positive integers, strictly increasing, separated by commas (spaces allowed).
+  uint64_t previous = 0;
+  std::size_t i = 0;
+  const std::string& c = checkpoints;
+  auto skip_spaces = [&] {
+    while (i < c.size() && (c[i] == ' ' || c[i] == '\t')) i++;
+  };
+  skip_spaces();
+  if (i == c.size()) return "";
+  while (true) {
+    skip_spaces();
+    uint64_t value = 0;
+    const std::size_t begin = i;
+    while (i < c.size() && c[i] >= '0' && c[i] <= '9' && value <= 0xffffffffULL) {
+      value = value * 10 + static_cast<uint64_t>(c[i] - '0');
+      i++;
+    }
+    if (i == begin || value == 0 || value > 0xffffffffULL) {
+      return "run.checkpoints = \"" + c + "\": expected positive round numbers like \"100,500,1000\"";
+    }
+    if (value <= previous) {
+      return "run.checkpoints = \"" + c + "\": rounds must be strictly increasing";
+    }
+    previous = value;
+    skip_spaces();
+    if (i == c.size()) return "";
+    if (c[i] != ',') {
+      return "run.checkpoints = \"" + c + "\": expected positive round numbers like \"100,500,1000\"";
+    }
+    i++;
+  }
+}
+
+std::vector<uint32_t> WorldRunParams::checkpoint_rounds() const {
+  std::vector<uint32_t> out;
+  uint64_t value = 0;
+  bool digits = false;
+  for (char ch : checkpoints) {
+    if (ch >= '0' && ch <= '9') {
+      value = value * 10 + static_cast<uint64_t>(ch - '0');
+      digits = true;
+    } else if (ch == ',') {
+      if (digits) out.push_back(static_cast<uint32_t>(value));
+      value = 0;
+      digits = false;
+    }
+  }
+  if (digits) out.push_back(static_cast<uint32_t>(value));
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// WorldNode: construction and hand-shake
+
+WorldNode::WorldNode(bus::Bus& bus, const WorldParams& params, const WorldRunParams& run,
+                     uint64_t experiment_id, std::string config_text, RoundSink* sink)
+    : bus_(bus),
+      params_(params),
+      run_(run),
+      experiment_id_(experiment_id),
+      config_text_(std::move(config_text)),
+      sink_(sink),
+      log_(world_logger()) {
+  summary_.experiment_id = experiment_id;
+  sleep_ms_ = run.sleep_ms;
+}
+
+WorldNode::~WorldNode() {
+  // Timers hold `this`: cancel what is pending so a bus that outlives the node never calls it.
+  if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+  if (timeout_timer_ != 0) bus_.cancel_timer(timeout_timer_);
+  if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
+  if (sleep_timer_ != 0) bus_.cancel_timer(sleep_timer_);
+}
+
+void WorldNode::start() {
+  if (phase_ != Phase::kIdle) return;
+  std::string err = params_.check();
+  if (err.empty()) err = run_.check();
+  if (err.empty() && config_text_.size() > bus::kMaxConfigText) {
+    err = "config text (" + std::to_string(config_text_.size()) + " bytes) exceeds the " +
+          std::to_string(bus::kMaxConfigText) + "-byte bound of pursuit/experiment";
+  }
+  if (!err.empty()) {
+    fail(err);
+    return;
+  }
+  checkpoints_ = run_.checkpoint_rounds();
+  parse_escapee_strategy(run_.escapee_strategy, &strategy_);
+  const int n = params_.robot_count();
+  summary_.robots.clear();
+  for (int slot = 0; slot < n; ++slot) {
+    RobotReport report;
+    report.id = id_of(slot);
+    summary_.robots.push_back(report);
+  }
+
+  bus_.set_faults(run_.faults);
+  bus_.subscribe(bus::Handler<bus::RobotStatus>([this](const bus::RobotStatus& s) { on_status(s); }));
+  bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& c) { on_control(c); }));
+  for (int slot = 0; slot < n; ++slot) {
+    const int32_t id = id_of(slot);
+    bus_.subscribe(id, bus::Handler<bus::Action>([this, id](const bus::Action& a) { on_action(id, a); }));
+  }
+  bus_.on_lost([this](const bus::Lost& lost) { on_lost(lost); });
+
+  bus_.publish(bus::Experiment{experiment_id_, config_text_});
+  phase_ = Phase::kHandshake;
+  log_->info("experiment {:016x}: waiting for {} chasers and the escapee", experiment_id_,
+             params_.chasers);
+  timeout_timer_ = bus_.set_timer(static_cast<bus::Nanos>(run_.ready_timeout_ms) * bus::kMillis,
+                                  [this] {
+                                    timeout_timer_ = 0;
+                                    handshake_timeout();
+                                  });
+  poll_ready();
+}
+
+bool WorldNode::handshake_complete() const {
+  if (ready_ != all_robots_mask()) return false;
+  for (int slot = 0; slot < params_.robot_count(); ++slot) {
+    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1) return false;
+  }
+  return true;
+}
+
+void WorldNode::poll_ready() {
+  if (phase_ != Phase::kHandshake) return;
+  if (handshake_complete()) {
+    end_handshake();
+    return;
+  }
+  poll_timer_ = bus_.set_timer(kReadyPoll, [this] {
+    poll_timer_ = 0;
+    poll_ready();
+  });
+}
+
+void WorldNode::end_handshake() {
+  if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+  if (timeout_timer_ != 0) bus_.cancel_timer(timeout_timer_);
+  poll_timer_ = 0;
+  timeout_timer_ = 0;
+  log_->info("all robots ready: {} training rounds, {} evaluation rounds per checkpoint",
+             run_.rounds, run_.eval_rounds);
+  if (stop_requested_ || run_.rounds == 0) {
+    end_run_between_rounds();
+    return;
+  }
+  begin_round();
+}
+
+void WorldNode::handshake_timeout() {
+  if (phase_ != Phase::kHandshake) return;
+  std::string missing;
+  for (int slot = 0; slot < params_.robot_count(); ++slot) {
+    const int32_t id = id_of(slot);
+    std::string why;
+    if (!(ready_ & (1u << slot))) {
+      why = robot_name(id);
+    } else if (bus_.matched_readers(bus::Topic::kObservation, id) < 1) {
+      why = robot_name(id) + " (ready, but nothing reads " +
+            bus::topic_name(bus::Topic::kObservation, id) + ")";
+    }
+    if (why.empty()) continue;
+    if (!missing.empty()) missing += ", ";
+    missing += why;
+  }
+  if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+  poll_timer_ = 0;
+  // Tell the robots that did come that there is no run, so they do not wait for ever.
+  publish_last_marker();
+  fail("robots never became ready within " + std::to_string(run_.ready_timeout_ms) +
+       " ms: " + missing);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Rounds and cycles
+
+void WorldNode::begin_round() {
+  round_++;
+  const bus::Rng rng = evaluation_
+                           ? evaluation_start_rng(run_.seed, training_done_, eval_index_)
+                           : training_start_rng(run_.seed, training_done_ + 1);
+  if (!start_round(params_, state_, round_, rng)) {
+    publish_last_marker();
+    fail("no valid start positions for round " + std::to_string(round_) +
+         ": the arena is too crowded for world.chasers (" + std::to_string(params_.chasers) +
+         ") robots of world.robot_radius with world.min_start_separation");
+    return;
+  }
+  record_ = RoundRecord{};
+  record_.round = round_;
+  record_.training_round = evaluation_ ? training_done_ : training_done_ + 1;
+  record_.evaluation = evaluation_;
+  record_.eval_index = eval_index_;
+  record_.robot_count = state_.robot_count;
+  for (int slot = 0; slot < state_.robot_count; ++slot) {
+    record_.start[slot] = bus::RobotPose{state_.robots[slot].id, state_.robots[slot].pose};
+  }
+  rejects_at_round_start_ = bus_.counters().rejected_total();
+  late_mask_ = 0;
+  between_rounds_ = false;
+  publish_state();
+  publish_observations();
+}
+
+void WorldNode::publish_observations() {
+  phase_ = state_.round_over ? Phase::kFinalAnswers : Phase::kCycle;
+  expected_ = 0;
+  received_ = 0;
+  lost_ = 0;
+  moves_ = Moves{};
+  const ObservationContext context{experiment_id_, evaluation_, static_cast<uint8_t>(strategy_)};
+  for (int slot = 0; slot < state_.robot_count; ++slot) {
+    build_observation(params_, state_, slot, context, &obs_);
+    bus_.publish(obs_);
+    // Faults are decided at the receiver by a pure hash, so the world knows which robots will
+    // not see this observation and does not wait for their answers.
+    const bus::FaultDecision d = bus::decide_fault(run_.faults, bus::Topic::kObservation,
+                                                   bus::kWorldId, obs_.robot_id, round_,
+                                                   state_.cycle);
+    if (d.drop || d.delay_cycles > 0) {
+      summary_.observations_lost++;
+    } else {
+      expected_ |= 1u << slot;
+    }
+  }
+  arm_deadline();
+}
+
+void WorldNode::arm_deadline() {
+  const uint64_t token = ++wait_token_;
+  // Nobody to wait for: go on as soon as the bus is idle (a timer, not recursion).
+  const bus::Nanos after = expected_ == 0
+                               ? 0
+                               : static_cast<bus::Nanos>(run_.action_deadline_ms) * bus::kMillis;
+  deadline_timer_ = bus_.set_timer(after, [this, token] { on_deadline(token); });
+}
+
+void WorldNode::on_deadline(uint64_t token) {
+  if (token != wait_token_) return;
+  deadline_timer_ = 0;
+  if (phase_ != Phase::kCycle && phase_ != Phase::kFinalAnswers) return;
+  const uint32_t missing = expected_ & ~received_ & ~lost_;
+  if (missing != 0) {
+    bus_.counters().deadline_expired();
+    summary_.deadline_expiries++;
+    late_mask_ = missing;
+    log_->debug("round {} cycle {}: action deadline expired, {} missing", round_, state_.cycle,
+                popcount(missing));
+  }
+  advance();
+}
+
+void WorldNode::maybe_advance() {
+  if (phase_ != Phase::kCycle && phase_ != Phase::kFinalAnswers) return;
+  if ((expected_ & ~received_ & ~lost_) != 0) return;
+  if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
+  deadline_timer_ = 0;
+  wait_token_++;
+  late_mask_ = 0;
+  advance();
+}
+
+void WorldNode::advance() {
+  if (phase_ == Phase::kFinalAnswers) {
+    end_round();
+    return;
+  }
+  const uint32_t stopped = all_robots_mask() & ~received_;  // run as stop this cycle
+  record_.actions_missing += static_cast<uint32_t>(popcount(stopped));
+  summary_.actions_missing += static_cast<uint64_t>(popcount(stopped));
+  step(params_, state_, moves_);
+  summary_.cycles++;
+  if (!state_.round_over && stop_requested_) {
+    // A stop ends the round here: the robots get a final observation and a last result.
+    state_.round_over = true;
+    state_.captured = false;
+    state_.captor = 0;
+    record_.stopped = true;
+  }
+  publish_state();
+  if (state_.round_over) {
+    publish_observations();  // the final one: robots answer it after their terminal update
+    return;
+  }
+  between_rounds_ = false;
+  wait_or_go();
+}
+
+void WorldNode::wait_or_go() {
+  phase_ = Phase::kBetween;
+  if (paused_) return;  // resume goes on
+  if (sleep_ms_ > 0) {
+    const uint64_t token = ++wait_token_;
+    sleep_timer_ = bus_.set_timer(static_cast<bus::Nanos>(sleep_ms_) * bus::kMillis,
+                                  [this, token] {
+                                    sleep_timer_ = 0;
+                                    if (token == wait_token_) go_on();
+                                  });
+    return;
+  }
+  go_on();
+}
+
+void WorldNode::go_on() {
+  if (phase_ != Phase::kBetween || paused_) return;
+  if (stop_requested_) {
+    if (between_rounds_) {
+      end_run_between_rounds();
+    } else {
+      state_.round_over = true;  // stopped between two cycles of a round
+      state_.captured = false;
+      state_.captor = 0;
+      record_.stopped = true;
+      publish_observations();
+    }
+    return;
+  }
+  if (between_rounds_) {
+    begin_round();
+  } else {
+    publish_observations();
+  }
+}
+
+void WorldNode::end_round() {
+  record_.captured = state_.captured;
+  record_.cycles = state_.cycle;
+  record_.captor = state_.captured ? state_.captor : 0;
+  record_.state_hash = state_hash(state_);
+  record_.samples_rejected =
+      static_cast<uint32_t>(bus_.counters().rejected_total() - rejects_at_round_start_);
+
+  bool checkpoint_done = false;
+  if (!evaluation_) {
+    training_done_++;
+    train_stats_.record(record_.captured, record_.cycles);
+    recent_[recent_count_ % kTrainWindow] = record_.captured;
+    recent_count_++;
+    summary_.training_rounds++;
+    if (record_.captured) summary_.training_captures++;
+    const bool at_checkpoint =
+        std::find(checkpoints_.begin(), checkpoints_.end(), training_done_) != checkpoints_.end();
+    if (at_checkpoint) {
+      eval_index_ = 0;
+      eval_captures_ = 0;
+      if (run_.eval_rounds > 0 && !stop_requested_) {
+        evaluation_next_ = true;
+      } else {
+        checkpoint_done = true;
+      }
+    }
+  } else {
+    summary_.eval_rounds++;
+    if (record_.captured) {
+      summary_.eval_captures++;
+      eval_captures_++;
+    }
+    eval_index_++;
+    evaluation_next_ = eval_index_ < run_.eval_rounds && !stop_requested_;
+    checkpoint_done = !evaluation_next_;
+  }
+  if (checkpoint_done) record_checkpoint();
+
+  const bool last = stop_requested_ ||
+                    (!evaluation_next_ && training_done_ >= run_.rounds);
+  if (sink_) {
+    try {
+      sink_->on_round(record_);
+    } catch (const std::exception& e) {
+      log_->error("round sink failed: {}", e.what());
+      summary_.error = std::string("round sink: ") + e.what();
+    }
+  }
+  bus::RoundResult result;
+  result.experiment_id = experiment_id_;
+  result.round = round_;
+  result.captured = record_.captured;
+  result.cycles = record_.cycles;
+  result.captor = record_.captor;
+  result.state_hash = record_.state_hash;
+  result.evaluation = evaluation_;
+  result.last = last;
+  bus_.publish(result);
+  log_->debug("round {} {}: {} after {} cycles", round_, evaluation_ ? "(eval)" : "",
+              record_.captured ? "captured" : "escaped", record_.cycles);
+
+  evaluation_ = evaluation_next_;
+  evaluation_next_ = false;
+  if (last) {
+    summary_.stopped = stop_requested_;
+    goodbye();
+    return;
+  }
+  between_rounds_ = true;
+  wait_or_go();
+}
+
+void WorldNode::record_checkpoint() {
+  CheckpointResult c;
+  c.round = training_done_;
+  c.train_window = std::min(recent_count_, kTrainWindow);
+  uint32_t caught = 0;
+  for (uint32_t k = 0; k < c.train_window; ++k) caught += recent_[k] ? 1u : 0u;
+  c.train_capture_rate = c.train_window == 0 ? 0.0 : static_cast<double>(caught) / c.train_window;
+  c.eval_rounds = evaluation_ ? eval_index_ : 0;
+  c.eval_captures = evaluation_ ? eval_captures_ : 0;
+  c.eval_capture_rate =
+      c.eval_rounds == 0 ? 0.0 : static_cast<double>(c.eval_captures) / c.eval_rounds;
+  summary_.checkpoints.push_back(c);
+  log_->info("checkpoint {}: train capture rate {:.3f} (last {}), eval {:.3f} ({} rounds)", c.round,
+             c.train_capture_rate, c.train_window, c.eval_capture_rate, c.eval_rounds);
+}
+
+void WorldNode::end_run_between_rounds() {
+  summary_.stopped = stop_requested_;
+  publish_last_marker();
+  goodbye();
+}
+
+void WorldNode::publish_last_marker() {
+  // A result for a round that was never played (cycles 0): robots see a new round number with
+  // last=true, save and say bye.
+  bus::RoundResult result;
+  result.experiment_id = experiment_id_;
+  result.round = round_ + 1;
+  result.last = true;
+  bus_.publish(result);
+}
+
+void WorldNode::goodbye() {
+  phase_ = Phase::kGoodbye;
+  if (bye_ == all_robots_mask()) {
+    finish();
+    return;
+  }
+  timeout_timer_ = bus_.set_timer(static_cast<bus::Nanos>(run_.ready_timeout_ms) * bus::kMillis,
+                                  [this] {
+                                    timeout_timer_ = 0;
+                                    if (phase_ != Phase::kGoodbye) return;
+                                    log_->warn("not every robot said bye within {} ms",
+                                               run_.ready_timeout_ms);
+                                    finish();
+                                  });
+}
+
+void WorldNode::publish_state() {
+  bus::WorldState& m = state_msg_;
+  m.experiment_id = experiment_id_;
+  m.round = round_;
+  m.cycle = state_.cycle;
+  m.robot_count = static_cast<uint8_t>(state_.robot_count);
+  for (int slot = 0; slot < state_.robot_count; ++slot) {
+    m.robots[slot] = bus::RobotPose{state_.robots[slot].id, state_.robots[slot].pose};
+  }
+  m.rounds_done = train_stats_.rounds;
+  m.captures = train_stats_.captures;
+  m.last_capture_cycles = train_stats_.last_capture_cycles;
+  m.sleep_ms = sleep_ms_;
+  m.paused = paused_;
+  m.escapee_strategy = static_cast<uint8_t>(strategy_);
+  m.state_hash = state_hash(state_);
+  bus_.publish(m);
+}
+
+void WorldNode::fail(const std::string& message) {
+  log_->error("{}", message);
+  summary_.error = message;
+  finish();
+}
+
+void WorldNode::finish() {
+  if (phase_ == Phase::kFinished) return;
+  for (bus::TimerId* t : {&poll_timer_, &timeout_timer_, &deadline_timer_, &sleep_timer_}) {
+    if (*t != 0) bus_.cancel_timer(*t);
+    *t = 0;
+  }
+  wait_token_++;
+  phase_ = Phase::kFinished;
+  summary_.capture_rate = train_stats_.capture_rate();
+  const bus::Counters& counters = bus_.counters();
+  for (int r = 0; r < bus::kRejectCount; ++r) {
+    summary_.rejects[r] = counters.rejected(static_cast<bus::Reject>(r));
+  }
+  summary_.links = counters.links();
+  bool deterministic = summary_.deadline_expiries == 0;
+  for (const RobotReport& r : summary_.robots) deterministic = deterministic && r.deadline_expiries == 0;
+  summary_.deterministic = deterministic;
+  log_->info("run over: {} training rounds, capture rate {:.3f}{}", summary_.training_rounds,
+             summary_.capture_rate, summary_.error.empty() ? "" : " (error)");
+  if (sink_) {
+    try {
+      sink_->on_finished(summary_);
+    } catch (const std::exception& e) {
+      log_->error("round sink failed: {}", e.what());
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Incoming samples
+
+void WorldNode::on_status(const bus::RobotStatus& status) {
+  if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
+  const int32_t sender = status.robot_id;
+  if (status.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kWrongExperiment);
+    return;
+  }
+  const int slot = slot_of(sender, params_.chasers);
+  if (slot < 0) {
+    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kWrongSender);
+    return;
+  }
+  if (static_cast<uint8_t>(status.kind) > static_cast<uint8_t>(bus::StatusKind::kBye)) {
+    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kOutOfRange);
+    return;
+  }
+  if (status.link_count > bus::kMaxLinkCounters) {
+    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kOversized);
+    return;
+  }
+  RobotReport& report = summary_.robots[slot];
+  report.rounds_trained = status.rounds_trained;
+  const uint32_t bit = 1u << slot;
+  switch (status.kind) {
+    case bus::StatusKind::kReady:
+      ready_ |= bit;
+      report.ready = true;
+      if (phase_ == Phase::kHandshake && handshake_complete()) end_handshake();
+      break;
+    case bus::StatusKind::kBye:
+      if (bye_ & bit) {
+        bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kDuplicate);
+        return;
+      }
+      bye_ |= bit;
+      report.said_bye = true;
+      report.deadline_expiries = status.deadline_expiries;
+      report.links.assign(status.links.begin(), status.links.begin() + status.link_count);
+      if (phase_ == Phase::kGoodbye && bye_ == all_robots_mask()) finish();
+      break;
+    case bus::StatusKind::kSaving:
+    case bus::StatusKind::kSaved:
+      break;
+  }
+}
+
+void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
+  if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
+  bus::Counters& counters = bus_.counters();
+  const bus::Topic topic = bus::Topic::kAction;
+  if (a.experiment_id != experiment_id_) {
+    counters.reject(topic, topic_id, bus::Reject::kWrongExperiment);
+    return;
+  }
+  if (a.robot_id != topic_id) {
+    counters.reject(topic, topic_id, bus::Reject::kWrongSender);
+    return;
+  }
+  if (static_cast<uint8_t>(a.move) >= bus::kMoveCount) {
+    counters.reject(topic, topic_id, bus::Reject::kOutOfRange);
+    return;
+  }
+  if (!std::isfinite(a.turn)) {
+    counters.reject(topic, topic_id, bus::Reject::kNotFinite);
+    return;
+  }
+  const int slot = slot_of(topic_id, params_.chasers);
+  const uint32_t bit = 1u << slot;
+  const bool collecting = phase_ == Phase::kCycle || phase_ == Phase::kFinalAnswers;
+  if (a.round < round_) {
+    counters.reject(topic, topic_id, bus::Reject::kStaleRound);
+    return;
+  }
+  if (a.round > round_ || a.cycle > state_.cycle || (!collecting && a.cycle == state_.cycle)) {
+    // An answer to an observation not yet sent. Between cycles, an answer for the cycle just
+    // stepped has cycle == state_.cycle - 1 and lands below as stale or late.
+    counters.reject(topic, topic_id, bus::Reject::kFutureCycle);
+    return;
+  }
+  if (a.cycle < state_.cycle) {
+    const bool late = a.cycle + 1 == state_.cycle && (late_mask_ & bit);
+    counters.reject(topic, topic_id, late ? bus::Reject::kLate : bus::Reject::kStaleCycle);
+    return;
+  }
+  if (received_ & bit) {
+    counters.reject(topic, topic_id, bus::Reject::kDuplicate);
+    return;
+  }
+  received_ |= bit;
+  moves_[slot] = RobotMove{a.move, a.turn};
+  maybe_advance();
+}
+
+void WorldNode::on_lost(const bus::Lost& lost) {
+  if (lost.topic != bus::Topic::kAction) return;
+  if (phase_ != Phase::kCycle && phase_ != Phase::kFinalAnswers) return;
+  if (lost.round != round_ || lost.cycle != state_.cycle) return;
+  const int slot = slot_of(lost.sender, params_.chasers);
+  if (slot < 0) return;
+  lost_ |= 1u << slot;
+  maybe_advance();
+}
+
+void WorldNode::on_control(const bus::Control& c) {
+  if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
+  if (c.sender == bus::kWorldId) return;  // our own relay coming back
+  if (c.experiment_id != 0 && c.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kWrongExperiment);
+    summary_.controls_ignored++;
+    return;
+  }
+  switch (c.command) {
+    case bus::Command::kRun:
+    case bus::Command::kResume:
+      if (paused_) {
+        paused_ = false;
+        log_->info("resumed");
+        publish_state();
+        if (phase_ == Phase::kBetween && sleep_timer_ == 0) go_on();
+      }
+      return;
+    case bus::Command::kPause:
+      if (!paused_) {
+        paused_ = true;
+        log_->info("paused");
+        publish_state();
+      }
+      return;
+    case bus::Command::kStop:
+      if (stop_requested_) return;
+      stop_requested_ = true;
+      log_->info("stop requested: ending after the current cycle");
+      if (phase_ == Phase::kHandshake) {
+        if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+        if (timeout_timer_ != 0) bus_.cancel_timer(timeout_timer_);
+        poll_timer_ = 0;
+        timeout_timer_ = 0;
+        end_run_between_rounds();
+      } else if (phase_ == Phase::kBetween) {
+        // Nothing in flight: end now, even if paused or pacing.
+        paused_ = false;
+        if (sleep_timer_ != 0) bus_.cancel_timer(sleep_timer_);
+        sleep_timer_ = 0;
+        go_on();
+      }
+      return;
+    case bus::Command::kSave: {
+      bus::Control relay;
+      relay.experiment_id = experiment_id_;
+      relay.sender = bus::kWorldId;
+      relay.sequence = ++relay_sequence_;
+      relay.command = bus::Command::kSave;
+      bus_.publish(relay);
+      return;
+    }
+    case bus::Command::kEscapeeStrategy:
+      if (static_cast<uint8_t>(c.strategy) > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
+        break;
+      }
+      strategy_ = c.strategy;
+      log_->info("escapee strategy: {}", escapee_strategy_name(strategy_));
+      return;
+    case bus::Command::kSleepTime:
+      if (c.sleep_ms > 60'000) break;
+      sleep_ms_ = c.sleep_ms;
+      return;
+  }
+  bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kOutOfRange);
+  summary_.controls_ignored++;
+}
+
+}  // namespace pursuit::world

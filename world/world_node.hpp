@@ -1,0 +1,261 @@
+#pragma once
+// The world's side of the protocol (DESIGN.md, "The decision cycle"), written against bus::Bus so
+// that the same node runs over LocalBus in one process and over DdsBus in its own: hand-shake,
+// lockstep cycles (observe, collect actions, step), rounds with their final observation, greedy
+// evaluation at checkpoints, controls, and the bye. The world is the referee: nothing a remote
+// process sends can crash or stall it (every sample is validated; every wait has a deadline).
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bus/bus.hpp"
+#include "bus/counters.hpp"
+#include "bus/faults.hpp"
+#include "bus/messages.hpp"
+#include "world/rounds.hpp"
+#include "world/world_params.hpp"
+#include "world/world_state.hpp"
+
+namespace spdlog {
+class logger;
+}
+
+namespace pursuit::world {
+
+/// The [run] keys the world uses (bus/params.hpp convention), plus the experiment's faults.
+struct WorldRunParams {
+  uint32_t rounds = 1000;  // training rounds
+  uint64_t seed = 1;
+  uint32_t eval_rounds = 100;  // greedy evaluation rounds at each checkpoint (0 = none)
+  std::string checkpoints = "100,500,1000,10000";  // training rounds after which to evaluate
+  uint32_t ready_timeout_ms = 30000;  // hand-shake bound; also bounds the wait for byes
+  uint32_t action_deadline_ms = 2000;
+  uint32_t sleep_ms = 0;  // pacing between cycles so a person can watch; 0 = as fast as possible
+  std::string escapee_strategy = "back";  // back | random | human
+  bus::FaultParams faults;  // [faults]; not visited here (the config parser reads that section)
+
+  /// Lists every key for the config parser.
+  template <class V>
+  void visit(V& v) {
+    v("rounds", rounds, "training rounds", 0u, 100'000'000u);
+    v("seed", seed, "seed of every random stream of the experiment");
+    v("eval_rounds", eval_rounds, "greedy evaluation rounds at each checkpoint (0 = none)", 0u,
+      1'000'000u);
+    v("checkpoints", checkpoints,
+      "training rounds after which capture rates are recorded, comma-separated, increasing");
+    v("ready_timeout_ms", ready_timeout_ms, "how long the world waits for every robot to be ready",
+      1u, 3'600'000u);
+    v("action_deadline_ms", action_deadline_ms,
+      "how long the world waits for a cycle's actions before counting missing ones as stop", 1u,
+      3'600'000u);
+    v("sleep_ms", sleep_ms, "pause between cycles, ms (0 = as fast as possible)", 0u, 60'000u);
+    v("escapee_strategy", escapee_strategy, "initial escapee strategy: back | random | human");
+  }
+  /// "" if fine, else a one-line message naming the key.
+  std::string check() const;
+  /// The checkpoint rounds, parsed (check() must pass; empty if the list is empty).
+  std::vector<uint32_t> checkpoint_rounds() const;
+};
+
+/// Parses "back" / "random" / "human"; false if unknown.
+bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out);
+/// The name of a strategy ("back", ...).
+const char* escapee_strategy_name(bus::EscapeeStrategy strategy);
+
+/// One finished round, as rounds.csv has it.
+struct RoundRecord {
+  uint32_t round = 0;           // the round number on the wire: training and evaluation rounds
+                                // share one increasing sequence
+  uint32_t training_round = 0;  // training rounds done including this one (eval: at its checkpoint)
+  bool evaluation = false;
+  uint32_t eval_index = 0;  // 0-based index within its checkpoint's evaluation
+  bool captured = false;
+  uint32_t cycles = 0;
+  int32_t captor = 0;
+  bool stopped = false;  // cut short by a stop command
+  int robot_count = 0;
+  std::array<bus::RobotPose, bus::kMaxRobots> start{};  // start poses, slot order
+  uint32_t actions_missing = 0;    // (robot, cycle) pairs run as stop: deadline or known loss
+  uint32_t samples_rejected = 0;   // samples the world rejected during this round
+  uint64_t state_hash = 0;         // state hash at the round's end
+};
+
+/// Capture rates at one checkpoint.
+struct CheckpointResult {
+  uint32_t round = 0;                 // training rounds done
+  double train_capture_rate = 0.0;    // over the last train_window training rounds
+  uint32_t train_window = 0;          // min(100, rounds done)
+  uint32_t eval_rounds = 0;           // evaluation rounds played at this checkpoint
+  uint32_t eval_captures = 0;
+  double eval_capture_rate = 0.0;     // 0 when eval_rounds is 0
+};
+
+/// What one robot reported in its bye.
+struct RobotReport {
+  int32_t id = 0;
+  bool ready = false;
+  bool said_bye = false;
+  uint32_t rounds_trained = 0;
+  uint32_t deadline_expiries = 0;
+  std::vector<bus::LinkCounters> links;
+};
+
+/// The whole run, for summary.json.
+struct WorldSummary {
+  uint64_t experiment_id = 0;
+  uint32_t training_rounds = 0;
+  uint32_t training_captures = 0;
+  double capture_rate = 0.0;  // training captures per training round
+  uint32_t eval_rounds = 0;
+  uint32_t eval_captures = 0;
+  uint64_t cycles = 0;  // decision cycles stepped (all rounds)
+  std::vector<CheckpointResult> checkpoints;
+  std::array<uint64_t, bus::kRejectCount> rejects{};  // the world's rejects by reason
+  std::vector<bus::LinkCounters> links;               // the world's incoming links
+  std::vector<RobotReport> robots;                    // slot order: escapee, chasers 1..n
+  uint32_t deadline_expiries = 0;                     // the world's action deadlines
+  uint64_t actions_missing = 0;
+  uint64_t observations_lost = 0;  // observations the world knew fault injection would drop/delay
+  uint32_t controls_ignored = 0;   // controls of another experiment, or bad ones
+  bool stopped = false;            // ended by a stop command
+  bool deterministic = true;       // no deadline expired anywhere (world and every robot)
+  std::string error;
+};
+
+/// Receives the results as they happen (the tools layer writes rounds.csv and summary.json).
+class RoundSink {
+ public:
+  virtual ~RoundSink() = default;
+  /// Called once per finished round, before its RoundResult is published.
+  virtual void on_round(const RoundRecord& record) = 0;
+  /// Called once when the run is over (also after an error).
+  virtual void on_finished(const WorldSummary& summary) = 0;
+};
+
+/// The world process's node: owns the truth, runs the rounds, arbitrates everything.
+class WorldNode {
+ public:
+  /// A node on `bus` (self() should be bus::kWorldId). `sink` may be null. Bad params make the
+  /// node finish at start() with error() naming the key.
+  WorldNode(bus::Bus& bus, const WorldParams& params, const WorldRunParams& run,
+            uint64_t experiment_id, std::string config_text, RoundSink* sink);
+  ~WorldNode();
+  WorldNode(const WorldNode&) = delete;
+  WorldNode& operator=(const WorldNode&) = delete;
+
+  /// Subscribes, publishes the Experiment and waits (bounded) for every robot to be ready.
+  void start();
+  /// True once the run is over (normally, stopped, or on error).
+  bool finished() const { return phase_ == Phase::kFinished; }
+  /// "" if fine; else why the run failed (e.g. the robots that never became ready).
+  std::string error() const { return summary_.error; }
+  /// Totals so far; complete once finished().
+  const WorldSummary& summary() const { return summary_; }
+
+  /// The truth now (for viewers and tests).
+  const WorldState& state() const { return state_; }
+  /// True while paused by a control.
+  bool paused() const { return paused_; }
+  /// The escapee strategy in force for the next observations.
+  bus::EscapeeStrategy escapee_strategy() const { return strategy_; }
+  /// Pause between cycles in force, ms.
+  uint32_t sleep_ms() const { return sleep_ms_; }
+
+ private:
+  enum class Phase : uint8_t {
+    kIdle,          // constructed
+    kHandshake,     // waiting for every robot's ready
+    kCycle,         // observations out, collecting the cycle's actions
+    kFinalAnswers,  // final observation out, collecting the answers
+    kBetween,       // waiting to begin the next cycle or round (pacing or pause)
+    kGoodbye,       // last result out, collecting byes
+    kFinished,
+  };
+
+  void on_status(const bus::RobotStatus& status);
+  void on_action(int32_t topic_id, const bus::Action& action);
+  void on_control(const bus::Control& control);
+  void on_lost(const bus::Lost& lost);
+
+  bool handshake_complete() const;
+  void poll_ready();
+  void end_handshake();
+  void handshake_timeout();
+  void begin_round();
+  void publish_observations();
+  void arm_deadline();
+  void on_deadline(uint64_t token);
+  void maybe_advance();
+  void advance();
+  void wait_or_go();
+  void go_on();
+  void end_round();
+  void record_checkpoint();
+  void end_run_between_rounds();
+  void publish_last_marker();
+  void goodbye();
+  void publish_state();
+  void fail(const std::string& message);
+  void finish();
+  uint32_t all_robots_mask() const { return (1u << params_.robot_count()) - 1u; }
+
+  bus::Bus& bus_;
+  WorldParams params_;
+  WorldRunParams run_;
+  uint64_t experiment_id_;
+  std::string config_text_;
+  RoundSink* sink_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::vector<uint32_t> checkpoints_;
+
+  Phase phase_ = Phase::kIdle;
+  WorldState state_;
+  Moves moves_{};
+  bus::Observation obs_{};
+  bus::WorldState state_msg_{};
+
+  // The round being played.
+  uint32_t round_ = 0;           // wire round number
+  uint32_t training_done_ = 0;   // training rounds finished
+  bool evaluation_ = false;       // the round being played is an evaluation round
+  bool evaluation_next_ = false;  // the next round is
+  bool between_rounds_ = false;   // kBetween after a round (else between two cycles)
+  uint32_t eval_index_ = 0;      // next evaluation round's index at the current checkpoint
+  uint32_t eval_captures_ = 0;   // at the current checkpoint
+  RoundRecord record_{};
+  uint64_t rejects_at_round_start_ = 0;
+
+  // The wait for one cycle's actions (bit per slot).
+  uint32_t expected_ = 0;   // robots whose observation was sent and not known lost
+  uint32_t received_ = 0;
+  uint32_t lost_ = 0;       // actions fault injection told us will not come
+  uint32_t late_mask_ = 0;  // robots missed by the previous cycle's deadline
+  uint64_t wait_token_ = 0;
+  bus::TimerId deadline_timer_ = 0;
+  bus::TimerId sleep_timer_ = 0;
+
+  // Hand-shake and bye.
+  uint32_t ready_ = 0;
+  uint32_t bye_ = 0;
+  bus::TimerId poll_timer_ = 0;
+  bus::TimerId timeout_timer_ = 0;
+
+  // Controls.
+  bool paused_ = false;
+  bool stop_requested_ = false;
+  bus::EscapeeStrategy strategy_ = bus::EscapeeStrategy::kBack;
+  uint32_t sleep_ms_ = 0;
+  uint32_t relay_sequence_ = 0;
+
+  // Training outcomes of the last 100 rounds (ring), for the checkpoint train rate.
+  std::array<bool, 100> recent_{};
+  uint32_t recent_count_ = 0;
+  RoundStats train_stats_;
+
+  WorldSummary summary_;
+};
+
+}  // namespace pursuit::world
