@@ -1,0 +1,537 @@
+#include "world/world_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "bus/local_bus.hpp"
+#include "tests/support/world_fake_robots.hpp"
+
+namespace pursuit::world {
+namespace {
+
+using bus::Command;
+using bus::Move;
+using bus::Reject;
+using testing::ScriptedRobot;
+using testing::TapBus;
+
+constexpr uint64_t kExperiment = 0xfeedbeef;
+
+struct RecordingSink : RoundSink {
+  std::vector<RoundRecord> rounds;
+  WorldSummary summary;
+  int finished_calls = 0;
+  void on_round(const RoundRecord& r) override { rounds.push_back(r); }
+  void on_finished(const WorldSummary& s) override {
+    summary = s;
+    finished_calls++;
+  }
+};
+
+// A world with scripted robots and a tool endpoint (for controls) on one LocalNetwork.
+struct WorldRig {
+  WorldRig() {
+    params.chasers = 2;
+    params.max_cycles = 5;
+    run.rounds = 2;
+    run.eval_rounds = 0;
+    run.checkpoints = "";
+    run.action_deadline_ms = 100;
+    run.ready_timeout_ms = 1000;
+  }
+
+  void build() {
+    for (int slot = 0; slot < params.robot_count(); ++slot) {
+      robots.push_back(std::make_unique<ScriptedRobot>(net.attach(id_of(slot)), kExperiment));
+    }
+    tool = &net.attach(bus::kFirstToolId);
+    tool->subscribe(bus::Handler<bus::WorldState>([this](const bus::WorldState& s) { states.push_back(s); }));
+    tool->subscribe(bus::Handler<bus::RoundResult>([this](const bus::RoundResult& r) { results.push_back(r); }));
+    tap = std::make_unique<TapBus>(net.attach(bus::kWorldId));
+    world = std::make_unique<WorldNode>(*tap, params, run, kExperiment, "# config", &sink);
+  }
+
+  void start() {
+    if (!world) build();
+    for (auto& r : robots) r->start();
+    world->start();
+  }
+
+  bool run_to_end() { return net.run([this] { return world->finished(); }); }
+
+  ScriptedRobot& robot(int32_t id) { return *robots[slot_of(id, params.chasers)]; }
+
+  void control(Command command, uint64_t experiment = kExperiment) {
+    bus::Control c;
+    c.experiment_id = experiment;
+    c.sender = bus::kFirstToolId;
+    c.sequence = ++sequence;
+    c.command = command;
+    tool->publish(c);
+  }
+
+  bus::Action action_for(const bus::Observation& o, Move move = Move::kStop) {
+    bus::Action a;
+    a.experiment_id = kExperiment;
+    a.round = o.round;
+    a.cycle = o.cycle;
+    a.robot_id = o.robot_id;
+    a.move = move;
+    return a;
+  }
+
+  WorldParams params;
+  WorldRunParams run;
+  bus::LocalNetwork net;
+  std::vector<std::unique_ptr<ScriptedRobot>> robots;
+  bus::LocalBus* tool = nullptr;
+  std::unique_ptr<TapBus> tap;
+  std::unique_ptr<WorldNode> world;
+  RecordingSink sink;
+  std::vector<bus::WorldState> states;
+  std::vector<bus::RoundResult> results;
+  uint32_t sequence = 0;
+};
+
+class WorldNodeTest : public ::testing::Test, public WorldRig {};
+
+TEST_F(WorldNodeTest, RunsEveryRoundThenCollectsByes) {
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  const WorldSummary& s = world->summary();
+  EXPECT_EQ(s.training_rounds, 2u);
+  EXPECT_EQ(s.cycles, 10u);
+  EXPECT_TRUE(s.deterministic);
+  EXPECT_EQ(s.deadline_expiries, 0u);
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].round, 1u);
+  EXPECT_FALSE(results[0].last);
+  EXPECT_EQ(results[1].round, 2u);
+  EXPECT_TRUE(results[1].last);
+  EXPECT_EQ(results[1].cycles, 5u);
+  ASSERT_EQ(s.robots.size(), 3u);
+  for (const RobotReport& r : s.robots) EXPECT_TRUE(r.said_bye) << r.id;
+  // Each robot saw cycles 0..4 and the final observation (cycle 5, round_over) of each round.
+  const auto& obs = robot(1).observations;
+  ASSERT_EQ(obs.size(), 12u);
+  EXPECT_EQ(obs[5].cycle, 5u);
+  EXPECT_TRUE(obs[5].round_over);
+  EXPECT_FALSE(obs[4].round_over);
+  EXPECT_EQ(obs[6].round, 2u);
+  EXPECT_EQ(obs[6].cycle, 0u);
+  ASSERT_EQ(sink.rounds.size(), 2u);
+  EXPECT_EQ(sink.finished_calls, 1);
+  EXPECT_EQ(sink.rounds[0].robot_count, 3);
+  EXPECT_EQ(sink.rounds[0].start[0].id, bus::kEscapeeId);
+  EXPECT_EQ(sink.rounds[0].state_hash, results[0].state_hash);
+}
+
+TEST_F(WorldNodeTest, SameSeedGivesSameRoundHashes) {
+  start();
+  ASSERT_TRUE(run_to_end());
+  WorldRig other;
+  other.params = params;
+  other.run = run;
+  other.start();
+  ASSERT_TRUE(other.run_to_end());
+  ASSERT_EQ(other.results.size(), results.size());
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    EXPECT_EQ(other.results[i].state_hash, results[i].state_hash);
+  }
+}
+
+// Chasers steer at the escapee when they see it, else spin; the escapee stands still.
+void hunt(ScriptedRobot& r, const bus::Observation& o) {
+  for (int i = 0; i < o.percept_count; ++i) {
+    if (o.percepts[i].role == bus::Role::kEscapee) {
+      r.answer(o, Move::kSteer, o.percepts[i].angle);
+      return;
+    }
+  }
+  r.answer(o, Move::kTurnLeft);
+}
+
+TEST_F(WorldNodeTest, CaptureEndsRoundWithCaptor) {
+  params.arena_width = 200;
+  params.arena_height = 200;
+  params.min_start_separation = 40;
+  params.max_cycles = 400;
+  run.rounds = 3;
+  build();
+  robot(1).script = hunt;
+  robot(2).script = hunt;
+  start();
+  ASSERT_TRUE(run_to_end());
+  ASSERT_EQ(results.size(), 3u);
+  int captures = 0;
+  for (const bus::RoundResult& r : results) {
+    if (!r.captured) continue;
+    captures++;
+    EXPECT_TRUE(r.captor == 1 || r.captor == 2) << r.captor;
+    EXPECT_LT(r.cycles, 400u);
+  }
+  EXPECT_GE(captures, 1);
+  EXPECT_EQ(world->summary().training_captures, static_cast<uint32_t>(captures));
+  // The final observation tells every robot who won.
+  const bus::Observation& last = robot(bus::kEscapeeId).observations.back();
+  EXPECT_TRUE(last.round_over);
+  EXPECT_EQ(last.captured, results.back().captured);
+  EXPECT_EQ(last.captor, results.back().captor);
+}
+
+TEST_F(WorldNodeTest, CheckpointsRunEvaluationRounds) {
+  run.rounds = 4;
+  run.checkpoints = "2,4";
+  run.eval_rounds = 2;
+  start();
+  ASSERT_TRUE(run_to_end());
+  ASSERT_EQ(results.size(), 8u);
+  const bool eval[] = {false, false, true, true, false, false, true, true};
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(results[i].round, static_cast<uint32_t>(i + 1));
+    EXPECT_EQ(results[i].evaluation, eval[i]) << i;
+    EXPECT_EQ(results[i].last, i == 7) << i;
+  }
+  // Observations of evaluation rounds say so.
+  for (const bus::Observation& o : robot(1).observations) {
+    EXPECT_EQ(o.evaluation, eval[o.round - 1]) << o.round;
+  }
+  const WorldSummary& s = world->summary();
+  EXPECT_EQ(s.training_rounds, 4u);
+  EXPECT_EQ(s.eval_rounds, 4u);
+  ASSERT_EQ(s.checkpoints.size(), 2u);
+  EXPECT_EQ(s.checkpoints[0].round, 2u);
+  EXPECT_EQ(s.checkpoints[0].eval_rounds, 2u);
+  EXPECT_EQ(s.checkpoints[0].train_window, 2u);
+  EXPECT_EQ(s.checkpoints[1].round, 4u);
+  EXPECT_EQ(sink.rounds[2].training_round, 2u);
+  EXPECT_EQ(sink.rounds[3].eval_index, 1u);
+  // Evaluation start positions differ from the next training round's.
+  EXPECT_NE(sink.rounds[2].start[0].pose.x, sink.rounds[4].start[0].pose.x);
+}
+
+TEST_F(WorldNodeTest, EachKindOfBadActionIsRejectedAndCounted) {
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 1) {
+      bus::Action a = action_for(o);
+      a.experiment_id = 1;
+      tap->inject(1, a);  // another experiment
+      a = action_for(o);
+      a.robot_id = 2;
+      tap->inject(1, a);  // chaser 2's action on chaser 1's topic
+      a = action_for(o);
+      a.move = static_cast<Move>(99);
+      tap->inject(1, a);
+      a = action_for(o, Move::kSteer);
+      a.turn = std::numeric_limits<double>::quiet_NaN();
+      tap->inject(1, a);
+      a = action_for(o);
+      a.round = 0;
+      tap->inject(1, a);
+      a = action_for(o);
+      a.cycle = 3;
+      tap->inject(1, a);
+      a = action_for(o);
+      a.cycle = 0;
+      tap->inject(1, a);  // last cycle's
+      r.answer(o);
+      r.answer(o);  // the duplicate
+      return;
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  const bus::Counters& c = tap->counters();
+  EXPECT_EQ(c.rejected(Reject::kWrongExperiment), 1u);
+  EXPECT_EQ(c.rejected(Reject::kWrongSender), 1u);
+  EXPECT_EQ(c.rejected(Reject::kOutOfRange), 1u);
+  EXPECT_EQ(c.rejected(Reject::kNotFinite), 1u);
+  EXPECT_EQ(c.rejected(Reject::kStaleRound), 1u);
+  EXPECT_EQ(c.rejected(Reject::kFutureCycle), 1u);
+  EXPECT_EQ(c.rejected(Reject::kStaleCycle), 1u);
+  EXPECT_EQ(c.rejected(Reject::kDuplicate), 1u);
+  EXPECT_EQ(world->summary().rejects[static_cast<int>(Reject::kDuplicate)], 1u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+  EXPECT_EQ(sink.rounds[0].samples_rejected, 8u);
+  EXPECT_EQ(sink.rounds[1].samples_rejected, 0u);
+}
+
+TEST_F(WorldNodeTest, MissingActionCountsAsStopAfterDeadline) {
+  run.rounds = 1;
+  build();
+  robot(1).script = [](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.cycle == 2) return;  // silent for one cycle
+    if (o.cycle == 3) {
+      bus::Action late;
+      late.experiment_id = kExperiment;
+      late.round = o.round;
+      late.cycle = 2;
+      late.robot_id = r.id();
+      late.move = Move::kForward;
+      r.send(late);  // too late: cycle 2 was stepped without it
+    }
+    r.answer(o, Move::kForward);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary& s = world->summary();
+  EXPECT_EQ(s.deadline_expiries, 1u);
+  EXPECT_EQ(s.actions_missing, 1u);
+  EXPECT_FALSE(s.deterministic);
+  EXPECT_EQ(sink.rounds[0].actions_missing, 1u);
+  EXPECT_EQ(tap->counters().rejected(Reject::kLate), 1u);
+  EXPECT_EQ(tap->counters().deadline_expiries(), 1u);
+  // States after cycles 2 and 3 (entries 3 and 4: entry 0 is the start): chaser 1 stood still.
+  ASSERT_GE(states.size(), 5u);
+  const bus::Pose a = states[2].robots[1].pose;
+  const bus::Pose b = states[3].robots[1].pose;
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(states[3].cycle, 3u);
+  EXPECT_GE(net.now(), 100 * bus::kMillis);
+}
+
+TEST_F(WorldNodeTest, DroppedObservationIsNotWaitedFor) {
+  bus::LinkFault lf;
+  lf.topic = bus::Topic::kObservation;
+  lf.sender = bus::kWorldId;
+  lf.receiver = 1;
+  lf.rule.loss = 1.0;
+  run.faults.links.push_back(lf);
+  build();
+  for (auto& r : robots) r->bus().set_faults(run.faults);
+  start();
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary& s = world->summary();
+  EXPECT_EQ(s.deadline_expiries, 0u);
+  EXPECT_TRUE(s.deterministic);
+  EXPECT_EQ(s.observations_lost, 12u);  // 2 rounds x (5 cycles + final)
+  EXPECT_EQ(robot(1).observations.size(), 0u);
+  EXPECT_EQ(robot(2).observations.size(), 12u);
+  EXPECT_EQ(s.actions_missing, 10u);
+  EXPECT_EQ(net.now(), 0);  // no deadline ever ran
+}
+
+TEST_F(WorldNodeTest, DroppedActionIsNotWaitedFor) {
+  bus::LinkFault lf;
+  lf.topic = bus::Topic::kAction;
+  lf.sender = 2;
+  lf.receiver = bus::kWorldId;
+  lf.rule.loss = 0.5;
+  run.faults.links.push_back(lf);
+  run.faults.seed = 3;
+  start();
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary& s = world->summary();
+  EXPECT_EQ(s.deadline_expiries, 0u);
+  EXPECT_GT(s.actions_missing, 0u);
+  EXPECT_EQ(net.now(), 0);
+}
+
+TEST_F(WorldNodeTest, EveryObservationLostStillAdvances) {
+  run.faults.observation.loss = 1.0;
+  build();
+  for (auto& r : robots) r->bus().set_faults(run.faults);
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().cycles, 10u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+}
+
+TEST_F(WorldNodeTest, ReadyTimeoutNamesTheMissingRobot) {
+  build();
+  robot(2).say_ready = false;
+  start();
+  ASSERT_TRUE(run_to_end());
+  const std::string err = world->error();
+  EXPECT_NE(err.find("chaser 2"), std::string::npos) << err;
+  EXPECT_EQ(err.find("chaser 1"), std::string::npos) << err;
+  EXPECT_EQ(err.find("escapee"), std::string::npos) << err;
+  EXPECT_EQ(net.now(), 1000 * bus::kMillis);
+  // The robots that came are told there is no run.
+  net.run_for(0);
+  ASSERT_EQ(robot(1).results.size(), 1u);
+  EXPECT_TRUE(robot(1).results[0].last);
+  EXPECT_EQ(sink.finished_calls, 1);
+}
+
+TEST_F(WorldNodeTest, ReadyRobotWithoutObservationReaderIsNamed) {
+  build();
+  robot(bus::kEscapeeId).subscribe_observations = false;
+  start();
+  ASSERT_TRUE(run_to_end());
+  const std::string err = world->error();
+  EXPECT_NE(err.find("escapee (-1) (ready, but nothing reads pursuit/obs/-1)"), std::string::npos)
+      << err;
+}
+
+TEST_F(WorldNodeTest, BadParamsFailAtStartNamingTheKey) {
+  params.near_range = 500;
+  start();
+  EXPECT_TRUE(world->finished());
+  EXPECT_NE(world->error().find("world.far_range"), std::string::npos) << world->error();
+  WorldRig other;
+  other.run.checkpoints = "100,50";
+  other.start();
+  EXPECT_NE(other.world->error().find("run.checkpoints"), std::string::npos);
+}
+
+TEST_F(WorldNodeTest, PauseHoldsBeforeTheNextCycleAndResumeGoesOn) {
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 2) control(Command::kPause);
+    r.answer(o);
+  };
+  start();
+  EXPECT_FALSE(run_to_end());  // idle: paused, nothing to deliver, no timer
+  EXPECT_TRUE(world->paused());
+  EXPECT_EQ(world->state().cycle, 3u);
+  EXPECT_EQ(robot(1).observations.size(), 3u);
+  EXPECT_TRUE(states.back().paused);
+  control(Command::kResume);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_FALSE(world->paused());
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+}
+
+TEST_F(WorldNodeTest, StopEndsRunAfterCurrentCycleWithLastResult) {
+  run.rounds = 5;
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 2 && o.cycle == 1) control(Command::kStop);
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_TRUE(results[1].last);
+  EXPECT_EQ(results[1].cycles, 2u);
+  EXPECT_FALSE(results[1].captured);
+  EXPECT_TRUE(sink.rounds[1].stopped);
+  EXPECT_TRUE(world->summary().stopped);
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  for (const RobotReport& r : world->summary().robots) EXPECT_TRUE(r.said_bye) << r.id;
+  EXPECT_TRUE(robot(1).observations.back().round_over);
+}
+
+TEST_F(WorldNodeTest, StopWhilePausedEndsRun) {
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 1) control(Command::kPause);
+    r.answer(o);
+  };
+  start();
+  EXPECT_FALSE(run_to_end());
+  control(Command::kStop);
+  ASSERT_TRUE(run_to_end());
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_TRUE(results[0].last);
+  EXPECT_EQ(results[0].cycles, 2u);
+}
+
+TEST_F(WorldNodeTest, StrategySwitchAppliesFromTheNextCycle) {
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 2) {
+      bus::Control c;
+      c.experiment_id = 0;  // whatever experiment runs
+      c.sender = bus::kFirstToolId;
+      c.command = Command::kEscapeeStrategy;
+      c.strategy = bus::EscapeeStrategy::kRandom;
+      tool->publish(c);
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  for (const bus::Observation& o : robot(bus::kEscapeeId).observations) {
+    const bool switched = o.round > 1 || o.cycle > 2;
+    EXPECT_EQ(o.escapee_strategy, switched ? 1 : 0) << o.round << "/" << o.cycle;
+  }
+  EXPECT_EQ(world->escapee_strategy(), bus::EscapeeStrategy::kRandom);
+}
+
+TEST_F(WorldNodeTest, SaveIsRelayedFromTheWorld) {
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 0) control(Command::kSave);
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  int from_world = 0;
+  for (const bus::Control& c : robot(2).controls) {
+    if (c.sender == bus::kWorldId && c.command == Command::kSave) {
+      from_world++;
+      EXPECT_EQ(c.experiment_id, kExperiment);
+    }
+  }
+  EXPECT_EQ(from_world, 1);
+}
+
+TEST_F(WorldNodeTest, ControlForAnotherExperimentIsIgnoredAndCounted) {
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 0) control(Command::kStop, kExperiment + 1);
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_FALSE(world->summary().stopped);
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  EXPECT_EQ(world->summary().controls_ignored, 1u);
+  EXPECT_EQ(tap->counters().rejected(Reject::kWrongExperiment), 1u);
+}
+
+TEST_F(WorldNodeTest, SleepTimePacesCycles) {
+  run.rounds = 1;
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.cycle == 0) {
+      bus::Control c;
+      c.experiment_id = kExperiment;
+      c.sender = bus::kFirstToolId;
+      c.command = Command::kSleepTime;
+      c.sleep_ms = 50;
+      tool->publish(c);
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->sleep_ms(), 50u);
+  EXPECT_EQ(net.now(), 4 * 50 * bus::kMillis);  // pauses between cycles 0..4
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+}
+
+TEST_F(WorldNodeTest, RunParamsCheckNamesTheKey) {
+  WorldRunParams p;
+  EXPECT_EQ(p.check(), "");
+  EXPECT_EQ(p.checkpoint_rounds(), (std::vector<uint32_t>{100, 500, 1000, 10000}));
+  p.escapee_strategy = "sideways";
+  EXPECT_NE(p.check().find("run.escapee_strategy"), std::string::npos);
+  p = WorldRunParams{};
+  for (const char* bad : {"1,,2", "a", "0", "5,5", "3, 2", "1;2"}) {
+    p.checkpoints = bad;
+    EXPECT_NE(p.check().find("run.checkpoints"), std::string::npos) << bad;
+  }
+  p.checkpoints = " 10, 20 ,30";
+  EXPECT_EQ(p.check(), "");
+  EXPECT_EQ(p.checkpoint_rounds(), (std::vector<uint32_t>{10, 20, 30}));
+  p.checkpoints = "";
+  EXPECT_EQ(p.check(), "");
+  EXPECT_TRUE(p.checkpoint_rounds().empty());
+}
+
+}  // namespace
+}  // namespace pursuit::world
