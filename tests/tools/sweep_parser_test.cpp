@@ -1,0 +1,181 @@
+// The sweep file: [[condition]] tables, the [grid] product, the child command lines, and bad files
+// giving one-line errors that name the key.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "tools/sweep.hpp"
+
+namespace pursuit::tools {
+namespace {
+
+// The error message parse_sweep gives for `text` ("" if it parses).
+std::string error_of(const std::string& text) {
+  try {
+    parse_sweep(text, "bad.toml", "/base");
+  } catch (const SweepError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SweepParserTest, ConditionsKeepFileOrderAndOverrides) {
+  const SweepSpec s = parse_sweep(R"(
+[sweep]
+name = "table2"
+config = "base.toml"
+seeds = [3, 1, 2]
+set = ["run.eval_rounds=100"]
+rounds = 1000
+[[condition]]
+name = "advanced"
+set = ["chaser.advanced=true"]
+[[condition]]
+name = "simple"
+set = ["chaser.advanced=false", "chaser.use_formation=false"]
+)",
+                                  "/x/table2.toml", "/x/sweeps");
+  EXPECT_EQ(s.name, "table2");
+  EXPECT_EQ(s.config, "/x/sweeps/base.toml");
+  EXPECT_EQ(s.mode, "inprocess");
+  EXPECT_EQ(s.seeds, (std::vector<uint64_t>{3, 1, 2}));
+  EXPECT_EQ(s.set, (std::vector<std::string>{"run.eval_rounds=100"}));
+  ASSERT_TRUE(s.rounds.has_value());
+  EXPECT_EQ(*s.rounds, 1000u);
+  EXPECT_FALSE(s.eval_rounds.has_value());
+  ASSERT_EQ(s.conditions.size(), 2u);
+  EXPECT_EQ(s.conditions[0].name, "advanced");
+  EXPECT_EQ(s.conditions[1].name, "simple");
+  EXPECT_EQ(s.conditions[1].set.size(), 2u);
+}
+
+TEST(SweepParserTest, GridIsTheProductFirstKeySlowest) {
+  const SweepSpec s = parse_sweep(R"(
+[sweep]
+seeds = [1]
+mode = "distributed"
+[grid]
+"chaser.advanced" = [true, false]
+"chaser.use_formation" = [true, false]
+"world.far_range" = [150.0, 200]
+)",
+                                  "/x/grid.toml", "/x");
+  EXPECT_EQ(s.name, "grid");  // from the file name
+  EXPECT_EQ(s.mode, "distributed");
+  EXPECT_TRUE(s.config.empty());
+  ASSERT_EQ(s.conditions.size(), 8u);
+  EXPECT_EQ(s.conditions[0].name, "advanced=true+use_formation=true+far_range=150.0");
+  EXPECT_EQ(s.conditions[0].set,
+            (std::vector<std::string>{"chaser.advanced=true", "chaser.use_formation=true", "world.far_range=150.0"}));
+  EXPECT_EQ(s.conditions[1].name, "advanced=true+use_formation=true+far_range=200");
+  EXPECT_EQ(s.conditions[7].name, "advanced=false+use_formation=false+far_range=200");
+}
+
+TEST(SweepParserTest, GridStringsAreQuotedAndSameLastKeysNamedInFull) {
+  const SweepSpec s = parse_sweep(R"(
+[sweep]
+seeds = [1]
+[grid]
+"escapee.strategy" = ["back", "random"]
+"world.near_range" = [50.0]
+"chaser.near_range" = [0.1]
+)",
+                                  "g.toml", ".");
+  ASSERT_EQ(s.conditions.size(), 2u);
+  EXPECT_EQ(s.conditions[0].set[0], "chaser.near_range=0.1");
+  EXPECT_EQ(s.conditions[0].set[1], "escapee.strategy=\"back\"");
+  EXPECT_EQ(s.conditions[0].name, "chaser.near_range=0.1+strategy=back+world.near_range=50.0");
+}
+
+TEST(SweepParserTest, NoConditionsMeansOneDefault) {
+  const SweepSpec s = parse_sweep("[sweep]\nseeds = [7]\n", "d.toml", ".");
+  ASSERT_EQ(s.conditions.size(), 1u);
+  EXPECT_EQ(s.conditions[0].name, "default");
+  EXPECT_TRUE(s.conditions[0].set.empty());
+}
+
+TEST(SweepParserTest, PlanBuildsOneChildRunPerConditionAndSeed) {
+  const SweepSpec s = parse_sweep(R"(
+[sweep]
+config = "base.toml"
+seeds = [1, 2]
+set = ["run.eval_rounds=50"]
+rounds = 200
+eval_rounds = 20
+[[condition]]
+name = "a"
+set = ["chaser.advanced=true"]
+[[condition]]
+name = "b"
+)",
+                                  "p.toml", "/cfg");
+  const std::vector<SweepRun> runs = plan_runs(s, "/out", "/bin/pursuit");
+  ASSERT_EQ(runs.size(), 4u);
+  EXPECT_EQ(runs[1].condition, "a");
+  EXPECT_EQ(runs[1].seed, 2u);
+  EXPECT_EQ(runs[1].dir, "/out/a/seed-2");
+  EXPECT_EQ(runs[1].log, "/out/logs/a-seed-2.log");
+  const std::vector<std::string> want{"/bin/pursuit", "run", "--mode", "inprocess", "--config", "/cfg/base.toml",
+                                      "--set", "run.eval_rounds=50", "--set", "chaser.advanced=true",
+                                      "--rounds", "200", "--eval-rounds", "20", "--seed", "2",
+                                      "--out", "/out/a/seed-2", "--qtable-dir", "/out/a/seed-2/qtables",
+                                      "--fresh", "--no-progress", "--no-plot"};
+  EXPECT_EQ(runs[1].argv, want);
+  EXPECT_EQ(runs[2].overrides, (std::vector<std::string>{"run.eval_rounds=50"}));
+}
+
+TEST(SweepParserTest, ShellLineQuotesOnlyWhatNeedsIt) {
+  EXPECT_EQ(shell_line({"pursuit", "--set", "escapee.strategy=\"back\"", "a b", "it's"}),
+            "pursuit --set 'escapee.strategy=\"back\"' 'a b' 'it'\\''s'");
+}
+
+TEST(SweepParserTest, BadFilesGiveOneLineErrorsNamingTheKey) {
+  struct Case {
+    const char* text;
+    const char* want;  // a part of the message
+  };
+  const Case cases[] = {
+      {"[sweep]\nseeds = [1]\nmode = \"cluster\"\n", "bad.toml: sweep.mode:"},
+      {"[sweep]\nname = \"x\"\n", "bad.toml: sweep.seeds: missing"},
+      {"[sweep]\nseeds = []\n", "sweep.seeds: must be a non-empty array"},
+      {"[sweep]\nseeds = [1, -2]\n", "sweep.seeds[1]: must be an integer >= 0"},
+      {"[sweep]\nseeds = [4, 4]\n", "sweep.seeds[1]: seed 4 appears twice"},
+      {"[sweep]\nseeds = [1]\nset = [\"advanced=true\"]\n", "sweep.set[0]:"},
+      {"[sweep]\nseeds = [1]\nset = \"chaser.advanced=true\"\n", "sweep.set: must be an array"},
+      {"[sweep]\nseeds = [1]\nround = 5\n", "sweep.round: unknown key"},
+      {"[sweep]\nseeds = [1]\nrounds = 0\n", "sweep.rounds: must be an integer >= 1"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nset = []\n", "condition[0].name: missing"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a/b\"\n", "condition[0].name:"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"logs\"\n", "condition[0].name: \"logs\" is reserved"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\n[[condition]]\nname = \"a\"\n",
+       "condition[1].name: \"a\" appears twice"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\nsets = []\n", "condition[0].sets: unknown key"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\n[grid]\n\"chaser.advanced\" = [true]\n",
+       "give [[condition]] tables or a [grid] table, not both"},
+      {"[sweep]\nseeds = [1]\n[grid]\n\"chaser.advanced\" = []\n", "grid.\"chaser.advanced\": must be a non-empty"},
+      {"[sweep]\nseeds = [1]\n[grid]\nadvanced = [true]\n", "grid.\"advanced\": must be a quoted"},
+      {"[sweep]\nseeds = [1]\n[grid]\n\"chaser.advanced\" = [true, true]\n", "value true appears twice"},
+      {"[sweep]\nseeds = [1]\n[grid]\n\"world.obstacles\" = [[1, 2]]\n", "grid.\"world.obstacles\"[0]:"},
+      {"[sweep]\nseeds = [1]\n[sweeps]\n", "bad.toml: sweeps: unknown table"},
+      {"seeds = [1]\n", "bad.toml: seeds: unknown table"},
+      {"[sweep\nseeds = [1]\n", "bad.toml:1:"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_NE(e.find(c.want), std::string::npos) << "for:\n" << c.text << "got: " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+}
+
+TEST(SweepParserTest, MissingFilesAreNamed) {
+  try {
+    load_sweep("/nonexistent/sweep.toml");
+    FAIL() << "no error";
+  } catch (const SweepError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/sweep.toml"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace pursuit::tools

@@ -1,0 +1,863 @@
+#include "tools/sweep.hpp"
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+namespace pursuit::tools {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+[[noreturn]] void fail(const std::string& origin, const std::string& key, const std::string& what) {
+  throw SweepError(origin + ": " + key + ": " + what);
+}
+
+bool safe_name_char(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+         c == '_' || c == '-' || c == '=' || c == '+';
+}
+
+// A condition name becomes a folder and a CSV field: keep it to safe characters.
+void check_condition_name(const std::string& name, const std::string& origin, const std::string& key) {
+  if (name.empty()) fail(origin, key, "must not be empty");
+  if (name == "." || name == ".." || name == "logs" || name == "plots") {
+    fail(origin, key, "\"" + name + "\" is reserved");
+  }
+  for (char c : name) {
+    if (!safe_name_char(c)) {
+      fail(origin, key, "\"" + name + "\" may only hold letters, digits and . _ - = +");
+    }
+  }
+}
+
+// An override must look like section.key=value; the experiment parser checks the rest.
+std::string check_override(const toml::node& node, const std::string& origin, const std::string& key) {
+  const auto* s = node.as_string();
+  if (!s) fail(origin, key, "must be a string \"section.key=value\"");
+  const std::string text = s->get();
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || text.substr(0, eq).find('.') == std::string::npos) {
+    fail(origin, key, "\"" + text + "\" must be \"section.key=value\"");
+  }
+  return text;
+}
+
+std::vector<std::string> read_overrides(const toml::node* node, const std::string& origin, const std::string& key) {
+  std::vector<std::string> out;
+  if (!node) return out;
+  const toml::array* arr = node->as_array();
+  if (!arr) fail(origin, key, "must be an array of \"section.key=value\" strings");
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    out.push_back(check_override(*arr->get(i), origin, key + "[" + std::to_string(i) + "]"));
+  }
+  return out;
+}
+
+uint64_t read_count(const toml::node& node, const std::string& origin, const std::string& key, int64_t min) {
+  const auto* v = node.as_integer();
+  if (!v || v->get() < min) fail(origin, key, "must be an integer >= " + std::to_string(min));
+  return static_cast<uint64_t>(v->get());
+}
+
+// The shortest decimal text that reads back as the same double, always with a '.' or exponent so
+// TOML keeps it a float.
+std::string float_text(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char buf[40];
+  const auto end = std::to_chars(buf, buf + sizeof buf, x).ptr;  // shortest round-trip text
+  *end = '\0';
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// One grid value: its `--set` text and its part of the condition name.
+struct GridValue {
+  std::string set_text;
+  std::string name_text;
+};
+
+GridValue grid_value(const toml::node& node, const std::string& origin, const std::string& key) {
+  if (const auto* b = node.as_boolean()) return {b->get() ? "true" : "false", b->get() ? "true" : "false"};
+  if (const auto* i = node.as_integer()) return {std::to_string(i->get()), std::to_string(i->get())};
+  if (const auto* f = node.as_floating_point()) return {float_text(f->get()), float_text(f->get())};
+  if (const auto* s = node.as_string()) {
+    std::string name = s->get();
+    for (char& c : name) {
+      if (!safe_name_char(c) || c == '=' || c == '+') c = '_';
+    }
+    if (name.empty()) name = "_";
+    return {toml_string(s->get()), name};
+  }
+  fail(origin, key, "values must be booleans, numbers or strings");
+}
+
+std::string last_part(const std::string& key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+std::vector<SweepCondition> grid_conditions(const toml::table& grid, const std::string& origin) {
+  struct Axis {
+    std::string key;
+    std::string label;
+    std::vector<GridValue> values;
+  };
+  std::vector<Axis> axes;
+  std::map<std::string, int> label_uses;
+  for (const auto& [k, v] : grid) {
+    const std::string key(k.str());
+    const std::string where = "grid.\"" + key + "\"";
+    if (key.find('.') == std::string::npos) fail(origin, where, "must be a quoted \"section.key\"");
+    const toml::array* arr = v.as_array();
+    if (!arr || arr->empty()) fail(origin, where, "must be a non-empty array of values");
+    Axis axis{key, last_part(key), {}};
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      GridValue gv = grid_value(*arr->get(i), origin, where + "[" + std::to_string(i) + "]");
+      if (!seen.insert(gv.set_text).second) fail(origin, where, "value " + gv.set_text + " appears twice");
+      axis.values.push_back(gv);
+    }
+    label_uses[axis.label]++;
+    axes.push_back(std::move(axis));
+  }
+  if (axes.empty()) fail(origin, "grid", "must list at least one key");
+  // Two keys with the same last part (world.x, chaser.x) are named in full.
+  for (Axis& a : axes) {
+    if (label_uses[a.label] > 1) a.label = a.key;
+  }
+  std::vector<SweepCondition> out{SweepCondition{}};
+  for (const Axis& a : axes) {  // first key varies slowest
+    std::vector<SweepCondition> next;
+    for (const SweepCondition& c : out) {
+      for (const GridValue& v : a.values) {
+        SweepCondition n = c;
+        n.name += (n.name.empty() ? "" : "+") + a.label + "=" + v.name_text;
+        n.set.push_back(a.key + "=" + v.set_text);
+        next.push_back(std::move(n));
+      }
+    }
+    out = std::move(next);
+  }
+  return out;
+}
+
+std::string stem_of(const std::string& origin) {
+  std::string s = fs::path(origin).stem().string();
+  for (char& c : s) {
+    if (!safe_name_char(c)) c = '_';
+  }
+  return s.empty() ? "sweep" : s;
+}
+
+std::string format_number(double x) {
+  if (std::isnan(x)) return "";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
+}
+
+std::string format_rate_per_second(double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.1f", x);
+  return buf;
+}
+
+std::string read_text(const std::string& path, bool* ok) {
+  std::ifstream in(path, std::ios::binary);
+  *ok = static_cast<bool>(in);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+RateStat read_rate(const nlohmann::json& j) {
+  RateStat r;
+  if (!j.is_object()) return r;
+  r.captures = j.value("captures", uint64_t{0});
+  r.rounds = j.value("rounds", uint64_t{0});
+  if (r.rounds == 0) return r;  // an empty block (no evaluation rounds) counts as absent
+  r.rate = j.contains("rate") ? j.at("rate").get<double>()
+                              : static_cast<double>(r.captures) / static_cast<double>(r.rounds);
+  if (j.contains("ci") && j.at("ci").is_array() && j.at("ci").size() == 2) {
+    r.lo = j.at("ci")[0].get<double>();
+    r.hi = j.at("ci")[1].get<double>();
+  } else {
+    std::tie(r.lo, r.hi) = wilson(r.captures, r.rounds);
+  }
+  r.present = true;
+  return r;
+}
+
+// Regularized incomplete beta I_x(a, b) by Lentz's continued fraction (Numerical Recipes 6.4).
+double beta_continued_fraction(double a, double b, double x) {
+  constexpr double kTiny = 1e-300;
+  const double qab = a + b, qap = a + 1.0, qam = a - 1.0;
+  double c = 1.0, d = 1.0 - qab * x / qap;
+  if (std::fabs(d) < kTiny) d = kTiny;
+  d = 1.0 / d;
+  double h = d;
+  for (int m = 1; m <= 300; ++m) {
+    const double m2 = 2.0 * m;
+    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+    d = 1.0 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1.0 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    h *= d * c;
+    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+    d = 1.0 + aa * d;
+    if (std::fabs(d) < kTiny) d = kTiny;
+    c = 1.0 + aa / c;
+    if (std::fabs(c) < kTiny) c = kTiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::fabs(del - 1.0) < 1e-15) break;
+  }
+  return h;
+}
+
+double incomplete_beta(double a, double b, double x) {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 1.0;
+  const double front =
+      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x));
+  if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_continued_fraction(a, b, x) / a;
+  return 1.0 - front * beta_continued_fraction(b, a, 1.0 - x) / b;
+}
+
+double student_t_cdf(double t, double df) {
+  const double tail = 0.5 * incomplete_beta(df / 2.0, 0.5, df / (df + t * t));
+  return t >= 0.0 ? 1.0 - tail : tail;
+}
+
+}  // namespace
+
+// ---------- sweep file ----------
+
+SweepSpec parse_sweep(const std::string& text, const std::string& origin, const std::string& base_dir) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    const auto& where = e.source().begin;
+    throw SweepError(origin + ":" + std::to_string(where.line) + ":" + std::to_string(where.column) + ": " +
+                     std::string(e.description()));
+  }
+  for (const auto& [k, v] : root) {
+    const std::string key(k.str());
+    if (key != "sweep" && key != "condition" && key != "grid") {
+      fail(origin, key, "unknown table (expected [sweep], [[condition]] or [grid])");
+    }
+  }
+  const toml::table* sweep = root.get_as<toml::table>("sweep");
+  if (!sweep) fail(origin, "sweep", "missing [sweep] table");
+  static const std::set<std::string> kKeys{"name", "config", "mode", "seeds", "set", "rounds", "eval_rounds"};
+  for (const auto& [k, v] : *sweep) {
+    if (!kKeys.count(std::string(k.str()))) fail(origin, "sweep." + std::string(k.str()), "unknown key");
+  }
+
+  SweepSpec spec;
+  spec.name = stem_of(origin);
+  if (const toml::node* n = sweep->get("name")) {
+    const auto* s = n->as_string();
+    if (!s) fail(origin, "sweep.name", "must be a string");
+    spec.name = s->get();
+    check_condition_name(spec.name, origin, "sweep.name");
+  }
+  if (const toml::node* n = sweep->get("config")) {
+    const auto* s = n->as_string();
+    if (!s || s->get().empty()) fail(origin, "sweep.config", "must be a non-empty path string");
+    fs::path p(s->get());
+    if (p.is_relative()) p = fs::path(base_dir.empty() ? "." : base_dir) / p;
+    spec.config = p.lexically_normal().string();
+  }
+  if (const toml::node* n = sweep->get("mode")) {
+    const auto* s = n->as_string();
+    if (!s || (s->get() != "inprocess" && s->get() != "distributed")) {
+      fail(origin, "sweep.mode", "must be \"inprocess\" or \"distributed\"");
+    }
+    spec.mode = s->get();
+  }
+  const toml::node* seeds = sweep->get("seeds");
+  if (!seeds) fail(origin, "sweep.seeds", "missing (an array of integer seeds)");
+  const toml::array* seed_arr = seeds->as_array();
+  if (!seed_arr || seed_arr->empty()) fail(origin, "sweep.seeds", "must be a non-empty array of integers");
+  std::set<uint64_t> seen_seeds;
+  for (std::size_t i = 0; i < seed_arr->size(); ++i) {
+    const std::string key = "sweep.seeds[" + std::to_string(i) + "]";
+    const uint64_t s = read_count(*seed_arr->get(i), origin, key, 0);
+    if (!seen_seeds.insert(s).second) fail(origin, key, "seed " + std::to_string(s) + " appears twice");
+    spec.seeds.push_back(s);
+  }
+  spec.set = read_overrides(sweep->get("set"), origin, "sweep.set");
+  if (const toml::node* n = sweep->get("rounds")) spec.rounds = read_count(*n, origin, "sweep.rounds", 1);
+  if (const toml::node* n = sweep->get("eval_rounds")) {
+    spec.eval_rounds = read_count(*n, origin, "sweep.eval_rounds", 0);
+  }
+
+  const toml::node* conditions = root.get("condition");
+  const toml::node* grid = root.get("grid");
+  if (conditions && grid) fail(origin, "condition", "give [[condition]] tables or a [grid] table, not both");
+  if (conditions) {
+    const toml::array* arr = conditions->as_array();
+    if (!arr || !arr->is_array_of_tables() || arr->empty()) {
+      fail(origin, "condition", "must be [[condition]] tables");
+    }
+    for (std::size_t i = 0; i < arr->size(); ++i) {
+      const std::string where = "condition[" + std::to_string(i) + "]";
+      const toml::table& t = *arr->get(i)->as_table();
+      for (const auto& [k, v] : t) {
+        const std::string key(k.str());
+        if (key != "name" && key != "set") fail(origin, where + "." + key, "unknown key (expected name, set)");
+      }
+      SweepCondition c;
+      const auto* name = t.get_as<std::string>("name");
+      if (!name) fail(origin, where + ".name", "missing (a string)");
+      c.name = name->get();
+      check_condition_name(c.name, origin, where + ".name");
+      c.set = read_overrides(t.get("set"), origin, where + ".set");
+      spec.conditions.push_back(std::move(c));
+    }
+  } else if (grid) {
+    const toml::table* t = grid->as_table();
+    if (!t) fail(origin, "grid", "must be a table of \"section.key\" = [values]");
+    spec.conditions = grid_conditions(*t, origin);
+  } else {
+    spec.conditions.push_back(SweepCondition{"default", {}});
+  }
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < spec.conditions.size(); ++i) {
+    if (!names.insert(spec.conditions[i].name).second) {
+      fail(origin, "condition[" + std::to_string(i) + "].name",
+           "\"" + spec.conditions[i].name + "\" appears twice");
+    }
+  }
+  return spec;
+}
+
+SweepSpec load_sweep(const std::string& path) {
+  bool ok = false;
+  const std::string text = read_text(path, &ok);
+  if (!ok) throw SweepError(path + ": cannot read the sweep file");
+  SweepSpec spec = parse_sweep(text, path, fs::path(path).parent_path().string());
+  if (!spec.config.empty() && !fs::is_regular_file(spec.config)) {
+    throw SweepError(path + ": sweep.config: " + spec.config + " is not a file");
+  }
+  return spec;
+}
+
+std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe) {
+  std::vector<SweepRun> runs;
+  for (const SweepCondition& c : spec.conditions) {
+    for (uint64_t seed : spec.seeds) {
+      SweepRun r;
+      r.condition = c.name;
+      r.seed = seed;
+      r.dir = (fs::path(out_dir) / c.name / ("seed-" + std::to_string(seed))).string();
+      r.log = (fs::path(out_dir) / "logs" / (c.name + "-seed-" + std::to_string(seed) + ".log")).string();
+      r.overrides = spec.set;
+      r.overrides.insert(r.overrides.end(), c.set.begin(), c.set.end());
+      r.argv = {pursuit_exe, "run", "--mode", spec.mode};
+      if (!spec.config.empty()) {
+        r.argv.push_back("--config");
+        r.argv.push_back(spec.config);
+      }
+      for (const std::string& s : r.overrides) {
+        r.argv.push_back("--set");
+        r.argv.push_back(s);
+      }
+      if (spec.rounds) {
+        r.argv.push_back("--rounds");
+        r.argv.push_back(std::to_string(*spec.rounds));
+      }
+      if (spec.eval_rounds) {
+        r.argv.push_back("--eval-rounds");
+        r.argv.push_back(std::to_string(*spec.eval_rounds));
+      }
+      const std::vector<std::string> tail{"--seed", std::to_string(seed), "--out", r.dir,
+                                          "--qtable-dir", (fs::path(r.dir) / "qtables").string(),
+                                          "--fresh", "--no-progress", "--no-plot"};
+      r.argv.insert(r.argv.end(), tail.begin(), tail.end());
+      runs.push_back(std::move(r));
+    }
+  }
+  return runs;
+}
+
+std::string shell_line(const std::vector<std::string>& argv) {
+  std::string out;
+  for (const std::string& a : argv) {
+    if (!out.empty()) out += ' ';
+    const bool plain = !a.empty() && std::all_of(a.begin(), a.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || std::string("_./=+:,@%-").find(c) != std::string::npos;
+    });
+    if (plain) {
+      out += a;
+      continue;
+    }
+    out += '\'';
+    for (char c : a) {
+      if (c == '\'') out += "'\\''";
+      else out += c;
+    }
+    out += '\'';
+  }
+  return out;
+}
+
+// ---------- statistics ----------
+
+double student_t_quantile(double p, double df) {
+  if (!(df > 0.0) || !(p > 0.0) || !(p < 1.0)) return kNaN;
+  if (p < 0.5) return -student_t_quantile(1.0 - p, df);
+  if (p == 0.5) return 0.0;
+  double lo = 0.0, hi = 1.0;
+  while (student_t_cdf(hi, df) < p && hi < 1e12) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (student_t_cdf(mid, df) < p) lo = mid;
+    else hi = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+Interval t_interval(const std::vector<double>& xs, double confidence, bool clip_unit) {
+  Interval r;
+  r.n = xs.size();
+  if (xs.empty()) {
+    r.mean = r.lo = r.hi = kNaN;
+    return r;
+  }
+  double sum = 0.0;
+  for (double x : xs) sum += x;
+  r.mean = sum / static_cast<double>(xs.size());
+  if (xs.size() < 2) {
+    r.lo = r.hi = kNaN;
+    return r;
+  }
+  double ss = 0.0;
+  for (double x : xs) ss += (x - r.mean) * (x - r.mean);
+  const double n = static_cast<double>(xs.size());
+  const double half = student_t_quantile(0.5 + confidence / 2.0, n - 1.0) * std::sqrt(ss / (n - 1.0) / n);
+  r.lo = r.mean - half;
+  r.hi = r.mean + half;
+  if (clip_unit) {
+    r.lo = std::max(0.0, r.lo);
+    r.hi = std::min(1.0, r.hi);
+  }
+  return r;
+}
+
+std::pair<double, double> wilson(uint64_t k, uint64_t n) {
+  if (n == 0) return {0.0, 1.0};
+  constexpr double z = 1.959963984540054;
+  const double nn = static_cast<double>(n);
+  const double p = static_cast<double>(k) / nn;
+  const double denom = 1.0 + z * z / nn;
+  const double centre = (p + z * z / (2.0 * nn)) / denom;
+  const double half = z * std::sqrt(p * (1.0 - p) / nn + z * z / (4.0 * nn * nn)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+// ---------- run folders ----------
+
+std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std::string& origin) {
+  std::istringstream in(csv_text);
+  std::string line;
+  if (!std::getline(in, line)) throw SweepError(origin + ": empty (no header)");
+  const std::vector<std::string> header = split_csv_line(line);
+  int phase = -1, captured = -1;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "phase") phase = static_cast<int>(i);
+    if (header[i] == "captured") captured = static_cast<int>(i);
+  }
+  if (phase < 0 || captured < 0) throw SweepError(origin + ": header lacks the phase or captured column");
+  std::vector<uint8_t> out;
+  uint64_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> f = split_csv_line(line);
+    if (static_cast<int>(f.size()) <= std::max(phase, captured)) {
+      // The last line of a run still being written may be cut short: stop there.
+      if (in.peek() == EOF) break;
+      throw SweepError(origin + ":" + std::to_string(line_no) + ": too few columns");
+    }
+    if (f[phase] != "train") continue;
+    if (f[captured] != "0" && f[captured] != "1") {
+      throw SweepError(origin + ":" + std::to_string(line_no) + ": captured must be 0 or 1, not \"" +
+                       f[captured] + "\"");
+    }
+    out.push_back(f[captured] == "1" ? 1 : 0);
+  }
+  return out;
+}
+
+RunOutcome read_run(const std::string& dir, const std::string& condition, uint64_t seed, int exit_code) {
+  RunOutcome r;
+  r.condition = condition;
+  r.seed = seed;
+  r.exit_code = exit_code;
+  r.dir = dir;
+  const std::string summary_path = (fs::path(dir) / "summary.json").string();
+  bool ok = false;
+  const std::string summary_text = read_text(summary_path, &ok);
+  if (!ok) {
+    r.error = summary_path + ": missing";
+  } else {
+    try {
+      const nlohmann::json j = nlohmann::json::parse(summary_text);
+      r.cycles_per_second = j.value("cycles_per_second", 0.0);
+      if (j.contains("checkpoints") && j.at("checkpoints").is_array()) {
+        for (const nlohmann::json& c : j.at("checkpoints")) {
+          Checkpoint cp;
+          cp.rounds = c.at("rounds").get<uint64_t>();
+          if (c.contains("train")) cp.train = read_rate(c.at("train"));
+          if (c.contains("eval")) cp.eval = read_rate(c.at("eval"));
+          r.checkpoints.push_back(cp);
+        }
+      }
+      std::sort(r.checkpoints.begin(), r.checkpoints.end(),
+                [](const Checkpoint& a, const Checkpoint& b) { return a.rounds < b.rounds; });
+    } catch (const std::exception& e) {
+      r.error = summary_path + ": " + e.what();
+      r.checkpoints.clear();
+    }
+  }
+  const std::string rounds_path = (fs::path(dir) / "rounds.csv").string();
+  const std::string rounds_text = read_text(rounds_path, &ok);
+  if (!ok) {
+    if (r.error.empty()) r.error = rounds_path + ": missing";
+  } else {
+    try {
+      r.train_captured = parse_train_captures(rounds_text, rounds_path);
+    } catch (const SweepError& e) {
+      if (r.error.empty()) r.error = e.what();
+    }
+  }
+  return r;
+}
+
+std::vector<AggregateRow> aggregate_checkpoints(const std::vector<RunOutcome>& runs) {
+  std::vector<std::string> order;
+  std::map<std::string, std::map<uint64_t, std::vector<const Checkpoint*>>> by;
+  for (const RunOutcome& r : runs) {
+    if (std::find(order.begin(), order.end(), r.condition) == order.end()) order.push_back(r.condition);
+    if (r.exit_code != 0 || !r.error.empty()) continue;  // a failed run counts in runs.csv only
+    for (const Checkpoint& c : r.checkpoints) by[r.condition][c.rounds].push_back(&c);
+  }
+  std::vector<AggregateRow> out;
+  for (const std::string& cond : order) {
+    for (const auto& [rounds, cps] : by[cond]) {
+      AggregateRow row;
+      row.condition = cond;
+      row.checkpoint = rounds;
+      row.seeds = cps.size();
+      std::vector<double> eval, train;
+      for (const Checkpoint* c : cps) {
+        if (c->eval.present) {
+          eval.push_back(c->eval.rate);
+          row.eval_captures += c->eval.captures;
+          row.eval_rounds += c->eval.rounds;
+        }
+        if (c->train.present) train.push_back(c->train.rate);
+      }
+      row.eval = t_interval(eval);
+      row.train = t_interval(train);
+      if (row.eval_rounds > 0) {
+        std::tie(row.pooled_lo, row.pooled_hi) = wilson(row.eval_captures, row.eval_rounds);
+      } else {
+        row.pooled_lo = row.pooled_hi = kNaN;
+      }
+      out.push_back(row);
+    }
+  }
+  return out;
+}
+
+uint32_t default_curve_step(uint64_t max_rounds) {
+  return static_cast<uint32_t>(std::max<uint64_t>(1, (max_rounds + 499) / 500));
+}
+
+std::vector<CurvePoint> capture_curves(const std::vector<RunOutcome>& runs, uint32_t window, uint32_t step) {
+  if (window == 0) window = 1;
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<std::vector<uint32_t>>> prefix;  // per condition, per run
+  uint64_t max_rounds = 0;
+  for (const RunOutcome& r : runs) {
+    if (std::find(order.begin(), order.end(), r.condition) == order.end()) order.push_back(r.condition);
+    if (r.exit_code != 0 || !r.error.empty()) continue;
+    std::vector<uint32_t> p(r.train_captured.size() + 1, 0);
+    for (std::size_t i = 0; i < r.train_captured.size(); ++i) p[i + 1] = p[i] + r.train_captured[i];
+    max_rounds = std::max<uint64_t>(max_rounds, r.train_captured.size());
+    prefix[r.condition].push_back(std::move(p));
+  }
+  if (step == 0) step = default_curve_step(max_rounds);
+  std::vector<CurvePoint> out;
+  for (const std::string& cond : order) {
+    uint64_t last = 0;
+    for (const auto& p : prefix[cond]) last = std::max<uint64_t>(last, p.size() - 1);
+    std::vector<uint64_t> at;
+    for (uint64_t r = step; r <= last; r += step) at.push_back(r);
+    if (last > 0 && (at.empty() || at.back() != last)) at.push_back(last);
+    for (uint64_t round : at) {
+      std::vector<double> rates;
+      for (const auto& p : prefix[cond]) {
+        if (p.size() - 1 < round) continue;
+        const uint64_t w = std::min<uint64_t>(window, round);
+        rates.push_back(static_cast<double>(p[round] - p[round - w]) / static_cast<double>(w));
+      }
+      out.push_back(CurvePoint{cond, round, t_interval(rates)});
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::ofstream open_out(const std::string& path) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw SweepError(path + ": cannot write");
+  return out;
+}
+
+void write_rate(std::ostream& out, const RateStat& r) {
+  if (!r.present) {
+    out << ",,,";
+    return;
+  }
+  out << ',' << format_number(r.rate) << ',' << format_number(r.lo) << ',' << format_number(r.hi);
+}
+
+void write_interval(std::ostream& out, const Interval& i) {
+  out << ',' << format_number(i.mean) << ',' << format_number(i.lo) << ',' << format_number(i.hi);
+}
+
+}  // namespace
+
+void write_runs_csv(const std::string& path, const std::vector<RunOutcome>& runs) {
+  std::ofstream out = open_out(path);
+  out << "condition,seed,checkpoint,train_rate,train_lo,train_hi,eval_rate,eval_lo,eval_hi,"
+         "cycles_per_second,exit_code\n";
+  for (const RunOutcome& r : runs) {
+    if (r.checkpoints.empty()) {
+      out << r.condition << ',' << r.seed << ",,,,,,,," << format_rate_per_second(r.cycles_per_second) << ','
+          << r.exit_code << '\n';
+      continue;
+    }
+    for (const Checkpoint& c : r.checkpoints) {
+      out << r.condition << ',' << r.seed << ',' << c.rounds;
+      write_rate(out, c.train);
+      write_rate(out, c.eval);
+      out << ',' << format_rate_per_second(r.cycles_per_second) << ',' << r.exit_code << '\n';
+    }
+  }
+}
+
+void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow>& rows) {
+  std::ofstream out = open_out(path);
+  out << "condition,checkpoint,seeds,eval_mean,eval_lo,eval_hi,train_mean,train_lo,train_hi,"
+         "eval_captures,eval_rounds,eval_pooled_lo,eval_pooled_hi\n";
+  for (const AggregateRow& r : rows) {
+    out << r.condition << ',' << r.checkpoint << ',' << r.seeds;
+    write_interval(out, r.eval);
+    write_interval(out, r.train);
+    out << ',' << r.eval_captures << ',' << r.eval_rounds << ',' << format_number(r.pooled_lo) << ','
+        << format_number(r.pooled_hi) << '\n';
+  }
+}
+
+void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points) {
+  std::ofstream out = open_out(path);
+  out << "condition,round,seeds,rate_mean,rate_lo,rate_hi\n";
+  for (const CurvePoint& p : points) {
+    out << p.condition << ',' << p.round << ',' << p.rate.n;
+    write_interval(out, p.rate);
+    out << '\n';
+  }
+}
+
+std::string find_plots_dir(const std::string& start) {
+  if (const char* env = std::getenv("PURSUIT_PLOTS_DIR")) {
+    if (fs::is_regular_file(fs::path(env) / "sweep_curves.gp")) return env;
+  }
+  std::error_code ec;
+  fs::path dir = fs::weakly_canonical(fs::path(start), ec);
+  if (ec) dir = fs::path(start);
+  while (!dir.empty()) {
+    if (fs::is_regular_file(dir / "tools" / "plots" / "sweep_curves.gp")) return (dir / "tools" / "plots").string();
+    if (dir == dir.parent_path()) break;
+    dir = dir.parent_path();
+  }
+  return "";
+}
+
+namespace {
+
+// gnuplot's data blocks: one per condition, separated by two blank lines (`index i`).
+std::string band_value(double v, double fallback) { return format_number(std::isnan(v) ? fallback : v); }
+
+int run_gnuplot(const std::string& script, const std::string& vars) {
+  std::string cmd = "gnuplot -e " + shell_line({vars}) + " " + shell_line({script}) + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+std::string gp_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+}  // namespace
+
+std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
+                       const std::vector<AggregateRow>& rows, const std::string& plots_dir) {
+  if (plots_dir.empty()) return "tools/plots not found (set PURSUIT_PLOTS_DIR)";
+  const fs::path pdir = fs::path(out_dir) / "plots";
+  std::error_code ec;
+  fs::create_directories(pdir, ec);
+  if (ec) return pdir.string() + ": " + ec.message();
+  std::vector<std::string> names;
+  {
+    std::ofstream dat = open_out((pdir / "curves.dat").string());
+    std::string cur;
+    for (const CurvePoint& p : curves) {
+      if (p.condition != cur) {
+        if (!cur.empty()) dat << "\n\n";
+        cur = p.condition;
+        names.push_back(cur);
+        dat << "# " << cur << "\n# round mean lo hi seeds\n";
+      }
+      dat << p.round << ' ' << format_number(p.rate.mean) << ' ' << band_value(p.rate.lo, p.rate.mean) << ' '
+          << band_value(p.rate.hi, p.rate.mean) << ' ' << p.rate.n << '\n';
+    }
+  }
+  std::vector<std::string> cp_names;
+  {
+    std::ofstream dat = open_out((pdir / "checkpoints.dat").string());
+    std::string cur;
+    for (const AggregateRow& r : rows) {
+      if (r.condition != cur) {
+        if (!cur.empty()) dat << "\n\n";
+        cur = r.condition;
+        cp_names.push_back(cur);
+        dat << "# " << cur << "\n# checkpoint eval_mean eval_lo eval_hi train_mean train_lo train_hi\n";
+      }
+      dat << r.checkpoint << ' ' << band_value(r.eval.mean, -1) << ' ' << band_value(r.eval.lo, r.eval.mean) << ' '
+          << band_value(r.eval.hi, r.eval.mean) << ' ' << band_value(r.train.mean, -1) << ' '
+          << band_value(r.train.lo, r.train.mean) << ' ' << band_value(r.train.hi, r.train.mean) << '\n';
+    }
+  }
+  auto join = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
+    return s;
+  };
+  std::string problems;
+  if (!names.empty()) {
+    const std::string vars = "datafile=" + gp_quote((pdir / "curves.dat").string()) +
+                             "; outfile=" + gp_quote((fs::path(out_dir) / "capture_rate.png").string()) +
+                             "; names=" + gp_quote(join(names));
+    if (run_gnuplot((fs::path(plots_dir) / "sweep_curves.gp").string(), vars) != 0) {
+      problems += "gnuplot failed on sweep_curves.gp; ";
+    }
+  }
+  if (!cp_names.empty()) {
+    const std::string vars = "datafile=" + gp_quote((pdir / "checkpoints.dat").string()) +
+                             "; outfile=" + gp_quote((fs::path(out_dir) / "checkpoints.png").string()) +
+                             "; names=" + gp_quote(join(cp_names));
+    if (run_gnuplot((fs::path(plots_dir) / "sweep_checkpoints.gp").string(), vars) != 0) {
+      problems += "gnuplot failed on sweep_checkpoints.gp; ";
+    }
+  }
+  return problems;
+}
+
+uint64_t RoundsCounter::update() {
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) return train_rows_;
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<uint64_t>(in.tellg());
+  if (size < offset_) {  // the file was replaced: start over
+    offset_ = 0;
+    partial_.clear();
+    header_seen_ = false;
+    train_rows_ = 0;
+  }
+  if (size == offset_) return train_rows_;
+  in.seekg(static_cast<std::streamoff>(offset_));
+  std::string chunk(size - offset_, '\0');
+  in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+  chunk.resize(static_cast<std::size_t>(in.gcount()));
+  offset_ += chunk.size();
+  partial_ += chunk;
+  std::size_t start = 0;
+  for (std::size_t nl; (nl = partial_.find('\n', start)) != std::string::npos; start = nl + 1) {
+    const std::string line = partial_.substr(start, nl - start);
+    const std::vector<std::string> f = split_csv_line(line);
+    if (!header_seen_) {
+      header_seen_ = true;
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        if (f[i] == "phase") phase_column_ = static_cast<int>(i);
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    if (phase_column_ < 0 || (static_cast<int>(f.size()) > phase_column_ && f[phase_column_] == "train")) {
+      ++train_rows_;
+    }
+  }
+  partial_.erase(0, start);
+  return train_rows_;
+}
+
+}  // namespace pursuit::tools

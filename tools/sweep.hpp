@@ -1,0 +1,174 @@
+#pragma once
+// `pursuit sweep`: the sweep file (a grid of experiment conditions over seeds), the plan of child
+// runs it stands for, and the aggregation of their run folders into runs.csv, aggregate.csv and
+// curves.csv. Pure apart from file reading and writing: no processes are started here (see
+// tools/cmd_sweep.cpp), so the parser and the statistics are testable on hand-made folders.
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pursuit::tools {
+
+/// A bad sweep file: its message is one line naming the file and the key.
+class SweepError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One condition of a sweep: its name (also its folder) and the `KEY=VALUE` overrides that make it.
+struct SweepCondition {
+  std::string name;
+  std::vector<std::string> set;
+};
+
+/// A parsed sweep file (format in docs/results.md and `pursuit sweep --help`).
+struct SweepSpec {
+  std::string name;                 // sweep.name: names the default output folder
+  std::string config;               // sweep.config resolved against the sweep file's folder ("" = defaults)
+  std::string mode = "inprocess";   // sweep.mode: inprocess | distributed
+  std::vector<uint64_t> seeds;      // sweep.seeds
+  std::vector<std::string> set;     // sweep.set: overrides common to every run, applied first
+  std::optional<uint64_t> rounds;   // sweep.rounds: `pursuit run --rounds`
+  std::optional<uint64_t> eval_rounds;  // sweep.eval_rounds: `pursuit run --eval-rounds`
+  std::vector<SweepCondition> conditions;  // from [[condition]] or the product of [grid]
+};
+
+/// Parses sweep TOML text; `origin` names it in errors, `base_dir` resolves sweep.config.
+SweepSpec parse_sweep(const std::string& text, const std::string& origin, const std::string& base_dir);
+/// Reads and parses a sweep file.
+SweepSpec load_sweep(const std::string& path);
+
+/// One child run of a sweep.
+struct SweepRun {
+  std::string condition;
+  uint64_t seed = 0;
+  std::string dir;                // OUT/<condition>/seed-<S>
+  std::string log;                // OUT/logs/<condition>-seed-<S>.log
+  std::vector<std::string> argv;  // the `pursuit run ...` command line, argv[0] = pursuit_exe
+  std::vector<std::string> overrides;  // common then condition overrides (for validation)
+};
+
+/// The runs of `spec` in order (condition-major, then seed), writing under `out_dir`.
+std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe);
+/// A command line as a shell would take it (words with special characters single-quoted).
+std::string shell_line(const std::vector<std::string>& argv);
+
+// ---------- statistics ----------
+
+/// A mean with a two-sided interval; lo/hi are NaN when it cannot be formed (fewer than 2 values).
+struct Interval {
+  double mean = 0.0;
+  double lo = 0.0;
+  double hi = 0.0;
+  std::size_t n = 0;
+};
+
+/// The p-quantile of Student's t distribution with `df` degrees of freedom (df > 0, 0 < p < 1).
+double student_t_quantile(double p, double df);
+/// Mean of `xs` with its `confidence` Student t interval (clipped to [0, 1] if `clip_unit`).
+Interval t_interval(const std::vector<double>& xs, double confidence = 0.95, bool clip_unit = true);
+/// Wilson score 95% interval for k successes in n trials (n = 0 gives [0, 1]).
+std::pair<double, double> wilson(uint64_t k, uint64_t n);
+
+// ---------- run folders ----------
+
+/// A capture rate over some rounds (one half of a checkpoint).
+struct RateStat {
+  uint64_t captures = 0;
+  uint64_t rounds = 0;
+  double rate = 0.0;
+  double lo = 0.0;
+  double hi = 0.0;
+  bool present = false;  // false: the run had no such block (e.g. no evaluation rounds)
+};
+
+/// One checkpoint of summary.json: the last 100 training rounds and the greedy evaluation.
+struct Checkpoint {
+  uint64_t rounds = 0;
+  RateStat train;
+  RateStat eval;
+};
+
+/// What one run folder says.
+struct RunOutcome {
+  std::string condition;
+  uint64_t seed = 0;
+  int exit_code = 0;
+  std::string dir;
+  std::string error;  // why summary.json or rounds.csv could not be read ("" = both fine)
+  double cycles_per_second = 0.0;
+  std::vector<Checkpoint> checkpoints;
+  std::vector<uint8_t> train_captured;  // captured (0/1) of each training round, in order
+};
+
+/// Reads `dir`/summary.json and `dir`/rounds.csv; a missing or bad file is noted in `error`.
+RunOutcome read_run(const std::string& dir, const std::string& condition, uint64_t seed, int exit_code);
+/// The captured column of the training rows of a rounds.csv text, in order; throws SweepError.
+std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std::string& origin);
+
+/// One row of aggregate.csv: a condition at a checkpoint, across seeds.
+struct AggregateRow {
+  std::string condition;
+  uint64_t checkpoint = 0;
+  std::size_t seeds = 0;     // seeds that reached this checkpoint
+  Interval eval;             // mean eval rate across seeds, 95% t-interval
+  Interval train;            // mean train rate across seeds, 95% t-interval
+  uint64_t eval_captures = 0;  // pooled over seeds
+  uint64_t eval_rounds = 0;
+  double pooled_lo = 0.0;    // Wilson interval of the pooled evaluation rounds
+  double pooled_hi = 0.0;
+};
+
+/// Groups runs by condition (in first-seen order) and checkpoint (ascending).
+std::vector<AggregateRow> aggregate_checkpoints(const std::vector<RunOutcome>& runs);
+
+/// One point of curves.csv: the trailing-window training capture rate at a round, across seeds.
+struct CurvePoint {
+  std::string condition;
+  uint64_t round = 0;
+  Interval rate;  // rate.n = seeds that trained this far
+};
+
+/// For each condition, at rounds step, 2*step, ... (and the last), the mean over seeds of the
+/// capture rate of the trailing `window` training rounds (fewer at the start), with a t-interval.
+std::vector<CurvePoint> capture_curves(const std::vector<RunOutcome>& runs, uint32_t window = 100,
+                                       uint32_t step = 0);
+/// The curve step used when `capture_curves` gets step 0: about 500 points per curve.
+uint32_t default_curve_step(uint64_t max_rounds);
+
+/// runs.csv: one row per run and checkpoint (a run without checkpoints gets one row).
+void write_runs_csv(const std::string& path, const std::vector<RunOutcome>& runs);
+/// aggregate.csv.
+void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow>& rows);
+/// curves.csv.
+void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points);
+
+/// Draws OUT/capture_rate.png (curves with bands) and OUT/checkpoints.png (eval rate per checkpoint)
+/// with the gnuplot scripts in `plots_dir`; returns "" or why it could not.
+std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
+                       const std::vector<AggregateRow>& rows, const std::string& plots_dir);
+/// Where tools/plots/*.gp are: $PURSUIT_PLOTS_DIR, else the first tools/plots found walking up
+/// from `start` (build folders live inside the source tree); "" if none.
+std::string find_plots_dir(const std::string& start);
+
+/// Counts the training rows of a growing rounds.csv without rereading it (for the progress line).
+class RoundsCounter {
+ public:
+  explicit RoundsCounter(std::string path) : path_(std::move(path)) {}
+  /// Reads what was appended since the last call; returns the training rows seen so far.
+  uint64_t update();
+  uint64_t train_rows() const { return train_rows_; }
+
+ private:
+  std::string path_;
+  uint64_t offset_ = 0;
+  std::string partial_;
+  int phase_column_ = -1;
+  bool header_seen_ = false;
+  uint64_t train_rows_ = 0;
+};
+
+}  // namespace pursuit::tools
