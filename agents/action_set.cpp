@@ -11,9 +11,9 @@ uint32_t ActionSet::mask(bool target_known) const {
 }
 
 const char* ActionSet::name(uint32_t action) {
-  static constexpr const char* kNames[kMaxActions] = {
-      "forward", "stop", "turn_left", "turn_right", "backward", "left_back", "right_back",
-      "hunting", "searching"};
+  static constexpr const char* kNames[kMaxActions] = {"forward",    "stop",     "turn_left",
+                                                      "turn_right", "backward", "left_back",
+                                                      "right_back", "hunting",  "searching"};
   return action < kMaxActions ? kNames[action] : "invalid";
 }
 
@@ -25,7 +25,8 @@ HuntingParams HuntingParams::from(const ChaserParams& params) {
   return h;
 }
 
-bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose, const bus::Point& target) {
+bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose,
+                       const bus::Point& target) {
   const bus::Polar rel = bus::to_polar(pose, target);
   const double off = std::fabs(rel.angle);
   if (rel.distance < params.back_distance && off > bus::deg(135.0)) {

@@ -1,8 +1,8 @@
 #pragma once
-// The chaser's action set (the paper's Section III.A): the seven simple moves, and with the Advanced
-// Action Set two macro-actions (options in SMDP terms) that run over several decision cycles:
-// HUNTING goes along the escapee's direction for macro_length cycles, SEARCHING turns the head for
-// up to macro_length cycles and ends early once the escapee is seen or reported.
+// The chaser's action set (the paper's Section III.A): the seven simple moves, and with the
+// Advanced Action Set two macro-actions (options in SMDP terms) that run over several decision
+// cycles: HUNTING goes along the escapee's direction for macro_length cycles, SEARCHING turns the
+// head for up to macro_length cycles and ends early once the escapee is seen or reported.
 
 #include <cstdint>
 
@@ -24,7 +24,9 @@ class ActionSet {
   explicit ActionSet(bool advanced) : advanced_(advanced) {}
 
   /// 7 or 9.
-  uint32_t count() const { return advanced_ ? kMaxActions : static_cast<uint32_t>(bus::kSimpleMoveCount); }
+  uint32_t count() const {
+    return advanced_ ? kMaxActions : static_cast<uint32_t>(bus::kSimpleMoveCount);
+  }
   /// True for hunting and searching.
   static bool is_macro(uint32_t action) { return action == kHunting || action == kSearching; }
   /// Bit a set when action a may be chosen: hunting needs the escapee's position known (seen or
@@ -39,26 +41,27 @@ class ActionSet {
 
 /// What a macro needs to know each cycle.
 struct MacroInput {
-  bus::Pose pose;              // own global pose
-  bool target_known = false;   // a position of the escapee exists (possibly from an earlier cycle)
-  bus::Point target;           // its latest known global position
-  bool target_fresh = false;   // seen by this chaser or reported by a teammate this cycle
+  bus::Pose pose;             // own global pose
+  bool target_known = false;  // a position of the escapee exists (possibly from an earlier cycle)
+  bus::Point target;          // its latest known global position
+  bool target_fresh = false;  // seen by this chaser or reported by a teammate this cycle
 };
 
 /// The geometry of hunting, from ChaserParams.
 struct HuntingParams {
   uint32_t macro_length = 5;
-  double align = 0.0;          // radians: turn when off by more than this (half a turn step)
+  double align = 0.0;           // radians: turn when off by more than this (half a turn step)
   double back_distance = 40.0;  // reverse onto an escapee behind and closer than this
 
   /// Hunting as configured.
   static HuntingParams from(const ChaserParams& params);
 };
 
-/// The one simple move hunting makes toward `target` from `pose`: turn toward its bearing when off by
-/// more than `align`, else forward; when it is behind (beyond 135 deg) and close, back onto it
+/// The one simple move hunting makes toward `target` from `pose`: turn toward its bearing when off
+/// by more than `align`, else forward; when it is behind (beyond 135 deg) and close, back onto it
 /// along the nearest backward direction (backward beyond 157.5 deg, else left-back or right-back).
-bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose, const bus::Point& target);
+bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose,
+                       const bus::Point& target);
 
 /// One running macro-action.
 class MacroRunner {

@@ -12,8 +12,8 @@ std::string ChaserParams::check() const {
     out << "chaser.target_near (" << target_near << ") must be < chaser.target_far (" << target_far
         << ")";
   } else if (temperature_end > temperature_start) {
-    out << "chaser.temperature_end (" << temperature_end << ") must be <= chaser.temperature_start ("
-        << temperature_start << ")";
+    out << "chaser.temperature_end (" << temperature_end
+        << ") must be <= chaser.temperature_start (" << temperature_start << ")";
   } else if (epsilon_end > epsilon_start) {
     out << "chaser.epsilon_end (" << epsilon_end << ") must be <= chaser.epsilon_start ("
         << epsilon_start << ")";

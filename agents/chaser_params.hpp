@@ -32,13 +32,13 @@ struct ChaserParams {
   double q_init_scale = 0.01;  // Q starts uniform in [-scale, scale) (the paper's "random value")
 
   // Action sets.
-  bool advanced = true;        // hunting and searching (the paper's Advanced Action Set)
-  uint32_t macro_length = 5;   // decision cycles of a hunt, and the most a search may take
+  bool advanced = true;                // hunting and searching (the paper's Advanced Action Set)
+  uint32_t macro_length = 5;           // decision cycles of a hunt, and the most a search may take
   double hunt_align = bus::deg(15.0);  // hunting turns when off by more (rad): half a turn step
   double hunt_back_distance = 40.0;  // hunting reverses onto an escapee behind it closer than this
 
   // State grid (see agents/discretizer.hpp).
-  double target_near = 40.0;   // escapee distance bins: [0, near), [near, far), [far, inf)
+  double target_near = 40.0;  // escapee distance bins: [0, near), [near, far), [far, inf)
   double target_far = 120.0;
   uint32_t target_sectors = 8;  // escapee relative-angle sectors
   double mate_near = 60.0;      // nearest teammate: near / far
@@ -54,9 +54,9 @@ struct ChaserParams {
   double teammate_freed = 0.1;
   double lost_target = -0.2;
   double found_target = 0.2;
-  double closer = 0.01;        // per unit the escapee distance shrinks (negative when it grows)
-  double seize = 3.0;          // this chaser captured the escapee
-  double team_victory = 0.05;  // per unit of the non-captor's distance, subtracted from the max
+  double closer = 0.01;           // per unit the escapee distance shrinks (negative when it grows)
+  double seize = 3.0;             // this chaser captured the escapee
+  double team_victory = 0.05;     // per unit of the non-captor's distance, subtracted from the max
   double team_victory_max = 3.0;  // a teammate's capture is worth max(0, max - team_victory * d)
 
   // Section IV: teammate forecast, escapee fusion, formation reward (keys in [chaser] too).
@@ -77,7 +77,8 @@ struct ChaserParams {
     v("discount", discount, "discount rate gamma", 0.0, 0.999999);
     v("exploration", exploration, "action selection while training: softmax or epsilon");
     v("temperature_start", temperature_start, "softmax temperature at round 0", 1e-6, 1e6);
-    v("temperature_end", temperature_end, "softmax temperature after temperature_rounds", 1e-6, 1e6);
+    v("temperature_end", temperature_end, "softmax temperature after temperature_rounds", 1e-6,
+      1e6);
     v("temperature_rounds", temperature_rounds, "rounds trained over which the temperature falls",
       0u, 100000000u);
     v("epsilon_start", epsilon_start, "epsilon at round 0", 0.0, 1.0);
@@ -85,9 +86,10 @@ struct ChaserParams {
     v("epsilon_rounds", epsilon_rounds, "rounds trained over which epsilon falls", 0u, 100000000u);
     v("q_init_scale", q_init_scale, "initial Q values are uniform in [-scale, scale)", 0.0, 1e3);
     v("advanced", advanced, "use the Advanced Action Set (hunting, searching)");
-    v("macro_length", macro_length, "decision cycles of hunting, and at most of searching", 1u, 1000u);
-    v("hunt_align", hunt_align, "hunting turns when off the escapee by more, rad (half a turn step)",
-      0.0, bus::kPi);
+    v("macro_length", macro_length, "decision cycles of hunting, and at most of searching", 1u,
+      1000u);
+    v("hunt_align", hunt_align,
+      "hunting turns when off the escapee by more, rad (half a turn step)", 0.0, bus::kPi);
     v("hunt_back_distance", hunt_back_distance, "hunting reverses onto a close escapee behind it",
       0.0, 1e6);
     v("target_near", target_near, "escapee distance bin edge: near", 0.0, 1e6);
@@ -101,7 +103,8 @@ struct ChaserParams {
     v("wall_freed", wall_freed, "reward: solved from hit the wall state", -1e3, 1e3);
     v("hit_teammate", hit_teammate, "reward: single hit teammate", -1e3, 1e3);
     v("hit_teammate_repeated", hit_teammate_repeated, "reward: repeatedly hit teammate", -1e3, 1e3);
-    v("teammate_freed", teammate_freed, "reward: solved from the state of hit teammates", -1e3, 1e3);
+    v("teammate_freed", teammate_freed, "reward: solved from the state of hit teammates", -1e3,
+      1e3);
     v("lost_target", lost_target, "reward: lost sight of the escapee", -1e3, 1e3);
     v("found_target", found_target, "reward: found the escapee", -1e3, 1e3);
     v("closer", closer, "reward per unit the escapee distance shrinks", -1e3, 1e3);

@@ -73,7 +73,8 @@ Discretizer::Discretizer(const StateLayout& layout) : layout_(layout) {
 
 std::array<uint32_t, kDimCount> Discretizer::bins(const StateFacts& f) const {
   std::array<uint32_t, kDimCount> b{};
-  b[static_cast<int>(Dim::kTarget)] = static_cast<uint32_t>(f.target) > 2 ? 2 : static_cast<uint32_t>(f.target);
+  b[static_cast<int>(Dim::kTarget)] =
+      static_cast<uint32_t>(f.target) > 2 ? 2 : static_cast<uint32_t>(f.target);
   if (f.target != TargetKnowledge::kUnknown) {
     b[static_cast<int>(Dim::kTargetDistance)] =
         distance_bin(f.target_distance, layout_.target_near, layout_.target_far);
@@ -92,7 +93,8 @@ std::array<uint32_t, kDimCount> Discretizer::bins(const StateFacts& f) const {
     b[static_cast<int>(Dim::kMateHeading)] = 1;
   }
   if (f.wall_distance < layout_.wall_near) {
-    const bool ahead = std::isfinite(f.wall_angle) && std::fabs(bus::wrap_angle(f.wall_angle)) <= 0.5 * bus::kPi;
+    const bool ahead =
+        std::isfinite(f.wall_angle) && std::fabs(bus::wrap_angle(f.wall_angle)) <= 0.5 * bus::kPi;
     b[static_cast<int>(Dim::kWall)] = ahead ? 1 : 2;
   }
   return b;

@@ -1,8 +1,8 @@
 #pragma once
-// The chaser's state set (the paper's Section III.B): the continuous percepts a chaser has, cut into
-// a small grid so that tabular Q-learning converges in 1,000-10,000 rounds. The state index is the
-// mixed-radix number of the per-dimension bins; the grid's layout is hashed into a signature that
-// every Q-table file carries, so a table is never read against a different grid.
+// The chaser's state set (the paper's Section III.B): the continuous percepts a chaser has, cut
+// into a small grid so that tabular Q-learning converges in 1,000-10,000 rounds. The state index is
+// the mixed-radix number of the per-dimension bins; the grid's layout is hashed into a signature
+// that every Q-table file carries, so a table is never read against a different grid.
 
 #include <array>
 #include <cstdint>
@@ -24,8 +24,8 @@ struct StateFacts {
   TargetKnowledge target = TargetKnowledge::kUnknown;
   double target_distance = 0.0;  // with target != kUnknown
   double target_angle = 0.0;
-  bool mate_known = false;       // a teammate exists and is tracked
-  double mate_distance = 0.0;    // the nearest teammate
+  bool mate_known = false;     // a teammate exists and is tracked
+  double mate_distance = 0.0;  // the nearest teammate
   double mate_angle = 0.0;
   bool mate_heading_known = false;   // the teammate's expected heading and the escapee are known
   double mate_heading_offset = 0.0;  // its expected heading minus its bearing to the escapee
@@ -48,13 +48,13 @@ struct StateLayout {
 
 /// The grid's dimensions, in mixed-radix order (the first varies slowest).
 enum class Dim : uint8_t {
-  kTarget = 0,       // seen / reported / unknown
-  kTargetDistance,   // near / middle / far (0 when unknown)
-  kTargetAngle,      // sector, 0 = straight ahead (0 when unknown)
-  kMateDistance,     // near / far-or-none
-  kMateAngle,        // sector, 0 = straight ahead (0 when none)
-  kMateHeading,      // expected heading toward the escapee (within 90 deg) or not
-  kWall,             // free / near ahead / near behind
+  kTarget = 0,      // seen / reported / unknown
+  kTargetDistance,  // near / middle / far (0 when unknown)
+  kTargetAngle,     // sector, 0 = straight ahead (0 when unknown)
+  kMateDistance,    // near / far-or-none
+  kMateAngle,       // sector, 0 = straight ahead (0 when none)
+  kMateHeading,     // expected heading toward the escapee (within 90 deg) or not
+  kWall,            // free / near ahead / near behind
 };
 constexpr int kDimCount = 7;
 

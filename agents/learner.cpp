@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-
 namespace pursuit::agents {
 
 Learner::Learner(QTable* table, const ChaserParams& params, int32_t robot_id, uint64_t seed)

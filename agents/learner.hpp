@@ -1,8 +1,9 @@
 #pragma once
-// Q-learning over the chaser's action set (the paper's Section III.C, Steps 1-6), with macro-actions
-// learnt as SMDP options: the reward of a k-cycle option is sum_i gamma^i r_i and the next state's
-// value is discounted by gamma^k. Exploration is softmax (Boltzmann) with a temperature schedule, or
-// epsilon-greedy, drawn from the per-(robot, round) stream. The per-cycle path never allocates.
+// Q-learning over the chaser's action set (the paper's Section III.C, Steps 1-6), with
+// macro-actions learnt as SMDP options: the reward of a k-cycle option is sum_i gamma^i r_i and the
+// next state's value is discounted by gamma^k. Exploration is softmax (Boltzmann) with a
+// temperature schedule, or epsilon-greedy, drawn from the per-(robot, round) stream. The per-cycle
+// path never allocates.
 
 #include <cstdint>
 
@@ -26,8 +27,8 @@ class Learner {
   uint32_t decide(uint32_t state, uint32_t mask);
   /// Adds one cycle's reward to the pending decision (R += gamma^k r; k += 1).
   void reward(double r);
-  /// Ends the pending decision in `next_state`: Q(s,a) += alpha (R + gamma^k max Q(s',a') - Q(s,a)),
-  /// the max over the actions of `next_mask`.
+  /// Ends the pending decision in `next_state`: Q(s,a) += alpha (R + gamma^k max Q(s',a') -
+  /// Q(s,a)), the max over the actions of `next_mask`.
   void complete(uint32_t next_state, uint32_t next_mask);
   /// Ends the pending decision at the end of a round: Q(s,a) += alpha (R - Q(s,a)).
   void terminal();

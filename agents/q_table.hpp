@@ -13,16 +13,22 @@ class QTable {
   QTable() = default;
   /// A zero table of `states` x `actions`.
   QTable(uint32_t states, uint32_t actions)
-      : states_(states), actions_(actions), values_(static_cast<std::size_t>(states) * actions, 0.0) {}
+      : states_(states),
+        actions_(actions),
+        values_(static_cast<std::size_t>(states) * actions, 0.0) {}
 
   uint32_t states() const { return states_; }
   uint32_t actions() const { return actions_; }
   /// Q(s, a); s < states(), a < actions().
   double& at(uint32_t s, uint32_t a) { return values_[static_cast<std::size_t>(s) * actions_ + a]; }
   /// Q(s, a); s < states(), a < actions().
-  double at(uint32_t s, uint32_t a) const { return values_[static_cast<std::size_t>(s) * actions_ + a]; }
+  double at(uint32_t s, uint32_t a) const {
+    return values_[static_cast<std::size_t>(s) * actions_ + a];
+  }
   /// The action values of state s.
-  const double* row(uint32_t s) const { return values_.data() + static_cast<std::size_t>(s) * actions_; }
+  const double* row(uint32_t s) const {
+    return values_.data() + static_cast<std::size_t>(s) * actions_;
+  }
   /// The action values of state s.
   double* row(uint32_t s) { return values_.data() + static_cast<std::size_t>(s) * actions_; }
   /// All values, row-major (for the file format).
@@ -46,6 +52,8 @@ class QTable {
 };
 
 /// A robot id as a stream key (ids are signed: the escapee is -1).
-inline uint64_t robot_key(int32_t robot_id) { return static_cast<uint64_t>(static_cast<int64_t>(robot_id)); }
+inline uint64_t robot_key(int32_t robot_id) {
+  return static_cast<uint64_t>(static_cast<int64_t>(robot_id));
+}
 
 }  // namespace pursuit::agents

@@ -84,7 +84,8 @@ std::string make_dirs(const std::string& dir) {
     const std::string err = make_dirs(parent);
     if (!err.empty()) return err;
   }
-  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) return sys_error(dir, "cannot create folder");
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
+    return sys_error(dir, "cannot create folder");
   return "";
 }
 
@@ -96,7 +97,8 @@ std::string qtable_path(const std::string& dir, int32_t robot_id) {
 
 std::string qtable_temp_path(const std::string& path) { return path + ".tmp"; }
 
-std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature, uint64_t seed) {
+std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature,
+                        uint64_t seed) {
   const std::vector<double>& values = table.values();
   std::vector<unsigned char> bytes(kQTableHeaderBytes + values.size() * 8);
   unsigned char* h = bytes.data();
@@ -188,8 +190,8 @@ std::string load_qtable(const std::string& path, const QTableShape& expected, QT
   head.checksum = get_u64(h + 40);
   if (info) *info = head;
   if (head.version != kQTableFormatVersion) {
-    return where + "Q-table format version " + std::to_string(head.version) + ", this build reads " +
-           std::to_string(kQTableFormatVersion);
+    return where + "Q-table format version " + std::to_string(head.version) +
+           ", this build reads " + std::to_string(kQTableFormatVersion);
   }
   const uint64_t cells = static_cast<uint64_t>(head.action_count) * head.state_count;
   const uint64_t want = kQTableHeaderBytes + cells * 8;
@@ -200,12 +202,13 @@ std::string load_qtable(const std::string& path, const QTableShape& expected, QT
   uint64_t sum = fnv1a(kFnvOffset, h, 40);
   sum = fnv1a(sum, h + kQTableHeaderBytes, bytes.size() - kQTableHeaderBytes);
   if (sum != head.checksum) {
-    return where + "Q-table checksum mismatch (file corrupted: " + hex(sum) + " != " +
-           hex(head.checksum) + ")";
+    return where + "Q-table checksum mismatch (file corrupted: " + hex(sum) +
+           " != " + hex(head.checksum) + ")";
   }
   if (head.action_count != expected.actions) {
-    return where + "Q-table has " + std::to_string(head.action_count) + " actions, this chaser has " +
-           std::to_string(expected.actions) + " (chaser.advanced differs?)";
+    return where + "Q-table has " + std::to_string(head.action_count) +
+           " actions, this chaser has " + std::to_string(expected.actions) +
+           " (chaser.advanced differs?)";
   }
   if (head.state_count != expected.states) {
     return where + "Q-table has " + std::to_string(head.state_count) + " states, this chaser has " +

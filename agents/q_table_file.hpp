@@ -44,10 +44,12 @@ std::string qtable_temp_path(const std::string& path);
 
 /// Writes `table` (with its rounds trained) to `path` atomically. "" on success, else a one-line
 /// error naming the file.
-std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature, uint64_t seed);
+std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature,
+                        uint64_t seed);
 /// Reads `path` into `*table` after checking magic, version, size, checksum, action count, state
 /// count and signature against `expected`. "" on success; else a one-line error naming the file
-/// and the reason, with `*table` unchanged. `info` (optional) gets the header when it could be read.
+/// and the reason, with `*table` unchanged. `info` (optional) gets the header when it could be
+/// read.
 std::string load_qtable(const std::string& path, const QTableShape& expected, QTable* table,
                         QTableFileInfo* info = nullptr);
 /// Renames `path` to the first free `<path>.bak-<n>` (n = 1, 2, ...): old tables are never deleted.

@@ -1,8 +1,8 @@
 #pragma once
-// The chaser's immediate reward: the paper's Table 1, as a pure function of what changed between the
-// previous and the current observation. Every row that fires is added; the itemisation lets tests
-// and logs see which rows did. The formation row ("discussed in formation control") is added by
-// ChaserNode from the formation tracker, weighted by cooperation.formation_weight.
+// The chaser's immediate reward: the paper's Table 1, as a pure function of what changed between
+// the previous and the current observation. Every row that fires is added; the itemisation lets
+// tests and logs see which rows did. The formation row ("discussed in formation control") is added
+// by ChaserNode from the formation tracker, weighted by cooperation.formation_weight.
 
 #include <cstdint>
 
@@ -15,11 +15,11 @@ namespace pursuit::agents {
 struct RewardFacts {
   bus::Contact wall_contact = bus::Contact::kNone;      // from the current observation
   bus::Contact teammate_contact = bus::Contact::kNone;  // from the current observation
-  bool saw_target_before = false;  // the escapee was in its own view last cycle
-  bool sees_target = false;        // ... and is this cycle
+  bool saw_target_before = false;      // the escapee was in its own view last cycle
+  bool sees_target = false;            // ... and is this cycle
   bool distance_known_before = false;  // escapee distance known (own sight or fused) last cycle
   double distance_before = 0.0;
-  bool distance_known = false;         // ... and this cycle
+  bool distance_known = false;  // ... and this cycle
   double distance = 0.0;
   bool captured = false;     // the round ended with a capture this cycle
   bool self_captor = false;  // with captured: this chaser seized the escapee

@@ -178,11 +178,27 @@ TEST(ChaserParamsTest, VisitListsEveryRewardAndCooperationKey) {
   ChaserParams p;
   KeyCollector c;
   p.visit(c);
-  for (const char* key :
-       {"learning_rate", "discount", "exploration", "q_init_scale", "advanced", "macro_length",
-        "save_every", "hit_wall", "hit_wall_repeated", "wall_freed", "hit_teammate",
-        "hit_teammate_repeated", "teammate_freed", "lost_target", "found_target", "closer", "seize",
-        "team_victory", "use_formation", "formation_weight", "peer_deadline_ms"}) {
+  for (const char* key : {"learning_rate",
+                          "discount",
+                          "exploration",
+                          "q_init_scale",
+                          "advanced",
+                          "macro_length",
+                          "save_every",
+                          "hit_wall",
+                          "hit_wall_repeated",
+                          "wall_freed",
+                          "hit_teammate",
+                          "hit_teammate_repeated",
+                          "teammate_freed",
+                          "lost_target",
+                          "found_target",
+                          "closer",
+                          "seize",
+                          "team_victory",
+                          "use_formation",
+                          "formation_weight",
+                          "peer_deadline_ms"}) {
     EXPECT_EQ(c.keys.count(key), 1u) << key;
   }
 }

@@ -13,7 +13,8 @@ namespace {
 
 constexpr uint32_t kAll = 0x7u;  // three actions
 
-// A 2-state x 3-action table with Q(0, 2) = 1 (the greedy pick in state 0) and Q(1, .) = {0.5, 2, -1}.
+// A 2-state x 3-action table with Q(0, 2) = 1 (the greedy pick in state 0) and Q(1, .) = {0.5, 2,
+// -1}.
 class LearnerTest : public ::testing::Test {
  protected:
   LearnerTest() : table_(2, 3) {
@@ -98,8 +99,8 @@ TEST_F(LearnerTest, NewRoundDropsThePendingDecision) {
   EXPECT_DOUBLE_EQ(table_.at(0, 2), 1.0);
 }
 
-std::vector<uint32_t> draws(QTable* table, const ChaserParams& params, int32_t robot, uint32_t round,
-                            uint32_t mask, int n) {
+std::vector<uint32_t> draws(QTable* table, const ChaserParams& params, int32_t robot,
+                            uint32_t round, uint32_t mask, int n) {
   Learner learner(table, params, robot, 42);
   learner.begin_round(round, false);
   std::vector<uint32_t> out;

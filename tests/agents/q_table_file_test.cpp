@@ -86,7 +86,8 @@ TEST_F(QTableFileTest, BodyIsLittleEndianDoubles) {
   double first = 0.0;
   uint64_t bits = 0;
   for (int i = 0; i < 8; ++i) {
-    bits |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[kQTableHeaderBytes + i])) << (8 * i);
+    bits |= static_cast<uint64_t>(static_cast<unsigned char>(bytes[kQTableHeaderBytes + i]))
+            << (8 * i);
   }
   std::memcpy(&first, &bits, 8);
   EXPECT_EQ(first, table_.at(0, 0));

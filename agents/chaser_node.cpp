@@ -1,0 +1,624 @@
+#include "agents/chaser_node.hpp"
+
+#include <cmath>
+#include <exception>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "bus/geometry.hpp"
+
+namespace pursuit::agents {
+namespace {
+
+// Polls for matched readers at start-up this often.
+constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
+
+std::shared_ptr<spdlog::logger> chaser_logger(int32_t id) {
+  const std::string name = "chaser." + std::to_string(id);
+  if (auto existing = spdlog::get(name)) return existing;
+  return spdlog::default_logger()->clone(name);
+}
+
+// (round, cycle) as one ordered number.
+uint64_t key(uint32_t round, uint32_t cycle) {
+  return (static_cast<uint64_t>(round) << 32) | cycle;
+}
+
+bool finite(double v) { return std::isfinite(v); }
+bool finite(const bus::Pose& p) { return finite(p.x) && finite(p.y) && finite(p.heading); }
+
+// The reason an observation's content is unusable, if it is.
+bool content_reject(const bus::Observation& obs, bus::Reject* why) {
+  if (obs.round == 0 || obs.percept_count > bus::kMaxPercepts ||
+      static_cast<uint8_t>(obs.wall_contact) > static_cast<uint8_t>(bus::Contact::kFreed) ||
+      static_cast<uint8_t>(obs.teammate_contact) > static_cast<uint8_t>(bus::Contact::kFreed)) {
+    *why = bus::Reject::kOutOfRange;
+    return true;
+  }
+  if (!finite(obs.pose) || !finite(obs.speed) || !finite(obs.wall_distance) ||
+      !finite(obs.wall_angle) || !finite(obs.wall_ahead)) {
+    *why = bus::Reject::kNotFinite;
+    return true;
+  }
+  for (int i = 0; i < obs.percept_count; ++i) {
+    if (!finite(obs.percepts[i].distance) || !finite(obs.percepts[i].angle)) {
+      *why = bus::Reject::kNotFinite;
+      return true;
+    }
+  }
+  return false;
+}
+
+// This chaser's own sighting of the escapee, if any.
+const bus::Percept* own_sighting(const bus::Observation& obs) {
+  for (int i = 0; i < obs.percept_count; ++i) {
+    const bus::Percept& p = obs.percepts[i];
+    if (p.role == bus::Role::kEscapee || p.id == bus::kEscapeeId) return &p;
+  }
+  return nullptr;
+}
+
+// Runs a handler body; nothing may escape a bus handler (bus.hpp).
+template <class F>
+void guarded(spdlog::logger& log, const char* what, F&& body) {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    log.error("{} handler: {}", what, e.what());
+  }
+}
+
+}  // namespace
+
+ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, int chasers,
+                       uint64_t experiment_id, uint64_t seed, QTableStore store)
+    : bus_(bus),
+      id_(id),
+      params_(params),
+      chasers_(chasers),
+      experiment_id_(experiment_id),
+      seed_(seed),
+      store_(std::move(store)),
+      log_(chaser_logger(id)),
+      discretizer_(StateLayout::from(params)),
+      actions_(params.advanced),
+      signature_(discretizer_.signature(actions_.count())),
+      learner_(&table_, params, id, seed),
+      macro_(HuntingParams::from(params)),
+      estimate_(params.cooperation.escapee_memory_cycles) {
+  error_ = params_.check();
+  if (error_.empty() && (chasers_ < 1 || chasers_ > bus::kMaxChasers)) {
+    error_ = "chaser team size " + std::to_string(chasers_) + " is outside 1.." +
+             std::to_string(bus::kMaxChasers);
+  }
+  if (error_.empty() && (id_ < 1 || id_ > chasers_)) {
+    error_ = "chaser id " + std::to_string(id_) + " is outside 1.." + std::to_string(chasers_);
+  }
+  if (error_.empty() && bus_.self() != id_) {
+    error_ = "chaser " + std::to_string(id_) + " needs a bus whose self() is its id, got " +
+             std::to_string(bus_.self());
+  }
+  if (!error_.empty()) {
+    finished_ = true;
+    return;
+  }
+  for (int32_t j = 1; j <= chasers_; ++j) {
+    if (j == id_) continue;
+    Mate& m = mates_[mate_count_++];
+    m.id = j;
+    m.forecast = TeammateForecast(params_.cooperation);
+  }
+}
+
+ChaserNode::~ChaserNode() {
+  if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+  if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
+}
+
+ChaserNode::Mate* ChaserNode::mate(int32_t id) {
+  for (int i = 0; i < mate_count_; ++i) {
+    if (mates_[i].id == id) return &mates_[i];
+  }
+  return nullptr;
+}
+
+ForecastErrorStats ChaserNode::forecast_errors() const {
+  ForecastErrorStats all;
+  for (int i = 0; i < mate_count_; ++i) all.merge(mates_[i].forecast.error_stats());
+  return all;
+}
+
+void ChaserNode::start() {
+  if (started_ || finished_) return;
+  started_ = true;
+  const QTableShape shape{signature_, actions_.count(), discretizer_.state_count()};
+  const std::string err = store_.open(id_, shape, seed_, params_.q_init_scale, &table_);
+  if (!err.empty()) {
+    error_ = err;
+    finished_ = true;
+    log_->error("{}", err);
+    return;
+  }
+  log_->info("Q-table: {} states x {} actions, {} rounds trained{}", table_.states(),
+             table_.actions(), table_.rounds_trained(), store_.dir().empty() ? " (in memory)" : "");
+
+  bus_.subscribe(id_, bus::Handler<bus::Observation>([this](const bus::Observation& m) {
+                   guarded(*log_, "observation", [&] { on_observation(m); });
+                 }));
+  for (int i = 0; i < mate_count_; ++i) {
+    bus_.subscribe(mates_[i].id, bus::Handler<bus::TeamReport>([this](const bus::TeamReport& m) {
+                     guarded(*log_, "report", [&] { on_report(m); });
+                   }));
+  }
+  bus_.subscribe(bus::Handler<bus::RoundResult>(
+      [this](const bus::RoundResult& m) { guarded(*log_, "round", [&] { on_round(m); }); }));
+  bus_.subscribe(bus::Handler<bus::Control>(
+      [this](const bus::Control& m) { guarded(*log_, "control", [&] { on_control(m); }); }));
+  bus_.on_lost(bus::Handler<bus::Lost>(
+      [this](const bus::Lost& m) { guarded(*log_, "loss", [&] { on_lost(m); }); }));
+  poll_ready();
+}
+
+void ChaserNode::poll_ready() {
+  poll_timer_ = 0;
+  if (ready_ || finished_) return;
+  // Announce only once every teammate reads our reports and the world our actions and status:
+  // a sample published before its reader matched would be lost, and the barrier would stall.
+  if (bus_.matched_readers(bus::Topic::kReport, id_) >= chasers_ - 1 &&
+      bus_.matched_readers(bus::Topic::kAction, id_) >= 1 &&
+      bus_.matched_readers(bus::Topic::kStatus) >= 1) {
+    publish_status(bus::StatusKind::kReady);
+    ready_ = true;
+    log_->info("ready");
+    return;
+  }
+  poll_timer_ =
+      bus_.set_timer(kReadyPoll, [this] { guarded(*log_, "ready poll", [&] { poll_ready(); }); });
+}
+
+void ChaserNode::publish_status(bus::StatusKind kind) {
+  bus::RobotStatus status;
+  status.experiment_id = experiment_id_;
+  status.robot_id = id_;
+  status.kind = kind;
+  status.rounds_trained = table_.rounds_trained();
+  if (kind == bus::StatusKind::kBye) bus_.counters().fill(&status);
+  bus_.publish(status);
+}
+
+bool ChaserNode::accept(const bus::Observation& obs) {
+  bus::Reject why = bus::Reject::kOutOfRange;
+  bool bad = false;
+  if (obs.experiment_id != experiment_id_) {
+    why = bus::Reject::kWrongExperiment;
+    bad = true;
+  } else if (obs.robot_id != id_) {
+    why = bus::Reject::kWrongSender;
+    bad = true;
+  } else if (content_reject(obs, &why)) {
+    bad = true;
+  } else if (obs.round < finished_round_ || (obs.round == finished_round_ && !obs.round_over)) {
+    why = bus::Reject::kStaleRound;  // that round has ended (possibly told by its RoundResult)
+    bad = true;
+  } else if (have_obs_) {
+    // Only (round, cycle, round_over) after the latest accepted one goes on.
+    if (obs.round < obs_.round) {
+      why = bus::Reject::kStaleRound;
+      bad = true;
+    } else if (obs.round == obs_.round) {
+      if (obs_.round_over) {
+        why = obs.round_over && obs.cycle == obs_.cycle ? bus::Reject::kDuplicate
+                                                        : bus::Reject::kStaleRound;
+        bad = true;
+      } else if (obs.cycle < obs_.cycle) {
+        why = bus::Reject::kStaleCycle;
+        bad = true;
+      } else if (obs.cycle == obs_.cycle && !obs.round_over) {
+        why = bus::Reject::kDuplicate;
+        bad = true;
+      }
+    }
+  }
+  if (bad) bus_.counters().reject(bus::Topic::kObservation, bus::kWorldId, why);
+  return !bad;
+}
+
+void ChaserNode::on_observation(const bus::Observation& obs) {
+  if (finished_ || !accept(obs)) return;
+  // The world moved on while we waited (a late report or a slow peer): decide the old cycle now so
+  // that learning stays in step, then take the new one.
+  if (waiting_) try_pass_barrier(true);
+  obs_ = obs;
+  have_obs_ = true;
+
+  if (obs.round_over) {
+    if (round_open_ && obs.round == round_) finish_round(&obs, obs.captured, obs.captor);
+    publish_action(obs, bus::Move::kStop);
+    return;
+  }
+  if (!round_open_ || obs.round != round_) {
+    if (round_open_) finish_round(nullptr, false, 0);  // its end never reached us: no bootstrap
+    begin_round(obs.round, obs.evaluation);
+  }
+  enter_cycle(obs);
+  waiting_ = true;
+  try_pass_barrier(false);
+  if (waiting_) {
+    barrier_waits_++;
+    const bus::Nanos deadline =
+        static_cast<bus::Nanos>(params_.cooperation.peer_deadline_ms) * bus::kMillis;
+    deadline_timer_ =
+        bus_.set_timer(deadline, [this] { guarded(*log_, "deadline", [&] { on_deadline(); }); });
+  }
+}
+
+void ChaserNode::enter_cycle(const bus::Observation& obs) {
+  const uint64_t now = key(obs.round, obs.cycle);
+  for (int i = 0; i < mate_count_; ++i) {
+    Mate& m = mates_[i];
+    m.current = Held{};
+    m.lost = false;
+    if (m.ahead.present) {
+      const uint64_t k = key(m.ahead.report.round, m.ahead.report.cycle);
+      if (k == now) {
+        m.current = m.ahead;
+        m.ahead = Held{};
+      } else if (k < now) {
+        // Buffered for a cycle this chaser never observed (its observation was lost).
+        bus_.counters().reject(bus::Topic::kReport, m.id, bus::Reject::kStaleCycle);
+        m.ahead = Held{};
+      }
+    }
+    if (m.lost_ahead_round != 0) {
+      const uint64_t k = key(m.lost_ahead_round, m.lost_ahead_cycle);
+      if (k == now) m.lost = true;
+      if (k <= now) m.lost_ahead_round = 0;
+    }
+  }
+  bus::TeamReport report;
+  report.experiment_id = experiment_id_;
+  report.round = obs.round;
+  report.cycle = obs.cycle;
+  report.robot_id = id_;
+  report.pose = obs.pose;
+  report.speed = obs.speed;
+  if (const bus::Percept* e = own_sighting(obs)) {
+    report.escapee_seen = true;
+    report.escapee_distance = e->distance;
+    report.escapee_angle = e->angle;
+  }
+  bus_.publish(report);
+}
+
+void ChaserNode::on_report(const bus::TeamReport& r) {
+  if (finished_) return;
+  Mate* m = mate(r.robot_id);
+  bus::Reject why = bus::Reject::kOutOfRange;
+  bool bad = false;
+  if (r.experiment_id != experiment_id_) {
+    why = bus::Reject::kWrongExperiment;
+    bad = true;
+  } else if (m == nullptr) {
+    why = bus::Reject::kWrongSender;
+    bad = true;
+  } else if (r.round == 0) {
+    bad = true;
+  } else if (!finite(r.pose) || !finite(r.speed) ||
+             (r.escapee_seen && (!finite(r.escapee_distance) || !finite(r.escapee_angle)))) {
+    why = bus::Reject::kNotFinite;
+    bad = true;
+  }
+  if (bad) {
+    bus_.counters().reject(bus::Topic::kReport, r.robot_id, why);
+    return;
+  }
+  const uint64_t k = key(r.round, r.cycle);
+  const uint64_t now = have_obs_ ? key(obs_.round, obs_.cycle) : 0;
+  const bool deciding = have_obs_ && !obs_.round_over;
+  if (deciding && k == now) {
+    if (m->current.present) {
+      bus_.counters().reject(bus::Topic::kReport, r.robot_id, bus::Reject::kDuplicate);
+      return;
+    }
+    m->current.present = true;
+    m->current.report = r;
+    try_pass_barrier(false);
+    return;
+  }
+  if (!have_obs_ || k > now) {
+    if (m->ahead.present) {
+      const uint64_t held = key(m->ahead.report.round, m->ahead.report.cycle);
+      if (held == k) {
+        bus_.counters().reject(bus::Topic::kReport, r.robot_id, bus::Reject::kDuplicate);
+        return;
+      }
+      if (held > k) {
+        bus_.counters().reject(bus::Topic::kReport, r.robot_id, bus::Reject::kStaleCycle);
+        return;
+      }
+    }
+    m->ahead.present = true;
+    m->ahead.report = r;
+    return;
+  }
+  bus_.counters().reject(
+      bus::Topic::kReport, r.robot_id,
+      r.round < obs_.round ? bus::Reject::kStaleRound : bus::Reject::kStaleCycle);
+}
+
+void ChaserNode::on_lost(const bus::Lost& lost) {
+  if (finished_ || lost.topic != bus::Topic::kReport) return;
+  Mate* m = mate(lost.sender);
+  if (m == nullptr) return;
+  const uint64_t k = key(lost.round, lost.cycle);
+  const uint64_t now = have_obs_ ? key(obs_.round, obs_.cycle) : 0;
+  if (have_obs_ && !obs_.round_over && k == now) {
+    m->lost = true;
+    try_pass_barrier(false);
+  } else if (!have_obs_ || k > now) {
+    m->lost_ahead_round = lost.round;
+    m->lost_ahead_cycle = lost.cycle;
+  }
+}
+
+void ChaserNode::try_pass_barrier(bool force) {
+  if (!waiting_) return;
+  if (!force) {
+    for (int i = 0; i < mate_count_; ++i) {
+      if (!mates_[i].current.present && !mates_[i].lost) return;
+    }
+  }
+  waiting_ = false;
+  if (deadline_timer_ != 0) {
+    bus_.cancel_timer(deadline_timer_);
+    deadline_timer_ = 0;
+  }
+  decide();
+}
+
+void ChaserNode::on_deadline() {
+  deadline_timer_ = 0;
+  if (!waiting_ || finished_) return;
+  deadline_expiries_++;
+  bus_.counters().deadline_expired();
+  try_pass_barrier(true);
+}
+
+void ChaserNode::begin_round(uint32_t round, bool evaluation) {
+  round_ = round;
+  round_open_ = true;
+  evaluation_ = evaluation;
+  learner_.begin_round(round, evaluation);
+  macro_.cancel();
+  estimate_.reset();
+  formation_.reset();
+  for (int i = 0; i < mate_count_; ++i) mates_[i].forecast.reset();
+  prev_valid_ = false;
+}
+
+void ChaserNode::decide() {
+  const bus::Observation& o = obs_;
+  const bus::Percept* seen = own_sighting(o);
+
+  // Fuse the escapee and place every teammate: its report, else its forecast.
+  estimate_.begin_cycle(o.cycle);
+  if (seen) estimate_.add_own(o.pose, seen->distance, seen->angle);
+  std::array<bus::Point, bus::kMaxChasers> chasers{};
+  int chaser_count = 0;
+  chasers[chaser_count++] = bus::position(o.pose);
+  int nearest = -1;
+  double nearest_distance = 0.0;
+  bus::Point nearest_position;
+  for (int i = 0; i < mate_count_; ++i) {
+    Mate& m = mates_[i];
+    bus::Point p;
+    if (m.current.present) {
+      m.forecast.update(o.cycle, m.current.report.pose, m.current.report.speed);
+      estimate_.add_report(m.current.report);
+      p = bus::position(m.current.report.pose);
+    } else if (m.forecast.has_track()) {
+      p = bus::position(m.forecast.predict(o.cycle));
+    } else {
+      continue;
+    }
+    chasers[chaser_count++] = p;
+    const double d = bus::distance(bus::position(o.pose), p);
+    if (nearest < 0 || d < nearest_distance) {
+      nearest = i;
+      nearest_distance = d;
+      nearest_position = p;
+    }
+  }
+  const EscapeeFix fix = estimate_.fuse();
+
+  // The state.
+  StateFacts f;
+  f.wall_distance = o.wall_distance;
+  f.wall_angle = o.wall_angle;
+  if (seen) {
+    f.target = TargetKnowledge::kSeen;
+    f.target_distance = seen->distance;
+    f.target_angle = seen->angle;
+  } else if (fix.known) {
+    const bus::Polar rel = estimate_.relative_to(o.pose);
+    f.target = TargetKnowledge::kReported;
+    f.target_distance = rel.distance;
+    f.target_angle = rel.angle;
+  }
+  if (nearest >= 0) {
+    const bus::Polar rel = bus::to_polar(o.pose, nearest_position);
+    f.mate_known = true;
+    f.mate_distance = rel.distance;
+    f.mate_angle = rel.angle;
+    if (fix.known && mates_[nearest].forecast.has_track()) {
+      const double bearing =
+          std::atan2(fix.position.y - nearest_position.y, fix.position.x - nearest_position.x);
+      f.mate_heading_known = true;
+      f.mate_heading_offset =
+          bus::wrap_angle(mates_[nearest].forecast.expected_heading(o.cycle) - bearing);
+    }
+  }
+  const uint32_t state = discretizer_.index(f);
+  const bool known = f.target != TargetKnowledge::kUnknown;
+  const uint32_t mask = actions_.mask(known);
+
+  // The reward of the previous move (Table 1 plus the formation term), fed to the pending decision.
+  const double formation =
+      formation_.update(o.cycle, chasers.data(), chaser_count, fix.known, fix.position);
+  if (prev_valid_ && learner_.pending()) {
+    RewardFacts rf;
+    rf.wall_contact = o.wall_contact;
+    rf.teammate_contact = o.teammate_contact;
+    rf.saw_target_before = prev_seen_;
+    rf.sees_target = seen != nullptr;
+    rf.distance_known_before = prev_distance_known_;
+    rf.distance_before = prev_distance_;
+    rf.distance_known = known;
+    rf.distance = f.target_distance;
+    last_reward_ = reward_items(rf, params_);
+    last_formation_ =
+        params_.cooperation.use_formation ? params_.cooperation.formation_weight * formation : 0.0;
+    learner_.reward(last_reward_.total() + last_formation_);
+  }
+  prev_valid_ = true;
+  prev_seen_ = seen != nullptr;
+  prev_distance_known_ = known;
+  prev_distance_ = f.target_distance;
+
+  // A running macro goes on; else learn from the decision that ended and make a new one.
+  MacroInput in;
+  in.pose = o.pose;
+  in.target_known = fix.known;
+  in.target = fix.position;
+  in.target_fresh = seen != nullptr || fix.source == EstimateSource::kSelf ||
+                    fix.source == EstimateSource::kTeammate;
+  bus::Move move = bus::Move::kStop;
+  if (macro_.active() && macro_.next(in, &move)) {
+    publish_action(o, move);
+    return;
+  }
+  if (learner_.pending()) learner_.complete(state, mask);
+  const uint32_t action = learner_.decide(state, mask);
+  decisions_++;
+  last_state_ = state;
+  last_action_ = action;
+  if (ActionSet::is_macro(action)) {
+    macro_.start(action, in);
+    if (!macro_.next(in, &move)) move = bus::Move::kStop;
+  } else {
+    move = static_cast<bus::Move>(action);
+  }
+  publish_action(o, move);
+}
+
+void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_t captor) {
+  if (!round_open_) return;
+  RewardFacts rf;
+  rf.captured = captured;
+  rf.self_captor = captured && captor == id_;
+  if (obs) {
+    const bus::Percept* seen = own_sighting(*obs);
+    estimate_.begin_cycle(obs->cycle);
+    if (seen) estimate_.add_own(obs->pose, seen->distance, seen->angle);
+    const EscapeeFix fix = estimate_.fuse();
+    rf.wall_contact = obs->wall_contact;
+    rf.teammate_contact = obs->teammate_contact;
+    rf.saw_target_before = prev_seen_;
+    rf.sees_target = seen != nullptr;
+    rf.distance_known_before = prev_distance_known_;
+    rf.distance_before = prev_distance_;
+    rf.distance_known = seen != nullptr || fix.known;
+    rf.distance = seen ? seen->distance : estimate_.relative_to(obs->pose).distance;
+  }
+  if (learner_.pending()) {
+    last_reward_ = reward_items(rf, params_);
+    last_formation_ = 0.0;
+    learner_.reward(last_reward_.total());
+  }
+  learner_.terminal();
+  macro_.cancel();
+  round_open_ = false;
+  finished_round_ = round_;
+  rounds_done_++;
+  if (!evaluation_) {
+    table_.set_rounds_trained(table_.rounds_trained() + 1);
+    if (params_.save_every > 0 && table_.rounds_trained() % params_.save_every == 0) save();
+  }
+}
+
+void ChaserNode::on_round(const bus::RoundResult& result) {
+  if (finished_) return;
+  if (result.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongExperiment);
+    return;
+  }
+  // The round's final observation may have been lost: end the round from its result instead.
+  if (round_open_ && result.round == round_) {
+    if (waiting_) try_pass_barrier(true);
+    finish_round(nullptr, result.captured, result.captor);
+  }
+  if (result.last) {
+    save();
+    say_bye();
+  }
+}
+
+void ChaserNode::on_control(const bus::Control& control) {
+  if (finished_) return;
+  if (control.experiment_id != 0 && control.experiment_id != experiment_id_) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
+    return;
+  }
+  // Robots obey the world, which relays what concerns them; ctl and viewers talk to the world.
+  if (control.sender != bus::kWorldId) return;
+  if (control.command == bus::Command::kSave) {
+    save();
+  } else if (control.command == bus::Command::kStop) {
+    save();
+    say_bye();
+  }
+}
+
+std::string ChaserNode::save() {
+  if (!started_ || table_.states() == 0) return "";
+  publish_status(bus::StatusKind::kSaving);
+  const std::string err = store_.save(id_, table_, signature_, seed_);
+  if (!err.empty()) {
+    error_ = err;
+    log_->error("{}", err);
+  } else if (!store_.dir().empty()) {
+    log_->debug("saved Q-table ({} rounds trained)", table_.rounds_trained());
+  }
+  publish_status(bus::StatusKind::kSaved);
+  return err;
+}
+
+void ChaserNode::say_bye() {
+  if (finished_) return;
+  if (waiting_) try_pass_barrier(true);
+  publish_status(bus::StatusKind::kBye);
+  finished_ = true;
+  if (poll_timer_ != 0) {
+    bus_.cancel_timer(poll_timer_);
+    poll_timer_ = 0;
+  }
+  if (deadline_timer_ != 0) {
+    bus_.cancel_timer(deadline_timer_);
+    deadline_timer_ = 0;
+  }
+  log_->info("bye after {} rounds ({} rounds trained)", rounds_done_, table_.rounds_trained());
+}
+
+void ChaserNode::publish_action(const bus::Observation& obs, bus::Move move) {
+  bus::Action action;
+  action.experiment_id = experiment_id_;
+  action.round = obs.round;
+  action.cycle = obs.cycle;
+  action.robot_id = id_;
+  action.move = move;
+  bus_.publish(action);
+  actions_sent_++;
+}
+
+}  // namespace pursuit::agents

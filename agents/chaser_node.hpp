@@ -1,0 +1,169 @@
+#pragma once
+// A chaser's side of the protocol (DESIGN.md, "The decision cycle"), written against bus::Bus so
+// the same node runs over LocalBus in one process and over DdsBus in its own: the paper's Hunter
+// Agent. Per cycle: validate the Observation, publish this chaser's TeamReport (the paper's
+// ON_MESSAGE), wait at the barrier for every teammate's report of the cycle (or its loss, or the
+// peer deadline), then fuse the escapee estimate, forecast missing teammates, reward the previous
+// decision, learn, decide, and publish the Action.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "agents/action_set.hpp"
+#include "agents/chaser_params.hpp"
+#include "agents/discretizer.hpp"
+#include "agents/escapee_estimate.hpp"
+#include "agents/formation.hpp"
+#include "agents/learner.hpp"
+#include "agents/q_table.hpp"
+#include "agents/q_table_file.hpp"
+#include "agents/rewards.hpp"
+#include "agents/teammate_forecast.hpp"
+#include "bus/bus.hpp"
+
+namespace spdlog {
+class logger;
+}
+
+namespace pursuit::agents {
+
+/// The paper's Hunter Agent: one Q-learning chaser on a bus.
+class ChaserNode {
+ public:
+  /// Chaser `id` (1..chasers) of a team of `chasers`, on `bus` (whose self() must be `id`), for
+  /// experiment `experiment_id`; randomness from `seed`; its Q-table kept by `store`. Bad
+  /// arguments or parameters make error() non-empty and finished() true; start() then does nothing.
+  ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, int chasers,
+             uint64_t experiment_id, uint64_t seed, QTableStore store);
+  ~ChaserNode();
+  ChaserNode(const ChaserNode&) = delete;
+  ChaserNode& operator=(const ChaserNode&) = delete;
+
+  /// Loads the Q-table (an error ends the node: finished() with error()), subscribes (obs/<id>,
+  /// teammates' reports, round, control, losses), then polls until the teammates read its reports
+  /// and the world its actions and status, and publishes RobotStatus kReady.
+  void start();
+  /// Saves the Q-table now (kSaving, atomic write, kSaved). "" or the one-line error.
+  std::string save();
+
+  /// True after the bye (last round, or a stop from the world), or after a fatal error.
+  bool finished() const { return finished_; }
+  /// "" while healthy; else why the node stopped (or, for a failed save, why it failed).
+  const std::string& error() const { return error_; }
+  /// True once kReady was published.
+  bool ready() const { return ready_; }
+
+  /// The Q-table (for tools, tests and the run summary).
+  const QTable& table() const { return table_; }
+  /// The state grid's signature (stored in the Q-table file).
+  uint64_t signature() const { return signature_; }
+  /// Decisions made (macro continuation cycles excluded).
+  uint64_t decisions() const { return decisions_; }
+  /// Actions published (round_over answers included).
+  uint64_t actions_sent() const { return actions_sent_; }
+  /// Barriers that went on because the peer deadline expired with a report missing.
+  uint64_t deadline_expiries() const { return deadline_expiries_; }
+  /// Barriers that had to wait for a report at all (timer armed).
+  uint64_t barrier_waits() const { return barrier_waits_; }
+  /// Rounds whose end this node handled (terminal update done).
+  uint32_t rounds_done() const { return rounds_done_; }
+  /// The Table 1 rows of the latest reward, and the formation term added to it.
+  const RewardItems& last_reward() const { return last_reward_; }
+  double last_formation_reward() const { return last_formation_; }
+  /// The state and action of the latest decision.
+  uint32_t last_state() const { return last_state_; }
+  uint32_t last_action() const { return last_action_; }
+  /// Forecast errors summed over every teammate.
+  ForecastErrorStats forecast_errors() const;
+
+ private:
+  /// A report held for the barrier: (round, cycle) and whether it is present or known lost.
+  struct Held {
+    bool present = false;
+    bus::TeamReport report;
+  };
+  struct Mate {
+    int32_t id = 0;
+    Held current;       // report of the cycle being decided
+    Held ahead;         // a report of a later cycle that came before our own observation
+    bool lost = false;  // the current cycle's report was dropped or delayed by fault injection
+    uint32_t lost_ahead_round = 0;  // a later cycle's loss notice (round 0 = none)
+    uint32_t lost_ahead_cycle = 0;
+    TeammateForecast forecast;
+  };
+
+  void poll_ready();
+  void on_observation(const bus::Observation& obs);
+  void on_report(const bus::TeamReport& report);
+  void on_lost(const bus::Lost& lost);
+  void on_round(const bus::RoundResult& result);
+  void on_control(const bus::Control& control);
+  bool accept(const bus::Observation& obs);
+  void enter_cycle(const bus::Observation& obs);
+  void try_pass_barrier(bool force);
+  void on_deadline();
+  void decide();
+  void finish_round(const bus::Observation* obs, bool captured, int32_t captor);
+  void begin_round(uint32_t round, bool evaluation);
+  void publish_action(const bus::Observation& obs, bus::Move move);
+  void publish_status(bus::StatusKind kind);
+  void say_bye();
+  Mate* mate(int32_t id);
+
+  bus::Bus& bus_;
+  int32_t id_;
+  ChaserParams params_;
+  int chasers_;
+  uint64_t experiment_id_;
+  uint64_t seed_;
+  QTableStore store_;
+  std::shared_ptr<spdlog::logger> log_;
+  std::string error_;
+
+  Discretizer discretizer_;
+  ActionSet actions_;
+  QTable table_;
+  uint64_t signature_ = 0;
+  Learner learner_;
+  MacroRunner macro_;
+  EscapeeEstimate estimate_;
+  FormationTracker formation_;
+  std::array<Mate, bus::kMaxChasers> mates_;
+  int mate_count_ = 0;
+
+  bool started_ = false;
+  bool ready_ = false;
+  bool finished_ = false;
+  bus::TimerId poll_timer_ = 0;
+  bus::TimerId deadline_timer_ = 0;
+
+  // The latest accepted observation, (round, cycle, round_over): later ones only are accepted.
+  bool have_obs_ = false;
+  bus::Observation obs_;
+  bool waiting_ = false;  // at the barrier of obs_
+
+  // Learning round in progress.
+  uint32_t round_ = 0;
+  bool round_open_ = false;      // begun, terminal update not yet done
+  uint32_t finished_round_ = 0;  // the latest round whose terminal update was done
+  bool evaluation_ = false;
+  // What the previous cycle looked like (for the reward of the move made then).
+  bool prev_valid_ = false;
+  bool prev_seen_ = false;
+  bool prev_distance_known_ = false;
+  double prev_distance_ = 0.0;
+
+  uint64_t decisions_ = 0;
+  uint64_t actions_sent_ = 0;
+  uint64_t deadline_expiries_ = 0;
+  uint64_t barrier_waits_ = 0;
+  uint32_t rounds_done_ = 0;
+  RewardItems last_reward_;
+  double last_formation_ = 0.0;
+  uint32_t last_state_ = 0;
+  uint32_t last_action_ = 0;
+};
+
+}  // namespace pursuit::agents
