@@ -20,6 +20,7 @@ std::string CooperationParams::check() const {
   if (!positive(forecast_position_noise)) return "chaser.forecast_position_noise must be > 0";
   if (!positive(forecast_heading_noise)) return "chaser.forecast_heading_noise must be > 0";
   if (!positive(forecast_report_speed_noise)) return "chaser.forecast_report_speed_noise must be > 0";
+  if (!positive(forecast_slip_noise)) return "chaser.forecast_slip_noise must be > 0";
   if (!(forecast_turn_damping >= 0.0 && forecast_turn_damping <= 1.0)) {
     return "chaser.forecast_turn_damping must be in [0, 1]";
   }

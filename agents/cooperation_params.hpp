@@ -13,12 +13,13 @@ struct CooperationParams {
   bool use_formation = true;         // add the formation reward (Section IV.B) to the learner's reward
   double formation_weight = 1.0;     // its weight
   uint32_t peer_deadline_ms = 200;   // how long a chaser waits for its teammates' reports
-  // Teammate forecast: constant turn rate and speed (CTRV) extended Kalman filter, per cycle.
-  double forecast_speed_noise = 0.5;      // process noise: speed change per cycle, std (units/cycle)
+  // Teammate forecast: constant turn rate, speed and slip extended Kalman filter, per cycle.
+  double forecast_speed_noise = 1.5;      // process noise: speed change per cycle, std (units/cycle)
   double forecast_turn_noise = 0.3;       // process noise: turn rate change per cycle, std (rad/cycle)
   double forecast_position_noise = 0.05;  // measurement noise of a reported x, y, std (units)
   double forecast_heading_noise = 0.01;   // measurement noise of a reported heading, std (rad)
   double forecast_report_speed_noise = 0.05;  // measurement noise of a reported speed, std
+  double forecast_slip_noise = 0.05;      // process noise: slip angle change per cycle, std (rad)
   double forecast_turn_damping = 0.8;     // turn rate kept per predicted cycle (1 = constant turn)
   uint32_t escapee_memory_cycles = 10;    // an escapee sighting is kept (stale) this many cycles
 
@@ -33,6 +34,7 @@ struct CooperationParams {
     v("forecast_position_noise", forecast_position_noise, "teammate forecast: measurement noise of reported x, y, std", 1e-6, 1e6);
     v("forecast_heading_noise", forecast_heading_noise, "teammate forecast: measurement noise of reported heading, std (rad)", 1e-6, 10.0);
     v("forecast_report_speed_noise", forecast_report_speed_noise, "teammate forecast: measurement noise of reported speed, std", 1e-6, 1e6);
+    v("forecast_slip_noise", forecast_slip_noise, "teammate forecast: process noise of the travel direction relative to the heading, std (rad)", 1e-6, 10.0);
     v("forecast_turn_damping", forecast_turn_damping, "teammate forecast: fraction of the turn rate kept per predicted cycle", 0.0, 1.0);
     v("escapee_memory_cycles", escapee_memory_cycles, "keep the last escapee sighting this many cycles", 0u, 1000000u);
   }

@@ -12,8 +12,10 @@ namespace {
 constexpr uint32_t kMaxPredictSteps = 4096;
 // Initial uncertainty of the turn rate, which a single report cannot show (rad/cycle, std).
 constexpr double kInitialTurnStd = 0.5;
+// Initial uncertainty of the slip angle: most moves have none, the diagonal ones pi/4.
+constexpr double kInitialSlipStd = 0.5;
 
-enum : int { kX = 0, kY = 1, kHeading = 2, kSpeed = 3, kTurn = 4 };
+enum : int { kX = 0, kY = 1, kHeading = 2, kSpeed = 3, kTurn = 4, kSlip = 5 };
 
 bool finite_pose(const bus::Pose& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading);
@@ -47,6 +49,7 @@ TeammateForecast::TeammateForecast(const CooperationParams& params)
       position_noise_(params.forecast_position_noise),
       heading_noise_(params.forecast_heading_noise),
       report_speed_noise_(params.forecast_report_speed_noise),
+      slip_noise_(params.forecast_slip_noise),
       damping_(params.forecast_turn_damping) {}
 
 void TeammateForecast::reset() {
@@ -65,24 +68,26 @@ TeammateForecast::State TeammateForecast::step(const State& s) const {
   State n = s;
   const double h = bus::wrap_angle(s[kHeading] + s[kTurn]);
   n[kHeading] = h;
-  n[kX] = s[kX] + s[kSpeed] * std::cos(h);
-  n[kY] = s[kY] + s[kSpeed] * std::sin(h);
+  n[kX] = s[kX] + s[kSpeed] * std::cos(h + s[kSlip]);
+  n[kY] = s[kY] + s[kSpeed] * std::sin(h + s[kSlip]);
   n[kTurn] = damping_ * s[kTurn];
   return n;
 }
 
 TeammateForecast::Cov TeammateForecast::jacobian(const State& s) const {
-  const double h = s[kHeading] + s[kTurn];
+  const double a = s[kHeading] + s[kTurn] + s[kSlip];
   const double v = s[kSpeed];
-  const double c = std::cos(h);
-  const double sn = std::sin(h);
+  const double c = std::cos(a);
+  const double sn = std::sin(a);
   Cov f = Cov::Identity();
   f(kX, kHeading) = -v * sn;
   f(kX, kSpeed) = c;
   f(kX, kTurn) = -v * sn;
+  f(kX, kSlip) = -v * sn;
   f(kY, kHeading) = v * c;
   f(kY, kSpeed) = sn;
   f(kY, kTurn) = v * c;
+  f(kY, kSlip) = v * c;
   f(kHeading, kTurn) = 1.0;
   f(kTurn, kTurn) = damping_;
   return f;
@@ -94,25 +99,38 @@ void TeammateForecast::propagate(State* s, Cov* p, uint32_t steps) const {
     const Cov f = jacobian(*s);
     // The noise is a change of speed and turn rate within the step, so it reaches the position of
     // the same step through the Jacobian's speed and turn columns.
-    Eigen::Matrix<double, 5, 2> g;
+    Eigen::Matrix<double, 6, 3> g;
     g.col(0) = f.col(kSpeed);
     g.col(1) = f.col(kTurn);
-    const Eigen::Vector2d q(speed_noise_ * speed_noise_, turn_noise_ * turn_noise_);
+    g.col(2) = f.col(kSlip);
+    const Eigen::Vector3d q(speed_noise_ * speed_noise_, turn_noise_ * turn_noise_,
+                            slip_noise_ * slip_noise_);
     *s = step(*s);
-    if (p != nullptr) *p = f * (*p) * f.transpose() + g * q.asDiagonal() * g.transpose();
+    if (p != nullptr) {
+      *p = f * (*p) * f.transpose() + g * q.asDiagonal() * g.transpose();
+      // While the teammate stands, its slip is unobservable; cap its variance so that it does not
+      // grow past "any direction" and stall the linearisation when it moves again.
+      constexpr double kMaxSlipVar = (bus::kPi / 2.0) * (bus::kPi / 2.0);
+      if ((*p)(kSlip, kSlip) > kMaxSlipVar) {
+        const double k = std::sqrt(kMaxSlipVar / (*p)(kSlip, kSlip));
+        p->row(kSlip) *= k;
+        p->col(kSlip) *= k;
+      }
+    }
   }
 }
 
 bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double speed) {
   if (!finite_pose(pose) || !std::isfinite(speed)) return false;
   if (!has_track_) {
-    x_ << pose.x, pose.y, bus::wrap_angle(pose.heading), speed, 0.0;
+    x_ << pose.x, pose.y, bus::wrap_angle(pose.heading), speed, 0.0, 0.0;
     p_ = Cov::Zero();
     p_(kX, kX) = position_noise_ * position_noise_;
     p_(kY, kY) = position_noise_ * position_noise_;
     p_(kHeading, kHeading) = heading_noise_ * heading_noise_;
     p_(kSpeed, kSpeed) = report_speed_noise_ * report_speed_noise_;
     p_(kTurn, kTurn) = kInitialTurnStd * kInitialTurnStd;
+    p_(kSlip, kSlip) = kInitialSlipStd * kInitialSlipStd;
     has_track_ = true;
     last_cycle_ = cycle;
     return true;
@@ -125,7 +143,7 @@ bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double spee
   errors_.add(error);
   if (steps > 1) gap_errors_.add(error);
 
-  Eigen::Matrix<double, 4, 5> h = Eigen::Matrix<double, 4, 5>::Zero();
+  Eigen::Matrix<double, 4, 6> h = Eigen::Matrix<double, 4, 6>::Zero();
   h(0, kX) = 1.0;
   h(1, kY) = 1.0;
   h(2, kHeading) = 1.0;
@@ -135,9 +153,10 @@ bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double spee
   Eigen::Vector4d innovation(pose.x - x_[kX], pose.y - x_[kY],
                              bus::wrap_angle(pose.heading - x_[kHeading]), speed - x_[kSpeed]);
   const Eigen::Matrix4d s = h * p_ * h.transpose() + Eigen::Matrix4d(r.asDiagonal());
-  const Eigen::Matrix<double, 5, 4> k = p_ * h.transpose() * s.inverse();
+  const Eigen::Matrix<double, 6, 4> k = p_ * h.transpose() * s.inverse();
   x_ += k * innovation;
   x_[kHeading] = bus::wrap_angle(x_[kHeading]);
+  x_[kSlip] = bus::wrap_angle(x_[kSlip]);
   // Joseph form: stays symmetric and positive definite with near-exact reports.
   const Cov ikh = Cov::Identity() - k * h;
   p_ = ikh * p_ * ikh.transpose() + k * r.asDiagonal() * k.transpose();
@@ -170,5 +189,7 @@ double TeammateForecast::expected_heading(uint32_t cycle) const {
 double TeammateForecast::expected_speed() const { return has_track_ ? x_[kSpeed] : 0.0; }
 
 double TeammateForecast::turn_rate() const { return has_track_ ? x_[kTurn] : 0.0; }
+
+double TeammateForecast::slip() const { return has_track_ ? x_[kSlip] : 0.0; }
 
 }  // namespace pursuit::agents

@@ -3,12 +3,14 @@
 // (global pose and speed), that predicts where it is and where it heads when a report is missing or
 // late, and gives the learner the nearest teammate's expected heading and speed.
 //
-// Model: the world moves a robot once per cycle, turn first, then along its heading by its signed
-// speed. The filter's state is (x, y, heading, speed, turn rate) per cycle (CTRV); a step is
-//   heading' = heading + turn,  x' = x + speed cos heading',  y' = y + speed sin heading',
+// Model: the world moves a robot once per cycle, turn first, then by its signed speed along its
+// heading, or at an angle to it (the diagonal backward moves). The filter's state is
+// (x, y, heading, speed, turn rate, slip) per cycle, a constant-turn-rate model with a slip angle
+// (the direction of travel relative to the heading, for signed speed); a step is
+//   heading' = heading + turn,  x' = x + speed cos(heading' + slip),  y' = y + speed sin(...),
 //   turn' = damping * turn.
 // The measurement (x, y, heading, speed) is linear in the state; the step is not, so this is an
-// extended Kalman filter. Time is counted in cycles, never in wall time.
+// extended Kalman filter. The slip is seen only through positions. Time is counted in cycles.
 
 #include <cstdint>
 
@@ -67,6 +69,9 @@ class TeammateForecast {
   double expected_speed() const;
   /// Current turn rate estimate (radians per cycle).
   double turn_rate() const;
+  /// Current slip estimate: direction of travel relative to the heading, for the signed speed
+  /// (0 forward and backward, about -pi/4 for left-back and +pi/4 for right-back).
+  double slip() const;
 
   /// Errors of every prediction compared with a report (one-step and across gaps).
   const ForecastErrorStats& error_stats() const { return errors_; }
@@ -76,8 +81,8 @@ class TeammateForecast {
   void clear_stats();
 
  private:
-  using State = Eigen::Matrix<double, 5, 1>;
-  using Cov = Eigen::Matrix<double, 5, 5>;
+  using State = Eigen::Matrix<double, 6, 1>;
+  using Cov = Eigen::Matrix<double, 6, 6>;
   State step(const State& s) const;
   Cov jacobian(const State& s) const;
   void propagate(State* s, Cov* p, uint32_t steps) const;
@@ -87,6 +92,7 @@ class TeammateForecast {
   double position_noise_;
   double heading_noise_;
   double report_speed_noise_;
+  double slip_noise_;
   double damping_;
 
   bool has_track_ = false;

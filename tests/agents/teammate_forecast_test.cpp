@@ -129,40 +129,49 @@ TEST(TeammateForecastTest, MissingReportsArePredicted) {
 }
 
 TEST(TeammateForecastTest, ChaserLikeTrackWithLostReportsBeatsHoldingTheLastReport) {
-  // A chaser's motion: simple actions (forward, turn in place, steer) held for 1..6 cycles; the
-  // reports of two cycles in five are lost. Measured with the defaults: mean forecast error 0.26
-  // against 1.42 for "the teammate is still where it last reported".
+  // A chaser's motion: the Simple Action Set with the world's kinematics, each move held for 1..5
+  // cycles; the reports of two cycles in five are lost. Measured with the defaults: mean error
+  // 1.23 units on the lost cycles against 2.61 for "still where it last reported" (1.56 for the
+  // same filter without the slip state).
   bus::Rng rng(99);
-  bus::Pose truth{0.0, 0.0, 0.0};
-  double speed = 0.0;
-  double turn = 0.0;
+  bus::Pose truth{300.0, 300.0, 0.0};
+  coop_test::ChaserKinematics move;
   uint32_t hold = 0;
   TeammateForecast f;
   bus::Pose last_report;
   ForecastErrorStats forecast;
   ForecastErrorStats naive;
-  for (uint32_t c = 0; c < 2000; ++c) {
+  for (uint32_t c = 0; c < 4000; ++c) {
     if (hold == 0) {
-      const uint32_t action = rng.below(4);
-      hold = 1 + rng.below(6);
-      speed = action == 0 || action == 3 ? 2.0 : 0.0;
-      turn = action == 1 ? 0.3 : action == 2 ? -0.3 : action == 3 ? 0.1 : 0.0;
+      move = coop_test::chaser_move(static_cast<int>(rng.below(bus::kSimpleMoveCount)));
+      hold = 1 + rng.below(5);
     }
     if (c % 5 >= 3 && f.has_track()) {
       forecast.add(position_error(f.predict(c), truth));
       naive.add(position_error(last_report, truth));
     } else {
-      ASSERT_TRUE(f.update(c, truth, speed));
+      ASSERT_TRUE(f.update(c, truth, move.speed));
       last_report = truth;
     }
-    truth.heading = bus::wrap_angle(truth.heading + turn);
-    truth.x += speed * std::cos(truth.heading);
-    truth.y += speed * std::sin(truth.heading);
+    truth.heading = bus::wrap_angle(truth.heading + move.turn);
+    truth.x += move.speed * std::cos(truth.heading + move.slip);
+    truth.y += move.speed * std::sin(truth.heading + move.slip);
     hold--;
   }
-  EXPECT_LT(forecast.mean(), 0.35);
-  EXPECT_LT(forecast.mean(), 0.3 * naive.mean());
-  EXPECT_EQ(f.gap_error_stats().count, 399u);  // every report after a loss
+  EXPECT_LT(forecast.mean(), 1.4);
+  EXPECT_LT(forecast.mean(), 0.55 * naive.mean());
+  EXPECT_EQ(f.gap_error_stats().count, 799u);  // every report after a loss
+}
+
+TEST(TeammateForecastTest, DiagonalBackwardMoveIsLearnedAsSlip) {
+  const coop_test::ChaserKinematics left_back = coop_test::chaser_move(5);
+  const auto track = ctrv_track({0.0, 0.0, 0.4}, left_back.speed, 0.0, 40, left_back.slip);
+  TeammateForecast f;
+  for (uint32_t c = 0; c < 30; ++c) ASSERT_TRUE(f.update(c, track[c].pose, track[c].speed));
+  EXPECT_NEAR(f.slip(), -bus::kPi / 4.0, 0.01);
+  EXPECT_LT(position_error(f.predict(39), track[39].pose), 0.1);
+  const bus::Point v = f.expected_velocity(29);
+  EXPECT_NEAR(std::atan2(v.y, v.x), bus::wrap_angle(0.4 + 3.0 * bus::kPi / 4.0), 0.01);
 }
 
 TEST(TeammateForecastTest, BackwardMotionIsPredicted) {

@@ -34,16 +34,36 @@ bus::Observation escapee_observation(const bus::Pose& escapee, const std::vector
 }
 
 std::vector<TrackPoint> ctrv_track(const bus::Pose& start, double speed, double turn,
-                                   uint32_t cycles) {
+                                   uint32_t cycles, double slip) {
   std::vector<TrackPoint> track;
   bus::Pose p = start;
   for (uint32_t c = 0; c < cycles; ++c) {
     track.push_back({c, p, speed});
     p.heading = bus::wrap_angle(p.heading + turn);
-    p.x += speed * std::cos(p.heading);
-    p.y += speed * std::sin(p.heading);
+    p.x += speed * std::cos(p.heading + slip);
+    p.y += speed * std::sin(p.heading + slip);
   }
   return track;
+}
+
+ChaserKinematics chaser_move(int move) {
+  constexpr double kTurn = bus::kPi / 6.0;
+  switch (static_cast<bus::Move>(move)) {
+    case bus::Move::kForward:
+      return {5.0, 0.0, 0.0};
+    case bus::Move::kTurnLeft:
+      return {0.0, kTurn, 0.0};
+    case bus::Move::kTurnRight:
+      return {0.0, -kTurn, 0.0};
+    case bus::Move::kBackward:
+      return {-2.5, 0.0, 0.0};
+    case bus::Move::kLeftBack:  // travels at +135 degrees: -2.5 along heading - 45 degrees
+      return {-2.5, 0.0, -bus::kPi / 4.0};
+    case bus::Move::kRightBack:
+      return {-2.5, 0.0, bus::kPi / 4.0};
+    default:
+      return {};
+  }
 }
 
 }  // namespace pursuit::coop_test

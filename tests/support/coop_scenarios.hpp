@@ -30,9 +30,19 @@ struct TrackPoint {
   double speed = 0.0;
 };
 
-/// A track moved as the world moves a robot: each cycle turn by `turn`, then go `speed` along the
-/// new heading. Returns cycles 0..cycles-1 starting at `start`.
+/// A track moved as the world moves a robot: each cycle turn by `turn`, then go `speed` (signed)
+/// along the new heading + `slip`. Returns cycles 0..cycles-1 starting at `start`.
 std::vector<TrackPoint> ctrv_track(const bus::Pose& start, double speed, double turn,
-                                   uint32_t cycles);
+                                   uint32_t cycles, double slip = 0.0);
+
+/// One of the world's chaser moves as (reported signed speed, turn, slip): forward 5, stop, turn
+/// in place +-30 degrees, backward 2.5, left-back/right-back 2.5 at +-135 degrees to the heading.
+struct ChaserKinematics {
+  double speed = 0.0;
+  double turn = 0.0;
+  double slip = 0.0;
+};
+/// The kinematics of bus::Move `move` (0..6, the Simple Action Set) with the world's defaults.
+ChaserKinematics chaser_move(int move);
 
 }  // namespace pursuit::coop_test
