@@ -11,9 +11,11 @@ target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus pursuit_idl PRIVATE fas
 # Where the QoS XML lives when DdsOptions::qos_file is empty.
 target_compile_definitions(pursuit_bus_dds PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
 pursuit_strict(pursuit_bus_dds)
+# Linked as an object into each executable (a static archive would drop it: nothing refers to it).
+target_sources(pursuit_bus_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/asan_options.cpp)
 
 # The bare Fast DDS baseline: the system's message pattern with no computation (pursuit bench).
-add_executable(pursuit-dds-baseline baseline_main.cpp)
+add_executable(pursuit-dds-baseline baseline_main.cpp asan_options.cpp)
 target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_idl fastrtps fastcdr)
 target_compile_definitions(pursuit-dds-baseline PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
 pursuit_strict(pursuit-dds-baseline)

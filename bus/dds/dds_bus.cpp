@@ -560,14 +560,6 @@ void DdsBus::Impl::wait_and_drain(Nanos timeout) {
 
 }  // namespace pursuit::bus
 
-#if defined(__SANITIZE_ADDRESS__)
-// Debian's libfastrtps 2.9.1 deletes its StatisticsReaderImpl through a base of another size
-// (inside RTPSReader::~RTPSReader), which ASan reports as new-delete-type-mismatch and aborts on
-// every reader deletion. It is the library's, not ours: every sanitized program that links this
-// library gets the check off by default (ASAN_OPTIONS can still turn it on).
-extern "C" const char* __asan_default_options() { return "new_delete_type_mismatch=0"; }
-#endif
-
 namespace pursuit::bus {
 
 DdsBus::DdsBus(const DdsOptions& options) : impl_(std::make_unique<Impl>(options)) { impl_->start(); }

@@ -78,6 +78,9 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <!-- Data-sharing lost the history for a late joiner about 1 run in 3 (Fast DDS 2.9.1,
+             docs/notes/dds.md); one sample per experiment does not need it. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times>
@@ -95,6 +98,9 @@
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <!-- Data-sharing lost the history for a late joiner about 1 run in 3 (Fast DDS 2.9.1,
+             docs/notes/dds.md); one sample per experiment does not need it. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
         <initialAcknackDelay><sec>0</sec><nanosec>0</nanosec></initialAcknackDelay>
