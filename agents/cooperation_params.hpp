@@ -13,13 +13,11 @@ struct CooperationParams {
   bool use_formation = true;         // add the formation reward (Section IV.B) to the learner's reward
   double formation_weight = 1.0;     // its weight
   uint32_t peer_deadline_ms = 200;   // how long a chaser waits for its teammates' reports
-  // Teammate forecast: constant turn rate, speed and slip extended Kalman filter, per cycle.
-  double forecast_speed_noise = 1.5;      // process noise: speed change per cycle, std (units/cycle)
+  // Teammate forecast: coordinated-turn extended Kalman filter, per cycle (teammate_forecast.hpp).
+  double forecast_velocity_noise = 1.5;   // process noise: change of a move's displacement per cycle, std per axis (units)
   double forecast_turn_noise = 0.3;       // process noise: turn rate change per cycle, std (rad/cycle)
   double forecast_position_noise = 0.05;  // measurement noise of a reported x, y, std (units)
   double forecast_heading_noise = 0.01;   // measurement noise of a reported heading, std (rad)
-  double forecast_report_speed_noise = 0.05;  // measurement noise of a reported speed, std
-  double forecast_slip_noise = 0.05;      // process noise: slip angle change per cycle, std (rad)
   double forecast_turn_damping = 0.8;     // turn rate kept per predicted cycle (1 = constant turn)
   uint32_t escapee_memory_cycles = 10;    // an escapee sighting is kept (stale) this many cycles
 
@@ -29,12 +27,10 @@ struct CooperationParams {
     v("use_formation", use_formation, "add the formation reward of Section IV.B");
     v("formation_weight", formation_weight, "weight of the formation reward", 0.0, 1000.0);
     v("peer_deadline_ms", peer_deadline_ms, "wait for teammates' reports at most this long (ms)", 1u, 600000u);
-    v("forecast_speed_noise", forecast_speed_noise, "teammate forecast: process noise of speed per cycle, std", 1e-6, 1e6);
+    v("forecast_velocity_noise", forecast_velocity_noise, "teammate forecast: process noise of the displacement per cycle, std per axis", 1e-6, 1e6);
     v("forecast_turn_noise", forecast_turn_noise, "teammate forecast: process noise of turn rate per cycle, std (rad)", 1e-6, 100.0);
     v("forecast_position_noise", forecast_position_noise, "teammate forecast: measurement noise of reported x, y, std", 1e-6, 1e6);
     v("forecast_heading_noise", forecast_heading_noise, "teammate forecast: measurement noise of reported heading, std (rad)", 1e-6, 10.0);
-    v("forecast_report_speed_noise", forecast_report_speed_noise, "teammate forecast: measurement noise of reported speed, std", 1e-6, 1e6);
-    v("forecast_slip_noise", forecast_slip_noise, "teammate forecast: process noise of the travel direction relative to the heading, std (rad)", 1e-6, 10.0);
     v("forecast_turn_damping", forecast_turn_damping, "teammate forecast: fraction of the turn rate kept per predicted cycle", 0.0, 1.0);
     v("escapee_memory_cycles", escapee_memory_cycles, "keep the last escapee sighting this many cycles", 0u, 1000000u);
   }

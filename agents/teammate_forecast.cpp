@@ -10,12 +10,13 @@ namespace {
 // Longer gaps are predicted as this many steps: past it the track means nothing anyway, and a
 // corrupt cycle number must not stall the caller.
 constexpr uint32_t kMaxPredictSteps = 4096;
-// Initial uncertainty of the turn rate, which a single report cannot show (rad/cycle, std).
+// Initial uncertainty of what one report cannot show: the turn rate (rad/cycle) and the velocity
+// (units/cycle per axis; seeded from the reported speed along the heading, which a diagonal move
+// or a change of move makes wrong).
 constexpr double kInitialTurnStd = 0.5;
-// Initial uncertainty of the slip angle: most moves have none, the diagonal ones pi/4.
-constexpr double kInitialSlipStd = 0.5;
+constexpr double kInitialVelocityStd = 3.0;
 
-enum : int { kX = 0, kY = 1, kHeading = 2, kSpeed = 3, kTurn = 4, kSlip = 5 };
+enum : int { kX = 0, kY = 1, kVx = 2, kVy = 3, kHeading = 4, kTurn = 5 };
 
 bool finite_pose(const bus::Pose& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading);
@@ -44,12 +45,10 @@ double ForecastErrorStats::rms() const {
 }
 
 TeammateForecast::TeammateForecast(const CooperationParams& params)
-    : speed_noise_(params.forecast_speed_noise),
+    : velocity_noise_(params.forecast_velocity_noise),
       turn_noise_(params.forecast_turn_noise),
       position_noise_(params.forecast_position_noise),
       heading_noise_(params.forecast_heading_noise),
-      report_speed_noise_(params.forecast_report_speed_noise),
-      slip_noise_(params.forecast_slip_noise),
       damping_(params.forecast_turn_damping) {}
 
 void TeammateForecast::reset() {
@@ -65,29 +64,32 @@ void TeammateForecast::clear_stats() {
 }
 
 TeammateForecast::State TeammateForecast::step(const State& s) const {
+  const double c = std::cos(s[kTurn]);
+  const double sn = std::sin(s[kTurn]);
   State n = s;
-  const double h = bus::wrap_angle(s[kHeading] + s[kTurn]);
-  n[kHeading] = h;
-  n[kX] = s[kX] + s[kSpeed] * std::cos(h + s[kSlip]);
-  n[kY] = s[kY] + s[kSpeed] * std::sin(h + s[kSlip]);
+  n[kVx] = c * s[kVx] - sn * s[kVy];
+  n[kVy] = sn * s[kVx] + c * s[kVy];
+  n[kX] = s[kX] + n[kVx];
+  n[kY] = s[kY] + n[kVy];
+  n[kHeading] = bus::wrap_angle(s[kHeading] + s[kTurn]);
   n[kTurn] = damping_ * s[kTurn];
   return n;
 }
 
 TeammateForecast::Cov TeammateForecast::jacobian(const State& s) const {
-  const double a = s[kHeading] + s[kTurn] + s[kSlip];
-  const double v = s[kSpeed];
-  const double c = std::cos(a);
-  const double sn = std::sin(a);
+  const double c = std::cos(s[kTurn]);
+  const double sn = std::sin(s[kTurn]);
+  const double vx = c * s[kVx] - sn * s[kVy];  // the rotated velocity
+  const double vy = sn * s[kVx] + c * s[kVy];
   Cov f = Cov::Identity();
-  f(kX, kHeading) = -v * sn;
-  f(kX, kSpeed) = c;
-  f(kX, kTurn) = -v * sn;
-  f(kX, kSlip) = -v * sn;
-  f(kY, kHeading) = v * c;
-  f(kY, kSpeed) = sn;
-  f(kY, kTurn) = v * c;
-  f(kY, kSlip) = v * c;
+  f(kVx, kVx) = c;
+  f(kVx, kVy) = -sn;
+  f(kVx, kTurn) = -vy;
+  f(kVy, kVx) = sn;
+  f(kVy, kVy) = c;
+  f(kVy, kTurn) = vx;
+  f.row(kX) += f.row(kVx);  // x' = x + vx'
+  f.row(kY) += f.row(kVy);
   f(kHeading, kTurn) = 1.0;
   f(kTurn, kTurn) = damping_;
   return f;
@@ -96,41 +98,34 @@ TeammateForecast::Cov TeammateForecast::jacobian(const State& s) const {
 void TeammateForecast::propagate(State* s, Cov* p, uint32_t steps) const {
   steps = std::min(steps, kMaxPredictSteps);
   for (uint32_t i = 0; i < steps; ++i) {
-    const Cov f = jacobian(*s);
-    // The noise is a change of speed and turn rate within the step, so it reaches the position of
-    // the same step through the Jacobian's speed and turn columns.
-    Eigen::Matrix<double, 6, 3> g;
-    g.col(0) = f.col(kSpeed);
-    g.col(1) = f.col(kTurn);
-    g.col(2) = f.col(kSlip);
-    const Eigen::Vector3d q(speed_noise_ * speed_noise_, turn_noise_ * turn_noise_,
-                            slip_noise_ * slip_noise_);
-    *s = step(*s);
     if (p != nullptr) {
+      const Cov f = jacobian(*s);
+      // The noise is a change of move within the step, so it reaches the position of the same
+      // step: inject it through the Jacobian's velocity and turn columns.
+      Eigen::Matrix<double, 6, 3> g;
+      g.col(0) = f.col(kVx);
+      g.col(1) = f.col(kVy);
+      g.col(2) = f.col(kTurn);
+      const Eigen::Vector3d q(velocity_noise_ * velocity_noise_, velocity_noise_ * velocity_noise_,
+                              turn_noise_ * turn_noise_);
       *p = f * (*p) * f.transpose() + g * q.asDiagonal() * g.transpose();
-      // While the teammate stands, its slip is unobservable; cap its variance so that it does not
-      // grow past "any direction" and stall the linearisation when it moves again.
-      constexpr double kMaxSlipVar = (bus::kPi / 2.0) * (bus::kPi / 2.0);
-      if ((*p)(kSlip, kSlip) > kMaxSlipVar) {
-        const double k = std::sqrt(kMaxSlipVar / (*p)(kSlip, kSlip));
-        p->row(kSlip) *= k;
-        p->col(kSlip) *= k;
-      }
     }
+    *s = step(*s);
   }
 }
 
 bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double speed) {
   if (!finite_pose(pose) || !std::isfinite(speed)) return false;
   if (!has_track_) {
-    x_ << pose.x, pose.y, bus::wrap_angle(pose.heading), speed, 0.0, 0.0;
+    const double h = bus::wrap_angle(pose.heading);
+    x_ << pose.x, pose.y, speed * std::cos(h), speed * std::sin(h), h, 0.0;
     p_ = Cov::Zero();
     p_(kX, kX) = position_noise_ * position_noise_;
     p_(kY, kY) = position_noise_ * position_noise_;
+    p_(kVx, kVx) = kInitialVelocityStd * kInitialVelocityStd;
+    p_(kVy, kVy) = kInitialVelocityStd * kInitialVelocityStd;
     p_(kHeading, kHeading) = heading_noise_ * heading_noise_;
-    p_(kSpeed, kSpeed) = report_speed_noise_ * report_speed_noise_;
     p_(kTurn, kTurn) = kInitialTurnStd * kInitialTurnStd;
-    p_(kSlip, kSlip) = kInitialSlipStd * kInitialSlipStd;
     has_track_ = true;
     last_cycle_ = cycle;
     return true;
@@ -143,20 +138,18 @@ bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double spee
   errors_.add(error);
   if (steps > 1) gap_errors_.add(error);
 
-  Eigen::Matrix<double, 4, 6> h = Eigen::Matrix<double, 4, 6>::Zero();
+  Eigen::Matrix<double, 3, 6> h = Eigen::Matrix<double, 3, 6>::Zero();
   h(0, kX) = 1.0;
   h(1, kY) = 1.0;
   h(2, kHeading) = 1.0;
-  h(3, kSpeed) = 1.0;
-  Eigen::Vector4d r(position_noise_ * position_noise_, position_noise_ * position_noise_,
-                    heading_noise_ * heading_noise_, report_speed_noise_ * report_speed_noise_);
-  Eigen::Vector4d innovation(pose.x - x_[kX], pose.y - x_[kY],
-                             bus::wrap_angle(pose.heading - x_[kHeading]), speed - x_[kSpeed]);
-  const Eigen::Matrix4d s = h * p_ * h.transpose() + Eigen::Matrix4d(r.asDiagonal());
-  const Eigen::Matrix<double, 6, 4> k = p_ * h.transpose() * s.inverse();
+  const Eigen::Vector3d r(position_noise_ * position_noise_, position_noise_ * position_noise_,
+                          heading_noise_ * heading_noise_);
+  const Eigen::Vector3d innovation(pose.x - x_[kX], pose.y - x_[kY],
+                                   bus::wrap_angle(pose.heading - x_[kHeading]));
+  const Eigen::Matrix3d s = h * p_ * h.transpose() + Eigen::Matrix3d(r.asDiagonal());
+  const Eigen::Matrix<double, 6, 3> k = p_ * h.transpose() * s.inverse();
   x_ += k * innovation;
   x_[kHeading] = bus::wrap_angle(x_[kHeading]);
-  x_[kSlip] = bus::wrap_angle(x_[kSlip]);
   // Joseph form: stays symmetric and positive definite with near-exact reports.
   const Cov ikh = Cov::Identity() - k * h;
   p_ = ikh * p_ * ikh.transpose() + k * r.asDiagonal() * k.transpose();
@@ -176,7 +169,7 @@ bus::Point TeammateForecast::expected_velocity(uint32_t cycle) const {
   State s = x_;
   if (cycle > last_cycle_) propagate(&s, nullptr, cycle - last_cycle_);
   const State n = step(s);
-  return {n[kX] - s[kX], n[kY] - s[kY]};
+  return {n[kVx], n[kVy]};
 }
 
 double TeammateForecast::expected_heading(uint32_t cycle) const {
@@ -186,10 +179,18 @@ double TeammateForecast::expected_heading(uint32_t cycle) const {
   return step(s)[kHeading];
 }
 
-double TeammateForecast::expected_speed() const { return has_track_ ? x_[kSpeed] : 0.0; }
+double TeammateForecast::expected_speed() const {
+  if (!has_track_) return 0.0;
+  const double along = x_[kVx] * std::cos(x_[kHeading]) + x_[kVy] * std::sin(x_[kHeading]);
+  const double speed = std::hypot(x_[kVx], x_[kVy]);
+  return along < 0.0 ? -speed : speed;
+}
 
 double TeammateForecast::turn_rate() const { return has_track_ ? x_[kTurn] : 0.0; }
 
-double TeammateForecast::slip() const { return has_track_ ? x_[kSlip] : 0.0; }
+double TeammateForecast::travel_angle() const {
+  if (!has_track_ || (x_[kVx] == 0.0 && x_[kVy] == 0.0)) return 0.0;
+  return bus::wrap_angle(std::atan2(x_[kVy], x_[kVx]) - x_[kHeading]);
+}
 
 }  // namespace pursuit::agents

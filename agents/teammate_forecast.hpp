@@ -3,14 +3,15 @@
 // (global pose and speed), that predicts where it is and where it heads when a report is missing or
 // late, and gives the learner the nearest teammate's expected heading and speed.
 //
-// Model: the world moves a robot once per cycle, turn first, then by its signed speed along its
-// heading, or at an angle to it (the diagonal backward moves). The filter's state is
-// (x, y, heading, speed, turn rate, slip) per cycle, a constant-turn-rate model with a slip angle
-// (the direction of travel relative to the heading, for signed speed); a step is
-//   heading' = heading + turn,  x' = x + speed cos(heading' + slip),  y' = y + speed sin(...),
-//   turn' = damping * turn.
-// The measurement (x, y, heading, speed) is linear in the state; the step is not, so this is an
-// extended Kalman filter. The slip is seen only through positions. Time is counted in cycles.
+// Model: the world moves a robot once per cycle, turn first, then by its speed along its heading
+// or at an angle to it (backward, the diagonal backward moves). The filter's state per cycle is
+// (x, y, vx, vy, heading, turn rate): v is the displacement of the last move, and a step assumes
+// the move goes on, turning its displacement with the heading (a coordinated turn):
+//   v' = R(turn) v,  x' = x + v',  heading' = heading + turn,  turn' = damping * turn.
+// Velocity as a vector, not speed along the heading, because a report's speed belongs to the move
+// that led to its pose and says nothing of a diagonal move's direction; positions do. The
+// measurement (x, y, heading) is linear; the step is not, so this is an extended Kalman filter.
+// Time is counted in cycles, never in wall time.
 
 #include <cstdint>
 
@@ -51,6 +52,7 @@ class TeammateForecast {
   /// is compared with the reported position and the error counted (in gap_error_stats() too when
   /// at least one report was missed). Returns false (nothing changed) for a report that is not
   /// finite or not after the last one taken.
+  /// `speed` (signed, of the move that led to `pose`) seeds the velocity of a new track only.
   bool update(uint32_t cycle, const bus::Pose& pose, double speed);
   /// The teammate's predicted pose at `cycle` (no mutation). At or before the last report's cycle:
   /// the filtered pose of that report. Without a track: a zero pose (check has_track()).
@@ -65,13 +67,13 @@ class TeammateForecast {
   bus::Point expected_velocity(uint32_t cycle) const;
   /// Expected heading after the move of cycle `cycle` (radians, global, wrapped).
   double expected_heading(uint32_t cycle) const;
-  /// Current speed estimate (signed units per cycle).
+  /// Current speed estimate (units per cycle; negative when travelling backward of the heading).
   double expected_speed() const;
   /// Current turn rate estimate (radians per cycle).
   double turn_rate() const;
-  /// Current slip estimate: direction of travel relative to the heading, for the signed speed
-  /// (0 forward and backward, about -pi/4 for left-back and +pi/4 for right-back).
-  double slip() const;
+  /// Current direction of travel relative to the heading (0 forward, pi backward, about +-3pi/4
+  /// for left-back and right-back; 0 when standing).
+  double travel_angle() const;
 
   /// Errors of every prediction compared with a report (one-step and across gaps).
   const ForecastErrorStats& error_stats() const { return errors_; }
@@ -81,18 +83,16 @@ class TeammateForecast {
   void clear_stats();
 
  private:
-  using State = Eigen::Matrix<double, 6, 1>;
+  using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, heading, turn
   using Cov = Eigen::Matrix<double, 6, 6>;
   State step(const State& s) const;
   Cov jacobian(const State& s) const;
   void propagate(State* s, Cov* p, uint32_t steps) const;
 
-  double speed_noise_;
+  double velocity_noise_;
   double turn_noise_;
   double position_noise_;
   double heading_noise_;
-  double report_speed_noise_;
-  double slip_noise_;
   double damping_;
 
   bool has_track_ = false;

@@ -130,15 +130,16 @@ TEST(TeammateForecastTest, MissingReportsArePredicted) {
 
 TEST(TeammateForecastTest, ChaserLikeTrackWithLostReportsBeatsHoldingTheLastReport) {
   // A chaser's motion: the Simple Action Set with the world's kinematics, each move held for 1..5
-  // cycles; the reports of two cycles in five are lost. Measured with the defaults: mean error
-  // 1.23 units on the lost cycles against 2.61 for "still where it last reported" (1.56 for the
-  // same filter without the slip state).
+  // cycles; the reports of two cycles in five are lost; a report's speed is that of the move that
+  // led to its pose. Measured with the defaults: mean error 1.68 units on the lost cycles against
+  // 2.61 for "still where it last reported" (and 2.37 for a speed-along-heading model).
   bus::Rng rng(99);
   bus::Pose truth{300.0, 300.0, 0.0};
   coop_test::ChaserKinematics move;
   uint32_t hold = 0;
   TeammateForecast f;
   bus::Pose last_report;
+  double last_speed = 0.0;  // a report carries the speed of the move that led to its pose
   ForecastErrorStats forecast;
   ForecastErrorStats naive;
   for (uint32_t c = 0; c < 4000; ++c) {
@@ -150,25 +151,27 @@ TEST(TeammateForecastTest, ChaserLikeTrackWithLostReportsBeatsHoldingTheLastRepo
       forecast.add(position_error(f.predict(c), truth));
       naive.add(position_error(last_report, truth));
     } else {
-      ASSERT_TRUE(f.update(c, truth, move.speed));
+      ASSERT_TRUE(f.update(c, truth, last_speed));
       last_report = truth;
     }
     truth.heading = bus::wrap_angle(truth.heading + move.turn);
     truth.x += move.speed * std::cos(truth.heading + move.slip);
     truth.y += move.speed * std::sin(truth.heading + move.slip);
+    last_speed = move.speed;
     hold--;
   }
-  EXPECT_LT(forecast.mean(), 1.4);
-  EXPECT_LT(forecast.mean(), 0.55 * naive.mean());
+  EXPECT_LT(forecast.mean(), 1.8);
+  EXPECT_LT(forecast.mean(), 0.7 * naive.mean());
   EXPECT_EQ(f.gap_error_stats().count, 799u);  // every report after a loss
 }
 
-TEST(TeammateForecastTest, DiagonalBackwardMoveIsLearnedAsSlip) {
+TEST(TeammateForecastTest, DiagonalBackwardMoveIsLearnedFromPositions) {
   const coop_test::ChaserKinematics left_back = coop_test::chaser_move(5);
   const auto track = ctrv_track({0.0, 0.0, 0.4}, left_back.speed, 0.0, 40, left_back.slip);
   TeammateForecast f;
   for (uint32_t c = 0; c < 30; ++c) ASSERT_TRUE(f.update(c, track[c].pose, track[c].speed));
-  EXPECT_NEAR(f.slip(), -bus::kPi / 4.0, 0.01);
+  EXPECT_NEAR(f.travel_angle(), 3.0 * bus::kPi / 4.0, 0.01);
+  EXPECT_NEAR(f.expected_speed(), -2.5, 0.01);
   EXPECT_LT(position_error(f.predict(39), track[39].pose), 0.1);
   const bus::Point v = f.expected_velocity(29);
   EXPECT_NEAR(std::atan2(v.y, v.x), bus::wrap_angle(0.4 + 3.0 * bus::kPi / 4.0), 0.01);
