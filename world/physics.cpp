@@ -60,7 +60,8 @@ Motion kinematics(const WorldParams& params, const RobotTruth& robot, const Robo
       break;  // an unknown move is a stop (the node rejects it before it gets here)
   }
   Motion m;
-  m.heading = bus::wrap_angle(heading);
+  // Most moves leave the heading in range; skip the fmod then.
+  m.heading = heading > -bus::kPi && heading <= bus::kPi ? heading : bus::wrap_angle(heading);
   m.direction = direction;
   if (speed > 0.0) {
     const double a = m.heading + along;

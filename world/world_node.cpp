@@ -143,6 +143,14 @@ WorldNode::~WorldNode() {
   if (timeout_timer_ != 0) bus_.cancel_timer(timeout_timer_);
   if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
   if (sleep_timer_ != 0) bus_.cancel_timer(sleep_timer_);
+  // Handlers hold `this` too: replace them with no-ops (the Bus has no unsubscribe).
+  if (!subscribed_) return;
+  bus_.subscribe(bus::Handler<bus::RobotStatus>([](const bus::RobotStatus&) {}));
+  bus_.subscribe(bus::Handler<bus::Control>([](const bus::Control&) {}));
+  for (int slot = 0; slot < params_.robot_count(); ++slot) {
+    bus_.subscribe(id_of(slot), bus::Handler<bus::Action>([](const bus::Action&) {}));
+  }
+  bus_.on_lost([](const bus::Lost&) {});
 }
 
 void WorldNode::start() {
@@ -175,6 +183,7 @@ void WorldNode::start() {
     bus_.subscribe(id, bus::Handler<bus::Action>([this, id](const bus::Action& a) { on_action(id, a); }));
   }
   bus_.on_lost([this](const bus::Lost& lost) { on_lost(lost); });
+  subscribed_ = true;
 
   bus_.publish(bus::Experiment{experiment_id_, config_text_});
   phase_ = Phase::kHandshake;

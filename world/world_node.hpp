@@ -212,6 +212,7 @@ class WorldNode {
   std::vector<uint32_t> checkpoints_;
 
   Phase phase_ = Phase::kIdle;
+  bool subscribed_ = false;
   WorldState state_;
   Moves moves_{};
   bus::Observation obs_{};

@@ -363,6 +363,33 @@ TEST_F(WorldNodeTest, ReadyTimeoutNamesTheMissingRobot) {
   EXPECT_EQ(sink.finished_calls, 1);
 }
 
+TEST_F(WorldNodeTest, StatusFromAnotherExperimentOrUnknownRobotIsRejected) {
+  build();
+  robot(2).say_ready = false;
+  start();
+  bus::RobotStatus forged;
+  forged.experiment_id = kExperiment + 1;
+  forged.robot_id = 2;
+  forged.kind = bus::StatusKind::kReady;
+  tool->publish(forged);  // another experiment's chaser 2
+  forged.experiment_id = kExperiment;
+  forged.robot_id = 7;
+  tool->publish(forged);  // no such robot here
+  forged.robot_id = 2;
+  forged.kind = static_cast<bus::StatusKind>(42);
+  tool->publish(forged);
+  forged.kind = bus::StatusKind::kBye;
+  forged.link_count = 200;
+  tool->publish(forged);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_NE(world->error().find("chaser 2"), std::string::npos) << world->error();
+  const bus::Counters& c = tap->counters();
+  EXPECT_EQ(c.rejected(Reject::kWrongExperiment), 1u);
+  EXPECT_EQ(c.rejected(Reject::kWrongSender), 1u);
+  EXPECT_EQ(c.rejected(Reject::kOutOfRange), 1u);
+  EXPECT_EQ(c.rejected(Reject::kOversized), 1u);
+}
+
 TEST_F(WorldNodeTest, ReadyRobotWithoutObservationReaderIsNamed) {
   build();
   robot(bus::kEscapeeId).subscribe_observations = false;
@@ -512,6 +539,21 @@ TEST_F(WorldNodeTest, SleepTimePacesCycles) {
   EXPECT_EQ(world->sleep_ms(), 50u);
   EXPECT_EQ(net.now(), 4 * 50 * bus::kMillis);  // pauses between cycles 0..4
   EXPECT_EQ(world->summary().deadline_expiries, 0u);
+}
+
+TEST_F(WorldNodeTest, DestroyedWorldIgnoresLaterSamples) {
+  run.rounds = 1;
+  start();
+  ASSERT_TRUE(run_to_end());
+  world.reset();
+  // A straggler's action and a control after the world is gone must not reach it.
+  bus::Action a;
+  a.experiment_id = kExperiment;
+  a.robot_id = 1;
+  robot(1).send(a);
+  control(Command::kPause);
+  net.run_for(10 * bus::kMillis);
+  SUCCEED();
 }
 
 TEST_F(WorldNodeTest, RunParamsCheckNamesTheKey) {
