@@ -250,3 +250,19 @@ TEST(EscapeeStrategyTest, ParamsNameTheBadKey) {
 
 }  // namespace
 }  // namespace pursuit::agents
+
+namespace pursuit::agents {
+namespace {
+
+TEST(EscapeeParamsTest, KeysAreUniqueAndDefaultsValid) {
+  EscapeeParams params;
+  coop_test::KeyRecorder keys;
+  params.visit(keys);
+  EXPECT_EQ(keys.keys.size(), 7u);
+  EXPECT_TRUE(keys.duplicates().empty());
+  EXPECT_TRUE(keys.out_of_range.empty());
+  EXPECT_EQ(params.check(), "");
+}
+
+}  // namespace
+}  // namespace pursuit::agents

@@ -1,10 +1,12 @@
 #include "agents/teammate_forecast.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <gtest/gtest.h>
 
+#include "agents/chaser_params.hpp"
 #include "bus/random.hpp"
 #include "tests/support/coop_scenarios.hpp"
 
@@ -237,6 +239,45 @@ TEST(TeammateForecastTest, HugeGapDoesNotStall) {
   f.update(0, {0.0, 0.0, 0.0}, 1.0);
   const bus::Pose p = f.predict(4'000'000'000u);
   EXPECT_TRUE(std::isfinite(p.x));
+}
+
+}  // namespace
+}  // namespace pursuit::agents
+
+namespace pursuit::agents {
+namespace {
+
+TEST(CooperationParamsTest, KeysAreUniqueAndDefaultsValid) {
+  CooperationParams params;
+  EXPECT_EQ(params.check(), "");
+  coop_test::KeyRecorder keys;
+  params.visit(keys);
+  EXPECT_EQ(keys.keys.size(), 9u);
+  EXPECT_TRUE(keys.duplicates().empty());
+  EXPECT_TRUE(keys.out_of_range.empty());
+  // They share the [chaser] section with ChaserParams: no key may be listed twice there.
+  ChaserParams chaser;
+  coop_test::KeyRecorder all;
+  chaser.visit(all);
+  EXPECT_TRUE(all.duplicates().empty()) << all.duplicates().front();
+  for (const std::string& k : keys.keys) {
+    EXPECT_NE(std::find(all.keys.begin(), all.keys.end(), k), all.keys.end()) << k;
+  }
+}
+
+TEST(CooperationParamsTest, BadValuesNameTheKey) {
+  CooperationParams params;
+  params.forecast_turn_damping = 1.5;
+  EXPECT_NE(params.check().find("chaser.forecast_turn_damping"), std::string::npos);
+  params = {};
+  params.forecast_position_noise = 0.0;
+  EXPECT_NE(params.check().find("chaser.forecast_position_noise"), std::string::npos);
+  params = {};
+  params.formation_weight = std::numeric_limits<double>::infinity();
+  EXPECT_NE(params.check().find("chaser.formation_weight"), std::string::npos);
+  params = {};
+  params.peer_deadline_ms = 0;
+  EXPECT_NE(params.check().find("chaser.peer_deadline_ms"), std::string::npos);
 }
 
 }  // namespace

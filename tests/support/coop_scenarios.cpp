@@ -1,5 +1,6 @@
 #include "tests/support/coop_scenarios.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pursuit::coop_test {
@@ -64,6 +65,20 @@ ChaserKinematics chaser_move(int move) {
     default:
       return {};
   }
+}
+
+}  // namespace pursuit::coop_test
+
+namespace pursuit::coop_test {
+
+std::vector<std::string> KeyRecorder::duplicates() const {
+  std::vector<std::string> sorted = keys;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<std::string> dups;
+  for (std::size_t i = 1; i < sorted.size(); ++i) {
+    if (sorted[i] == sorted[i - 1] && (dups.empty() || dups.back() != sorted[i])) dups.push_back(sorted[i]);
+  }
+  return dups;
 }
 
 }  // namespace pursuit::coop_test

@@ -3,6 +3,7 @@
 // with a simple model of the paper's view fields, and synthetic teammate tracks.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "bus/geometry.hpp"
@@ -44,5 +45,27 @@ struct ChaserKinematics {
 };
 /// The kinematics of bus::Move `move` (0..6, the Simple Action Set) with the world's defaults.
 ChaserKinematics chaser_move(int move);
+
+}  // namespace pursuit::coop_test
+
+namespace pursuit::coop_test {
+
+/// A params visitor that records every key and whether each default lies in its [min, max].
+struct KeyRecorder {
+  std::vector<std::string> keys;
+  std::vector<std::string> out_of_range;
+
+  template <class T>
+  void operator()(const char* key, T& /*field*/, const char* /*help*/) {
+    keys.emplace_back(key);
+  }
+  template <class T, class L>
+  void operator()(const char* key, T& field, const char* /*help*/, L min, L max) {
+    keys.emplace_back(key);
+    if (!(field >= static_cast<T>(min) && field <= static_cast<T>(max))) out_of_range.emplace_back(key);
+  }
+  /// Keys recorded more than once.
+  std::vector<std::string> duplicates() const;
+};
 
 }  // namespace pursuit::coop_test
