@@ -267,6 +267,49 @@ TEST_F(EscapeeNodeTest, SaysByeWithItsCountersAfterTheLastRound) {
   EXPECT_EQ(send(observation(3, 0)), 0u);  // finished: no more answers
 }
 
+// Plays a scripted run (three rounds, strategy switches, chasers coming and going) on a fresh
+// network and returns the escapee's actions.
+std::vector<bus::Action> scripted_run(uint64_t seed) {
+  bus::LocalNetwork network;
+  bus::LocalBus& world = network.attach(bus::kWorldId);
+  bus::LocalBus& escapee_bus = network.attach(bus::kEscapeeId);
+  std::vector<bus::Action> actions;
+  world.subscribe(bus::kEscapeeId,
+                  bus::Handler<bus::Action>([&](const bus::Action& a) { actions.push_back(a); }));
+  world.subscribe(bus::Handler<bus::RobotStatus>([](const bus::RobotStatus&) {}));
+  EscapeeNode node(escapee_bus, EscapeeParams{}, kExperiment, seed);
+  node.start();
+  network.run([&] { return node.ready(); });
+  for (uint32_t round = 1; round <= 3; ++round) {
+    for (uint32_t cycle = 0; cycle < 40; ++cycle) {
+      std::vector<bus::Pose> chasers;
+      if (cycle % 7 < 4) chasers.push_back({10.0 * cycle, 30.0, 0.0});  // in view, then gone
+      bus::Observation obs = coop_test::escapee_observation({0.0, 0.0, 0.1 * cycle}, chasers, {},
+                                                            round, cycle, kExperiment);
+      obs.escapee_strategy = static_cast<uint8_t>(cycle < 20 ? bus::EscapeeStrategy::kBack
+                                                             : bus::EscapeeStrategy::kRandom);
+      world.publish(obs);
+      network.run([&] { return actions.size() == (round - 1) * 40 + cycle + 1; });
+    }
+  }
+  return actions;
+}
+
+bool same_actions(const std::vector<bus::Action>& a, const std::vector<bus::Action>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].move != b[i].move || a[i].turn != b[i].turn || a[i].cycle != b[i].cycle) return false;
+  }
+  return true;
+}
+
+TEST(EscapeeNodeDeterminismTest, SameSeedSameActionsBitForBit) {
+  const auto first = scripted_run(kSeed);
+  ASSERT_EQ(first.size(), 120u);
+  EXPECT_TRUE(same_actions(first, scripted_run(kSeed)));
+  EXPECT_FALSE(same_actions(first, scripted_run(kSeed + 1)));
+}
+
 TEST_F(EscapeeNodeTest, RefusesABusThatIsNotTheEscapees) {
   bus::LocalBus& chaser_bus = network_.attach(2);
   EscapeeNode node(chaser_bus, params_, kExperiment, kSeed);
