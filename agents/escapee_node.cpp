@@ -34,8 +34,14 @@ bool content_reject(const bus::Observation& obs, bus::Reject* why) {
     return true;
   }
   for (int i = 0; i < obs.percept_count; ++i) {
-    if (!finite(obs.percepts[i].distance) || !finite(obs.percepts[i].angle)) {
+    const bus::Percept& p = obs.percepts[i];
+    if (!finite(p.distance) || !finite(p.angle)) {
       *why = bus::Reject::kNotFinite;
+      return true;
+    }
+    if (static_cast<uint8_t>(p.role) > static_cast<uint8_t>(bus::Role::kEscapee) ||
+        (p.fields & ~(bus::kFarField | bus::kNearField)) != 0) {
+      *why = bus::Reject::kOutOfRange;
       return true;
     }
   }

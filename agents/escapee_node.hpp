@@ -24,6 +24,7 @@ class EscapeeNode {
   /// A node on `bus` (whose self() must be bus::kEscapeeId) for experiment `experiment_id`,
   /// drawing randomness from `seed`. Bad parameters make error() non-empty; start() then does nothing.
   EscapeeNode(bus::Bus& bus, const EscapeeParams& params, uint64_t experiment_id, uint64_t seed);
+  /// Cancels the hand-shake poll timer, if pending.
   ~EscapeeNode();
   EscapeeNode(const EscapeeNode&) = delete;
   EscapeeNode& operator=(const EscapeeNode&) = delete;

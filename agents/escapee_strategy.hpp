@@ -16,6 +16,7 @@ namespace pursuit::agents {
 /// The paper's RunnerAIBase: decides the escapee's move from its own observation.
 class EscapeeStrategy {
  public:
+  /// Strategies are owned through this base (make_escapee_strategy).
   virtual ~EscapeeStrategy() = default;
   /// The move for the observation's cycle; the returned Action has move and turn set, the caller
   /// fills in experiment id, round, cycle and robot id.
@@ -54,8 +55,11 @@ class BackAI final : public EscapeeStrategy {
  public:
   /// BackAI with the escapee's parameters and the experiment seed.
   BackAI(const EscapeeParams& params, uint64_t seed);
+  /// The move for this observation (see EscapeeStrategy::decide).
   bus::Action decide(const bus::Observation& obs) override;
+  /// Reseeds the round's random stream.
   void reset_round(uint32_t round) override;
+  /// bus::EscapeeStrategy::kBack.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kBack; }
 
  private:
@@ -69,8 +73,11 @@ class RandomAI final : public EscapeeStrategy {
  public:
   /// RandomAI with the escapee's parameters and the experiment seed.
   RandomAI(const EscapeeParams& params, uint64_t seed);
+  /// The move for this observation (see EscapeeStrategy::decide).
   bus::Action decide(const bus::Observation& obs) override;
+  /// Reseeds the round's random stream.
   void reset_round(uint32_t round) override;
+  /// bus::EscapeeStrategy::kRandom.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kRandom; }
 
  private:
@@ -88,8 +95,11 @@ class HumanControl final : public EscapeeStrategy {
   /// number while the held one is still fresh. A restarted controller (lower sequence after the
   /// held input went stale) is accepted.
   bool on_input(const bus::HumanInput& input);
+  /// The move the held keys ask for, or kStop without fresh input.
   bus::Action decide(const bus::Observation& obs) override;
+  /// Nothing: held keys carry over into the next round.
   void reset_round(uint32_t round) override;
+  /// bus::EscapeeStrategy::kHuman.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kHuman; }
   /// A cycle that another strategy decided: ages the held input as a decision would, so that a
   /// switch to HumanControl does not replay keys from long ago.

@@ -148,12 +148,15 @@ TEST_F(EscapeeNodeTest, RejectsStaleDuplicateAndForeignObservationsAndCountsThem
   EXPECT_EQ(send(broken), 0u);
   broken = observation(0, 4);
   EXPECT_EQ(send(broken), 0u);
-  EXPECT_EQ(counters.rejected(bus::Reject::kOutOfRange), 3u);
+  broken = observation(2, 4);
+  broken.percepts[0].role = static_cast<bus::Role>(7);
+  EXPECT_EQ(send(broken), 0u);
+  EXPECT_EQ(counters.rejected(bus::Reject::kOutOfRange), 4u);
   // None of that disturbed the cycle: the next one is answered.
   EXPECT_EQ(send(observation(2, 4)), 1u);
   EXPECT_EQ(send(observation(3, 0)), 1u);
   EXPECT_EQ(node.actions_sent(), 3u);
-  EXPECT_EQ(counters.rejected_total(), 9u);
+  EXPECT_EQ(counters.rejected_total(), 10u);
 }
 
 TEST_F(EscapeeNodeTest, SwitchesStrategyByTheObservationField) {
