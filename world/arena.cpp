@@ -176,9 +176,7 @@ NearestWall nearest_wall(const WorldParams& params, const bus::Point& p) {
   return best;
 }
 
-double ray_to_wall(const WorldParams& params, const bus::Point& p, double heading) {
-  const double c = std::cos(heading);
-  const double s = std::sin(heading);
+double ray_to_wall(const WorldParams& params, const bus::Point& p, double c, double s) {
   double t = kInf;
   if (c > 0.0) t = std::min(t, (params.arena_width - p.x) / c);
   if (c < 0.0) t = std::min(t, -p.x / c);

@@ -35,7 +35,8 @@ struct NearestWall {
 /// Nearest wall or obstacle boundary point to `p` (ties: left, right, bottom, top, then obstacles).
 NearestWall nearest_wall(const WorldParams& params, const bus::Point& p);
 
-/// Free distance from `p` along `heading` to the first wall or obstacle (centre to boundary).
-double ray_to_wall(const WorldParams& params, const bus::Point& p, double heading);
+/// Free distance from `p` along the unit vector (c, s) to the first wall or obstacle (centre to
+/// boundary).
+double ray_to_wall(const WorldParams& params, const bus::Point& p, double c, double s);
 
 }  // namespace pursuit::world

@@ -9,8 +9,10 @@
 namespace pursuit::world {
 namespace {
 
-// Relative direction of the diagonal backward moves ("moving to the left behind").
-constexpr double kBackDiagonal = 3.0 * bus::kPi / 4.0;
+// cos and sin of the diagonal backward moves' direction relative to the heading (+-135 deg,
+// "moving to the left / right behind").
+constexpr double kBackDiagonalCos = -0.70710678118654752440;
+constexpr double kBackDiagonalSin = 0.70710678118654752440;
 
 }  // namespace
 
@@ -21,7 +23,8 @@ Motion kinematics(const WorldParams& params, const RobotTruth& robot, const Robo
   const double turn_limit = chaser ? params.chaser_turn_step : params.escapee_max_turn;
   double heading = robot.pose.heading;
   double speed = 0.0;
-  double along = 0.0;  // direction of travel relative to the (new) heading
+  double along_cos = 1.0;  // direction of travel relative to the (new) heading
+  double along_sin = 0.0;
   double direction = 1.0;
   switch (move.move) {
     case bus::Move::kForward:
@@ -37,17 +40,19 @@ Motion kinematics(const WorldParams& params, const RobotTruth& robot, const Robo
       break;
     case bus::Move::kBackward:
       speed = backward;
-      along = bus::kPi;
+      along_cos = -1.0;
       direction = -1.0;
       break;
     case bus::Move::kLeftBack:
       speed = backward;
-      along = kBackDiagonal;
+      along_cos = kBackDiagonalCos;
+      along_sin = kBackDiagonalSin;
       direction = -1.0;
       break;
     case bus::Move::kRightBack:
       speed = backward;
-      along = -kBackDiagonal;
+      along_cos = kBackDiagonalCos;
+      along_sin = -kBackDiagonalSin;
       direction = -1.0;
       break;
     case bus::Move::kSteer: {
@@ -63,10 +68,19 @@ Motion kinematics(const WorldParams& params, const RobotTruth& robot, const Robo
   // Most moves leave the heading in range; skip the fmod then.
   m.heading = heading > -bus::kPi && heading <= bus::kPi ? heading : bus::wrap_angle(heading);
   m.direction = direction;
+  if (m.heading == robot.trig_heading) {
+    m.heading_cos = robot.heading_cos;
+    m.heading_sin = robot.heading_sin;
+  } else {
+    m.heading_cos = std::cos(m.heading);
+    m.heading_sin = std::sin(m.heading);
+  }
   if (speed > 0.0) {
-    const double a = m.heading + along;
-    m.dx = speed * std::cos(a);
-    m.dy = speed * std::sin(a);
+    // The travel direction is the heading rotated by (along_cos, along_sin).
+    const double ux = m.heading_cos * along_cos - m.heading_sin * along_sin;
+    const double uy = m.heading_cos * along_sin + m.heading_sin * along_cos;
+    m.dx = speed * ux;
+    m.dy = speed * uy;
   }
   return m;
 }
@@ -105,6 +119,9 @@ StepEvents step(const WorldParams& params, WorldState& state, const Moves& moves
     RobotTruth& robot = state.robots[i];
     const Motion m = kinematics(params, robot, moves[i]);
     robot.pose.heading = m.heading;
+    robot.trig_heading = m.heading;
+    robot.heading_cos = m.heading_cos;
+    robot.heading_sin = m.heading_sin;
     const double f = free_fraction(params, state, i, m.dx, m.dy);
     const double x0 = robot.pose.x;
     const double y0 = robot.pose.y;

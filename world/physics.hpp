@@ -16,6 +16,8 @@ struct Motion {
   double dx = 0.0;       // intended displacement this cycle
   double dy = 0.0;
   double direction = 1.0;  // +1 for forward motion, -1 for the backward moves (sign of speed)
+  double heading_cos = 1.0;  // unit vector of the new heading
+  double heading_sin = 0.0;
 };
 
 /// The intended motion of `robot` under `move` (turns first, then translation; see notes).

@@ -62,7 +62,10 @@ void sense(const WorldParams& params, const WorldState& state, int slot, bus::Ob
   const NearestWall wall = nearest_wall(params, here);
   obs->wall_distance = wall.distance;
   obs->wall_angle = wall.distance > 0.0 ? bus::wrap_angle(wall.direction - self.heading) : 0.0;
-  obs->wall_ahead = ray_to_wall(params, here, self.heading);
+  double c = 1.0;
+  double s = 0.0;
+  heading_vector(state.robots[slot], &c, &s);
+  obs->wall_ahead = ray_to_wall(params, here, c, s);
 }
 
 void build_observation(const WorldParams& params, const WorldState& state, int slot,

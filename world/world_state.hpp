@@ -3,7 +3,9 @@
 // (bus::kMaxRobots slots), so stepping never allocates. Slot 0 is the escapee, slot k chaser k.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "bus/messages.hpp"
 
@@ -31,7 +33,23 @@ struct RobotTruth {
   bool escapee_touch = false;  // chasers: touching the escapee now
   bus::Contact wall_contact = bus::Contact::kNone;
   bus::Contact teammate_contact = bus::Contact::kNone;
+  // cos and sin of `trig_heading`, so that a heading that did not change costs no trig. Valid only
+  // while trig_heading == pose.heading (NaN at first: never equal).
+  double trig_heading = std::numeric_limits<double>::quiet_NaN();
+  double heading_cos = 1.0;
+  double heading_sin = 0.0;
 };
+
+/// The unit vector of `robot`'s heading, from its cache when that is valid.
+inline void heading_vector(const RobotTruth& robot, double* c, double* s) {
+  if (robot.trig_heading == robot.pose.heading) {
+    *c = robot.heading_cos;
+    *s = robot.heading_sin;
+  } else {
+    *c = std::cos(robot.pose.heading);
+    *s = std::sin(robot.pose.heading);
+  }
+}
 
 /// The world's changing state (MuJoCo's mjData to WorldParams' mjModel).
 struct WorldState {

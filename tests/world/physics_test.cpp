@@ -85,6 +85,19 @@ TEST(KinematicsTest, HeadingWrapsIntoHalfOpenInterval) {
   EXPECT_NEAR(m.heading, bus::wrap_angle(bus::kPi - 0.1 + bus::deg(30)), kTol);
 }
 
+TEST(KinematicsTest, HeadingSetFromOutsideIsNotServedFromTheTrigCache) {
+  const WorldParams p = params_with(1);
+  WorldState s = make_state({{300, 300, 0}, {100, 100, 0}});
+  Moves moves = all(Move::kStop);
+  moves[1].move = Move::kForward;
+  step(p, s, moves);  // caches cos/sin of heading 0
+  EXPECT_NEAR(s.robots[1].pose.x, 105.0, kTol);
+  s.robots[1].pose.heading = bus::kPi / 2;  // a test (or a tool) moves the robot by hand
+  step(p, s, moves);
+  EXPECT_NEAR(s.robots[1].pose.x, 105.0, kTol);
+  EXPECT_NEAR(s.robots[1].pose.y, 105.0, kTol);
+}
+
 TEST(CollisionTest, WallStopsRobotAtContact) {
   const WorldParams p = params_with(1);
   WorldState s = make_state({{300, 300, 0}, {13, 100, bus::kPi}});
