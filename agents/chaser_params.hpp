@@ -22,9 +22,9 @@ struct ChaserParams {
   std::string exploration = "softmax";  // "softmax" or "epsilon"
   // Softmax temperature falls geometrically from start to end over `temperature_rounds` rounds
   // trained, then stays at end.
-  double temperature_start = 0.5;
-  double temperature_end = 0.02;
-  uint32_t temperature_rounds = 3000;
+  double temperature_start = 0.1;
+  double temperature_end = 0.005;
+  uint32_t temperature_rounds = 1000;
   // Epsilon-greedy: epsilon falls linearly from start to end over `epsilon_rounds` rounds trained.
   double epsilon_start = 0.3;
   double epsilon_end = 0.02;
