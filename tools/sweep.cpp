@@ -386,6 +386,7 @@ SweepSpec load_sweep(const std::string& path) {
   const std::string text = read_text(path, &ok);
   if (!ok) throw SweepError(path + ": cannot read the sweep file");
   SweepSpec spec = parse_sweep(text, path, fs::path(path).parent_path().string());
+  if (!spec.config.empty()) spec.config = fs::absolute(spec.config).lexically_normal().string();
   if (!spec.config.empty() && !fs::is_regular_file(spec.config)) {
     throw SweepError(path + ": sweep.config: " + spec.config + " is not a file");
   }
@@ -428,6 +429,15 @@ std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_di
     }
   }
   return runs;
+}
+
+std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key) {
+  try {
+    const toml::table root = toml::parse(toml_text);
+    if (const auto v = root.at_path(dotted_key).value<int64_t>()) return *v;
+  } catch (const toml::parse_error&) {
+  }
+  return std::nullopt;
 }
 
 std::string shell_line(const std::vector<std::string>& argv) {

@@ -1,0 +1,376 @@
+// pursuit bench: how fast the system decides, in one process and distributed, against the bare
+// Fast DDS message pattern (pursuit-dds-baseline) measured in the same invocation, how the cost grows
+// with the number of chasers, and how much memory each kind of process takes. Targets are reported,
+// never asserted: the machine may be shared.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tools/commands.hpp"
+#include "tools/config.hpp"
+#include "tools/experiment.hpp"
+#include "tools/launcher.hpp"
+
+namespace pursuit::tools {
+namespace {
+namespace fs = std::filesystem;
+
+constexpr uint64_t kSeed = 1;          // fixed: the same work every time
+constexpr uint64_t kPaperRounds = 10000;  // the paper's longest experiment
+
+struct BenchOptions {
+  bool json = false;
+  bool quick = false;
+  std::string out;
+  double seconds = 4.0;  // target length of each measurement
+};
+
+// One measured experiment.
+struct Measured {
+  bool ok = false;
+  std::string error;
+  double cycles_per_s = 0.0;
+  uint64_t cycles = 0;
+  uint64_t rounds = 0;  // training rounds
+  double wall_s = 0.0;
+  std::map<std::string, double> rss_mb;  // kind (world, chaser, escapee, inprocess) -> peak
+};
+
+std::string kind_of(const std::string& process) {
+  const auto dot = process.find('.');
+  return dot == std::string::npos ? process : process.substr(0, dot);
+}
+
+Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& profile,
+                 const fs::path& dir) {
+  Measured m;
+  try {
+    ExperimentConfig c = load_config("");
+    c.world.chasers = chasers;
+    c.run.seed = kSeed;
+    c.run.rounds = static_cast<uint32_t>(rounds);
+    c.run.eval_rounds = 0;  // decision cycles of training only
+    c.launch.mode = mode;
+    c.launch.qtable_dir = (dir / "qtables").string();
+    c.launch.fresh = true;
+    c.chaser.save_every = 0;
+    if (mode == "distributed") {
+      c.bus.profile = profile;
+      c.bus.domain = random_domain();
+    }
+    RunOptions o;
+    o.out_dir = dir.string();
+    o.progress = false;
+    o.plot = false;
+    o.print_summary = false;
+    const RunResult r = run_experiment(c, o);
+    m.wall_s = r.wall_seconds;
+    if (r.exit_code != 0 || !r.summary.is_object()) {
+      m.error = mode + " run failed (exit " + std::to_string(r.exit_code) + "): see " + dir.string();
+      return m;
+    }
+    m.cycles = r.summary.value("cycles", uint64_t{0});
+    m.rounds = r.summary.value("rounds", uint64_t{0});
+    m.cycles_per_s = r.summary.value("cycles_per_second", 0.0);
+    if (m.cycles_per_s <= 0.0 && r.wall_seconds > 0) m.cycles_per_s = static_cast<double>(m.cycles) / r.wall_seconds;
+    for (const ProcessStat& p : r.processes) {
+      double& v = m.rss_mb[kind_of(p.name)];
+      v = std::max(v, static_cast<double>(p.max_rss_kb) / 1024.0);
+    }
+    m.ok = m.cycles > 0;
+    if (!m.ok) m.error = mode + " run did no cycles: see " + dir.string();
+  } catch (const std::exception& e) {
+    m.error = e.what();
+  }
+  return m;
+}
+
+// Runs a short calibration first, then enough rounds for about `seconds`.
+Measured measure_for(const std::string& mode, int chasers, const std::string& profile, double seconds,
+                     uint64_t calib_rounds, uint64_t max_rounds, const fs::path& dir, std::string* note) {
+  const Measured calib = measure(mode, chasers, calib_rounds, profile, dir / "calibrate");
+  if (!calib.ok) return calib;
+  const double cycles_per_round = static_cast<double>(calib.cycles) / static_cast<double>(std::max<uint64_t>(1, calib.rounds));
+  const double want = seconds * calib.cycles_per_s / std::max(1.0, cycles_per_round);
+  const uint64_t rounds = std::clamp<uint64_t>(static_cast<uint64_t>(want), calib_rounds, max_rounds);
+  if (note) *note = std::to_string(rounds) + " rounds";
+  return measure(mode, chasers, rounds, profile, dir / "measure");
+}
+
+struct Baseline {
+  bool ok = false;
+  std::string error;
+  double cycles_per_s = 0.0;
+};
+
+std::optional<nlohmann::json> last_json_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::optional<nlohmann::json> out;
+  while (std::getline(in, line)) {
+    if (line.empty() || line.front() != '{') continue;
+    try {
+      out = nlohmann::json::parse(line);
+    } catch (const std::exception&) {
+    }
+  }
+  return out;
+}
+
+Baseline run_baseline(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir) {
+  Baseline b;
+  const std::string exe = executable_dir() + "/pursuit-dds-baseline";
+  if (access(exe.c_str(), X_OK) != 0) {
+    b.error = exe + ": missing (build the pursuit-dds-baseline target)";
+    return b;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string log = (dir / ("baseline-" + profile + "-" + std::to_string(robots) + ".log")).string();
+  fs::remove(log, ec);
+  ProcessGroup group;
+  group.spawn("baseline", {exe, "--role", "all", "--robots", std::to_string(robots), "--cycles",
+                           std::to_string(cycles), "--profile", profile, "--domain", std::to_string(random_domain())},
+              log);
+  if (!group.wait_all(std::chrono::minutes(3))) {
+    group.stop_all();
+    b.error = "pursuit-dds-baseline did not finish in 3 minutes: see " + log;
+    return b;
+  }
+  group.clean_shm();
+  const auto j = last_json_line(log);
+  if (group.child(0).exit_code != 0 || !j || !j->contains("cycles_per_s")) {
+    b.error = "pursuit-dds-baseline failed (exit " + std::to_string(group.child(0).exit_code) + "): see " + log;
+    return b;
+  }
+  b.cycles_per_s = j->at("cycles_per_s").get<double>();
+  b.ok = b.cycles_per_s > 0;
+  return b;
+}
+
+std::string stamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return buf;
+}
+
+nlohmann::json number_or_null(double x, bool ok) { return ok && std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+nlohmann::json ratio(double a, double b) {
+  return (a > 0 && b > 0) ? nlohmann::json(a / b) : nlohmann::json();
+}
+
+std::string fmt_rate(const nlohmann::json& v) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f", v.get<double>());
+  return buf;
+}
+
+std::string fmt_ratio(const nlohmann::json& v) {
+  if (!v.is_number()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v.get<double>());
+  return buf;
+}
+
+int run_bench(const BenchOptions& o) {
+  const fs::path dir = o.out.empty() ? fs::path("runs") / ("bench-" + stamp()) : fs::path(o.out);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "pursuit bench: %s: %s\n", dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+  const double seconds = o.quick ? 1.0 : o.seconds;
+  auto say = [&](const std::string& s) {
+    if (!o.json) std::fprintf(stderr, "bench: %s\n", s.c_str());
+  };
+  nlohmann::json j;
+  j["quick"] = o.quick;
+  j["seed"] = kSeed;
+  j["cores"] = std::thread::hardware_concurrency();
+  j["target_seconds_per_measurement"] = seconds;
+  std::vector<std::string> problems;
+  std::map<std::string, double> rss;  // kind -> peak over the 3-chaser runs
+  auto keep_rss = [&](const Measured& m) {
+    for (const auto& [k, v] : m.rss_mb) rss[k] = std::max(rss[k], v);
+  };
+
+  // (a) in-process, 3 chasers.
+  std::string note;
+  say("in-process, 3 chasers ...");
+  const Measured inproc = measure_for("inprocess", 3, "", seconds, o.quick ? 20 : 50, 1000000, dir / "inprocess-3", &note);
+  if (!inproc.ok) problems.push_back("in-process: " + inproc.error);
+  keep_rss(inproc);
+  j["inprocess_cycles_per_s"] = number_or_null(inproc.cycles_per_s, inproc.ok);
+  j["inprocess_rounds"] = inproc.rounds;
+  j["inprocess_cycles"] = inproc.cycles;
+
+  // The paper's 10,000-round experiment in-process: measured when it should take under a minute
+  // (and not --quick), else extrapolated from the rate and the cycles per round just measured.
+  if (inproc.ok) {
+    const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
+    const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
+    if (!o.quick && estimate < 60.0) {
+      say("in-process, the paper's 10,000 rounds ...");
+      const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
+      keep_rss(full);
+      if (full.ok) {
+        j["ten_thousand_rounds_s"] = full.wall_s;
+        j["ten_thousand_rounds_method"] = "measured";
+        j["ten_thousand_rounds_cycles"] = full.cycles;
+      } else {
+        problems.push_back("10,000 rounds: " + full.error);
+      }
+    }
+    if (!j.contains("ten_thousand_rounds_s")) {
+      j["ten_thousand_rounds_s"] = estimate;
+      j["ten_thousand_rounds_method"] =
+          "extrapolated from the measured rate and the mean cycles per round of the first " +
+          std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
+    }
+  }
+
+  // (b) distributed, 3 chasers (5 processes), both profiles; (c) the bare DDS pattern with as
+  // many robots (chasers + escapee) and about as many cycles.
+  Measured dist[2];
+  Baseline base[2];
+  const char* profiles[2] = {"best_effort", "reliable"};
+  for (int p = 0; p < 2; ++p) {
+    say(std::string("distributed, 3 chasers, ") + profiles[p] + " ...");
+    dist[p] = measure_for("distributed", 3, profiles[p], seconds, o.quick ? 2 : 5, 100000,
+                          dir / (std::string("distributed-3-") + profiles[p]), &note);
+    if (!dist[p].ok) problems.push_back(std::string("distributed ") + profiles[p] + ": " + dist[p].error);
+    keep_rss(dist[p]);
+    const uint64_t cycles = std::max<uint64_t>(o.quick ? 500 : 2000, dist[p].cycles);
+    say(std::string("bare Fast DDS baseline, 4 robots, ") + profiles[p] + " ...");
+    base[p] = run_baseline(4, cycles, profiles[p], dir / "baseline");
+    if (!base[p].ok) problems.push_back(std::string("baseline ") + profiles[p] + ": " + base[p].error);
+  }
+  j["distributed_best_effort_cycles_per_s"] = number_or_null(dist[0].cycles_per_s, dist[0].ok);
+  j["distributed_reliable_cycles_per_s"] = number_or_null(dist[1].cycles_per_s, dist[1].ok);
+  j["baseline_best_effort_cycles_per_s"] = number_or_null(base[0].cycles_per_s, base[0].ok);
+  j["baseline_reliable_cycles_per_s"] = number_or_null(base[1].cycles_per_s, base[1].ok);
+  j["distributed_best_effort_to_baseline"] = ratio(dist[0].ok ? dist[0].cycles_per_s : 0, base[0].cycles_per_s);
+  j["distributed_reliable_to_baseline"] = ratio(dist[1].ok ? dist[1].cycles_per_s : 0, base[1].cycles_per_s);
+  j["inprocess_to_baseline_best_effort"] = ratio(inproc.ok ? inproc.cycles_per_s : 0, base[0].cycles_per_s);
+
+  // (d) how the cost grows with the team: 6 and 12 chasers, in-process and distributed best-effort,
+  // each against the baseline with as many robots.
+  nlohmann::json scaling = nlohmann::json::array();
+  scaling.push_back({{"chasers", 3},
+                     {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]},
+                     {"distributed_best_effort_cycles_per_s", j["distributed_best_effort_cycles_per_s"]},
+                     {"baseline_best_effort_cycles_per_s", j["baseline_best_effort_cycles_per_s"]},
+                     {"distributed_to_baseline", j["distributed_best_effort_to_baseline"]}});
+  for (int n : {6, 12}) {
+    say("in-process and distributed best-effort, " + std::to_string(n) + " chasers ...");
+    const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
+                                    dir / ("inprocess-" + std::to_string(n)), nullptr);
+    const Measured ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
+                                    dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
+    const Baseline bs = run_baseline(n + 1, std::max<uint64_t>(500, ds.cycles), "best_effort", dir / "baseline");
+    if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
+    if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
+    if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
+    scaling.push_back({{"chasers", n},
+                       {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
+                       {"distributed_best_effort_cycles_per_s", number_or_null(ds.cycles_per_s, ds.ok)},
+                       {"baseline_best_effort_cycles_per_s", number_or_null(bs.cycles_per_s, bs.ok)},
+                       {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)}});
+  }
+  j["scaling"] = scaling;
+
+  // (e) peak resident memory per kind of process (3-chaser runs).
+  nlohmann::json mem = nlohmann::json::object();
+  for (const char* k : {"world", "chaser", "escapee", "inprocess"}) {
+    mem[k] = rss.count(k) ? nlohmann::json(rss[k]) : nlohmann::json();
+  }
+  j["peak_rss_mb"] = mem;
+
+  auto meets = [](const nlohmann::json& v, double threshold, bool below) -> nlohmann::json {
+    if (!v.is_number()) return nlohmann::json();
+    return below ? v.get<double>() < threshold : v.get<double>() >= threshold;
+  };
+  j["targets"] = {{"inprocess_at_least_500000_cycles_per_s", meets(j["inprocess_cycles_per_s"], 500000, false)},
+                  {"distributed_best_effort_at_least_70pct_of_baseline",
+                   meets(j["distributed_best_effort_to_baseline"], 0.7, false)},
+                  {"ten_thousand_rounds_under_30_s",
+                   meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 30, true)}};
+  j["problems"] = problems;
+  j["out"] = dir.string();
+
+  if (o.json) {
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
+                o.quick ? "quick" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
+    std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
+    std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
+                fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
+    std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
+                fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
+                fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
+    std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
+                fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
+                fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
+    for (const auto& s : scaling) {
+      const int n = s["chasers"].get<int>();
+      if (n == 3) continue;
+      std::printf("  %-44s %12s %12s %10s\n", ("in-process, " + std::to_string(n) + " chasers").c_str(),
+                  fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "");
+      std::printf("  %-44s %12s %12s %10s\n", ("distributed best_effort, " + std::to_string(n) + " chasers").c_str(),
+                  fmt_rate(s["distributed_best_effort_cycles_per_s"]).c_str(),
+                  fmt_rate(s["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(s["distributed_to_baseline"]).c_str());
+    }
+    std::printf("  peak RSS (MB): world %s, chaser %s, escapee %s, in-process %s\n",
+                fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
+                fmt_ratio(mem["inprocess"]).c_str());
+    if (j.contains("ten_thousand_rounds_s")) {
+      std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s)\n", j["ten_thousand_rounds_s"].get<double>(),
+                  j["ten_thousand_rounds_method"].get<std::string>().c_str());
+    }
+    std::printf("  targets: in-process >= 500,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
+                "10,000 rounds < 30 s: %s\n",
+                j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
+                j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
+                j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
+    for (const std::string& p : problems) std::printf("  problem: %s\n", p.c_str());
+    std::printf("  run folders: %s\n", dir.c_str());
+  }
+  std::ofstream(dir / "bench.json") << j.dump(2) << '\n';
+  return problems.empty() ? 0 : 1;
+}
+
+}  // namespace
+
+Command add_bench_command(CLI::App& sub) {
+  auto o = std::make_shared<BenchOptions>();
+  sub.add_flag("--json", o->json, "print one JSON object instead of the table");
+  sub.add_flag("--quick", o->quick, "short measurements (about 1 s each)");
+  sub.add_option("--out", o->out, "folder for the runs it makes (default: runs/bench-<time>)");
+  sub.add_option("--seconds", o->seconds, "target length of each measurement, s")->check(CLI::Range(0.2, 600.0));
+  return [o] { return run_bench(*o); };
+}
+
+}  // namespace pursuit::tools
