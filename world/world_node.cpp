@@ -176,6 +176,7 @@ void WorldNode::start() {
   }
 
   bus_.set_faults(run_.faults);
+  faults_any_ = run_.faults.any();
   bus_.subscribe(bus::Handler<bus::RobotStatus>([this](const bus::RobotStatus& s) { on_status(s); }));
   bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& c) { on_control(c); }));
   for (int slot = 0; slot < n; ++slot) {
@@ -298,9 +299,10 @@ void WorldNode::publish_observations() {
     bus_.publish(obs_);
     // Faults are decided at the receiver by a pure hash, so the world knows which robots will
     // not see this observation and does not wait for their answers.
-    const bus::FaultDecision d = bus::decide_fault(run_.faults, bus::Topic::kObservation,
-                                                   bus::kWorldId, obs_.robot_id, round_,
-                                                   state_.cycle);
+    const bus::FaultDecision d =
+        faults_any_ ? bus::decide_fault(run_.faults, bus::Topic::kObservation, bus::kWorldId,
+                                        obs_.robot_id, round_, state_.cycle)
+                    : bus::FaultDecision{};
     if (d.drop || d.delay_cycles > 0) {
       summary_.observations_lost++;
     } else {

@@ -213,6 +213,7 @@ class WorldNode {
 
   Phase phase_ = Phase::kIdle;
   bool subscribed_ = false;
+  bool faults_any_ = false;  // any injected fault configured (else no fault decisions needed)
   WorldState state_;
   Moves moves_{};
   bus::Observation obs_{};

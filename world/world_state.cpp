@@ -5,13 +5,14 @@
 namespace pursuit::world {
 
 uint64_t state_hash(const WorldState& state) {
+  // FNV-1a's prime applied a 64-bit word at a time (byte-wise FNV was an eighth of a whole
+  // in-process cycle), then a splitmix64 finaliser so every input bit reaches every output bit.
   constexpr uint64_t kPrime = 0x100000001b3ULL;
   uint64_t h = 0xcbf29ce484222325ULL;
   auto mix = [&h](uint64_t word) {
-    for (int b = 0; b < 8; ++b) {
-      h ^= (word >> (8 * b)) & 0xffu;
-      h *= kPrime;
-    }
+    h ^= word;
+    h *= kPrime;
+    h ^= h >> 29;
   };
   auto bits = [](double x) {
     uint64_t u = 0;
@@ -27,7 +28,11 @@ uint64_t state_hash(const WorldState& state) {
     mix(bits(p.y));
     mix(bits(p.heading));
   }
-  return h;
+  h ^= h >> 30;
+  h *= 0xbf58476d1ce4e5b9ULL;
+  h ^= h >> 27;
+  h *= 0x94d049bb133111ebULL;
+  return h ^ (h >> 31);
 }
 
 }  // namespace pursuit::world

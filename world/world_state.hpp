@@ -71,8 +71,8 @@ struct RobotMove {
 /// Moves of every robot for one cycle, by slot.
 using Moves = std::array<RobotMove, bus::kMaxRobots>;
 
-/// FNV-1a over the bit patterns of every pose, the cycle and the round: equal states hash equal,
-/// and one differing bit anywhere almost surely changes it.
+/// A hash of the bit patterns of every pose, the cycle and the round (FNV-style, word-wise, with
+/// a final avalanche): equal states hash equal; one differing bit almost surely changes it.
 uint64_t state_hash(const WorldState& state);
 
 }  // namespace pursuit::world
