@@ -1,1 +1,39 @@
-# tools: executables (filled in as the nodes land).
+# tools: the executables, and the libraries they share (config parsing, process plumbing, results).
+
+add_library(pursuit_config STATIC config.cpp)
+target_include_directories(pursuit_config PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit_bus_dds
+                      PRIVATE tomlplusplus::tomlplusplus)
+pursuit_strict(pursuit_config)
+
+add_library(pursuit_app STATIC app.cpp launcher.cpp)
+target_include_directories(pursuit_app PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog)
+pursuit_strict(pursuit_app)
+
+add_executable(pursuit-escapee pursuit_escapee.cpp)
+target_link_libraries(pursuit-escapee PRIVATE pursuit_app CLI11::CLI11)
+pursuit_strict(pursuit-escapee)
+
+add_library(pursuit_run STATIC experiment.cpp results.cpp)
+target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_run PUBLIC pursuit_app nlohmann_json::nlohmann_json
+                      PRIVATE tomlplusplus::tomlplusplus)
+pursuit_strict(pursuit_run)
+
+add_executable(pursuit-chaser pursuit_chaser.cpp)
+target_link_libraries(pursuit-chaser PRIVATE pursuit_app CLI11::CLI11)
+pursuit_strict(pursuit-chaser)
+
+add_executable(pursuit-world pursuit_world.cpp)
+target_link_libraries(pursuit-world PRIVATE pursuit_run CLI11::CLI11)
+pursuit_strict(pursuit-world)
+
+# pursuit: the user's entry point; its subcommands are one file each.
+file(GLOB PURSUIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+add_executable(pursuit pursuit_main.cpp ${PURSUIT_COMMAND_SOURCES})
+target_link_libraries(pursuit PRIVATE pursuit_run CLI11::CLI11)
+pursuit_strict(pursuit)
+# `pursuit run` starts these from its own folder.
+add_dependencies(pursuit pursuit-world pursuit-chaser pursuit-escapee)

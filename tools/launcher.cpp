@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -122,9 +123,11 @@ bool ProcessGroup::poll() {
   for (Child& c : children_) {
     if (!c.running) continue;
     int status = 0;
-    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    rusage usage{};
+    const pid_t r = wait4(c.pid, &status, WNOHANG, &usage);
     if (r == c.pid) {
       c.running = false;
+      c.max_rss_kb = usage.ru_maxrss;
       c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     } else if (r < 0 && errno == ECHILD) {
       c.running = false;

@@ -18,6 +18,7 @@ struct Child {
   pid_t pid = -1;
   bool running = false;
   int exit_code = -1;  // when exited: its code, or 128 + signal
+  long max_rss_kb = 0;  // peak resident set size, known once it exited
 };
 
 /// A set of children that never outlives its owner: the destructor stops what is still running.

@@ -1,0 +1,103 @@
+// pursuit run: the main job. One experiment, distributed (a process per robot over DDS, default)
+// or in-process (LocalBus), into one run folder.
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <memory>
+
+#include "tools/commands.hpp"
+#include "tools/experiment.hpp"
+
+namespace pursuit::tools {
+namespace {
+
+struct RunFlags {
+  std::string config_path;
+  std::string mode;
+  int64_t rounds = -1;
+  int64_t seed = -1;
+  std::string out;
+  std::vector<std::string> sets;
+  bool no_advanced = false;
+  bool no_formation = false;
+  std::string escapee;
+  int32_t chasers = -1;
+  std::vector<std::string> loss, delay, dup;
+  std::string qtable_dir;
+  bool fresh = false;
+  int64_t eval_rounds = -1;
+  int32_t domain = -1;
+  bool no_progress = false;
+  bool no_plot = false;
+};
+
+std::string default_out(uint64_t seed) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  return "runs/" + std::string(buf) + "-" + std::to_string(seed);
+}
+
+int run(const RunFlags& f) {
+  // Flags are overrides like any --set, applied after the file and in this order.
+  std::vector<std::string> sets;
+  if (!f.mode.empty()) sets.push_back("run.mode=" + f.mode);
+  if (f.rounds >= 0) sets.push_back("run.rounds=" + std::to_string(f.rounds));
+  if (f.seed >= 0) sets.push_back("run.seed=" + std::to_string(f.seed));
+  if (f.no_advanced) sets.push_back("chaser.advanced=false");
+  if (f.no_formation) sets.push_back("chaser.use_formation=false");
+  if (!f.escapee.empty()) sets.push_back("escapee.strategy=" + f.escapee);
+  if (!f.escapee.empty()) sets.push_back("run.escapee_strategy=" + f.escapee);
+  if (f.chasers >= 0) sets.push_back("world.chasers=" + std::to_string(f.chasers));
+  if (!f.qtable_dir.empty()) sets.push_back("run.qtable_dir=\"" + f.qtable_dir + "\"");
+  if (f.fresh) sets.push_back("run.fresh=true");
+  if (f.eval_rounds >= 0) sets.push_back("run.eval_rounds=" + std::to_string(f.eval_rounds));
+  for (const std::string& s : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(s);
+  sets.insert(sets.end(), f.sets.begin(), f.sets.end());
+  ExperimentConfig config = load_config(f.config_path, sets);
+  if (config.launch.mode == "distributed") {
+    // A fresh domain per run, so concurrent runs on one machine never mix (ids also guard that).
+    config.bus.domain = f.domain >= 0 ? f.domain : random_domain();
+  }
+  RunOptions options;
+  options.out_dir = f.out.empty() ? default_out(config.run.seed) : f.out;
+  options.progress = !f.no_progress;
+  options.plot = !f.no_plot;
+  const RunResult result = run_experiment(config, options);
+  return result.exit_code;
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& sub) {
+  auto f = std::make_shared<RunFlags>();
+  sub.add_option("--config", f->config_path, "experiment file (TOML); every key has a default");
+  sub.add_option("--mode", f->mode, "distributed (default: a process per robot over DDS) | inprocess")
+      ->check(CLI::IsMember({"distributed", "inprocess"}));
+  sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)");
+  sub.add_option("--seed", f->seed, "seed of every random stream (run.seed)");
+  sub.add_option("--out", f->out, "run folder (default runs/<time>-<seed>)");
+  sub.add_option("--set", f->sets, "KEY=VALUE: any config key (pursuit config --keys lists them)");
+  sub.add_flag("--no-advanced", f->no_advanced, "simple action set only (chaser.advanced=false)");
+  sub.add_flag("--no-formation", f->no_formation, "no formation reward (chaser.use_formation=false)");
+  sub.add_option("--escapee", f->escapee, "escapee strategy")->check(CLI::IsMember({"back", "random", "human"}));
+  sub.add_option("--chasers", f->chasers, "number of chasers (world.chasers)");
+  sub.add_option("--loss", f->loss, "injected loss: KIND=P or KIND:FROM-TO=P (KIND obs|report|action|state)");
+  sub.add_option("--delay", f->delay, "injected delay in cycles: KIND=C or KIND:FROM-TO=C");
+  sub.add_option("--dup", f->dup, "injected duplication: KIND=P or KIND:FROM-TO=P");
+  sub.add_option("--qtable-dir", f->qtable_dir, "folder of the Q-table files (run.qtable_dir)");
+  sub.add_flag("--fresh", f->fresh, "start new Q-tables; old files are kept as backups");
+  sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)");
+  sub.add_option("--domain", f->domain, "DDS domain id (default: a random free one)");
+  sub.add_flag("--no-progress", f->no_progress, "no progress line");
+  sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
+  sub.footer("Defaults of every key: pursuit config --keys");
+  return [f] { return run(*f); };
+}
+
+}  // namespace pursuit::tools

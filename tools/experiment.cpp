@@ -1,0 +1,294 @@
+#include "tools/experiment.hpp"
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "agents/chaser_node.hpp"
+#include "agents/escapee_node.hpp"
+#include "bus/local_bus.hpp"
+#include "tools/app.hpp"
+#include "tools/launcher.hpp"
+#include "tools/results.hpp"
+#include "world/world_node.hpp"
+
+namespace pursuit::tools {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return nlohmann::json();
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    spdlog::error("{}: not valid JSON: {}", path.string(), e.what());
+    return nlohmann::json();
+  }
+}
+
+// Counts the rounds a world has written so far, reading only what was appended.
+class RoundsTail {
+ public:
+  explicit RoundsTail(fs::path path) : path_(std::move(path)) {}
+  void update() {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) return;
+    in.seekg(static_cast<std::streamoff>(offset_));
+    std::string line;
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // a partial last line: read it next time
+      offset_ += line.size() + 1;
+      if (header_) {
+        header_ = false;
+        continue;
+      }
+      // round,phase,captured,...
+      const auto c1 = line.find(',');
+      const auto c2 = line.find(',', c1 + 1);
+      if (c1 == std::string::npos || c2 == std::string::npos) continue;
+      if (line.compare(c1 + 1, c2 - c1 - 1, "train") != 0) continue;
+      train_++;
+      captures_ += line[c2 + 1] == '1' ? 1 : 0;
+    }
+  }
+  uint64_t train() const { return train_; }
+  uint64_t captures() const { return captures_; }
+
+ private:
+  fs::path path_;
+  std::size_t offset_ = 0;
+  bool header_ = true;
+  uint64_t train_ = 0;
+  uint64_t captures_ = 0;
+};
+
+// One line of progress on stderr: rounds done, capture rate so far, cycles per second.
+class Progress {
+ public:
+  Progress(bool on, uint32_t total) : on_(on && isatty(STDERR_FILENO)), plain_(on && !on_), total_(total) {}
+  void show(uint64_t rounds, uint64_t captures, double cycles_per_s, double elapsed) {
+    if (!on_ && !plain_) return;
+    // A log-friendly line every 10 s when stderr is not a terminal.
+    if (plain_ && elapsed - last_plain_ < 10.0) return;
+    last_plain_ = elapsed;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "round %llu/%u  capture rate %.1f%%  %.0f cycles/s  %.0f s",
+                  static_cast<unsigned long long>(rounds), total_, rounds ? 100.0 * captures / rounds : 0.0,
+                  cycles_per_s, elapsed);
+    std::fprintf(stderr, on_ ? "\r%s\x1b[K" : "%s\n", buf);
+  }
+  void done() {
+    if (on_) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool on_;
+  bool plain_;
+  uint32_t total_;
+  double last_plain_ = -1e9;
+};
+
+void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
+  fs::create_directories(options.out_dir);
+  *text = to_toml(config);
+  write_file(fs::path(options.out_dir) / "config.toml", *text);
+}
+
+RunResult finish(const RunOptions& options, RunResult result) {
+  result.summary = read_json(fs::path(options.out_dir) / "summary.json");
+  if (result.summary.is_object()) {
+    nlohmann::json procs = nlohmann::json::array();
+    for (const ProcessStat& p : result.processes) {
+      procs.push_back({{"name", p.name}, {"max_rss_mb", p.max_rss_kb / 1024.0}, {"exit_code", p.exit_code}});
+    }
+    result.summary["processes"] = procs;
+    result.summary["wall_seconds"] = result.wall_seconds;
+    write_json_atomically(fs::path(options.out_dir) / "summary.json", result.summary);
+  } else if (result.exit_code == 0) {
+    spdlog::error("{}: no summary.json was written", options.out_dir);
+    result.exit_code = EXIT_FAILURE;
+  }
+  if (options.plot && result.summary.is_object()) plot_capture_rate(options.out_dir);
+  if (options.print_summary && result.summary.is_object()) {
+    std::fputs(format_summary(result.summary).c_str(), stdout);
+    std::printf("results: %s\n", options.out_dir.c_str());
+  }
+  return result;
+}
+
+}  // namespace
+
+int32_t random_domain() {
+  std::random_device rd;
+  return static_cast<int32_t>(1 + rd() % 200);
+}
+
+RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
+  ExperimentConfig config = config_in;
+  config.launch.mode = "inprocess";
+  std::string text;
+  prepare_out_dir(config, options, &text);
+  const uint64_t id = experiment_id(text);
+  const auto start = Clock::now();
+
+  bus::LocalNetwork net;
+  bus::LocalBus& world_bus = net.attach(bus::kWorldId);
+  bus::LocalBus& escapee_bus = net.attach(bus::kEscapeeId);
+  std::vector<bus::LocalBus*> chaser_bus;
+  for (int i = 1; i <= config.world.chasers; ++i) chaser_bus.push_back(&net.attach(i));
+  for (bus::LocalBus* b : chaser_bus) b->set_faults(config.faults);
+  world_bus.set_faults(config.faults);
+  escapee_bus.set_faults(config.faults);
+
+  Progress progress(options.progress, config.run.rounds);
+  ResultsWriter sink(options.out_dir, config, text, id);
+  uint64_t cycles_seen = 0;
+  sink.on_progress([&](uint64_t rounds, uint64_t captures, uint64_t cycles) {
+    cycles_seen = cycles;
+    const double t = seconds_since(start);
+    progress.show(rounds, captures, t > 0 ? static_cast<double>(cycles) / t : 0.0, t);
+  });
+  world::WorldNode world(world_bus, config.world, config.run, id, text, &sink);
+  agents::EscapeeNode escapee(escapee_bus, config.escapee, id, config.run.seed);
+  std::vector<std::unique_ptr<agents::ChaserNode>> chasers;
+  for (int i = 1; i <= config.world.chasers; ++i) {
+    chasers.push_back(std::make_unique<agents::ChaserNode>(
+        *chaser_bus[static_cast<std::size_t>(i - 1)], i, config.chaser, config.world.chasers, id,
+        config.run.seed, agents::QTableStore(config.launch.qtable_dir, config.launch.fresh)));
+  }
+  stop_on_signals(nullptr);
+  for (auto& c : chasers) c->start();
+  escapee.start();
+  world.start();
+  bool stopping = false;
+  auto all_done = [&] {
+    if (!world.finished()) {
+      if (stop_signalled() && !stopping) {
+        stopping = true;
+        bus::Control stop;
+        stop.command = bus::Command::kStop;
+        stop.experiment_id = id;
+        stop.sender = bus::kFirstToolId;
+        world_bus.publish(stop);
+      }
+      return false;
+    }
+    for (auto& c : chasers) {
+      if (!c->finished()) return false;
+    }
+    return escapee.finished();
+  };
+  const bool completed = net.run(all_done);
+  progress.done();
+
+  RunResult result;
+  result.wall_seconds = seconds_since(start);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  result.processes.push_back(ProcessStat{"inprocess", usage.ru_maxrss, 0});
+  std::string error = world.error();
+  for (auto& c : chasers) {
+    if (error.empty()) error = c->error();
+  }
+  if (error.empty()) error = escapee.error();
+  if (!completed && error.empty()) error = "the in-process experiment stalled: nothing left to deliver";
+  if (!error.empty()) {
+    spdlog::error("{}", error);
+    result.exit_code = EXIT_FAILURE;
+  }
+  return finish(options, result);
+}
+
+RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& options) {
+  ExperimentConfig config = config_in;
+  config.launch.mode = "distributed";
+  std::string text;
+  prepare_out_dir(config, options, &text);
+  const uint64_t id = experiment_id(text);
+  const fs::path out(options.out_dir);
+  const std::string cfg = (out / "config.toml").string();
+  const std::string exe = executable_dir();
+  const auto start = Clock::now();
+
+  stop_on_signals(nullptr);
+  RunResult result;
+  {
+    ProcessGroup group;
+    const std::size_t world = group.spawn(
+        "world", {exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir}, (out / "world.log").string());
+    group.spawn("escapee",
+                {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id)},
+                (out / "escapee.log").string());
+    for (int i = 1; i <= config.world.chasers; ++i) {
+      std::vector<std::string> argv{exe + "/pursuit-chaser", "--id", std::to_string(i), "--config", cfg,
+                                    "--experiment", format_experiment_id(id), "--qtable-dir",
+                                    config.launch.qtable_dir};
+      if (config.launch.fresh) argv.push_back("--fresh");
+      group.spawn("chaser." + std::to_string(i), argv, (out / ("chaser." + std::to_string(i) + ".log")).string());
+    }
+
+    Progress progress(options.progress, config.run.rounds);
+    RoundsTail tail(out / "rounds.csv");
+    bool signalled = false;
+    while (group.poll()) {
+      if (!group.child(world).running) break;
+      if (stop_signalled() && !signalled) {
+        signalled = true;
+        spdlog::warn("stopping: the world flushes its results, the chasers save their Q-tables");
+        group.stop_all(std::chrono::milliseconds(10000));
+        break;
+      }
+      tail.update();
+      const double t = seconds_since(start);
+      progress.show(tail.train(), tail.captures(), 0.0, t);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // progress refresh period
+    }
+    progress.done();
+    // The world is done (or failed): robots say bye and exit on their own; give them a bound.
+    if (!group.wait_all(std::chrono::milliseconds(15000))) {
+      spdlog::warn("some robot processes did not exit; stopping them");
+      group.stop_all();
+    }
+    const int removed = group.clean_shm();
+    if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
+    for (const Child& c : group.children()) {
+      result.processes.push_back(ProcessStat{c.name, c.max_rss_kb, c.exit_code});
+      if (c.exit_code != 0 && result.exit_code == 0) {
+        spdlog::error("{} exited with {}: see {}", c.name, c.exit_code, (out / (c.name + ".log")).string());
+        result.exit_code = c.exit_code == 130 ? 130 : EXIT_FAILURE;
+      }
+    }
+  }
+  result.wall_seconds = seconds_since(start);
+  return finish(options, result);
+}
+
+RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options) {
+  return config.launch.mode == "inprocess" ? run_inprocess(config, options) : run_distributed(config, options);
+}
+
+}  // namespace pursuit::tools

@@ -1,0 +1,55 @@
+#pragma once
+// Running one experiment, in one process over LocalBus or as separate processes over DDS, and the
+// files it leaves: rounds.csv, summary.json, config.toml, capture_rate.png, one log per process.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "tools/config.hpp"
+
+namespace pursuit::tools {
+
+/// How to run, beyond the config.
+struct RunOptions {
+  std::string out_dir;      // the run folder (created)
+  bool progress = true;     // a progress line on stderr while it runs
+  bool plot = true;         // make capture_rate.png with gnuplot
+  bool print_summary = true;
+};
+
+/// One process of a run, for the benchmark.
+struct ProcessStat {
+  std::string name;  // world, chaser.1, escapee, or inprocess
+  long max_rss_kb = 0;
+  int exit_code = 0;
+};
+
+/// What a run produced.
+struct RunResult {
+  int exit_code = 0;
+  nlohmann::json summary;  // the contents of summary.json
+  std::vector<ProcessStat> processes;
+  double wall_seconds = 0.0;
+};
+
+/// All nodes in this process over LocalBus (the fast training mode).
+RunResult run_inprocess(const ExperimentConfig& config, const RunOptions& options);
+/// pursuit-world, pursuit-chaser xn and pursuit-escapee as child processes on config.bus.domain.
+RunResult run_distributed(const ExperimentConfig& config, const RunOptions& options);
+/// Either, as config.launch.mode says.
+RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options);
+
+/// The world side of a run: writes rounds.csv as rounds finish and summary.json at the end.
+/// Used by pursuit-world and by the in-process runner.
+class ResultsWriter;
+
+/// A fresh random DDS domain id in [1, 200], drawn from the OS (not the experiment seed).
+int32_t random_domain();
+/// A Wilson 95% interval for k successes out of n.
+std::pair<double, double> wilson_interval(uint64_t k, uint64_t n);
+/// Draws capture_rate.png from rounds.csv in `dir` with gnuplot; returns false if it could not.
+bool plot_capture_rate(const std::string& dir);
+
+}  // namespace pursuit::tools

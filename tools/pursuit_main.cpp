@@ -1,0 +1,43 @@
+// pursuit: the user's entry point. `pursuit run` is the main job (a local distributed experiment);
+// sweep, bench, ctl, human, view and config are the rest of the control surface.
+
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <map>
+
+#include "tools/app.hpp"
+#include "tools/commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pursuit::tools;
+  CLI::App app{"pursuit: multi-robot cooperative pursuit over Fast DDS (after Li, Zhang and Yuan)"};
+  app.require_subcommand(1);
+  std::map<CLI::App*, Command> commands;
+  auto add = [&](const char* name, const char* help, Command (*make)(CLI::App&)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands[sub] = make(*sub);
+  };
+  add("run", "run an experiment: world, chasers and escapee (distributed or in-process)", add_run_command);
+  add("sweep", "run a grid of experiments over config keys and seeds, J at a time", add_sweep_command);
+  add("bench", "measure decision cycles/s and memory against a bare Fast DDS baseline", add_bench_command);
+  add("ctl", "control a running experiment: run|stop|pause|resume|save|strategy S|sleep MS", add_ctl_command);
+  add("human", "steer the escapee with the arrow keys (escapee strategy human)", add_human_command);
+  add("view", "the 2-D view of a running experiment, with the control keys", add_view_command);
+  add("config", "print the effective config, or every key with its default", add_config_command);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  setup_logging("pursuit");
+  try {
+    for (auto& [sub, run] : commands) {
+      if (sub->parsed()) return run();
+    }
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return EXIT_FAILURE;
+  }
+  return EXIT_FAILURE;
+}

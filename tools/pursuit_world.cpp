@@ -1,0 +1,59 @@
+// pursuit-world: the referee process. Publishes the experiment, waits for every robot, runs the
+// lockstep rounds over DDS, and writes rounds.csv and summary.json into --out.
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "tools/app.hpp"
+#include "tools/results.hpp"
+#include "world/world_node.hpp"
+
+int main(int argc, char** argv) {
+  using namespace pursuit;
+  CLI::App app{"pursuit-world: the world process (physics, sensing, capture, rounds) over Fast DDS"};
+  std::string config_path;
+  std::vector<std::string> sets;
+  int32_t domain = -1;
+  std::string out = ".";
+  std::string log_file;
+  app.add_option("--config", config_path, "experiment file (TOML); default: every default");
+  app.add_option("--set", sets, "KEY=VALUE override of any config key");
+  app.add_option("--domain", domain, "DDS domain id (overrides bus.domain)");
+  app.add_option("--out", out, "folder for rounds.csv and summary.json");
+  app.add_option("--log", log_file, "also log to this file");
+  CLI11_PARSE(app, argc, argv);
+  tools::setup_logging("world", log_file);
+  try {
+    if (domain >= 0) sets.push_back("bus.domain=" + std::to_string(domain));
+    tools::ExperimentConfig config = tools::load_config(config_path, sets);
+    const std::string text = tools::to_toml(config);
+    const uint64_t id = tools::experiment_id(text);
+    std::filesystem::create_directories(out);
+    bus::DdsOptions options = config.bus;
+    options.self_id = bus::kWorldId;
+    bus::DdsBus dds(options);
+    tools::stop_on_signals(&dds);
+    dds.set_faults(config.faults);
+    tools::ResultsWriter sink(out, config, text, id);
+    world::WorldNode node(dds, config.world, config.run, id, text, &sink);
+    spdlog::info("experiment {} on domain {}: {} chasers, {} rounds", tools::format_experiment_id(id),
+                 options.domain, config.world.chasers, config.run.rounds);
+    node.start();
+    dds.spin([&] { return node.finished(); });
+    if (!node.finished()) {
+      // Rounds already finished are on disk (rounds.csv is flushed per round).
+      spdlog::warn("stopped by signal before the experiment ended");
+    }
+    if (!node.error().empty()) {
+      spdlog::error("{}", node.error());
+      return EXIT_FAILURE;
+    }
+    return node.finished() ? EXIT_SUCCESS : 130;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return EXIT_FAILURE;
+  }
+}

@@ -1,0 +1,272 @@
+#include "tools/results.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "tools/app.hpp"
+#include "tools/experiment.hpp"
+
+namespace pursuit::tools {
+namespace fs = std::filesystem;
+namespace {
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+nlohmann::json rate_json(uint64_t k, uint64_t n) {
+  const auto [lo, hi] = wilson_interval(k, n);
+  return {{"captures", k}, {"rounds", n}, {"rate", n ? static_cast<double>(k) / static_cast<double>(n) : 0.0},
+          {"ci", {lo, hi}}};
+}
+
+nlohmann::json config_json(const std::string& text) {
+  try {
+    const toml::table t = toml::parse(text);
+    std::ostringstream out;
+    out << toml::json_formatter{t};
+    return nlohmann::json::parse(out.str());
+  } catch (const std::exception& e) {
+    return nlohmann::json(text);
+  }
+}
+
+nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t receiver) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const bus::LinkCounters& l : links) {
+    out.push_back({{"topic", bus::topic_kind_name(l.topic)}, {"from", l.sender}, {"to", receiver},
+                   {"dropped", l.dropped}, {"delayed", l.delayed}, {"duplicated", l.duplicated},
+                   {"stale", l.stale}, {"rejected", l.rejected}});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::pair<double, double> wilson_interval(uint64_t k, uint64_t n) {
+  if (n == 0) return {0.0, 1.0};
+  const double z = 1.959963984540054;
+  const double nn = static_cast<double>(n);
+  const double p = static_cast<double>(k) / nn;
+  const double denom = 1.0 + z * z / nn;
+  const double centre = (p + z * z / (2 * nn)) / denom;
+  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / denom;
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+std::string rounds_csv_header(int chasers) {
+  std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,actions_missing,"
+                  "samples_rejected,state_hash";
+  auto robot = [&](int id) {
+    const std::string s = std::to_string(id);
+    h += ",start_x_" + s + ",start_y_" + s + ",start_heading_" + s;
+  };
+  robot(bus::kEscapeeId);
+  for (int i = 1; i <= chasers; ++i) robot(i);
+  return h + "\n";
+}
+
+std::string rounds_csv_row(const world::RoundRecord& r) {
+  char head[256];
+  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%u,%u,%016llx", r.round,
+                r.evaluation ? "eval" : "train", r.captured ? 1 : 0, r.cycles, r.captor, r.training_round,
+                r.eval_index, r.stopped ? 1 : 0, r.actions_missing, r.samples_rejected,
+                static_cast<unsigned long long>(r.state_hash));
+  std::string row = head;
+  for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
+    const bus::Pose& p = r.start[static_cast<std::size_t>(i)].pose;
+    row += "," + exact(p.x) + "," + exact(p.y) + "," + exact(p.heading);
+  }
+  return row + "\n";
+}
+
+ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& config, std::string text, uint64_t id)
+    : dir_(dir), config_(config), text_(std::move(text)), id_(id), start_(std::chrono::steady_clock::now()) {
+  fs::create_directories(dir_);
+  const fs::path path = dir_ / "rounds.csv";
+  rounds_ = std::fopen(path.c_str(), "w");
+  if (!rounds_) throw std::runtime_error(path.string() + ": cannot write");
+  std::fputs(rounds_csv_header(config_.world.chasers).c_str(), rounds_);
+  std::fflush(rounds_);
+}
+
+ResultsWriter::~ResultsWriter() {
+  if (rounds_) std::fclose(rounds_);
+}
+
+void ResultsWriter::on_round(const world::RoundRecord& record) {
+  std::fputs(rounds_csv_row(record).c_str(), rounds_);
+  std::fflush(rounds_);  // a round is on disk as soon as it is over
+  cycles_ += record.cycles;
+  if (!record.evaluation) {
+    train_++;
+    captures_ += record.captured ? 1 : 0;
+    train_captured_.push_back(record.captured ? 1 : 0);
+  }
+  if (progress_) progress_(train_, captures_, cycles_);
+}
+
+void ResultsWriter::on_finished(const world::WorldSummary& summary) {
+  if (rounds_) {
+    std::fclose(rounds_);
+    rounds_ = nullptr;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall));
+  // The capture curve: capture rate of the trailing 100 training rounds, for plots.
+  std::ofstream curve(dir_ / "capture_curve.csv");
+  curve << "training_round,capture_rate_last100\n";
+  uint64_t window = 0;
+  for (std::size_t i = 0; i < train_captured_.size(); ++i) {
+    window += train_captured_[i];
+    if (i >= 100) window -= train_captured_[i - 100];
+    const std::size_t n = std::min<std::size_t>(i + 1, 100);
+    curve << (i + 1) << "," << exact(static_cast<double>(window) / static_cast<double>(n)) << "\n";
+  }
+  finished_ = true;
+}
+
+nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
+                            const std::string& text, double wall_seconds) {
+  nlohmann::json j;
+  j["mode"] = config.launch.mode;
+  j["seed"] = config.run.seed;
+  j["experiment_id"] = format_experiment_id(s.experiment_id);
+  j["config"] = config_json(text);
+  j["rounds"] = s.training_rounds;
+  j["captures"] = s.training_captures;
+  j["capture_rate"] = s.capture_rate;
+  j["capture_rate_ci"] = rate_json(s.training_captures, s.training_rounds)["ci"];
+  j["eval_rounds"] = s.eval_rounds;
+  j["eval_captures"] = s.eval_captures;
+  nlohmann::json cps = nlohmann::json::array();
+  for (const world::CheckpointResult& c : s.checkpoints) {
+    const auto train_k = static_cast<uint64_t>(std::llround(c.train_capture_rate * c.train_window));
+    cps.push_back({{"rounds", c.round},
+                   {"train", rate_json(train_k, c.train_window)},
+                   {"eval", rate_json(c.eval_captures, c.eval_rounds)}});
+  }
+  j["checkpoints"] = cps;
+  nlohmann::json rejects = nlohmann::json::object();
+  for (int i = 0; i < bus::kRejectCount; ++i) {
+    if (s.rejects[static_cast<std::size_t>(i)]) rejects[bus::reject_name(static_cast<bus::Reject>(i))] = s.rejects[static_cast<std::size_t>(i)];
+  }
+  nlohmann::json links = links_json(s.links, bus::kWorldId);
+  uint64_t expiries = s.deadline_expiries;
+  nlohmann::json robots = nlohmann::json::array();
+  for (const world::RobotReport& r : s.robots) {
+    for (auto& l : links_json(r.links, r.id)) links.push_back(l);
+    expiries += r.deadline_expiries;
+    robots.push_back({{"id", r.id}, {"ready", r.ready}, {"said_bye", r.said_bye},
+                      {"rounds_trained", r.rounds_trained}, {"deadline_expiries", r.deadline_expiries}});
+  }
+  uint64_t dropped = 0, delayed = 0, duplicated = 0;
+  for (const auto& l : links) {
+    dropped += l["dropped"].get<uint64_t>();
+    delayed += l["delayed"].get<uint64_t>();
+    duplicated += l["duplicated"].get<uint64_t>();
+  }
+  j["counters"] = {{"actions_missing", s.actions_missing},
+                   {"observations_lost", s.observations_lost},
+                   {"world_deadline_expiries", s.deadline_expiries},
+                   {"deadline_expiries", expiries},
+                   {"controls_ignored", s.controls_ignored},
+                   {"rejected_by_world", rejects},
+                   {"faults", {{"dropped", dropped}, {"delayed", delayed}, {"duplicated", duplicated}}},
+                   {"links", links}};
+  j["robots"] = robots;
+  j["cycles"] = s.cycles;
+  j["wall_seconds"] = wall_seconds;
+  j["cycles_per_second"] = wall_seconds > 0 ? static_cast<double>(s.cycles) / wall_seconds : 0.0;
+  j["deterministic"] = s.deterministic;
+  j["stopped"] = s.stopped;
+  if (!s.error.empty()) j["error"] = s.error;
+  return j;
+}
+
+void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
+  const fs::path tmp = path.string() + ".tmp";
+  const std::string text = j.dump(2) + "\n";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot write");
+  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path.string() + ": cannot write");
+  }
+}
+
+std::string format_summary(const nlohmann::json& s) {
+  std::ostringstream out;
+  char line[256];
+  auto pct = [](const nlohmann::json& v) { return 100.0 * v.get<double>(); };
+  std::snprintf(line, sizeof line, "\n%s run, seed %llu, experiment %s\n", s.value("mode", "?").c_str(),
+                static_cast<unsigned long long>(s.value("seed", 0ULL)), s.value("experiment_id", "?").c_str());
+  out << line;
+  if (s.contains("capture_rate_ci")) {
+    std::snprintf(line, sizeof line, "training rounds %u, captures %u, capture rate %.1f%% [%.1f, %.1f]\n",
+                  s.value("rounds", 0u), s.value("captures", 0u), 100.0 * s.value("capture_rate", 0.0),
+                  pct(s["capture_rate_ci"][0]), pct(s["capture_rate_ci"][1]));
+    out << line;
+  }
+  if (s.contains("checkpoints") && !s["checkpoints"].empty()) {
+    out << "  checkpoint   train (last 100)             eval (greedy, fresh seeds)\n";
+    for (const auto& c : s["checkpoints"]) {
+      std::snprintf(line, sizeof line, "  %10u   %5.1f%% [%5.1f, %5.1f] n=%-4u   %5.1f%% [%5.1f, %5.1f] n=%u\n",
+                    c.value("rounds", 0u), pct(c["train"]["rate"]), pct(c["train"]["ci"][0]),
+                    pct(c["train"]["ci"][1]), c["train"].value("rounds", 0u), pct(c["eval"]["rate"]),
+                    pct(c["eval"]["ci"][0]), pct(c["eval"]["ci"][1]), c["eval"].value("rounds", 0u));
+      out << line;
+    }
+  }
+  if (s.contains("counters")) {
+    const auto& c = s["counters"];
+    std::snprintf(line, sizeof line,
+                  "cycles %llu, %.0f cycles/s, %.1f s; missing actions %llu, deadline expiries %llu, "
+                  "faults dropped %llu delayed %llu duplicated %llu; %s\n",
+                  static_cast<unsigned long long>(s.value("cycles", 0ULL)), s.value("cycles_per_second", 0.0),
+                  s.value("wall_seconds", 0.0), static_cast<unsigned long long>(c.value("actions_missing", 0ULL)),
+                  static_cast<unsigned long long>(c.value("deadline_expiries", 0ULL)),
+                  static_cast<unsigned long long>(c["faults"].value("dropped", 0ULL)),
+                  static_cast<unsigned long long>(c["faults"].value("delayed", 0ULL)),
+                  static_cast<unsigned long long>(c["faults"].value("duplicated", 0ULL)),
+                  s.value("deterministic", false) ? "deterministic" : "NOT deterministic (a deadline expired)");
+    out << line;
+  }
+  if (s.contains("error")) out << "error: " << s["error"].get<std::string>() << "\n";
+  return out.str();
+}
+
+bool plot_capture_rate(const std::string& dir) {
+  const fs::path d(dir);
+  if (!fs::exists(d / "capture_curve.csv")) return false;
+  const fs::path script = d / "capture_rate.gp";
+  {
+    std::ofstream gp(script);
+    gp << "set datafile separator ','\n"
+          "set terminal pngcairo size 900,500 noenhanced\n"
+          "set output '" << (d / "capture_rate.png").string() << "'\n"
+          "set title 'Capture rate (trailing 100 training rounds)'\n"
+          "set xlabel 'training rounds'\nset ylabel 'capture rate'\nset yrange [0:1]\nset grid\n"
+          "plot '" << (d / "capture_curve.csv").string() << "' every ::1 using 1:2 with lines lw 2 title 'training'\n";
+  }
+  const std::string cmd = "gnuplot '" + script.string() + "' >/dev/null 2>&1";
+  const bool ok = std::system(cmd.c_str()) == 0;
+  if (!ok) spdlog::warn("gnuplot could not draw {}/capture_rate.png", dir);
+  return ok;
+}
+
+}  // namespace pursuit::tools

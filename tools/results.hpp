@@ -1,0 +1,63 @@
+#pragma once
+// The files of a run, written from the world's side: rounds.csv (a row per round, flushed as rounds
+// finish, nothing in it that depends on the mode or the clock), summary.json (config, capture rates
+// with Wilson intervals, counters, throughput), capture_curve.csv and capture_rate.png.
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tools/config.hpp"
+#include "world/world_node.hpp"
+
+namespace pursuit::tools {
+
+/// Writes a run's results as the world reports them.
+class ResultsWriter final : public world::RoundSink {
+ public:
+  /// Opens `dir`/rounds.csv (truncating it) for the experiment `config` with canonical `text`.
+  ResultsWriter(const std::string& dir, const ExperimentConfig& config, std::string text, uint64_t id);
+  ~ResultsWriter() override;
+  ResultsWriter(const ResultsWriter&) = delete;
+  ResultsWriter& operator=(const ResultsWriter&) = delete;
+
+  void on_round(const world::RoundRecord& record) override;
+  void on_finished(const world::WorldSummary& summary) override;
+
+  /// Called after every round with (training rounds, training captures, cycles so far).
+  void on_progress(std::function<void(uint64_t, uint64_t, uint64_t)> f) { progress_ = std::move(f); }
+  bool finished() const { return finished_; }
+
+ private:
+  std::filesystem::path dir_;
+  ExperimentConfig config_;
+  std::string text_;
+  uint64_t id_;
+  std::FILE* rounds_ = nullptr;
+  std::vector<uint8_t> train_captured_;  // per training round, for the capture curve
+  uint64_t train_ = 0;
+  uint64_t captures_ = 0;
+  uint64_t cycles_ = 0;
+  bool finished_ = false;
+  std::function<void(uint64_t, uint64_t, uint64_t)> progress_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+/// The rounds.csv header for `robot_count` robots (escapee first, then chasers 1..n).
+std::string rounds_csv_header(int chasers);
+/// One rounds.csv row.
+std::string rounds_csv_row(const world::RoundRecord& r);
+/// summary.json's contents.
+nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
+                            const std::string& text, double wall_seconds);
+/// Writes JSON to `path` atomically (temp file, fsync, rename).
+void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
+/// A readable summary table of a summary.json.
+std::string format_summary(const nlohmann::json& summary);
+
+}  // namespace pursuit::tools
