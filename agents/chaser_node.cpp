@@ -275,6 +275,12 @@ void ChaserNode::enter_cycle(const bus::Observation& obs) {
       if (k == now) m.lost = true;
       if (k <= now) m.lost_ahead_round = 0;
     }
+    if (faulty_ && !m.lost) {
+      // A teammate whose observation of this cycle was dropped or delayed cannot report it.
+      const bus::FaultDecision d = bus::decide_fault(faults_, bus::Topic::kObservation,
+                                                     bus::kWorldId, m.id, obs.round, obs.cycle);
+      if (d.drop || d.delay_cycles > 0) m.lost = true;
+    }
   }
   bus::TeamReport report;
   report.experiment_id = experiment_id_;

@@ -45,6 +45,13 @@ class ChaserNode {
   /// teammates' reports, round, control, losses), then polls until the teammates read its reports
   /// and the world its actions and status, and publishes RobotStatus kReady.
   void start();
+  /// The experiment's injected faults (the same FaultParams given to the buses' set_faults). Fault
+  /// decisions are a pure function of the sample's key, so the barrier knows which teammates'
+  /// observations were dropped or delayed, and does not wait for reports that cannot come.
+  void set_faults(const bus::FaultParams& faults) {
+    faults_ = faults;
+    faulty_ = faults_.any();
+  }
   /// Saves the Q-table now (kSaving, atomic write, kSaved). "" or the one-line error.
   std::string save();
 
@@ -121,6 +128,8 @@ class ChaserNode {
   QTableStore store_;
   std::shared_ptr<spdlog::logger> log_;
   std::string error_;
+  bus::FaultParams faults_;
+  bool faulty_ = false;
 
   Discretizer discretizer_;
   ActionSet actions_;

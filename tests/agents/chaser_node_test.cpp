@@ -130,6 +130,25 @@ TEST_F(ChaserNodeTest, BarrierProceedsAtOnceOnAnInjectedDrop) {
   EXPECT_EQ(links[0].dropped, 1u);
 }
 
+TEST_F(ChaserNodeTest, BarrierDoesNotWaitForATeammateWhoseObservationWasDropped) {
+  ChaserNode node = make();
+  bus::FaultParams faults;
+  bus::LinkFault link;
+  link.topic = bus::Topic::kObservation;
+  link.sender = bus::kWorldId;
+  link.receiver = 3;  // teammate 3 never sees its observation, so it never reports
+  link.rule.loss = 1.0;
+  faults.links.push_back(link);
+  node.set_faults(faults);
+  ASSERT_TRUE(start(node));
+  const bus::Nanos t0 = s_.network().now();
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send(ChaserScenario::report(2, 1, 0));
+  ASSERT_TRUE(s_.run_until_actions(1));
+  EXPECT_EQ(s_.network().now(), t0);
+  EXPECT_EQ(node.deadline_expiries(), 0u);
+}
+
 TEST_F(ChaserNodeTest, WaitsForTheDeadlineOnARealMissingReport) {
   ChaserNode node = make();
   ASSERT_TRUE(start(node));
