@@ -275,7 +275,7 @@ void WorldNode::begin_round() {
   record_.round = round_;
   record_.training_round = evaluation_ ? training_done_ : training_done_ + 1;
   record_.evaluation = evaluation_;
-  record_.eval_index = eval_index_;
+  record_.eval_index = evaluation_ ? eval_index_ : 0;
   record_.robot_count = state_.robot_count;
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     record_.start[slot] = bus::RobotPose{state_.robots[slot].id, state_.robots[slot].pose};

@@ -466,6 +466,22 @@ TEST_F(WorldNodeTest, StopWhilePausedEndsRun) {
   EXPECT_EQ(results[0].cycles, 2u);
 }
 
+TEST_F(WorldNodeTest, StopDuringHandshakeEndsRunWithLastMarker) {
+  build();
+  robot(2).say_ready = false;
+  start();
+  control(Command::kStop);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_TRUE(world->summary().stopped);
+  EXPECT_EQ(world->summary().training_rounds, 0u);
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_TRUE(results[0].last);
+  EXPECT_EQ(results[0].round, 1u);
+  EXPECT_EQ(results[0].cycles, 0u);
+  EXPECT_TRUE(robot(1).observations.empty());
+}
+
 TEST_F(WorldNodeTest, StrategySwitchAppliesFromTheNextCycle) {
   build();
   robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
