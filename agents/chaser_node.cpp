@@ -147,8 +147,10 @@ void ChaserNode::start() {
                    guarded(*log_, "observation", [&] { on_observation(m); });
                  }));
   for (int i = 0; i < mate_count_; ++i) {
-    bus_.subscribe(mates_[i].id, bus::Handler<bus::TeamReport>([this](const bus::TeamReport& m) {
-                     guarded(*log_, "report", [&] { on_report(m); });
+    const int32_t topic_id = mates_[i].id;
+    bus_.subscribe(topic_id,
+                   bus::Handler<bus::TeamReport>([this, topic_id](const bus::TeamReport& m) {
+                     guarded(*log_, "report", [&] { on_report(topic_id, m); });
                    }));
   }
   bus_.subscribe(bus::Handler<bus::RoundResult>(
@@ -297,7 +299,7 @@ void ChaserNode::enter_cycle(const bus::Observation& obs) {
   bus_.publish(report);
 }
 
-void ChaserNode::on_report(const bus::TeamReport& r) {
+void ChaserNode::on_report(int32_t topic_id, const bus::TeamReport& r) {
   if (finished_) return;
   Mate* m = mate(r.robot_id);
   bus::Reject why = bus::Reject::kOutOfRange;
@@ -305,7 +307,7 @@ void ChaserNode::on_report(const bus::TeamReport& r) {
   if (r.experiment_id != experiment_id_) {
     why = bus::Reject::kWrongExperiment;
     bad = true;
-  } else if (m == nullptr) {
+  } else if (m == nullptr || r.robot_id != topic_id) {  // a rogue writer on another's topic
     why = bus::Reject::kWrongSender;
     bad = true;
   } else if (r.round == 0) {
@@ -316,7 +318,7 @@ void ChaserNode::on_report(const bus::TeamReport& r) {
     bad = true;
   }
   if (bad) {
-    bus_.counters().reject(bus::Topic::kReport, r.robot_id, why);
+    bus_.counters().reject(bus::Topic::kReport, topic_id, why);
     return;
   }
   const uint64_t k = key(r.round, r.cycle);

@@ -103,7 +103,7 @@ class ChaserNode {
 
   void poll_ready();
   void on_observation(const bus::Observation& obs);
-  void on_report(const bus::TeamReport& report);
+  void on_report(int32_t topic_id, const bus::TeamReport& report);
   void on_lost(const bus::Lost& lost);
   void on_round(const bus::RoundResult& result);
   void on_control(const bus::Control& control);
