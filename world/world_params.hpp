@@ -29,7 +29,7 @@ struct WorldParams {
   double chaser_backward_speed = 2.5;   // backward and left/right-back, units per cycle
   double escapee_max_turn = bus::deg(45.0);   // the escapee's turn limit per cycle, rad
   double escapee_backward_speed = 5.0;  // when the escapee (e.g. a human) backs up
-  double far_range = 200.0;             // the paper's number is missing; see docs/notes/world.md
+  double far_range = 200.0;             // the paper's number is missing; see docs/paper-notes.md
   double far_half_angle = bus::deg(45.0);
   double near_range = 50.0;
   double capture_distance = 25.0;       // sum of radii + 5
