@@ -15,7 +15,9 @@ add_executable(pursuit-escapee pursuit_escapee.cpp)
 target_link_libraries(pursuit-escapee PRIVATE pursuit_app CLI11::CLI11)
 pursuit_strict(pursuit-escapee)
 
-add_library(pursuit_run STATIC experiment.cpp results.cpp)
+file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+add_library(pursuit_run STATIC experiment.cpp results.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
 target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_run PUBLIC pursuit_app nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus)
@@ -30,8 +32,7 @@ target_link_libraries(pursuit-world PRIVATE pursuit_run CLI11::CLI11)
 pursuit_strict(pursuit-world)
 
 # pursuit: the user's entry point; its subcommands are one file each.
-file(GLOB PURSUIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+file(GLOB PURSUIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(pursuit pursuit_main.cpp ${PURSUIT_COMMAND_SOURCES})
 target_link_libraries(pursuit PRIVATE pursuit_run CLI11::CLI11)
 pursuit_strict(pursuit)

@@ -180,6 +180,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
         *chaser_bus[static_cast<std::size_t>(i - 1)], i, config.chaser, config.world.chasers, id,
         config.run.seed, agents::QTableStore(config.launch.qtable_dir, config.launch.fresh)));
   }
+  for (auto& c : chasers) c->set_faults(config.faults);
   stop_on_signals(nullptr);
   for (auto& c : chasers) c->start();
   escapee.start();

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     const std::string dir = qtable_dir.empty() ? config.launch.qtable_dir : qtable_dir;
     agents::ChaserNode node(dds, id, config.chaser, config.world.chasers, joined->id, config.run.seed,
                             agents::QTableStore(dir, fresh || config.launch.fresh));
+    node.set_faults(config.faults);
     node.start();
     dds.spin([&] { return node.finished(); });
     if (!node.error().empty()) {

@@ -12,7 +12,7 @@ struct DdsOptions {
   int32_t domain = 0;                 // DDS domain id
   std::string profile = "reliable";   // QoS of the per-cycle topics: reliable | best_effort
   std::string transport = "default";  // default (shared memory + UDPv4) | udp | shm
-  bool data_sharing = true;           // Fast DDS data-sharing between processes of one host
+  bool data_sharing = false;  // Fast DDS data-sharing on one host: off, it lost samples here (docs/notes/dds.md)
   std::string discovery = "multicast";  // multicast | peers | server
   std::string peers;                  // discovery = peers: "IP[:port],IP[:port],..."
   uint32_t peers_range = 16;          // participants tried per peer given without a port

@@ -114,6 +114,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Several writers, one reader: Fast DDS 2.9.1 data-sharing lost samples of all but one writer (measured: 3 of 4 robots' ready never arrived). -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -131,6 +133,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Several writers, one reader: Fast DDS 2.9.1 data-sharing lost samples of all but one writer (measured: 3 of 4 robots' ready never arrived). -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -178,6 +182,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Several writers, one reader: Fast DDS 2.9.1 data-sharing lost samples of all but one writer (measured: 3 of 4 robots' ready never arrived). -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -195,6 +201,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Several writers, one reader: Fast DDS 2.9.1 data-sharing lost samples of all but one writer (measured: 3 of 4 robots' ready never arrived). -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

@@ -1,0 +1,77 @@
+// The system's central promise: the same config and seed give byte-identical rounds.csv whether the
+// robots run in one process over LocalBus or as five processes over Fast DDS, with or without
+// injected faults; and a distributed run leaves no Fast DDS files behind.
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "tools/launcher.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class ModesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pursuit-modes-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  // Runs `pursuit run` with `args` in `mode` into dir_/mode; returns its exit code.
+  int run(const std::string& mode, const std::string& args) {
+    std::random_device rd;
+    const int domain = 1 + static_cast<int>(rd() % 200);
+    const fs::path out = dir_ / mode;
+    const std::string cmd = std::string(PURSUIT_BIN_DIR) + "/pursuit run --mode " + mode + " --out " +
+                            out.string() + " --qtable-dir " + (out / "q").string() + " --domain " +
+                            std::to_string(domain) + " --no-progress --no-plot " + args + " > " +
+                            (dir_ / (mode + ".out")).string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  }
+  void expect_same_rounds(const std::string& args) {
+    const auto shm_before = pursuit::tools::fastdds_shm_files();
+    ASSERT_EQ(run("inprocess", args), 0) << read(dir_ / "inprocess.out");
+    ASSERT_EQ(run("distributed", args), 0) << read(dir_ / "distributed.out");
+    const std::string a = read(dir_ / "inprocess" / "rounds.csv");
+    const std::string b = read(dir_ / "distributed" / "rounds.csv");
+    ASSERT_GT(std::count(a.begin(), a.end(), '\n'), 3) << "the run must have rounds";
+    EXPECT_EQ(a, b) << "rounds.csv differs between the modes (see " << dir_ << ")";
+    EXPECT_EQ(read(dir_ / "inprocess" / "q" / "chaser-1.qtable"), read(dir_ / "distributed" / "q" / "chaser-1.qtable"))
+        << "the learned Q-tables differ";
+    // Only what other processes still hold may remain; nothing of this run's.
+    const auto in_use = pursuit::tools::shm_files_in_use();
+    for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
+      EXPECT_TRUE(shm_before.count(f) || in_use.count(f)) << "left in /dev/shm: " << f;
+    }
+  }
+  fs::path dir_;
+};
+
+TEST_F(ModesTest, DistributedEqualsInProcess) {
+  expect_same_rounds("--rounds 6 --seed 11 --eval-rounds 2 --set world.max_cycles=120 --set run.checkpoints=\\\"3,6\\\"");
+}
+
+TEST_F(ModesTest, DistributedEqualsInProcessUnderInjectedFaults) {
+  expect_same_rounds("--rounds 5 --seed 12 --eval-rounds 0 --set world.max_cycles=100 --loss report=0.3 "
+                     "--dup action=0.1 --loss obs:0-2=0.1 --delay report:1-3=2");
+}
+
+}  // namespace

@@ -1,0 +1,1 @@
+pursuit_add_tests(pursuit_tools_tests pursuit_run)

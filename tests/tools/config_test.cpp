@@ -1,0 +1,103 @@
+#include "tools/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+namespace pursuit::tools {
+namespace {
+
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  try {
+    parse_config(text, "exp.toml", sets);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ConfigTest, EveryKeyHasADefault) {
+  const ExperimentConfig c = parse_config("", "empty");
+  EXPECT_EQ(c.world.chasers, 3);
+  EXPECT_DOUBLE_EQ(c.world.arena_width, 600.0);
+  EXPECT_DOUBLE_EQ(c.chaser.learning_rate, 0.1);
+  EXPECT_DOUBLE_EQ(c.chaser.discount, 0.9);
+  EXPECT_EQ(c.launch.mode, "distributed");
+}
+
+TEST(ConfigTest, FileValuesAndOverridesApplyInOrder) {
+  const ExperimentConfig c = parse_config("[world]\nfar_range = 250\n[run]\nseed = 9\n", "exp.toml",
+                                          {"world.far_range=300", "escapee.strategy=random"});
+  EXPECT_DOUBLE_EQ(c.world.far_range, 300.0);
+  EXPECT_EQ(c.run.seed, 9u);
+  EXPECT_EQ(c.escapee.strategy, "random");
+}
+
+TEST(ConfigTest, UnknownKeyIsNamed) {
+  EXPECT_EQ(error_of("[world]\nfar_rnage = 3\n"), "exp.toml: unknown key world.far_rnage");
+  EXPECT_EQ(error_of("[wrld]\n"), "exp.toml: unknown section [wrld]");
+  EXPECT_EQ(error_of("", {"chaser.nope=1"}), "exp.toml: unknown key chaser.nope");
+}
+
+TEST(ConfigTest, WrongTypeIsNamed) {
+  EXPECT_EQ(error_of("[world]\nfar_range = \"far\"\n"), "exp.toml: world.far_range: expected a number");
+  EXPECT_EQ(error_of("[world]\nchasers = 2.5\n"), "exp.toml: world.chasers: expected an integer");
+  EXPECT_EQ(error_of("[chaser]\nadvanced = 1\n"), "exp.toml: chaser.advanced: expected true or false");
+}
+
+TEST(ConfigTest, ImpossibleValueIsNamed) {
+  const std::string radius = error_of("[world]\nrobot_radius = -1\n");
+  EXPECT_NE(radius.find("world.robot_radius"), std::string::npos) << radius;
+  const std::string far = error_of("[world]\nfar_range = 40\nnear_range = 50\n");
+  EXPECT_NE(far.find("far_range"), std::string::npos) << far;
+  const std::string n = error_of("[world]\nchasers = 0\n");
+  EXPECT_NE(n.find("world.chasers"), std::string::npos) << n;
+  EXPECT_NE(error_of("[run]\nmode = \"cloud\"\n").find("run.mode"), std::string::npos);
+}
+
+TEST(ConfigTest, SyntaxErrorNamesTheLine) {
+  const std::string e = error_of("[world]\nfar_range = = 3\n");
+  EXPECT_EQ(e.rfind("exp.toml:2:", 0), 0u) << e;
+}
+
+TEST(ConfigTest, CanonicalTextRoundTripsExactly) {
+  ExperimentConfig c = parse_config("[world]\nfar_range = 0.1\nobstacles = [{x = 100, y = 100, width = 50, height = 20}]\n",
+                                    "exp.toml", {"faults.report.loss=0.3", "faults.links.action:2->0.loss=0.5"});
+  const std::string text = to_toml(c);
+  const ExperimentConfig back = parse_config(text, "canonical");
+  EXPECT_EQ(to_toml(back), text);
+  EXPECT_EQ(back.world.obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(back.world.far_range, 0.1);
+  EXPECT_DOUBLE_EQ(back.faults.report.loss, 0.3);
+  ASSERT_EQ(back.faults.links.size(), 1u);
+  EXPECT_EQ(back.faults.links[0].sender, 2);
+  EXPECT_EQ(back.faults.links[0].receiver, 0);
+  EXPECT_DOUBLE_EQ(back.run.faults.report.loss, 0.3) << "the world sees the faults too";
+  EXPECT_EQ(experiment_id(text), experiment_id(to_toml(back)));
+  EXPECT_NE(experiment_id(text), experiment_id(to_toml(parse_config("", "d"))));
+}
+
+TEST(ConfigTest, FaultFlagsBecomeOverrides) {
+  const auto sets = fault_flag_overrides({"report=0.3", "report:1-2=0.5"}, {"obs=2"}, {"action:-1-0=0.1"});
+  ASSERT_EQ(sets.size(), 4u);
+  EXPECT_EQ(sets[0], "faults.report.loss=0.3");
+  EXPECT_EQ(sets[1], "faults.links.report:1->2.loss=0.5");
+  EXPECT_EQ(sets[2], "faults.obs.delay_cycles=2");
+  EXPECT_EQ(sets[3], "faults.links.action:-1->0.duplicate=0.1");
+  const ExperimentConfig c = parse_config("", "flags", sets);
+  EXPECT_EQ(c.faults.observation.delay_cycles, 2u);
+  EXPECT_THROW(fault_flag_overrides({"radio=0.3"}, {}, {}), ConfigError);
+  EXPECT_THROW(fault_flag_overrides({"report"}, {}, {}), ConfigError);
+  EXPECT_NE(error_of("", {"faults.report.loss=1.5"}).find("faults.report.loss"), std::string::npos);
+}
+
+TEST(ConfigTest, DescribeListsEveryKey) {
+  const std::string keys = describe_keys();
+  for (const char* k : {"world.far_range", "chaser.learning_rate", "escapee.strategy", "bus.domain",
+                        "run.rounds", "run.mode", "faults.seed"}) {
+    EXPECT_NE(keys.find(k), std::string::npos) << k;
+  }
+}
+
+}  // namespace
+}  // namespace pursuit::tools
