@@ -52,7 +52,6 @@ int run(const RunFlags& f) {
   if (f.no_advanced) sets.push_back("chaser.advanced=false");
   if (f.no_formation) sets.push_back("chaser.use_formation=false");
   if (!f.escapee.empty()) sets.push_back("escapee.strategy=" + f.escapee);
-  if (!f.escapee.empty()) sets.push_back("run.escapee_strategy=" + f.escapee);
   if (f.chasers >= 0) sets.push_back("world.chasers=" + std::to_string(f.chasers));
   if (!f.qtable_dir.empty()) sets.push_back("run.qtable_dir=\"" + f.qtable_dir + "\"");
   if (f.fresh) sets.push_back("run.fresh=true");
@@ -60,6 +59,11 @@ int run(const RunFlags& f) {
   for (const std::string& s : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(s);
   sets.insert(sets.end(), f.sets.begin(), f.sets.end());
   ExperimentConfig config = load_config(f.config_path, sets);
+  if (config.escapee.strategy == "human" && config.run.sleep_ms == 0) {
+    // A person steers at keyboard speed; an unpaced world would run past their input.
+    config.run.sleep_ms = 50;
+    spdlog::info("escapee strategy human: pacing the world at run.sleep_ms = 50");
+  }
   if (config.launch.mode == "distributed") {
     // A fresh domain per run, so concurrent runs on one machine never mix (ids also guard that).
     config.bus.domain = f.domain >= 0 ? f.domain : random_domain();

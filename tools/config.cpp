@@ -488,6 +488,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   check_params(c.run, origin);
   check_params(c.launch, origin);
   c.run.faults = c.faults;
+  c.run.escapee_strategy = c.escapee.strategy;  // one key, escapee.strategy, sets the initial strategy
   return c;
 }
 

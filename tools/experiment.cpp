@@ -1,5 +1,6 @@
 #include "tools/experiment.hpp"
 
+#include <signal.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -190,11 +191,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     if (!world.finished()) {
       if (stop_signalled() && !stopping) {
         stopping = true;
-        bus::Control stop;
-        stop.command = bus::Command::kStop;
-        stop.experiment_id = id;
-        stop.sender = bus::kFirstToolId;
-        world_bus.publish(stop);
+        world.request_stop();
       }
       return false;
     }
@@ -258,10 +255,10 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     while (group.poll()) {
       if (!group.child(world).running) break;
       if (stop_signalled() && !signalled) {
+        // Only the world is told: it ends the experiment, and the robots save and say bye.
         signalled = true;
         spdlog::warn("stopping: the world flushes its results, the chasers save their Q-tables");
-        group.stop_all(std::chrono::milliseconds(10000));
-        break;
+        kill(group.child(world).pid, SIGTERM);
       }
       tail.update();
       const double t = seconds_since(start);

@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -107,6 +108,7 @@ std::size_t ProcessGroup::spawn(const std::string& name, const std::vector<std::
     const int null = open("/dev/null", O_RDONLY);
     if (null >= 0) dup2(null, STDIN_FILENO);
     signal(SIGINT, SIG_IGN);  // Ctrl-C goes to the launcher, which stops the children in order
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // and if the launcher dies, they stop too
     signal(SIGTERM, SIG_DFL);
     execv(args[0], args.data());
     const char* msg = "exec failed\n";

@@ -35,23 +35,29 @@ int main(int argc, char** argv) {
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
     bus::DdsBus dds(options);
-    tools::stop_on_signals(&dds);
+    // A signal does not stop the bus: it asks the node to end the experiment cleanly (results
+    // flushed, robots told to save), and the loop goes on until the node has finished.
+    tools::stop_on_signals(nullptr);
     dds.set_faults(config.faults);
     tools::ResultsWriter sink(out, config, text, id);
     world::WorldNode node(dds, config.world, config.run, id, text, &sink);
     spdlog::info("experiment {} on domain {}: {} chasers, {} rounds", tools::format_experiment_id(id),
                  options.domain, config.world.chasers, config.run.rounds);
     node.start();
-    dds.spin([&] { return node.finished(); });
-    if (!node.finished()) {
-      // Rounds already finished are on disk (rounds.csv is flushed per round).
-      spdlog::warn("stopped by signal before the experiment ended");
-    }
+    bool stopping = false;
+    dds.spin([&] {
+      if (tools::stop_signalled() && !stopping) {
+        stopping = true;
+        spdlog::warn("stop requested by signal: ending the experiment");
+        node.request_stop();
+      }
+      return node.finished();
+    });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;
     }
-    return node.finished() ? EXIT_SUCCESS : 130;
+    return stopping ? 130 : EXIT_SUCCESS;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;

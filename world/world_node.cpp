@@ -688,6 +688,14 @@ void WorldNode::on_lost(const bus::Lost& lost) {
   maybe_advance();
 }
 
+void WorldNode::request_stop() {
+  bus::Control stop;
+  stop.experiment_id = experiment_id_;
+  stop.sender = bus::kFirstToolId;
+  stop.command = bus::Command::kStop;
+  on_control(stop);
+}
+
 void WorldNode::on_control(const bus::Control& c) {
   if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
   if (c.sender == bus::kWorldId) return;  // our own relay coming back

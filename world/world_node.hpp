@@ -34,7 +34,7 @@ struct WorldRunParams {
   uint32_t ready_timeout_ms = 30000;  // hand-shake bound; also bounds the wait for byes
   uint32_t action_deadline_ms = 2000;
   uint32_t sleep_ms = 0;  // pacing between cycles so a person can watch; 0 = as fast as possible
-  std::string escapee_strategy = "back";  // back | random | human
+  std::string escapee_strategy = "back";  // back | random | human; set from [escapee] strategy
   bus::FaultParams faults;  // [faults]; not visited here (the config parser reads that section)
 
   /// Lists every key for the config parser.
@@ -52,7 +52,6 @@ struct WorldRunParams {
       "how long the world waits for a cycle's actions before counting missing ones as stop", 1u,
       3'600'000u);
     v("sleep_ms", sleep_ms, "pause between cycles, ms (0 = as fast as possible)", 0u, 60'000u);
-    v("escapee_strategy", escapee_strategy, "initial escapee strategy: back | random | human");
   }
   /// "" if fine, else a one-line message naming the key.
   std::string check() const;
@@ -148,6 +147,9 @@ class WorldNode {
 
   /// Subscribes, publishes the Experiment and waits (bounded) for every robot to be ready.
   void start();
+  /// Ends the experiment cleanly, as a stop control would: after the current cycle, results flushed,
+  /// robots told to save (the mains call it on SIGINT/SIGTERM).
+  void request_stop();
   /// True once the run is over (normally, stopped, or on error).
   bool finished() const { return phase_ == Phase::kFinished; }
   /// "" if fine; else why the run failed (e.g. the robots that never became ready).

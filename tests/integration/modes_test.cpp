@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "tools/launcher.hpp"
 
 namespace {
@@ -46,6 +48,9 @@ class ModesTest : public ::testing::Test {
     const int rc = std::system(cmd.c_str());
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
   }
+  nlohmann::json summary(const std::string& mode) {
+    return nlohmann::json::parse(read(dir_ / mode / "summary.json"));
+  }
   void expect_same_rounds(const std::string& args) {
     const auto shm_before = pursuit::tools::fastdds_shm_files();
     ASSERT_EQ(run("inprocess", args), 0) << read(dir_ / "inprocess.out");
@@ -72,6 +77,15 @@ TEST_F(ModesTest, DistributedEqualsInProcess) {
 TEST_F(ModesTest, DistributedEqualsInProcessUnderInjectedFaults) {
   expect_same_rounds("--rounds 5 --seed 12 --eval-rounds 0 --set world.max_cycles=100 --loss report=0.3 "
                      "--dup action=0.1 --loss obs:0-2=0.1 --delay report:1-3=2");
+  for (const char* mode : {"inprocess", "distributed"}) {
+    const nlohmann::json s = summary(mode);
+    EXPECT_TRUE(s["deterministic"].get<bool>()) << mode << ": injected faults must never wait for a deadline";
+    EXPECT_GT(s["counters"]["faults"]["dropped"].get<uint64_t>(), 50u) << mode;
+    EXPECT_GT(s["counters"]["faults"]["delayed"].get<uint64_t>(), 50u) << mode;
+    EXPECT_GT(s["counters"]["faults"]["duplicated"].get<uint64_t>(), 10u) << mode;
+  }
+  EXPECT_EQ(summary("inprocess")["counters"]["faults"], summary("distributed")["counters"]["faults"])
+      << "the same faults, decided by the same hash, in one process or five";
 }
 
 }  // namespace

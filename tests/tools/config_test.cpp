@@ -61,13 +61,13 @@ TEST(ConfigTest, SyntaxErrorNamesTheLine) {
 }
 
 TEST(ConfigTest, CanonicalTextRoundTripsExactly) {
-  ExperimentConfig c = parse_config("[world]\nfar_range = 0.1\nobstacles = [{x = 100, y = 100, width = 50, height = 20}]\n",
+  ExperimentConfig c = parse_config("[world]\nfar_range = 200.1\nobstacles = [{x = 100, y = 100, width = 50, height = 20}]\n",
                                     "exp.toml", {"faults.report.loss=0.3", "faults.links.action:2->0.loss=0.5"});
   const std::string text = to_toml(c);
   const ExperimentConfig back = parse_config(text, "canonical");
   EXPECT_EQ(to_toml(back), text);
   EXPECT_EQ(back.world.obstacles.size(), 1u);
-  EXPECT_DOUBLE_EQ(back.world.far_range, 0.1);
+  EXPECT_DOUBLE_EQ(back.world.far_range, 200.1);
   EXPECT_DOUBLE_EQ(back.faults.report.loss, 0.3);
   ASSERT_EQ(back.faults.links.size(), 1u);
   EXPECT_EQ(back.faults.links[0].sender, 2);
