@@ -133,7 +133,7 @@ std::optional<nlohmann::json> last_json_line(const std::string& path) {
   return out;
 }
 
-Baseline run_baseline(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir) {
+Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir) {
   Baseline b;
   const std::string exe = executable_dir() + "/pursuit-dds-baseline";
   if (access(exe.c_str(), X_OK) != 0) {
@@ -162,6 +162,14 @@ Baseline run_baseline(int robots, uint64_t cycles, const std::string& profile, c
   b.cycles_per_s = j->at("cycles_per_s").get<double>();
   b.ok = b.cycles_per_s > 0;
   return b;
+}
+
+// A short calibration (200 cycles) first, so a slow baseline still takes about `seconds`.
+Baseline run_baseline(int robots, double seconds, const std::string& profile, const fs::path& dir) {
+  const Baseline calib = run_baseline_once(robots, 200, profile, dir);
+  if (!calib.ok) return calib;
+  const auto cycles = std::clamp<uint64_t>(static_cast<uint64_t>(calib.cycles_per_s * seconds), 200, 200000);
+  return run_baseline_once(robots, cycles, profile, dir);
 }
 
 std::string stamp() {
@@ -252,7 +260,7 @@ int run_bench(const BenchOptions& o) {
   }
 
   // (b) distributed, 3 chasers (5 processes), both profiles; (c) the bare DDS pattern with as
-  // many robots (chasers + escapee) and about as many cycles.
+  // many robots (chasers + escapee), for about as long.
   Measured dist[2];
   Baseline base[2];
   const char* profiles[2] = {"best_effort", "reliable"};
@@ -262,9 +270,8 @@ int run_bench(const BenchOptions& o) {
                           dir / (std::string("distributed-3-") + profiles[p]), &note);
     if (!dist[p].ok) problems.push_back(std::string("distributed ") + profiles[p] + ": " + dist[p].error);
     keep_rss(dist[p]);
-    const uint64_t cycles = std::max<uint64_t>(o.quick ? 500 : 2000, dist[p].cycles);
     say(std::string("bare Fast DDS baseline, 4 robots, ") + profiles[p] + " ...");
-    base[p] = run_baseline(4, cycles, profiles[p], dir / "baseline");
+    base[p] = run_baseline(4, seconds, profiles[p], dir / "baseline");
     if (!base[p].ok) problems.push_back(std::string("baseline ") + profiles[p] + ": " + base[p].error);
   }
   j["distributed_best_effort_cycles_per_s"] = number_or_null(dist[0].cycles_per_s, dist[0].ok);
@@ -289,7 +296,7 @@ int run_bench(const BenchOptions& o) {
                                     dir / ("inprocess-" + std::to_string(n)), nullptr);
     const Measured ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
                                     dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
-    const Baseline bs = run_baseline(n + 1, std::max<uint64_t>(500, ds.cycles), "best_effort", dir / "baseline");
+    const Baseline bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
     if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
     if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
     if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
