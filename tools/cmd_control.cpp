@@ -163,9 +163,18 @@ int run_ctl(const CtlFlags& f) {
 
   bus::DdsBus dds(f.where.options(kCtlId));
   stop_on_signals(&dds);
-  // The world reads pursuit/control; wait for it to match so the command is not lost.
-  if (!spin_for(dds, f.timeout_ms, [&] { return dds.matched_readers(bus::Topic::kControl) > 0; })) {
-    spdlog::error("no experiment reads pursuit/control on domain {} within {} ms", f.where.domain, f.timeout_ms);
+  // The world and every robot read pursuit/control. A command written before the world's reader is
+  // matched is lost (volatile), and the first reader to match may be a robot's: wait for them all.
+  const auto joined = join_experiment(dds, c.experiment_id, f.timeout_ms);
+  if (!joined) {
+    spdlog::error("no experiment on domain {} within {} ms", f.where.domain, f.timeout_ms);
+    return EXIT_FAILURE;
+  }
+  c.experiment_id = joined->id;
+  const int readers = joined->config.world.chasers + 2;
+  if (!spin_for(dds, f.timeout_ms, [&] { return dds.matched_readers(bus::Topic::kControl) >= readers; })) {
+    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) matched within {} ms",
+                  dds.matched_readers(bus::Topic::kControl), readers, f.timeout_ms);
     return EXIT_FAILURE;
   }
   // Confirmation: the world's state reflects pause/resume/strategy/sleep; save and stop are seen on
