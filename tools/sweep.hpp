@@ -53,6 +53,8 @@ struct SweepRun {
 
 /// The runs of `spec` in order (condition-major, then seed), writing under `out_dir`.
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe);
+/// The integer at `dotted_key` ("run.rounds") of TOML text, if the text parses and it is there.
+std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key);
 /// A command line as a shell would take it (words with special characters single-quoted).
 std::string shell_line(const std::vector<std::string>& argv);
 
