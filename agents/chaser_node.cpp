@@ -185,7 +185,18 @@ void ChaserNode::publish_status(bus::StatusKind kind) {
   status.robot_id = id_;
   status.kind = kind;
   status.rounds_trained = table_.rounds_trained();
-  if (kind == bus::StatusKind::kBye) bus_.counters().fill(&status);
+  if (kind == bus::StatusKind::kBye) {
+    bus_.counters().fill(&status);
+    ForecastErrorStats gaps;
+    for (int i = 0; i < mate_count_; ++i) gaps.merge(mates_[i].forecast.gap_error_stats());
+    const ForecastErrorStats errors = forecast_errors();
+    status.forecast_count = errors.count;
+    status.forecast_mean = errors.mean();
+    status.forecast_rms = errors.rms();
+    status.forecast_max = errors.max;
+    status.forecast_gap_count = gaps.count;
+    status.forecast_gap_rms = gaps.rms();
+  }
   bus_.publish(status);
 }
 

@@ -98,6 +98,14 @@ struct RobotStatus {
   uint32_t deadline_expiries = 0;
   uint8_t link_count = 0;
   std::array<LinkCounters, kMaxLinkCounters> links{};
+  // Teammate forecast error (Section IV.A), with kBye from a chaser: the predicted position of a
+  // teammate against its later true report, one cycle ahead and across missing reports.
+  uint64_t forecast_count = 0;
+  double forecast_mean = 0.0;
+  double forecast_rms = 0.0;
+  double forecast_max = 0.0;
+  uint64_t forecast_gap_count = 0;
+  double forecast_gap_rms = 0.0;
 };
 
 /// pursuit/obs/<id>: what the world tells one robot at the start of cycle (round, cycle).

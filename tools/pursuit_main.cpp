@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   using namespace pursuit::tools;
   CLI::App app{"pursuit: multi-robot cooperative pursuit over Fast DDS (after Li, Zhang and Yuan)"};
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();  // --help shows every flag's default
   std::map<CLI::App*, Command> commands;
   auto add = [&](const char* name, const char* help, Command (*make)(CLI::App&)) {
     CLI::App* sub = app.add_subcommand(name, help);

@@ -169,8 +169,14 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   for (const world::RobotReport& r : s.robots) {
     for (auto& l : links_json(r.links, r.id)) links.push_back(l);
     expiries += r.deadline_expiries;
-    robots.push_back({{"id", r.id}, {"ready", r.ready}, {"said_bye", r.said_bye},
-                      {"rounds_trained", r.rounds_trained}, {"deadline_expiries", r.deadline_expiries}});
+    nlohmann::json robot = {{"id", r.id}, {"ready", r.ready}, {"said_bye", r.said_bye},
+                            {"rounds_trained", r.rounds_trained}, {"deadline_expiries", r.deadline_expiries}};
+    if (r.id != bus::kEscapeeId && r.said_bye) {
+      robot["forecast_error"] = {{"predictions", r.bye.forecast_count}, {"mean", r.bye.forecast_mean},
+                                 {"rms", r.bye.forecast_rms}, {"max", r.bye.forecast_max},
+                                 {"gap_predictions", r.bye.forecast_gap_count}, {"gap_rms", r.bye.forecast_gap_rms}};
+    }
+    robots.push_back(robot);
   }
   uint64_t dropped = 0, delayed = 0, duplicated = 0;
   for (const auto& l : links) {
@@ -225,9 +231,15 @@ std::string format_summary(const nlohmann::json& s) {
   if (s.contains("checkpoints") && !s["checkpoints"].empty()) {
     out << "  checkpoint   train (last 100)             eval (greedy, fresh seeds)\n";
     for (const auto& c : s["checkpoints"]) {
-      std::snprintf(line, sizeof line, "  %10u   %5.1f%% [%5.1f, %5.1f] n=%-4u   %5.1f%% [%5.1f, %5.1f] n=%u\n",
-                    c.value("rounds", 0u), pct(c["train"]["rate"]), pct(c["train"]["ci"][0]),
-                    pct(c["train"]["ci"][1]), c["train"].value("rounds", 0u), pct(c["eval"]["rate"]),
+      std::snprintf(line, sizeof line, "  %10u   %5.1f%% [%5.1f, %5.1f] n=%-4u   ", c.value("rounds", 0u),
+                    pct(c["train"]["rate"]), pct(c["train"]["ci"][0]), pct(c["train"]["ci"][1]),
+                    c["train"].value("rounds", 0u));
+      out << line;
+      if (c["eval"].value("rounds", 0u) == 0) {
+        out << "-\n";  // no evaluation rounds were asked for
+        continue;
+      }
+      std::snprintf(line, sizeof line, "%5.1f%% [%5.1f, %5.1f] n=%u\n", pct(c["eval"]["rate"]),
                     pct(c["eval"]["ci"][0]), pct(c["eval"]["ci"][1]), c["eval"].value("rounds", 0u));
       out << line;
     }
@@ -245,6 +257,19 @@ std::string format_summary(const nlohmann::json& s) {
                   static_cast<unsigned long long>(c["faults"].value("duplicated", 0ULL)),
                   s.value("deterministic", false) ? "deterministic" : "NOT deterministic (a deadline expired)");
     out << line;
+  }
+  if (s.contains("robots")) {
+    for (const auto& r : s["robots"]) {
+      if (!r.contains("forecast_error")) continue;
+      const auto& f = r["forecast_error"];
+      std::snprintf(line, sizeof line,
+                    "chaser %d teammate forecast error: mean %.2f, rms %.2f, max %.1f units over %llu "
+                    "predictions (rms %.2f across missing reports, %llu)\n",
+                    r.value("id", 0), f.value("mean", 0.0), f.value("rms", 0.0), f.value("max", 0.0),
+                    static_cast<unsigned long long>(f.value("predictions", 0ULL)), f.value("gap_rms", 0.0),
+                    static_cast<unsigned long long>(f.value("gap_predictions", 0ULL)));
+      out << line;
+    }
   }
   if (s.contains("error")) out << "error: " << s["error"].get<std::string>() << "\n";
   return out.str();

@@ -621,6 +621,7 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
       }
       bye_ |= bit;
       report.said_bye = true;
+      report.bye = status;
       report.deadline_expiries = status.deadline_expiries;
       report.links.assign(status.links.begin(), status.links.begin() + status.link_count);
       if (phase_ == Phase::kGoodbye && bye_ == all_robots_mask()) finish();

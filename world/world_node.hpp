@@ -100,6 +100,7 @@ struct RobotReport {
   uint32_t rounds_trained = 0;
   uint32_t deadline_expiries = 0;
   std::vector<bus::LinkCounters> links;
+  bus::RobotStatus bye;  // the robot's kBye status as received (its forecast errors, counters)
 };
 
 /// The whole run, for summary.json.

@@ -113,6 +113,12 @@ void to_wire(const RobotStatus& in, wire::RobotStatus* out) {
     w.stale(l.stale);
     w.rejected(l.rejected);
   }
+  out->forecast_count(in.forecast_count);
+  out->forecast_mean(in.forecast_mean);
+  out->forecast_rms(in.forecast_rms);
+  out->forecast_max(in.forecast_max);
+  out->forecast_gap_count(in.forecast_gap_count);
+  out->forecast_gap_rms(in.forecast_gap_rms);
 }
 
 void to_wire(const Observation& in, wire::Observation* out) {
@@ -239,6 +245,12 @@ std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out) {
     l.stale = w.stale();
     l.rejected = w.rejected();
   }
+  out->forecast_count = in.forecast_count();
+  out->forecast_mean = c.finite(in.forecast_mean());
+  out->forecast_rms = c.finite(in.forecast_rms());
+  out->forecast_max = c.finite(in.forecast_max());
+  out->forecast_gap_count = in.forecast_gap_count();
+  out->forecast_gap_rms = c.finite(in.forecast_gap_rms());
   return c.verdict();
 }
 
