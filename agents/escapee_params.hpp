@@ -37,9 +37,7 @@ struct EscapeeParams {
   bus::EscapeeStrategy strategy_kind() const;
 };
 
-/// Parses "back", "random", "human"; returns false (and leaves *out) for anything else.
-bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out);
-/// The config name of a strategy ("back", "random", "human"; "unknown" if out of range).
-const char* escapee_strategy_name(bus::EscapeeStrategy strategy);
+using bus::parse_escapee_strategy;  // one definition, beside the enum (bus/messages.hpp)
+using bus::escapee_strategy_name;
 
 }  // namespace pursuit::agents

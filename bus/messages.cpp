@@ -18,6 +18,28 @@ std::string topic_name(Topic topic, int32_t robot_id) {
   return name;
 }
 
+bool parse_escapee_strategy(const std::string& name, EscapeeStrategy* out) {
+  if (name == "back") {
+    *out = EscapeeStrategy::kBack;
+  } else if (name == "random") {
+    *out = EscapeeStrategy::kRandom;
+  } else if (name == "human") {
+    *out = EscapeeStrategy::kHuman;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* escapee_strategy_name(EscapeeStrategy strategy) {
+  switch (strategy) {
+    case EscapeeStrategy::kBack: return "back";
+    case EscapeeStrategy::kRandom: return "random";
+    case EscapeeStrategy::kHuman: return "human";
+  }
+  return "unknown";
+}
+
 bool parse_topic_kind(const std::string& name, Topic* out) {
   for (int i = 0; i < kTopicCount; ++i) {
     if (name == kKindNames[i]) {

@@ -214,6 +214,10 @@ enum class Command : uint8_t {
 
 /// Escapee strategies (the paper's RunnerAIBase subclasses).
 enum class EscapeeStrategy : uint8_t { kBack = 0, kRandom = 1, kHuman = 2 };
+/// "back" | "random" | "human" -> strategy; false if the name is none of them.
+bool parse_escapee_strategy(const std::string& name, EscapeeStrategy* out);
+/// The strategy's name as the config and the control surface spell it ("unknown" if out of range).
+const char* escapee_strategy_name(EscapeeStrategy strategy);
 
 /// pursuit/control: ctl and viewer -> world (which relays to robots what concerns them).
 struct Control {

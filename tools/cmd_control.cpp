@@ -48,23 +48,6 @@ struct Where {
   }
 };
 
-bool parse_strategy(const std::string& s, bus::EscapeeStrategy* out) {
-  if (s == "back") *out = bus::EscapeeStrategy::kBack;
-  else if (s == "random") *out = bus::EscapeeStrategy::kRandom;
-  else if (s == "human") *out = bus::EscapeeStrategy::kHuman;
-  else return false;
-  return true;
-}
-
-const char* strategy_name(uint8_t s) {
-  switch (s) {
-    case 0: return "back";
-    case 1: return "random";
-    case 2: return "human";
-    default: return "?";
-  }
-}
-
 // Spins until `done()` or `ms` passed; returns done().
 bool spin_for(bus::DdsBus& dds, uint32_t ms, const std::function<bool()>& done) {
   bool expired = false;
@@ -144,7 +127,7 @@ int run_ctl(const CtlFlags& f) {
   else if (w == "save") c.command = bus::Command::kSave;
   else if (w == "strategy") {
     c.command = bus::Command::kEscapeeStrategy;
-    if (!parse_strategy(need_arg("back|random|human"), &c.strategy)) {
+    if (!bus::parse_escapee_strategy(need_arg("back|random|human"), &c.strategy)) {
       throw ConfigError("pursuit ctl strategy " + f.words[1] + ": expected back, random or human");
     }
   } else if (w == "sleep") {
@@ -288,7 +271,7 @@ std::string render(const bus::WorldState& s, const ViewFlags& f) {
   std::snprintf(stats, sizeof stats,
                 "Round %u  cycle %u  Caught %u  Rate %.1f%%  Used Steps %u  Sleep Time %u ms  escapee %s%s\n",
                 s.round, s.cycle, s.captures, rate, s.last_capture_cycles, s.sleep_ms,
-                strategy_name(s.escapee_strategy), s.paused ? "  [paused]" : "");
+                bus::escapee_strategy_name(static_cast<bus::EscapeeStrategy>(s.escapee_strategy)), s.paused ? "  [paused]" : "");
   out += stats;
   for (int i = 0; i < s.robot_count && i < bus::kMaxRobots; ++i) {
     const bus::RobotPose& r = s.robots[static_cast<std::size_t>(i)];

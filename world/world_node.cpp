@@ -41,27 +41,6 @@ std::string robot_name(int32_t id) {
 // ---------------------------------------------------------------------------------------------
 // WorldRunParams
 
-bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out) {
-  if (name == "back") {
-    *out = bus::EscapeeStrategy::kBack;
-  } else if (name == "random") {
-    *out = bus::EscapeeStrategy::kRandom;
-  } else if (name == "human") {
-    *out = bus::EscapeeStrategy::kHuman;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-const char* escapee_strategy_name(bus::EscapeeStrategy strategy) {
-  switch (strategy) {
-    case bus::EscapeeStrategy::kBack: return "back";
-    case bus::EscapeeStrategy::kRandom: return "random";
-    case bus::EscapeeStrategy::kHuman: return "human";
-  }
-  return "unknown";
-}
 
 std::string WorldRunParams::check() const {
   bus::EscapeeStrategy s;

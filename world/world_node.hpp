@@ -59,10 +59,8 @@ struct WorldRunParams {
   std::vector<uint32_t> checkpoint_rounds() const;
 };
 
-/// Parses "back" / "random" / "human"; false if unknown.
-bool parse_escapee_strategy(const std::string& name, bus::EscapeeStrategy* out);
-/// The name of a strategy ("back", ...).
-const char* escapee_strategy_name(bus::EscapeeStrategy strategy);
+using bus::parse_escapee_strategy;  // one definition, beside the enum (bus/messages.hpp)
+using bus::escapee_strategy_name;
 
 /// One finished round, as rounds.csv has it.
 struct RoundRecord {
