@@ -369,6 +369,16 @@ void DdsBus::Impl::teardown() {
   conditions.clear();
   waitset.detach_condition(never);
   if (participant != nullptr) {
+    // The last samples (a robot's bye, the world's last result) must reach their readers before
+    // the writers go: deleting a reliable writer drops what is unacknowledged. Bounded in total.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(1000);
+    for (const auto& [key, ep] : endpoints) {
+      if (ep->writer == nullptr) continue;
+      const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(until - std::chrono::steady_clock::now());
+      if (left.count() <= 0) break;
+      ep->writer->wait_for_acknowledgments(
+          eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(left.count())));
+    }
     participant->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
     participant = nullptr;
