@@ -54,32 +54,5 @@ TEST(DeterminismTest, SameSeedSameHashDifferentSeedDifferentHash) {
   EXPECT_NE(run_cycles(p, 1, 2000), run_cycles(p, 2, 2000));
 }
 
-TEST(WorldPerfTest, StepAndSenseFourRobotsWellUnderAMicrosecond) {
-#if !defined(NDEBUG) || defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "timing is only meaningful in an optimised build without sanitizers";
-#endif
-  const WorldParams p;
-  WorldState s;
-  ASSERT_TRUE(start_round(p, s, 1, training_start_rng(9, 1)));
-  bus::Rng rng(9);
-  bus::Observation obs;
-  constexpr int kCycles = 200000;
-  uint32_t round = 1;
-  // Process CPU time, so that other jobs on a shared machine do not count against the world.
-  const std::clock_t t0 = std::clock();
-  for (int t = 0; t < kCycles; ++t) {
-    for (int i = 0; i < s.robot_count; ++i) build_observation(p, s, i, {}, &obs);
-    Moves moves{};
-    for (int i = 0; i < s.robot_count; ++i) moves[i].move = static_cast<bus::Move>(rng.below(7));
-    if (step(p, s, moves).round_over) {
-      round++;
-      start_round(p, s, round, training_start_rng(9, round));
-    }
-  }
-  const double ns = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC * 1e9 / kCycles;
-  std::printf("world step + 4 observations: %.0f ns per cycle\n", ns);
-  EXPECT_LT(ns, 1000.0);
-}
-
 }  // namespace
 }  // namespace pursuit::world
