@@ -1,12 +1,20 @@
 // pursuit-dds-baseline: the system's message pattern over bare Fast DDS, with no computation, so
 // `pursuit bench` can tell what DDS costs from what Pursuit adds. Per cycle: the world writes an
 // observation to each of K robots; each robot writes a report to every other robot and waits for
-// theirs, then writes an action back; the world waits for all K actions. Same wire types and QoS
-// profiles as DdsBus, on topics of their own (baseline/...), so it never mixes with a real run.
+// theirs, then writes an action back; the world waits for all K actions. Same wire types, QoS
+// profiles, participant profile, transports and data-sharing setting as DdsBus (bus/dds/dds_bus.cpp
+// with the default bus/dds/dds_options.hpp), on topics of their own (baseline/...), so it never
+// mixes with a real run and the bench ratio compares like with like.
 //
-//   pursuit-dds-baseline --role world|robot|all --id N --robots K --cycles C --domain D
-//                        --profile best_effort|reliable
-// --role all forks the K robot processes itself and prints one JSON line with cycles/s.
+// Start-up hand-shake: a robot announces itself ready (an action with cycle kReady) only when each
+// of its writers has matched every remote reader AND each of its readers has matched its remote
+// writer(s); the world starts cycle 0 when it has every robot's ready and its own endpoints are all
+// matched. A lost sample (best effort) is repaired by resending: the world resends the cycle's
+// observation to every robot after kResendMs without all actions, and a robot answers a repeated
+// observation by resending its report (and its action if it has acted), so a peer that lost our
+// report is never left waiting. Stop: observation with cycle kStop, acknowledged by an action with
+// cycle kStop. Every wait is bounded by --timeout (no progress for that long): the process then
+// exits 3 with one line naming what it waited for.
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -22,14 +30,19 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "dds_options.hpp"  // header only: the real system's defaults (transport, data-sharing)
 #include "pursuitPubSubTypes.h"
 
 namespace {
@@ -41,6 +54,24 @@ using Clock = std::chrono::steady_clock;
 volatile sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
+constexpr uint32_t kReady = 0xFFFFFFFEu;  // action.cycle: this robot is matched both ways
+constexpr uint32_t kStop = 0xFFFFFFFFu;   // observation.cycle: stop; action.cycle: stopping
+constexpr int kResendMs = 50;             // a sample lost (best effort) is repaired after this long
+constexpr int kPollMs = 10;               // longest single wait: g_stop and deadlines are seen
+
+const char* kUsage =
+    "pursuit-dds-baseline: Pursuit's per-cycle message pattern over bare Fast DDS (no computation)\n"
+    "  --role all|world|robot   all (default) forks the K robots and prints one JSON line\n"
+    "  --id N                   robot id, 1..K (role robot)\n"
+    "  --robots K               robots, 1..15 (default 3)\n"
+    "  --cycles C               lockstep cycles to time (default 2000)\n"
+    "  --domain D               DDS domain id, 0..232 (default 0)\n"
+    "  --profile P              reliable (default) | best_effort: the per_cycle_P QoS profiles\n"
+    "  --transport T            default | udp | shm (default: DdsOptions default, as DdsBus)\n"
+    "  --data-sharing on|off    Fast DDS data-sharing (default: DdsOptions default, as DdsBus)\n"
+    "  --timeout S              give up after S seconds without progress (default 20)\n"
+    "Exit 0 done, 2 bad arguments or Fast DDS refused, 3 a wait timed out, 1 a robot failed.\n";
+
 struct Args {
   std::string role = "all";
   int id = 0;
@@ -48,12 +79,18 @@ struct Args {
   int cycles = 2000;
   int domain = 0;
   std::string profile = "reliable";
+  std::string transport = pursuit::bus::DdsOptions{}.transport;
+  bool data_sharing = pursuit::bus::DdsOptions{}.data_sharing;
+  double timeout_s = 20.0;
 };
+
+struct Usage {};
 
 Args parse(int argc, char** argv) {
   Args a;
   for (int i = 1; i < argc; ++i) {
     const std::string k = argv[i];
+    if (k == "--help" || k == "-h") throw Usage{};
     if (i + 1 >= argc) throw std::invalid_argument("flag " + k + " needs a value");
     const std::string v = argv[++i];
     if (k == "--role") a.role = v;
@@ -62,30 +99,81 @@ Args parse(int argc, char** argv) {
     else if (k == "--cycles") a.cycles = std::stoi(v);
     else if (k == "--domain") a.domain = std::stoi(v);
     else if (k == "--profile") a.profile = v;
-    else throw std::invalid_argument("unknown flag " + k);
+    else if (k == "--transport") a.transport = v;
+    else if (k == "--data-sharing") {
+      if (v != "on" && v != "off") throw std::invalid_argument("--data-sharing must be on or off");
+      a.data_sharing = v == "on";
+    } else if (k == "--timeout") a.timeout_s = std::stod(v);
+    else throw std::invalid_argument("unknown flag " + k + " (see --help)");
   }
   if (a.role != "world" && a.role != "robot" && a.role != "all") throw std::invalid_argument("--role must be world, robot or all");
   if (a.profile != "reliable" && a.profile != "best_effort") throw std::invalid_argument("--profile must be reliable or best_effort");
+  if (a.transport != "default" && a.transport != "udp" && a.transport != "shm") throw std::invalid_argument("--transport must be default, udp or shm");
   if (a.robots < 1 || a.robots > 15) throw std::invalid_argument("--robots must be in [1, 15]");
-  if (a.cycles < 1) throw std::invalid_argument("--cycles must be >= 1");
+  if (a.role == "robot" && (a.id < 1 || a.id > a.robots)) throw std::invalid_argument("--id must be in [1, --robots]");
+  if (a.cycles < 1 || static_cast<uint32_t>(a.cycles) >= kReady) throw std::invalid_argument("--cycles must be >= 1");
   if (a.domain < 0 || a.domain > 232) throw std::invalid_argument("--domain must be in [0, 232]");
+  if (!(a.timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0");
   return a;
 }
 
-// One participant with the per-cycle profile on every baseline topic.
+/// A wait that ran out: main prints the message on one line and exits 3.
+struct Timeout : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Deadline of "no progress for --timeout": reset on progress, checked in every loop.
+class Watchdog {
+ public:
+  explicit Watchdog(double seconds) : span_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds))) { progress(); }
+  void progress() { due_ = Clock::now() + span_; }
+  template <class Why>
+  void check(const Why& why) const {
+    if (Clock::now() > due_) throw Timeout(why());
+  }
+
+ private:
+  Clock::duration span_;
+  Clock::time_point due_;
+};
+
+int writer_matches(fdds::DataWriter* w) {
+  fdds::PublicationMatchedStatus s;
+  w->get_publication_matched_status(s);
+  return s.current_count;
+}
+int reader_matches(fdds::DataReader* r) {
+  fdds::SubscriptionMatchedStatus s;
+  r->get_subscription_matched_status(s);
+  return s.current_count;
+}
+
+// One participant set up exactly as DdsBus::Impl::start() does, with the per-cycle profile on
+// every baseline topic.
 class Node {
  public:
-  explicit Node(const Args& a) : profile_("per_cycle_" + a.profile) {
+  explicit Node(const Args& a) : profile_("per_cycle_" + a.profile), data_sharing_(a.data_sharing) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     const std::string qos = std::string(PURSUIT_QOS_DIR) + "/pursuit_qos.xml";
     if (factory->load_XML_profiles_file(qos) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("cannot load QoS profiles " + qos);
     }
-    participant_ = factory->create_participant(a.domain, fdds::PARTICIPANT_QOS_DEFAULT, nullptr,
-                                               fdds::StatusMask::none());
-    if (!participant_) throw std::runtime_error("Fast DDS refused a participant");
+    fdds::DomainParticipantQos pqos;
+    if (factory->get_participant_qos_from_profile("pursuit_participant", pqos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error(qos + " has no participant profile pursuit_participant");
+    }
+    pqos.name("baseline." + a.role + "." + std::to_string(a.id));
+    pqos.transport().use_builtin_transports = false;
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->maxInitialPeersRange = pursuit::bus::DdsOptions{}.peers_range;
+    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+    if (a.transport != "udp") pqos.transport().user_transports.push_back(shm);
+    if (a.transport != "shm") pqos.transport().user_transports.push_back(udp);
+    participant_ = factory->create_participant(a.domain, pqos, nullptr, fdds::StatusMask::none());
+    if (!participant_) throw std::runtime_error("Fast DDS refused a participant on domain " + std::to_string(a.domain));
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (!publisher_ || !subscriber_) throw std::runtime_error("Fast DDS refused a publisher or subscriber");
     fdds::TypeSupport(new pursuit::wire::ObservationPubSubType()).register_type(participant_);
     fdds::TypeSupport(new pursuit::wire::TeamReportPubSubType()).register_type(participant_);
     fdds::TypeSupport(new pursuit::wire::ActionPubSubType()).register_type(participant_);
@@ -95,25 +183,36 @@ class Node {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
 
   fdds::DataWriter* writer(const std::string& topic, const std::string& type) {
     fdds::DataWriterQos q;
-    publisher_->get_datawriter_qos_from_profile(profile_ + "_writer", q);
-    return publisher_->create_datawriter(get_topic(topic, type), q, nullptr, fdds::StatusMask::none());
+    if (publisher_->get_datawriter_qos_from_profile(profile_ + "_writer", q) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("no QoS profile " + profile_ + "_writer");
+    }
+    if (!data_sharing_) q.data_sharing().off();
+    fdds::DataWriter* w = publisher_->create_datawriter(get_topic(topic, type), q, nullptr, fdds::StatusMask::none());
+    if (!w) throw std::runtime_error("Fast DDS refused a writer on " + topic);
+    return w;
   }
   fdds::DataReader* reader(const std::string& topic, const std::string& type) {
     fdds::DataReaderQos q;
-    subscriber_->get_datareader_qos_from_profile(profile_ + "_reader", q);
+    if (subscriber_->get_datareader_qos_from_profile(profile_ + "_reader", q) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("no QoS profile " + profile_ + "_reader");
+    }
+    if (!data_sharing_) q.data_sharing().off();
     fdds::DataReader* r = subscriber_->create_datareader(get_topic(topic, type), q, nullptr, fdds::StatusMask::none());
+    if (!r) throw std::runtime_error("Fast DDS refused a reader on " + topic);
     r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
     waitset_.attach_condition(r->get_statuscondition());
     readers_.push_back(r);
     return r;
   }
-  /// Waits up to `ms` for data on any reader.
+  /// Waits up to `ms` for data on any reader (samples are then taken by the caller).
   void wait(int ms) {
-    fdds::ConditionSeq active;
-    waitset_.wait(active, eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(ms) * 1000000u));
+    active_.clear();
+    waitset_.wait(active_, eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(ms) * 1000000u));
   }
 
  private:
@@ -121,17 +220,20 @@ class Node {
     auto it = topics_.find(name);
     if (it != topics_.end()) return it->second;
     fdds::Topic* t = participant_->create_topic(name, type, fdds::TOPIC_QOS_DEFAULT);
+    if (!t) throw std::runtime_error("Fast DDS refused topic " + name);
     topics_[name] = t;
     return t;
   }
 
   std::string profile_;
+  bool data_sharing_;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   std::vector<fdds::DataReader*> readers_;
   fdds::WaitSet waitset_;
+  fdds::ConditionSeq active_;
 };
 
 const std::string kObsType = "pursuit::wire::Observation";
@@ -139,16 +241,21 @@ const std::string kReportType = "pursuit::wire::TeamReport";
 const std::string kActionType = "pursuit::wire::Action";
 std::string topic(const char* kind, int id) { return std::string("baseline/") + kind + "/" + std::to_string(id); }
 
-int matched_writers(fdds::DataWriter* w) {
-  fdds::PublicationMatchedStatus s;
-  w->get_publication_matched_status(s);
-  return s.current_count;
+std::string list_of(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) s += (s.empty() ? "" : ",") + std::to_string(id);
+  return s;
 }
 
-// A retry bound: a best-effort sample lost at start-up is sent again after this long.
-constexpr int kResendMs = 100;
+void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
 
-double run_world(const Args& a) {
+struct WorldResult {
+  double cycles_per_s = 0.0;
+  uint64_t resends = 0;           // times the world resent a cycle's observations (a sample lost)
+  std::vector<int> unacked_stop;  // robots whose stop acknowledgement never came
+};
+
+WorldResult run_world(const Args& a) {
   Node node(a);
   std::vector<fdds::DataWriter*> obs;
   std::vector<fdds::DataReader*> actions;
@@ -156,28 +263,46 @@ double run_world(const Args& a) {
     obs.push_back(node.writer(topic("obs", id), kObsType));
     actions.push_back(node.reader(topic("action", id), kActionType));
   }
-  auto all_matched = [&] {
-    for (fdds::DataWriter* w : obs) {
-      if (matched_writers(w) < 1) return false;
-    }
-    return true;
-  };
-  while (!all_matched() && !g_stop) node.wait(5);
   pursuit::wire::Observation o;
   pursuit::wire::Action act;
   fdds::SampleInfo info;
+  Watchdog dog(a.timeout_s);
+
+  // Hand-shake: every robot ready (it checked its own endpoints both ways), ours matched both ways.
+  std::vector<bool> ready(a.robots, false);
+  auto not_ready = [&] {
+    std::vector<int> ids;
+    for (int i = 0; i < a.robots; ++i) {
+      if (!ready[i] || writer_matches(obs[i]) < 1 || reader_matches(actions[i]) < 1) ids.push_back(i + 1);
+    }
+    return ids;
+  };
+  while (!g_stop && !not_ready().empty()) {
+    dog.check([&] { return "world: hand-shake: robots " + list_of(not_ready()) + " not ready (matched both ways) after " + std::to_string(a.timeout_s) + " s"; });
+    node.wait(kPollMs);
+    for (int i = 0; i < a.robots; ++i) {
+      while (actions[i]->take_next_sample(&act, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && act.cycle() == kReady && act.robot_id() == i + 1) ready[i] = true;
+      }
+    }
+  }
+
+  auto send = [&](int i, uint32_t cycle) {
+    o.cycle(cycle);
+    o.robot_id(i + 1);
+    obs[i]->write(&o);
+  };
+  std::vector<bool> got(a.robots, false);
+  uint64_t resends = 0;
   const Clock::time_point start = Clock::now();
   for (int c = 0; c < a.cycles && !g_stop; ++c) {
-    o.cycle(static_cast<uint32_t>(c));
-    for (int id = 1; id <= a.robots; ++id) {
-      o.robot_id(id);
-      obs[id - 1]->write(&o);
-    }
-    std::vector<bool> got(a.robots, false);
+    for (int i = 0; i < a.robots; ++i) send(i, static_cast<uint32_t>(c));
+    std::fill(got.begin(), got.end(), false);
     int missing = a.robots;
     Clock::time_point sent = Clock::now();
+    dog.progress();
     while (missing > 0 && !g_stop) {
-      node.wait(kResendMs);
+      node.wait(kPollMs);
       for (int i = 0; i < a.robots; ++i) {
         while (actions[i]->take_next_sample(&act, &info) == ReturnCode_t::RETCODE_OK) {
           if (info.valid_data && act.cycle() == static_cast<uint32_t>(c) && !got[i]) {
@@ -186,24 +311,51 @@ double run_world(const Args& a) {
           }
         }
       }
-      if (missing > 0 && Clock::now() - sent > std::chrono::milliseconds(kResendMs)) {
-        for (int id = 1; id <= a.robots; ++id) {
-          if (got[id - 1]) continue;
-          o.robot_id(id);
-          obs[id - 1]->write(&o);
+      if (missing == 0) break;
+      dog.check([&] {
+        std::vector<int> ids;
+        for (int i = 0; i < a.robots; ++i) {
+          if (!got[i]) ids.push_back(i + 1);
         }
+        return "world: cycle " + std::to_string(c) + ": no action from robots " + list_of(ids) + " after " + std::to_string(a.timeout_s) + " s";
+      });
+      if (Clock::now() - sent > std::chrono::milliseconds(kResendMs)) {
+        // To every robot: one that acted answers with its report again, for a peer that lost it.
+        for (int i = 0; i < a.robots; ++i) send(i, static_cast<uint32_t>(c));
         sent = Clock::now();
+        resends++;
       }
     }
   }
+  WorldResult res;
   const double secs = std::chrono::duration<double>(Clock::now() - start).count();
-  // Tell the robots to stop: an observation with cycle = cycles.
-  o.cycle(static_cast<uint32_t>(a.cycles));
-  for (int id = 1; id <= a.robots; ++id) {
-    o.robot_id(id);
-    obs[id - 1]->write(&o);
+  res.cycles_per_s = a.cycles / secs;
+  res.resends = resends;
+
+  // Stop, acknowledged; resent while unacknowledged, for at most 2 s (a robot also gives up alone).
+  std::vector<bool> acked(a.robots, false);
+  const Clock::time_point stop_due = Clock::now() + std::chrono::seconds(2);
+  Clock::time_point sent = Clock::now() - std::chrono::hours(1);
+  while (Clock::now() < stop_due) {
+    if (std::all_of(acked.begin(), acked.end(), [](bool b) { return b; })) break;
+    if (Clock::now() - sent > std::chrono::milliseconds(kResendMs)) {
+      for (int i = 0; i < a.robots; ++i) {
+        if (!acked[i]) send(i, kStop);
+      }
+      sent = Clock::now();
+    }
+    node.wait(kPollMs);
+    for (int i = 0; i < a.robots; ++i) {
+      while (actions[i]->take_next_sample(&act, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && act.cycle() == kStop) acked[i] = true;
+      }
+    }
   }
-  return a.cycles / secs;
+  for (int i = 0; i < a.robots; ++i) {
+    if (!acked[i]) res.unacked_stop.push_back(i + 1);
+  }
+  if (g_stop) throw std::runtime_error("world: interrupted");
+  return res;
 }
 
 int run_robot(const Args& a) {
@@ -212,59 +364,134 @@ int run_robot(const Args& a) {
   fdds::DataWriter* report = node.writer(topic("report", a.id), kReportType);
   fdds::DataWriter* action = node.writer(topic("action", a.id), kActionType);
   std::vector<fdds::DataReader*> peers;
+  std::vector<int> peer_ids;
   for (int id = 1; id <= a.robots; ++id) {
-    if (id != a.id) peers.push_back(node.reader(topic("report", id), kReportType));
+    if (id == a.id) continue;
+    peers.push_back(node.reader(topic("report", id), kReportType));
+    peer_ids.push_back(id);
   }
+  const std::string me = "robot " + std::to_string(a.id);
   pursuit::wire::Observation o;
-  pursuit::wire::TeamReport r;
+  pursuit::wire::TeamReport in;   // peers' reports are taken into this one
+  pursuit::wire::TeamReport out;  // ours
   pursuit::wire::Action act;
-  r.robot_id(a.id);
+  out.robot_id(a.id);
   act.robot_id(a.id);
   fdds::SampleInfo info;
-  int64_t current = -1;              // the cycle being answered
+  Watchdog dog(a.timeout_s);
+
+  // Hand-shake: matched both ways on every endpoint, then "ready" (resent until cycle 0 comes).
+  auto unmatched = [&] {
+    std::string s;
+    auto add = [&](const std::string& what) { s += (s.empty() ? "" : ", ") + what; };
+    if (reader_matches(obs) < 1) add("obs reader");
+    if (writer_matches(action) < 1) add("action writer");
+    if (writer_matches(report) < static_cast<int>(peers.size())) {
+      add("report writer (" + std::to_string(writer_matches(report)) + " of " + std::to_string(peers.size()) + " readers)");
+    }
+    for (std::size_t i = 0; i < peers.size(); ++i) {
+      if (reader_matches(peers[i]) < 1) add("report reader of robot " + std::to_string(peer_ids[i]));
+    }
+    return s;
+  };
+  while (!g_stop && !unmatched().empty()) {
+    dog.check([&] { return me + ": hand-shake: unmatched " + unmatched() + " after " + std::to_string(a.timeout_s) + " s"; });
+    sleep_ms(2);  // nothing to read yet: no sample is sent to a robot before it is ready
+  }
+  dog.progress();
+
+  int64_t current = -1;                          // the cycle being answered
   std::vector<int64_t> heard(peers.size(), -1);  // latest report cycle heard from each peer
-  bool acted = true;
-  Clock::time_point reported = Clock::now();
+  bool acted = false;
+  Clock::time_point resent = Clock::now() - std::chrono::hours(1);
   while (!g_stop) {
-    node.wait(kResendMs);
+    if (current < 0 && Clock::now() - resent > std::chrono::milliseconds(kResendMs)) {
+      act.cycle(kReady);
+      action->write(&act);
+      resent = Clock::now();
+    }
+    node.wait(kPollMs);
     while (obs->take_next_sample(&o, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      if (o.cycle() >= static_cast<uint32_t>(a.cycles)) return 0;
+      if (o.cycle() == kStop) {
+        act.cycle(kStop);
+        action->write(&act);
+        // Reliable: let the acknowledgement reach the world before the participant goes.
+        action->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(0, 500000000u));
+        return 0;
+      }
+      dog.progress();
       if (static_cast<int64_t>(o.cycle()) == current) {
-        if (acted) action->write(&act);  // the world resent: our action was lost
+        // The world resent: something of this cycle was lost. Our report may be what a peer waits for.
+        report->write(&out);
+        if (acted) action->write(&act);
         continue;
       }
       current = o.cycle();
       acted = false;
-      r.cycle(o.cycle());
-      report->write(&r);
-      reported = Clock::now();
+      out.cycle(o.cycle());
+      report->write(&out);
+      resent = Clock::now();
     }
     for (std::size_t i = 0; i < peers.size(); ++i) {
-      while (peers[i]->take_next_sample(&r, &info) == ReturnCode_t::RETCODE_OK) {
-        if (info.valid_data) heard[i] = std::max<int64_t>(heard[i], r.cycle());
+      while (peers[i]->take_next_sample(&in, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data && in.cycle() != kReady) heard[i] = std::max<int64_t>(heard[i], in.cycle());
       }
     }
-    r.robot_id(a.id);
-    r.cycle(static_cast<uint32_t>(std::max<int64_t>(current, 0)));
-    if (current < 0 || acted) continue;
-    bool all = true;
-    for (int64_t h : heard) all = all && h >= current;
-    if (all) {
-      act.cycle(static_cast<uint32_t>(current));
-      action->write(&act);
-      acted = true;
-    } else if (Clock::now() - reported > std::chrono::milliseconds(kResendMs)) {
-      report->write(&r);  // a peer may have lost ours
-      reported = Clock::now();
+    if (current >= 0 && !acted) {
+      bool all = true;
+      for (int64_t h : heard) all = all && h >= current;
+      if (all) {
+        act.cycle(static_cast<uint32_t>(current));
+        action->write(&act);
+        acted = true;
+      } else if (Clock::now() - resent > std::chrono::milliseconds(kResendMs)) {
+        report->write(&out);  // a peer may have lost ours
+        resent = Clock::now();
+      }
     }
+    dog.check([&] {
+      if (current < 0) return me + ": no observation of cycle 0 after " + std::to_string(a.timeout_s) + " s (world not started?)";
+      if (acted) return me + ": no observation after cycle " + std::to_string(current) + " for " + std::to_string(a.timeout_s) + " s";
+      std::vector<int> ids;
+      for (std::size_t i = 0; i < peers.size(); ++i) {
+        if (heard[i] < current) ids.push_back(peer_ids[i]);
+      }
+      return me + ": cycle " + std::to_string(current) + ": no report from robots " + list_of(ids) + " after " + std::to_string(a.timeout_s) + " s";
+    });
   }
-  return 0;
+  throw std::runtime_error(me + ": interrupted");
+}
+
+void print_result(const Args& a, const WorldResult& r) {
+  std::printf("{\"cycles_per_s\":%.1f,\"profile\":\"%s\",\"robots\":%d,\"cycles\":%d,\"resends\":%llu,\"transport\":\"%s\",\"data_sharing\":%s}\n",
+              r.cycles_per_s, a.profile.c_str(), a.robots, a.cycles, static_cast<unsigned long long>(r.resends),
+              a.transport.c_str(), a.data_sharing ? "true" : "false");
+  std::fflush(stdout);
+}
+
+// Waits for a child at most until `due`; kills it after that. True if it exited 0.
+bool reap(pid_t pid, int id, Clock::time_point due) {
+  int status = 0;
+  while (true) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (r < 0) return false;
+    if (Clock::now() > due) {
+      std::fprintf(stderr, "pursuit-dds-baseline: robot %d did not exit: killed\n", id);
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return false;
+    }
+    sleep_ms(5);
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::vector<pid_t> children;
   try {
     const Args a = parse(argc, argv);
     struct sigaction sa {};
@@ -273,37 +500,65 @@ int main(int argc, char** argv) {
     sigaction(SIGTERM, &sa, nullptr);
     if (a.role == "robot") return run_robot(a);
     if (a.role == "world") {
-      std::printf("{\"cycles_per_s\":%.1f,\"profile\":\"%s\",\"robots\":%d}\n", run_world(a), a.profile.c_str(), a.robots);
+      const WorldResult r = run_world(a);
+      if (!r.unacked_stop.empty()) throw Timeout("world: no stop acknowledgement from robots " + list_of(r.unacked_stop) + " after 2 s");
+      print_result(a, r);
       return 0;
     }
-    std::vector<pid_t> children;
     for (int id = 1; id <= a.robots; ++id) {
       const pid_t pid = fork();
+      if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0) {
         const std::vector<std::string> args = {argv[0], "--role", "robot", "--id", std::to_string(id),
                                                "--robots", std::to_string(a.robots), "--cycles",
                                                std::to_string(a.cycles), "--domain", std::to_string(a.domain),
-                                               "--profile", a.profile};
+                                               "--profile", a.profile, "--transport", a.transport,
+                                               "--data-sharing", a.data_sharing ? "on" : "off",
+                                               "--timeout", std::to_string(a.timeout_s)};
         std::vector<char*> cargs;
         for (const std::string& s : args) cargs.push_back(const_cast<char*>(s.c_str()));
         cargs.push_back(nullptr);
         execv(argv[0], cargs.data());
         _exit(127);
       }
-      if (pid > 0) children.push_back(pid);
+      children.push_back(pid);
     }
-    const double rate = run_world(a);
-    int failed = 0;
-    for (pid_t pid : children) {
-      if (g_stop) kill(pid, SIGTERM);
-      int status = 0;
-      waitpid(pid, &status, 0);
-      failed += !(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    WorldResult r;
+    std::string world_error;
+    int rc = 0;
+    try {
+      r = run_world(a);
+    } catch (const Timeout& e) {
+      world_error = e.what();
+      rc = 3;
     }
-    std::printf("{\"cycles_per_s\":%.1f,\"profile\":\"%s\",\"robots\":%d}\n", rate, a.profile.c_str(), a.robots);
-    return failed == 0 ? 0 : 1;
+    // A robot whose stop acknowledgement was lost (best effort) still exits 0 by itself.
+    const Clock::time_point due = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(rc ? 1.0 : a.timeout_s));
+    std::vector<int> failed;
+    for (std::size_t i = 0; i < children.size(); ++i) {
+      if (rc) kill(children[i], SIGTERM);
+      if (!reap(children[i], static_cast<int>(i) + 1, due)) failed.push_back(static_cast<int>(i) + 1);
+    }
+    if (rc) {
+      std::fprintf(stderr, "pursuit-dds-baseline: %s\n", world_error.c_str());
+      return rc;
+    }
+    if (!failed.empty()) {
+      std::fprintf(stderr, "pursuit-dds-baseline: robots %s failed (see their lines above)\n", list_of(failed).c_str());
+      return 1;
+    }
+    print_result(a, r);
+    return 0;
+  } catch (const Usage&) {
+    std::fputs(kUsage, stdout);
+    return 0;
+  } catch (const Timeout& e) {
+    std::fprintf(stderr, "pursuit-dds-baseline: %s\n", e.what());
+    for (pid_t pid : children) kill(pid, SIGTERM);
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "pursuit-dds-baseline: %s\n", e.what());
+    for (pid_t pid : children) kill(pid, SIGTERM);
     return 2;
   }
 }
