@@ -145,7 +145,9 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
   const std::string log = (dir / ("baseline-" + profile + "-" + std::to_string(robots) + ".log")).string();
   fs::remove(log, ec);
   ProcessGroup group;
-  group.spawn("baseline", {exe, "--role", "all", "--robots", std::to_string(robots), "--cycles",
+  // Robots are the chasers and the escapee; like Pursuit's escapee, the last one sends no reports.
+  group.spawn("baseline", {exe, "--role", "all", "--robots", std::to_string(robots), "--reporters",
+                           std::to_string(robots - 1), "--cycles",
                            std::to_string(cycles), "--profile", profile, "--domain", std::to_string(random_domain())},
               log);
   if (!group.wait_all(std::chrono::minutes(3))) {

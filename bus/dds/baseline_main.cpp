@@ -64,6 +64,8 @@ const char* kUsage =
     "  --role all|world|robot   all (default) forks the K robots and prints one JSON line\n"
     "  --id N                   robot id, 1..K (role robot)\n"
     "  --robots K               robots, 1..15 (default 3)\n"
+    "  --reporters R            robots 1..R exchange reports, the others only act, as Pursuit's\n"
+    "                           escapee does (default: all K)\n"
     "  --cycles C               lockstep cycles to time (default 2000)\n"
     "  --domain D               DDS domain id, 0..232 (default 0)\n"
     "  --profile P              reliable (default) | best_effort: the per_cycle_P QoS profiles\n"
@@ -76,6 +78,7 @@ struct Args {
   std::string role = "all";
   int id = 0;
   int robots = 3;
+  int reporters = -1;  // -1 = all robots
   int cycles = 2000;
   int domain = 0;
   std::string profile = "reliable";
@@ -96,6 +99,7 @@ Args parse(int argc, char** argv) {
     if (k == "--role") a.role = v;
     else if (k == "--id") a.id = std::stoi(v);
     else if (k == "--robots") a.robots = std::stoi(v);
+    else if (k == "--reporters") a.reporters = std::stoi(v);
     else if (k == "--cycles") a.cycles = std::stoi(v);
     else if (k == "--domain") a.domain = std::stoi(v);
     else if (k == "--profile") a.profile = v;
@@ -110,6 +114,8 @@ Args parse(int argc, char** argv) {
   if (a.profile != "reliable" && a.profile != "best_effort") throw std::invalid_argument("--profile must be reliable or best_effort");
   if (a.transport != "default" && a.transport != "udp" && a.transport != "shm") throw std::invalid_argument("--transport must be default, udp or shm");
   if (a.robots < 1 || a.robots > 15) throw std::invalid_argument("--robots must be in [1, 15]");
+  if (a.reporters < 0) a.reporters = a.robots;
+  if (a.reporters > a.robots) throw std::invalid_argument("--reporters must be in [0, --robots]");
   if (a.role == "robot" && (a.id < 1 || a.id > a.robots)) throw std::invalid_argument("--id must be in [1, --robots]");
   if (a.cycles < 1 || static_cast<uint32_t>(a.cycles) >= kReady) throw std::invalid_argument("--cycles must be >= 1");
   if (a.domain < 0 || a.domain > 232) throw std::invalid_argument("--domain must be in [0, 232]");
@@ -361,11 +367,13 @@ WorldResult run_world(const Args& a) {
 int run_robot(const Args& a) {
   Node node(a);
   fdds::DataReader* obs = node.reader(topic("obs", a.id), kObsType);
-  fdds::DataWriter* report = node.writer(topic("report", a.id), kReportType);
+  // Reporters (Pursuit's chasers) exchange reports; the others (its escapee) only act.
+  const bool reports = a.id <= a.reporters;
+  fdds::DataWriter* report = reports ? node.writer(topic("report", a.id), kReportType) : nullptr;
   fdds::DataWriter* action = node.writer(topic("action", a.id), kActionType);
   std::vector<fdds::DataReader*> peers;
   std::vector<int> peer_ids;
-  for (int id = 1; id <= a.robots; ++id) {
+  for (int id = 1; reports && id <= a.reporters; ++id) {
     if (id == a.id) continue;
     peers.push_back(node.reader(topic("report", id), kReportType));
     peer_ids.push_back(id);
@@ -386,7 +394,7 @@ int run_robot(const Args& a) {
     auto add = [&](const std::string& what) { s += (s.empty() ? "" : ", ") + what; };
     if (reader_matches(obs) < 1) add("obs reader");
     if (writer_matches(action) < 1) add("action writer");
-    if (writer_matches(report) < static_cast<int>(peers.size())) {
+    if (report != nullptr && writer_matches(report) < static_cast<int>(peers.size())) {
       add("report writer (" + std::to_string(writer_matches(report)) + " of " + std::to_string(peers.size()) + " readers)");
     }
     for (std::size_t i = 0; i < peers.size(); ++i) {
@@ -423,14 +431,14 @@ int run_robot(const Args& a) {
       dog.progress();
       if (static_cast<int64_t>(o.cycle()) == current) {
         // The world resent: something of this cycle was lost. Our report may be what a peer waits for.
-        report->write(&out);
+        if (report != nullptr) report->write(&out);
         if (acted) action->write(&act);
         continue;
       }
       current = o.cycle();
       acted = false;
       out.cycle(o.cycle());
-      report->write(&out);
+      if (report != nullptr) report->write(&out);
       resent = Clock::now();
     }
     for (std::size_t i = 0; i < peers.size(); ++i) {
@@ -446,7 +454,7 @@ int run_robot(const Args& a) {
         action->write(&act);
         acted = true;
       } else if (Clock::now() - resent > std::chrono::milliseconds(kResendMs)) {
-        report->write(&out);  // a peer may have lost ours
+        if (report != nullptr) report->write(&out);  // a peer may have lost ours
         resent = Clock::now();
       }
     }
@@ -513,6 +521,7 @@ int main(int argc, char** argv) {
                                                "--robots", std::to_string(a.robots), "--cycles",
                                                std::to_string(a.cycles), "--domain", std::to_string(a.domain),
                                                "--profile", a.profile, "--transport", a.transport,
+                                               "--reporters", std::to_string(a.reporters),
                                                "--data-sharing", a.data_sharing ? "on" : "off",
                                                "--timeout", std::to_string(a.timeout_s)};
         std::vector<char*> cargs;
