@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -67,10 +68,12 @@ class RoundsTail {
         header_ = false;
         continue;
       }
-      // round,phase,captured,...
+      // round,phase,captured,cycles,...
       const auto c1 = line.find(',');
       const auto c2 = line.find(',', c1 + 1);
-      if (c1 == std::string::npos || c2 == std::string::npos) continue;
+      const auto c3 = line.find(',', c2 + 1);
+      if (c1 == std::string::npos || c2 == std::string::npos || c3 == std::string::npos) continue;
+      cycles_ += std::strtoull(line.c_str() + c3 + 1, nullptr, 10);
       if (line.compare(c1 + 1, c2 - c1 - 1, "train") != 0) continue;
       train_++;
       captures_ += line[c2 + 1] == '1' ? 1 : 0;
@@ -78,6 +81,7 @@ class RoundsTail {
   }
   uint64_t train() const { return train_; }
   uint64_t captures() const { return captures_; }
+  uint64_t cycles() const { return cycles_; }
 
  private:
   fs::path path_;
@@ -85,6 +89,7 @@ class RoundsTail {
   bool header_ = true;
   uint64_t train_ = 0;
   uint64_t captures_ = 0;
+  uint64_t cycles_ = 0;
 };
 
 // One line of progress on stderr: rounds done, capture rate so far, cycles per second.
@@ -262,7 +267,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       }
       tail.update();
       const double t = seconds_since(start);
-      progress.show(tail.train(), tail.captures(), 0.0, t);
+      progress.show(tail.train(), tail.captures(), t > 0 ? static_cast<double>(tail.cycles()) / t : 0.0, t);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // progress refresh period
     }
     progress.done();
