@@ -1,0 +1,97 @@
+// Ctrl-C on a distributed `pursuit run` ends the experiment through the world: rounds on disk,
+// summary.json written and marked stopped, every chaser's Q-table saved, every robot's bye
+// received, exit code 130, and no Fast DDS file of the run left in /dev/shm.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "tools/launcher.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(StopTest, InterruptEndsTheRunCleanly) {
+  const fs::path dir = fs::temp_directory_path() / ("pursuit-stop-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto shm_before = pursuit::tools::fastdds_shm_files();
+  std::random_device rd;
+  const std::string domain = std::to_string(1 + rd() % 200);
+  const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
+  const std::string out = (dir / "run").string();
+  const std::string q = (dir / "q").string();
+  const std::string log = (dir / "pursuit.out").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    execl(exe.c_str(), exe.c_str(), "run", "--rounds", "100000", "--seed", "4", "--eval-rounds", "0",
+          "--out", out.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
+          "--no-plot", "--set", "world.max_cycles=50", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait (bounded) until a few rounds are on disk: the experiment is really running.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto rows = [&] {
+    const std::string csv = read(fs::path(out) / "rounds.csv");
+    return std::count(csv.begin(), csv.end(), '\n');
+  };
+  while (rows() < 4 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling the file, not ordering
+  }
+  ASSERT_GE(rows(), 4) << read(log);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_EQ(kill(pid, SIGINT), 0);
+  int status = 0;
+  // Bounded: if the clean stop hangs, kill it and fail.
+  for (;;) {
+    if (waitpid(pid, &status, WNOHANG) == pid) break;
+    if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(30)) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      FAIL() << "pursuit run did not stop within 30 s of SIGINT\n" << read(log);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(status)) << read(log);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << read(log);
+  EXPECT_LT(stop_s, 10.0) << "a stop should not wait for any timeout (every bye must arrive)";
+
+  const nlohmann::json s = nlohmann::json::parse(read(fs::path(out) / "summary.json"));
+  EXPECT_TRUE(s["stopped"].get<bool>());
+  EXPECT_GE(s["rounds"].get<int>(), 3);
+  for (const auto& r : s["robots"]) EXPECT_TRUE(r["said_bye"].get<bool>()) << "robot " << r["id"];
+  for (int id = 1; id <= 3; ++id) {
+    EXPECT_TRUE(fs::exists(fs::path(q) / ("chaser-" + std::to_string(id) + ".qtable"))) << id;
+  }
+  const auto in_use = pursuit::tools::shm_files_in_use();
+  for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
+    EXPECT_TRUE(shm_before.count(f) || in_use.count(f)) << "left in /dev/shm: " << f;
+  }
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+}  // namespace
