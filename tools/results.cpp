@@ -67,8 +67,11 @@ std::pair<double, double> wilson_interval(uint64_t k, uint64_t n) {
 }
 
 std::string rounds_csv_header(int chasers) {
+  // Only what is the same in every mode: samples the world rejects (injected duplicates, stale
+  // delayed samples) arrive at times that depend on the transport, so their count per round is in
+  // summary.json, not here.
   std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,actions_missing,"
-                  "samples_rejected,state_hash";
+                  "state_hash";
   auto robot = [&](int id) {
     const std::string s = std::to_string(id);
     h += ",start_x_" + s + ",start_y_" + s + ",start_heading_" + s;
@@ -80,9 +83,9 @@ std::string rounds_csv_header(int chasers) {
 
 std::string rounds_csv_row(const world::RoundRecord& r) {
   char head[256];
-  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%u,%u,%016llx", r.round,
+  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%u,%016llx", r.round,
                 r.evaluation ? "eval" : "train", r.captured ? 1 : 0, r.cycles, r.captor, r.training_round,
-                r.eval_index, r.stopped ? 1 : 0, r.actions_missing, r.samples_rejected,
+                r.eval_index, r.stopped ? 1 : 0, r.actions_missing,
                 static_cast<unsigned long long>(r.state_hash));
   std::string row = head;
   for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
