@@ -3,7 +3,8 @@ add_library(pursuit_bus STATIC
   messages.cpp
   counters.cpp
   faults.cpp
-  local_bus.cpp)
+  local_bus.cpp
+  receive_faults.cpp)
 target_include_directories(pursuit_bus PUBLIC ${PROJECT_SOURCE_DIR})
 pursuit_strict(pursuit_bus)
 

@@ -51,17 +51,6 @@ struct Tag {
   int32_t key = 0;  // robot id of per-robot topics
 };
 
-bool faulted(Topic topic) {
-  return topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction ||
-         topic == Topic::kState;
-}
-
-// The sender whose link a fault decision is about: the world for what it publishes, else the robot.
-int32_t fault_sender(const Observation&) { return kWorldId; }
-int32_t fault_sender(const WorldState&) { return kWorldId; }
-int32_t fault_sender(const TeamReport& m) { return m.robot_id; }
-int32_t fault_sender(const Action& m) { return m.robot_id; }
-
 int64_t wall_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
@@ -190,7 +179,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.observation_[slot]) {
-          e.receive(Topic::kObservation, m, e.observation_[slot]);
+          e.receive(m, e.observation_[slot]);
         }
       }
       q.observation.pop();
@@ -201,7 +190,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.report_[slot]) {
-          e.receive(Topic::kReport, m, e.report_[slot]);
+          e.receive(m, e.report_[slot]);
         }
       }
       q.report.pop();
@@ -212,7 +201,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.action_[slot]) {
-          e.receive(Topic::kAction, m, e.action_[slot]);
+          e.receive(m, e.action_[slot]);
         }
       }
       q.action.pop();
@@ -223,7 +212,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.state_) {
-          e.receive(Topic::kState, m, e.state_);
+          e.receive(m, e.state_);
         }
       }
       q.state.pop();
@@ -315,7 +304,7 @@ void LocalNetwork::run_for(Nanos duration) {
 
 // ---- LocalBus ----
 
-LocalBus::LocalBus(LocalNetwork& network, int32_t self) : network_(network), self_(self) {}
+LocalBus::LocalBus(LocalNetwork& network, int32_t self) : network_(network), self_(self), faults_(self) {}
 
 void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg); }
 void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg); }
@@ -352,66 +341,36 @@ int LocalBus::matched_readers(Topic topic, int32_t robot_id) const {
   return network_.subscribers(topic, robot_id, this);
 }
 
-void LocalBus::set_faults(const FaultParams& faults) {
-  faults_ = faults;
-  faulty_ = faults_.any();
-  if (faulty_ && !delayed_) delayed_ = std::make_unique<Delayed>();
-}
+void LocalBus::set_faults(const FaultParams& faults) { faults_.set(faults); }
 
 TimerId LocalBus::set_timer(Nanos after, std::function<void()> fire) {
   return network_.add_timer(after, std::move(fire));
 }
 void LocalBus::cancel_timer(TimerId id) { network_.cancel_timer(id); }
 
-void LocalBus::release_delayed(uint32_t round, uint32_t cycle) {
-  if (!delayed_ || (delayed_->observation.size() == 0 && delayed_->report.size() == 0 &&
-                    delayed_->action.size() == 0 && delayed_->state.size() == 0)) {
-    return;
+template <class T>
+void LocalBus::receive(const T& msg, const Handler<T>& handler) {
+  if (faults_.active()) {
+    faults_.receive(msg, counters_, *this);
+  } else {
+    handler(msg);
   }
-  // Due samples go out in topic order; each handler sees them before the sample that released them.
-  delayed_->observation.release_due(round, cycle, [&](const Observation& m, int32_t) {
-    if (observation_[robot_slot(m.robot_id)]) observation_[robot_slot(m.robot_id)](m);
-  });
-  delayed_->report.release_due(round, cycle, [&](const TeamReport& m, int32_t) {
-    if (report_[robot_slot(m.robot_id)]) report_[robot_slot(m.robot_id)](m);
-  });
-  delayed_->action.release_due(round, cycle, [&](const Action& m, int32_t) {
-    if (action_[robot_slot(m.robot_id)]) action_[robot_slot(m.robot_id)](m);
-  });
-  delayed_->state.release_due(round, cycle, [&](const WorldState& m, int32_t) {
-    if (state_) state_(m);
-  });
 }
 
-template <class T>
-void LocalBus::receive(Topic topic, const T& msg, const Handler<T>& handler) {
-  if (!faulty_ || !faulted(topic)) {
-    handler(msg);
-    return;
-  }
-  release_delayed(msg.round, msg.cycle);
-  const int32_t sender = fault_sender(msg);
-  const FaultDecision d = decide_fault(faults_, topic, sender, self_, msg.round, msg.cycle);
-  if (d.drop) {
-    counters_.dropped(topic, sender);
-    if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDropped});
-    return;
-  }
-  if (d.delay_cycles > 0) {
-    if (delay_line(msg).hold(msg, sender, msg.round, msg.cycle, d.delay_cycles)) {
-      counters_.delayed(topic, sender);
-      if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDelayed});
-    } else {
-      counters_.dropped(topic, sender);
-      if (lost_) lost_(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDropped});
-    }
-    return;
-  }
-  handler(msg);
-  if (d.duplicate) {
-    counters_.duplicated(topic, sender);
-    handler(msg);
-  }
+void LocalBus::deliver(const Observation& m) {
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && observation_[slot]) observation_[slot](m);
+}
+void LocalBus::deliver(const TeamReport& m) {
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && report_[slot]) report_[slot](m);
+}
+void LocalBus::deliver(const Action& m) {
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && action_[slot]) action_[slot](m);
+}
+void LocalBus::deliver(const WorldState& m) {
+  if (state_) state_(m);
+}
+void LocalBus::lost(const Lost& l) {
+  if (lost_) lost_(l);
 }
 
 }  // namespace pursuit::bus

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "bus/bus.hpp"
-#include "bus/delay_line.hpp"
+#include "bus/receive_faults.hpp"
 
 namespace pursuit::bus {
 
@@ -73,7 +73,7 @@ class LocalNetwork {
 };
 
 /// One node's endpoint on a LocalNetwork.
-class LocalBus final : public Bus {
+class LocalBus final : public Bus, private FaultSink {
  public:
   LocalBus(LocalNetwork& network, int32_t self);
 
@@ -115,14 +115,18 @@ class LocalBus final : public Bus {
   using PerRobot = std::array<Handler<T>, kMaxRobots + 1>;
 
   template <class T>
-  void receive(Topic topic, const T& msg, const Handler<T>& handler);
-  void release_delayed(uint32_t round, uint32_t cycle);
+  void receive(const T& msg, const Handler<T>& handler);
+  // FaultSink: what survives fault injection goes to this endpoint's handlers.
+  void deliver(const Observation& msg) override;
+  void deliver(const TeamReport& msg) override;
+  void deliver(const Action& msg) override;
+  void deliver(const WorldState& msg) override;
+  void lost(const Lost& lost) override;
 
   LocalNetwork& network_;
   int32_t self_;
   Counters counters_;
-  FaultParams faults_;
-  bool faulty_ = false;
+  ReceiveFaults faults_;
   Handler<Lost> lost_;
 
   Handler<Experiment> experiment_;
@@ -135,18 +139,6 @@ class LocalBus final : public Bus {
   Handler<Control> control_;
   Handler<HumanInput> human_;
 
-  // Delayed samples per faulted topic; allocated only when faults are set.
-  struct Delayed {
-    DelayLine<Observation, 16> observation;
-    DelayLine<TeamReport> report;
-    DelayLine<Action> action;
-    DelayLine<WorldState, 16> state;
-  };
-  std::unique_ptr<Delayed> delayed_;
-  DelayLine<Observation, 16>& delay_line(const Observation&) { return delayed_->observation; }
-  DelayLine<TeamReport>& delay_line(const TeamReport&) { return delayed_->report; }
-  DelayLine<Action>& delay_line(const Action&) { return delayed_->action; }
-  DelayLine<WorldState, 16>& delay_line(const WorldState&) { return delayed_->state; }
 };
 
 /// Slot of a robot id in per-robot tables: escapee 0, world 1, chasers 2..; -1 if out of range.

@@ -4,7 +4,6 @@
 add_library(pursuit_bus_dds STATIC
   dds_options.cpp
   convert.cpp
-  receive_faults.cpp
   dds_bus.cpp)
 target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus pursuit_idl PRIVATE fastrtps fastcdr spdlog::spdlog)

@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "bus/dds/convert.hpp"
-#include "bus/dds/receive_faults.hpp"
+#include "bus/receive_faults.hpp"
 #include "pursuitPubSubTypes.h"
 
 namespace pursuit::bus {

@@ -1,6 +1,6 @@
 // Receiver-side faults without DDS: drop, delay and duplicate do what decide_fault() says, and
 // delayed samples come out just before the first later sample at or past their release cycle.
-#include "bus/dds/receive_faults.hpp"
+#include "bus/receive_faults.hpp"
 
 #include <gtest/gtest.h>
 

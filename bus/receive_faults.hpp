@@ -1,5 +1,5 @@
 #pragma once
-// Receiver-side fault injection for DdsBus, with LocalBus's semantics (bus/local_bus.cpp): a
+// Receiver-side fault injection, the one implementation both LocalBus and DdsBus use: a
 // received observation, report, action or world state first releases the delayed samples now due,
 // then is dropped, delayed or duplicated as decide_fault() says for (topic, sender -> self, round,
 // cycle). Losses are told to the receiver at once (Bus::on_lost). No DDS here: tests drive it.

@@ -1,4 +1,4 @@
-#include "bus/dds/receive_faults.hpp"
+#include "bus/receive_faults.hpp"
 
 namespace pursuit::bus {
 
