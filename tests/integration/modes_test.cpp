@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -38,8 +39,7 @@ class ModesTest : public ::testing::Test {
   }
   // Runs `pursuit run` with `args` in `mode` into dir_/mode; returns its exit code.
   int run(const std::string& mode, const std::string& args) {
-    std::random_device rd;
-    const int domain = 1 + static_cast<int>(rd() % 200);
+    const int domain = domain_;
     const fs::path out = dir_ / mode;
     const std::string cmd = std::string(PURSUIT_BIN_DIR) + "/pursuit run --mode " + mode + " --out " +
                             out.string() + " --qtable-dir " + (out / "q").string() + " --domain " +
@@ -52,7 +52,9 @@ class ModesTest : public ::testing::Test {
     return nlohmann::json::parse(read(dir_ / mode / "summary.json"));
   }
   void expect_same_rounds(const std::string& args) {
-    const auto shm_before = pursuit::tools::fastdds_shm_files();
+    std::random_device rd;
+    domain_ = 1 + static_cast<int>(rd() % 200);
+    const auto shm_before = pursuit::testing::domain_shm_files(domain_);
     ASSERT_EQ(run("inprocess", args), 0) << read(dir_ / "inprocess.out");
     ASSERT_EQ(run("distributed", args), 0) << read(dir_ / "distributed.out");
     const std::string a = read(dir_ / "inprocess" / "rounds.csv");
@@ -61,13 +63,13 @@ class ModesTest : public ::testing::Test {
     EXPECT_EQ(a, b) << "rounds.csv differs between the modes (see " << dir_ << ")";
     EXPECT_EQ(read(dir_ / "inprocess" / "q" / "chaser-1.qtable"), read(dir_ / "distributed" / "q" / "chaser-1.qtable"))
         << "the learned Q-tables differ";
-    // Only what other processes still hold may remain; nothing of this run's.
-    const auto in_use = pursuit::tools::shm_files_in_use();
-    for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
-      EXPECT_TRUE(shm_before.count(f) || in_use.count(f)) << "left in /dev/shm: " << f;
+    // Nothing of this run's domain may remain (other tests may be running beside this one).
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+      EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
     }
   }
   fs::path dir_;
+  int domain_ = 0;
 };
 
 TEST_F(ModesTest, DistributedEqualsInProcess) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -34,9 +35,10 @@ TEST(StopTest, InterruptEndsTheRunCleanly) {
   const fs::path dir = fs::temp_directory_path() / ("pursuit-stop-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const auto shm_before = pursuit::tools::fastdds_shm_files();
   std::random_device rd;
-  const std::string domain = std::to_string(1 + rd() % 200);
+  const int domain_id = static_cast<int>(1 + rd() % 200);
+  const std::string domain = std::to_string(domain_id);
+  const auto shm_before = pursuit::testing::domain_shm_files(domain_id);
   const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
   const std::string out = (dir / "run").string();
   const std::string q = (dir / "q").string();
@@ -87,9 +89,9 @@ TEST(StopTest, InterruptEndsTheRunCleanly) {
   for (int id = 1; id <= 3; ++id) {
     EXPECT_TRUE(fs::exists(fs::path(q) / ("chaser-" + std::to_string(id) + ".qtable"))) << id;
   }
-  const auto in_use = pursuit::tools::shm_files_in_use();
-  for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
-    EXPECT_TRUE(shm_before.count(f) || in_use.count(f)) << "left in /dev/shm: " << f;
+  // Only this run's domain: other tests may be running beside this one.
+  for (const std::string& f : pursuit::testing::domain_shm_files(domain_id)) {
+    EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
   }
   if (!HasFailure()) fs::remove_all(dir);
 }

@@ -16,6 +16,8 @@
 #include <string>
 #include <thread>
 
+#include "tests/support/shm_files.hpp"
+
 namespace {
 namespace fs = std::filesystem;
 
@@ -60,6 +62,8 @@ class TwoHostsTest : public ::testing::Test {
     if (!made_) return;
     sh("ip netns pids " + a_ + " 2>/dev/null | xargs -r kill -9; ip netns pids " + b_ +
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
+    // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
@@ -92,13 +96,14 @@ class TwoHostsTest : public ::testing::Test {
 
   std::string common() const {
     return "--set run.rounds=4 --set run.eval_rounds=0 --set world.max_cycles=80 --set run.seed=21 "
-           "--set run.fresh=true --set bus.domain=" + std::to_string(getpid() % 150 + 50) +
+           "--set run.fresh=true --set bus.domain=" + std::to_string(domain_) +
            " --set run.qtable_dir=\\\"" + (dir_ / "q").string() + "\\\"";
   }
 
   std::string tag_, a_, b_, ip_a_, ip_b_, va_, vb_;
   fs::path dir_;
   bool made_ = false;
+  int domain_ = static_cast<int>(getpid() % 150 + 50);
 };
 
 TEST_F(TwoHostsTest, MulticastDiscoveryAcrossHostsEqualsInProcess) {
