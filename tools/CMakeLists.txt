@@ -8,7 +8,7 @@ pursuit_strict(pursuit_config)
 
 add_library(pursuit_app STATIC app.cpp launcher.cpp)
 target_include_directories(pursuit_app PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog)
+target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog CLI11::CLI11)
 pursuit_strict(pursuit_app)
 
 add_executable(pursuit-escapee pursuit_escapee.cpp)

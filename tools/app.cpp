@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <unistd.h>
 #include <vector>
@@ -66,6 +67,36 @@ std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t 
                       ": config text does not hash to its id (corrupted or another build)");
   }
   return j;
+}
+
+void JoinFlags::add(CLI::App& app, bool domain_required) {
+  auto* d = app.add_option("--domain", domain, "DDS domain id (default: bus.domain of --config)");
+  if (domain_required) d->required();
+  app.add_option("--experiment", experiment, "experiment id to join (0 = the first one seen)");
+  app.add_option("--config", config_path, "experiment file, for the [bus] section before joining");
+  app.add_option("--set", sets, "KEY=VALUE override of the [bus] section before joining");
+}
+
+bus::DdsOptions JoinFlags::options(int32_t self) const {
+  bus::DdsOptions o = load_config(config_path, sets).bus;
+  if (domain >= 0) o.domain = domain;
+  o.self_id = self;
+  return o;
+}
+
+std::optional<Joined> join_or_fail(bus::DdsBus& bus, const JoinFlags& flags, int* exit_code) {
+  auto joined = join_experiment(bus, parse_experiment_id(flags.experiment), flags.join_timeout_ms);
+  if (joined) {
+    spdlog::info("joined experiment {}", format_experiment_id(joined->id));
+    return joined;
+  }
+  if (stop_signalled()) {
+    *exit_code = 130;
+  } else {
+    spdlog::error("no experiment seen on domain {} within {} ms", bus.options().domain, flags.join_timeout_ms);
+    *exit_code = EXIT_FAILURE;
+  }
+  return std::nullopt;
 }
 
 uint64_t parse_experiment_id(const std::string& text) {

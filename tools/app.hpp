@@ -2,6 +2,8 @@
 // What every executable of tools/ shares: logging set-up, SIGINT/SIGTERM -> DdsBus::request_stop,
 // and joining an experiment from its pursuit/experiment sample.
 
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -30,6 +32,24 @@ struct Joined {
 /// Waits (spinning `bus`) for the pursuit/experiment sample with id `want` (0 = the first seen),
 /// at most `timeout_ms`. Returns nothing on timeout or stop; throws ConfigError on a bad text.
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms);
+
+/// The flags every process that joins a running experiment shares (robots, ctl, human, view).
+struct JoinFlags {
+  int32_t domain = -1;  // -1: bus.domain of --config
+  std::string experiment = "0";
+  std::string config_path;
+  std::vector<std::string> sets;
+  uint32_t join_timeout_ms = 60000;
+
+  /// Registers --domain (required if `domain_required`), --experiment, --config, --set.
+  void add(CLI::App& app, bool domain_required);
+  /// The DdsBus options for participant `self`: [bus] of --config and --set, then --domain.
+  bus::DdsOptions options(int32_t self) const;
+};
+
+/// Joins the experiment named by `flags` on `bus`; on failure logs why and sets `*exit_code`
+/// (130 if a signal interrupted the wait, else EXIT_FAILURE).
+std::optional<Joined> join_or_fail(bus::DdsBus& bus, const JoinFlags& flags, int* exit_code);
 
 /// Parses an experiment id given on the command line (decimal or 0x hex); throws ConfigError.
 uint64_t parse_experiment_id(const std::string& text);

@@ -27,25 +27,9 @@ constexpr int32_t kCtlId = bus::kFirstToolId;
 constexpr int32_t kHumanId = bus::kFirstToolId + 1;
 constexpr int32_t kViewId = bus::kFirstToolId + 2;
 
-// Flags every DDS tool shares: where the experiment is.
-struct Where {
-  int32_t domain = 0;
-  std::string experiment = "0";
-  std::string config_path;
-  std::vector<std::string> sets;
-
-  void add(CLI::App& sub) {
-    sub.add_option("--domain", domain, "DDS domain id of the running experiment")->required();
-    sub.add_option("--experiment", experiment, "experiment id (0 = whichever runs on the domain)");
-    sub.add_option("--config", config_path, "experiment file for the [bus] section (transport, discovery)");
-    sub.add_option("--set", sets, "KEY=VALUE override of the [bus] section");
-  }
-  bus::DdsOptions options(int32_t self) const {
-    bus::DdsOptions o = load_config(config_path, sets).bus;
-    o.domain = domain;
-    o.self_id = self;
-    return o;
-  }
+// Every DDS tool finds the experiment as the robots do, but must be told the domain.
+struct Where : JoinFlags {
+  void add(CLI::App& sub) { JoinFlags::add(sub, true); }
 };
 
 // Spins until `done()` or `ms` passed; returns done().

@@ -14,44 +14,29 @@ int main(int argc, char** argv) {
   using namespace pursuit;
   CLI::App app{"pursuit-chaser: one chaser robot (id 1..n) over Fast DDS"};
   int32_t id = 0;
-  int32_t domain = -1;
-  std::string experiment = "0";
-  std::string config_path;
-  std::vector<std::string> sets;
+  tools::JoinFlags join;
   std::string qtable_dir;
   bool fresh = false;
-  uint32_t join_timeout_ms = 60000;
   std::string log_file;
   app.add_option("--id", id, "chaser id, 1..n")->required()->check(CLI::Range(1, bus::kMaxChasers));
-  app.add_option("--domain", domain, "DDS domain id (default: bus.domain of --config)");
-  app.add_option("--experiment", experiment, "experiment id to join (0 = the first one seen)");
-  app.add_option("--config", config_path, "experiment file, for the [bus] section before joining");
-  app.add_option("--set", sets, "KEY=VALUE override of the [bus] section before joining");
+  join.add(app, false);
   app.add_option("--qtable-dir", qtable_dir, "folder of this chaser's Q-table file (default: run.qtable_dir)");
   app.add_flag("--fresh", fresh, "start a new Q-table; an old file is kept as a backup");
-  app.add_option("--join-timeout-ms", join_timeout_ms, "give up if no experiment is seen by then");
+  app.add_option("--join-timeout-ms", join.join_timeout_ms, "give up if no experiment is seen by then");
   app.add_option("--log", log_file, "also log to this file");
   CLI11_PARSE(app, argc, argv);
   tools::setup_logging("chaser." + std::to_string(id), log_file);
   try {
-    tools::ExperimentConfig local = tools::load_config(config_path, sets);
-    bus::DdsOptions options = local.bus;
-    if (domain >= 0) options.domain = domain;
-    options.self_id = id;
-    bus::DdsBus dds(options);
+    bus::DdsBus dds(join.options(id));
     tools::stop_on_signals(&dds);
-    const auto joined = tools::join_experiment(dds, tools::parse_experiment_id(experiment), join_timeout_ms);
-    if (!joined) {
-      if (tools::stop_signalled()) return 130;
-      spdlog::error("no experiment seen on domain {} within {} ms", options.domain, join_timeout_ms);
-      return EXIT_FAILURE;
-    }
+    int rc = EXIT_SUCCESS;
+    const auto joined = tools::join_or_fail(dds, join, &rc);
+    if (!joined) return rc;
     const tools::ExperimentConfig& config = joined->config;
     if (id > config.world.chasers) {
       spdlog::error("--id {}: the experiment has chasers 1..{}", id, config.world.chasers);
       return EXIT_FAILURE;
     }
-    spdlog::info("joined experiment {}", tools::format_experiment_id(joined->id));
     dds.set_faults(config.faults);
     const std::string dir = qtable_dir.empty() ? config.launch.qtable_dir : qtable_dir;
     agents::ChaserNode node(dds, id, config.chaser, config.world.chasers, joined->id, config.run.seed,
