@@ -252,7 +252,7 @@ void ChaserNode::on_observation(const bus::Observation& obs) {
   }
   if (!round_open_ || obs.round != round_) {
     if (round_open_) finish_round(nullptr, false, 0);  // its end never reached us: no bootstrap
-    begin_round(obs.round, obs.evaluation);
+    begin_round(obs);
   }
   enter_cycle(obs);
   waiting_ = true;
@@ -404,11 +404,11 @@ void ChaserNode::on_deadline() {
   try_pass_barrier(true);
 }
 
-void ChaserNode::begin_round(uint32_t round, bool evaluation) {
-  round_ = round;
+void ChaserNode::begin_round(const bus::Observation& obs) {
+  round_ = obs.round;
   round_open_ = true;
-  evaluation_ = evaluation;
-  learner_.begin_round(round, evaluation);
+  evaluation_ = obs.evaluation;
+  learner_.begin_round(bus::stream_round(obs), obs.evaluation);
   macro_.cancel();
   estimate_.reset();
   formation_.reset();

@@ -113,7 +113,7 @@ class ChaserNode {
   void on_deadline();
   void decide();
   void finish_round(const bus::Observation* obs, bool captured, int32_t captor);
-  void begin_round(uint32_t round, bool evaluation);
+  void begin_round(const bus::Observation& obs);
   void publish_action(const bus::Observation& obs, bus::Move move);
   void publish_status(bus::StatusKind kind);
   void say_bye();

@@ -154,7 +154,8 @@ bool EscapeeNode::accept(const bus::Observation& obs) {
   return true;
 }
 
-EscapeeStrategy& EscapeeNode::strategy_for(bus::EscapeeStrategy kind, uint32_t round) {
+EscapeeStrategy& EscapeeNode::strategy_for(bus::EscapeeStrategy kind, const bus::Observation& obs) {
+  const uint32_t round = obs.round;
   EscapeeStrategy* chosen = &back_;
   if (kind == bus::EscapeeStrategy::kRandom) chosen = &random_;
   if (kind == bus::EscapeeStrategy::kHuman) chosen = &human_;
@@ -162,7 +163,7 @@ EscapeeStrategy& EscapeeNode::strategy_for(bus::EscapeeStrategy kind, uint32_t r
   // draws from the same round stream it would have drawn from had it run from the start.
   const auto slot = static_cast<std::size_t>(kind);
   if (reset_for_round_[slot] != round) {
-    chosen->reset_round(round);
+    chosen->reset_round(bus::stream_round(obs));
     reset_for_round_[slot] = round;
   }
   if (kind != strategy_) {
@@ -186,7 +187,7 @@ void EscapeeNode::on_observation(const bus::Observation& obs) {
     rounds_done_++;
   } else {
     const auto kind = static_cast<bus::EscapeeStrategy>(obs.escapee_strategy);
-    action = strategy_for(kind, obs.round).decide(obs);
+    action = strategy_for(kind, obs).decide(obs);
     if (kind != bus::EscapeeStrategy::kHuman) human_.skip_cycle();
   }
   action.experiment_id = experiment_id_;

@@ -54,7 +54,7 @@ class EscapeeNode {
   void on_human(const bus::HumanInput& input);
   /// Rejects (and counts) an observation that is invalid, stale or a duplicate.
   bool accept(const bus::Observation& obs);
-  EscapeeStrategy& strategy_for(bus::EscapeeStrategy kind, uint32_t round);
+  EscapeeStrategy& strategy_for(bus::EscapeeStrategy kind, const bus::Observation& obs);
   void say_bye();
 
   bus::Bus& bus_;

@@ -41,8 +41,8 @@ RandomWalk::RandomWalk(const EscapeeParams& params, uint64_t seed)
       seed_(seed),
       rng_(bus::Rng::split(seed, bus::Stream::kEscapeeRandom, {0})) {}
 
-void RandomWalk::reset_round(uint32_t round) {
-  rng_ = bus::Rng::split(seed_, bus::Stream::kEscapeeRandom, {round});
+void RandomWalk::reset_round(uint64_t stream_round) {
+  rng_ = bus::Rng::split(seed_, bus::Stream::kEscapeeRandom, {stream_round});
 }
 
 bus::Action RandomWalk::step(const bus::Observation& obs) {
@@ -60,7 +60,7 @@ bus::Action RandomWalk::step(const bus::Observation& obs) {
 BackAI::BackAI(const EscapeeParams& params, uint64_t seed)
     : back_jitter_(params.back_jitter), wall_margin_(params.wall_margin), walk_(params, seed) {}
 
-void BackAI::reset_round(uint32_t round) { walk_.reset_round(round); }
+void BackAI::reset_round(uint64_t stream_round) { walk_.reset_round(stream_round); }
 
 bus::Action BackAI::decide(const bus::Observation& obs) {
   const bus::Percept* chaser = nearest_chaser(obs);
@@ -100,7 +100,7 @@ bus::Action BackAI::decide(const bus::Observation& obs) {
 
 RandomAI::RandomAI(const EscapeeParams& params, uint64_t seed) : walk_(params, seed) {}
 
-void RandomAI::reset_round(uint32_t round) { walk_.reset_round(round); }
+void RandomAI::reset_round(uint64_t stream_round) { walk_.reset_round(stream_round); }
 
 bus::Action RandomAI::decide(const bus::Observation& obs) { return walk_.step(obs); }
 
@@ -159,7 +159,7 @@ bus::Action HumanControl::decide(const bus::Observation& /*obs*/) {
   return keys_to_action(keys_, turn_);
 }
 
-void HumanControl::reset_round(uint32_t /*round*/) {
+void HumanControl::reset_round(uint64_t /*stream_round*/) {
   // Keys held by a person carry over into the next round; only their age stops them.
 }
 

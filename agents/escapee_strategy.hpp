@@ -1,8 +1,9 @@
 #pragma once
 // The escapee's strategies, the paper's RunnerAIBase and its subclasses BackAI, RandomAI and
 // HumanControl (Section V). Pure: no DDS, no clock; randomness from Rng::split(seed,
-// Stream::kEscapeeRandom, {round}), so a round's motion depends only on the seed, the round and
-// what the escapee observed.
+// Stream::kEscapeeRandom, {stream round}), so a round's motion depends only on the seed, the round
+// (bus::stream_round: the training round, or checkpoint and index in evaluation) and what the
+// escapee observed.
 
 #include <cstdint>
 #include <memory>
@@ -21,8 +22,9 @@ class EscapeeStrategy {
   /// The move for the observation's cycle; the returned Action has move and turn set, the caller
   /// fills in experiment id, round, cycle and robot id.
   virtual bus::Action decide(const bus::Observation& obs) = 0;
-  /// Starts round `round`: reseeds the random stream so the round is reproducible on its own.
-  virtual void reset_round(uint32_t round) = 0;
+  /// Starts a round: reseeds the random stream from bus::stream_round of its observations, so the
+  /// round is reproducible on its own and evaluation rounds never shift training's streams.
+  virtual void reset_round(uint64_t stream_round) = 0;
   /// Which wire strategy this is.
   virtual bus::EscapeeStrategy kind() const = 0;
 };
@@ -34,8 +36,8 @@ class RandomWalk {
  public:
   /// A walk with the escapee's parameters and experiment seed; call reset_round before use.
   RandomWalk(const EscapeeParams& params, uint64_t seed);
-  /// Reseeds from (seed, kEscapeeRandom, {round}).
-  void reset_round(uint32_t round);
+  /// Reseeds from (seed, kEscapeeRandom, {stream_round}).
+  void reset_round(uint64_t stream_round);
   /// One kSteer action (only move and turn set).
   bus::Action step(const bus::Observation& obs);
   /// The round's stream, for strategies that draw more from it (BackAI's jitter).
@@ -58,7 +60,7 @@ class BackAI final : public EscapeeStrategy {
   /// The move for this observation (see EscapeeStrategy::decide).
   bus::Action decide(const bus::Observation& obs) override;
   /// Reseeds the round's random stream.
-  void reset_round(uint32_t round) override;
+  void reset_round(uint64_t stream_round) override;
   /// bus::EscapeeStrategy::kBack.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kBack; }
 
@@ -76,7 +78,7 @@ class RandomAI final : public EscapeeStrategy {
   /// The move for this observation (see EscapeeStrategy::decide).
   bus::Action decide(const bus::Observation& obs) override;
   /// Reseeds the round's random stream.
-  void reset_round(uint32_t round) override;
+  void reset_round(uint64_t stream_round) override;
   /// bus::EscapeeStrategy::kRandom.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kRandom; }
 
@@ -98,7 +100,7 @@ class HumanControl final : public EscapeeStrategy {
   /// The move the held keys ask for, or kStop without fresh input.
   bus::Action decide(const bus::Observation& obs) override;
   /// Nothing: held keys carry over into the next round.
-  void reset_round(uint32_t round) override;
+  void reset_round(uint64_t stream_round) override;
   /// bus::EscapeeStrategy::kHuman.
   bus::EscapeeStrategy kind() const override { return bus::EscapeeStrategy::kHuman; }
   /// A cycle that another strategy decided: ages the held input as a decision would, so that a

@@ -27,8 +27,8 @@ double Learner::epsilon_at(const ChaserParams& p, uint32_t rounds_trained) {
   return p.epsilon_start + (p.epsilon_end - p.epsilon_start) * f;
 }
 
-void Learner::begin_round(uint32_t round, bool evaluation) {
-  rng_ = bus::Rng::split(seed_, bus::Stream::kExploration, {robot_key(robot_id_), round});
+void Learner::begin_round(uint64_t stream_round, bool evaluation) {
+  rng_ = bus::Rng::split(seed_, bus::Stream::kExploration, {robot_key(robot_id_), stream_round});
   evaluation_ = evaluation;
   temperature_ = temperature_at(params_, table_->rounds_trained());
   epsilon_ = epsilon_at(params_, table_->rounds_trained());

@@ -19,10 +19,11 @@ class Learner {
   /// Learns into `*table` (kept by the caller; must outlive the learner).
   Learner(QTable* table, const ChaserParams& params, int32_t robot_id, uint64_t seed);
 
-  /// Starts a round: exploration from Rng::split(seed, kExploration, {robot_id, round}), the
-  /// schedule at the table's rounds trained, any pending decision dropped. Evaluation rounds are
-  /// greedy and never update.
-  void begin_round(uint32_t round, bool evaluation);
+  /// Starts a round: exploration from Rng::split(seed, kExploration, {robot_id, stream_round})
+  /// (bus::stream_round of the round's observations, so evaluation never shifts training's
+  /// streams), the schedule at the table's rounds trained, any pending decision dropped.
+  /// Evaluation rounds are greedy and never update.
+  void begin_round(uint64_t stream_round, bool evaluation);
   /// Picks an action of `state` among the set bits of `mask` and makes it the pending decision.
   uint32_t decide(uint32_t state, uint32_t mask);
   /// Adds one cycle's reward to the pending decision (R += gamma^k r; k += 1).

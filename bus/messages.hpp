@@ -129,7 +129,19 @@ struct Observation {
   int32_t captor = 0;        // with captured: the chaser that seized the escapee
   bool evaluation = false;   // an evaluation round: frozen greedy policy, no learning
   uint8_t escapee_strategy = 0;  // EscapeeStrategy in force (the world applies control switches)
+  // Which round this is for the robots' random streams: the training round (1-based), or in an
+  // evaluation round the checkpoint it evaluates (training rounds done) and its 1-based index.
+  // The wire `round` counts training and evaluation rounds together, so a stream keyed by it would
+  // shift whenever evaluation is added or resized; these keep training's streams untouched.
+  uint32_t training_round = 0;
+  uint32_t eval_index = 0;  // 0 in training rounds
 };
+
+/// The key a robot splits its per-round random streams by: (training round, 0) in training,
+/// (checkpoint, 1-based evaluation index) in evaluation. Independent of the wire round number.
+inline uint64_t stream_round(const Observation& obs) {
+  return (static_cast<uint64_t>(obs.training_round) << 32) | obs.eval_index;
+}
 
 /// pursuit/report/<id>: the paper's ON_MESSAGE, chaser -> its teammates.
 struct TeamReport {

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <type_traits>
@@ -82,10 +83,16 @@ std::string format_bound(T v) {
 
 // ---------- reading ----------
 
+// The `--set` assignments applied, by dotted key: a value from one of them is read for its key's
+// type (a string key takes the text as written), and an error about it names the assignment.
+using Overrides = std::map<std::string, std::string>;
+
 class Reader {
  public:
-  Reader(const toml::table* section, std::string name, std::string origin)
-      : section_(section), name_(std::move(name)), origin_(std::move(origin)) {}
+  Reader(const toml::table* section, std::string name, std::string origin,
+         const Overrides* overrides = nullptr)
+      : section_(section), name_(std::move(name)), origin_(std::move(origin)),
+        overrides_(overrides) {}
 
   template <class T>
   void operator()(const char* key, T& value, const char* /*help*/) {
@@ -106,16 +113,29 @@ class Reader {
   const std::set<std::string>& seen() const { return seen_; }
 
  private:
+  // Where the value being read came from: "--set KEY=VALUE", "file:line", or the origin.
+  std::string where() const {
+    if (overriding_) return "--set " + *overriding_;
+    if (line_ > 0) return origin_ + ":" + std::to_string(line_);
+    return origin_;
+  }
   [[noreturn]] void fail(const std::string& what) const {
-    throw ConfigError(origin_ + ": " + name_ + "." + what);
+    throw ConfigError(where() + ": " + name_ + "." + what);
   }
 
   template <class T>
   bool read(const char* key, T& value) {
     seen_.insert(key);
+    overriding_ = nullptr;
+    line_ = 0;
     if (!section_) return false;
     const toml::node* node = section_->get(key);
     if (!node) return false;
+    if (overrides_) {
+      const auto it = overrides_->find(name_ + "." + key);
+      if (it != overrides_->end()) overriding_ = &it->second;
+    }
+    if (!overriding_) line_ = static_cast<int>(node->source().begin.line);
     if constexpr (std::is_same_v<T, bool>) {
       const auto* b = node->as_boolean();
       if (!b) fail(std::string(key) + ": expected true or false");
@@ -140,8 +160,14 @@ class Reader {
       value = static_cast<T>(raw);
     } else if constexpr (std::is_same_v<T, std::string>) {
       const auto* s = node->as_string();
-      if (!s) fail(std::string(key) + ": expected a string");
-      value = s->get();
+      if (s) {
+        value = s->get();
+      } else if (overriding_) {
+        // `--set run.checkpoints=100` parses as an integer; a string key takes it as written.
+        value = overriding_->substr(overriding_->find('=') + 1);
+      } else {
+        fail(std::string(key) + ": expected a string");
+      }
     } else {
       const auto* arr = node->as_array();
       if (!arr) fail(std::string(key) + ": expected an array of {x, y, width, height}");
@@ -174,6 +200,9 @@ class Reader {
   const toml::table* section_;
   std::string name_;
   std::string origin_;
+  const Overrides* overrides_ = nullptr;
+  const std::string* overriding_ = nullptr;  // the assignment the value being read came from
+  int line_ = 0;                             // else its line in the file (0 if unknown)
   std::set<std::string> seen_;
 };
 
@@ -293,11 +322,11 @@ bool parse_link_key(const std::string& key, bus::LinkFault* out) {
 
 template <class P>
 void read_section(const toml::table& root, const char* name, P& params, const std::string& origin,
-                  std::set<std::string>* seen) {
+                  std::set<std::string>* seen, const Overrides& overrides) {
   const toml::node* node = root.get(name);
   const toml::table* section = node ? node->as_table() : nullptr;
   if (node && !section) throw ConfigError(origin + ": [" + name + "] must be a table");
-  Reader reader(section, name, origin);
+  Reader reader(section, name, origin, &overrides);
   params.visit(reader);
   seen->insert(reader.seen().begin(), reader.seen().end());
 }
@@ -313,14 +342,15 @@ void check_unknown(const toml::table* section, const std::string& name, const st
   }
 }
 
-void read_faults(const toml::table& root, bus::FaultParams& faults, const std::string& origin) {
+void read_faults(const toml::table& root, bus::FaultParams& faults, const std::string& origin,
+                 const Overrides& overrides) {
   const toml::node* node = root.get("faults");
   if (!node) return;
   const toml::table* section = node->as_table();
   if (!section) throw ConfigError(origin + ": [faults] must be a table");
   std::set<std::string> seen;
   FaultSeed seed{faults.seed};
-  Reader seed_reader(section, "faults", origin);
+  Reader seed_reader(section, "faults", origin, &overrides);
   seed.visit(seed_reader);
   seen = seed_reader.seen();
   std::set<std::string> subtables{"links"};
@@ -330,7 +360,7 @@ void read_faults(const toml::table& root, bus::FaultParams& faults, const std::s
     if (!sub) continue;
     if (!sub->as_table()) throw ConfigError(origin + ": faults." + k.name + " must be a table");
     RuleParams rule{faults.*(k.rule)};
-    Reader r(sub->as_table(), std::string("faults.") + k.name, origin);
+    Reader r(sub->as_table(), std::string("faults.") + k.name, origin, &overrides);
     rule.visit(r);
     check_unknown(sub->as_table(), std::string("faults.") + k.name, r.seen(), origin);
   }
@@ -354,7 +384,7 @@ void read_faults(const toml::table& root, bus::FaultParams& faults, const std::s
 }
 
 // Puts `value` (TOML syntax, or a bare string) at the dotted `path` of `root`.
-void apply_override(toml::table& root, const std::string& assignment) {
+void apply_override(toml::table& root, const std::string& assignment, Overrides* applied) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw ConfigError("--set " + assignment + ": expected KEY=VALUE");
@@ -387,6 +417,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
     if (!next->as_table()) throw ConfigError("--set " + assignment + ": " + parts[i] + " is not a table");
     cur = next->as_table();
   }
+  (*applied)[path] = assignment;
   toml::table parsed;
   bool ok = true;
   try {
@@ -449,7 +480,8 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
     throw ConfigError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
                       std::string(e.description()));
   }
-  for (const std::string& o : overrides) apply_override(root, o);
+  Overrides applied;
+  for (const std::string& o : overrides) apply_override(root, o, &applied);
 
   static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run"};
   for (const auto& [k, v] : root) {
@@ -459,22 +491,22 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
 
   ExperimentConfig c;
   std::set<std::string> seen;
-  read_section(root, "world", c.world, origin, &seen);
+  read_section(root, "world", c.world, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("world"), "world", seen, origin);
   seen.clear();
-  read_section(root, "chaser", c.chaser, origin, &seen);
+  read_section(root, "chaser", c.chaser, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("chaser"), "chaser", seen, origin);
   seen.clear();
-  read_section(root, "escapee", c.escapee, origin, &seen);
+  read_section(root, "escapee", c.escapee, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("escapee"), "escapee", seen, origin);
   seen.clear();
-  read_section(root, "bus", c.bus, origin, &seen);
+  read_section(root, "bus", c.bus, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("bus"), "bus", seen, origin);
   seen.clear();
-  read_section(root, "run", c.run, origin, &seen);
-  read_section(root, "run", c.launch, origin, &seen);
+  read_section(root, "run", c.run, origin, &seen, applied);
+  read_section(root, "run", c.launch, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("run"), "run", seen, origin);
-  read_faults(root, c.faults, origin);
+  read_faults(root, c.faults, origin, applied);
 
   check_params(c.world, origin);
   check_params(c.chaser, origin);

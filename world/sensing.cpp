@@ -86,6 +86,8 @@ void build_observation(const WorldParams& params, const WorldState& state, int s
   obs->captor = state.round_over && state.captured ? state.captor : 0;
   obs->evaluation = context.evaluation;
   obs->escapee_strategy = context.escapee_strategy;
+  obs->training_round = context.training_round;
+  obs->eval_index = context.eval_index;
 }
 
 }  // namespace pursuit::world

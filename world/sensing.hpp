@@ -25,6 +25,8 @@ struct ObservationContext {
   uint64_t experiment_id = 0;
   bool evaluation = false;
   uint8_t escapee_strategy = 0;
+  uint32_t training_round = 0;  // see bus::Observation::training_round
+  uint32_t eval_index = 0;
 };
 
 /// The whole observation of robot `slot` for the current cycle: identity, pose, speed, percepts,

@@ -272,7 +272,9 @@ void WorldNode::publish_observations() {
   received_ = 0;
   lost_ = 0;
   moves_ = Moves{};
-  const ObservationContext context{experiment_id_, evaluation_, static_cast<uint8_t>(strategy_)};
+  const ObservationContext context{experiment_id_, evaluation_, static_cast<uint8_t>(strategy_),
+                                   record_.training_round,
+                                   evaluation_ ? record_.eval_index + 1 : 0};
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     build_observation(params_, state_, slot, context, &obs_);
     bus_.publish(obs_);

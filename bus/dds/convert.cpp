@@ -149,6 +149,8 @@ void to_wire(const Observation& in, wire::Observation* out) {
   out->captor(in.captor);
   out->evaluation(in.evaluation);
   out->escapee_strategy(in.escapee_strategy);
+  out->training_round(in.training_round);
+  out->eval_index(in.eval_index);
 }
 
 void to_wire(const TeamReport& in, wire::TeamReport* out) {
@@ -286,6 +288,8 @@ std::optional<Reject> from_wire(const wire::Observation& in, int32_t topic_id, O
   out->captor = in.captor();
   out->evaluation = in.evaluation();
   out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
+  out->training_round = in.training_round();
+  out->eval_index = in.eval_index();
   return c.verdict();
 }
 

@@ -53,6 +53,7 @@ class EscapeeNodeTest : public ::testing::Test {
     bus::Observation obs = coop_test::escapee_observation(
         {0.0, 0.0, 0.3}, {{20.0, 10.0, 0.0}, {-60.0, 5.0, 0.0}}, {}, round, cycle, kExperiment);
     obs.escapee_strategy = static_cast<uint8_t>(strategy);
+    obs.training_round = round;  // a training round, as the world numbers them
     return obs;
   }
 
@@ -97,7 +98,7 @@ TEST_F(EscapeeNodeTest, AnswersEveryObservationForItsCycle) {
   EscapeeNode node(escapee_bus_, params_, kExperiment, kSeed);
   start(node);
   BackAI oracle(params_, kSeed);
-  oracle.reset_round(1);
+  oracle.reset_round(bus::stream_round(observation(1, 0)));
   for (uint32_t c = 0; c < 5; ++c) {
     ASSERT_EQ(send(observation(1, c)), 1u) << "cycle " << c;
     const bus::Action& a = actions_.back();
@@ -166,7 +167,7 @@ TEST_F(EscapeeNodeTest, SwitchesStrategyByTheObservationField) {
   EXPECT_EQ(node.strategy(), bus::EscapeeStrategy::kBack);
 
   RandomAI oracle(params_, kSeed);
-  oracle.reset_round(1);
+  oracle.reset_round(bus::stream_round(observation(1, 0)));
   ASSERT_EQ(send(observation(1, 1, bus::EscapeeStrategy::kRandom)), 1u);
   EXPECT_EQ(node.strategy(), bus::EscapeeStrategy::kRandom);
   EXPECT_EQ(actions_.back().turn, oracle.decide(observation(1, 1)).turn);

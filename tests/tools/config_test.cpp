@@ -39,10 +39,28 @@ TEST(ConfigTest, UnknownKeyIsNamed) {
   EXPECT_EQ(error_of("", {"chaser.nope=1"}), "exp.toml: unknown key chaser.nope");
 }
 
-TEST(ConfigTest, WrongTypeIsNamed) {
-  EXPECT_EQ(error_of("[world]\nfar_range = \"far\"\n"), "exp.toml: world.far_range: expected a number");
-  EXPECT_EQ(error_of("[world]\nchasers = 2.5\n"), "exp.toml: world.chasers: expected an integer");
-  EXPECT_EQ(error_of("[chaser]\nadvanced = 1\n"), "exp.toml: chaser.advanced: expected true or false");
+TEST(ConfigTest, WrongTypeIsNamedWithItsLine) {
+  EXPECT_EQ(error_of("[world]\nfar_range = \"far\"\n"), "exp.toml:2: world.far_range: expected a number");
+  EXPECT_EQ(error_of("[world]\nchasers = 2.5\n"), "exp.toml:2: world.chasers: expected an integer");
+  EXPECT_EQ(error_of("[chaser]\n\nadvanced = 1\n"), "exp.toml:3: chaser.advanced: expected true or false");
+  EXPECT_EQ(error_of("[world]\nfar_range = -5\n").rfind("exp.toml:2: world.far_range = -5", 0), 0u);
+}
+
+TEST(ConfigTest, SetValueIsReadForItsKeysType) {
+  // A string key takes the text as written, even when it looks like a number.
+  const ExperimentConfig c = parse_config("", "defaults", {"run.checkpoints=100"});
+  EXPECT_EQ(c.run.checkpoints, "100");
+  const ExperimentConfig d = parse_config("", "defaults", {"run.checkpoints=25,100"});
+  EXPECT_EQ(d.run.checkpoints, "25,100");
+}
+
+TEST(ConfigTest, SetErrorNamesTheAssignment) {
+  EXPECT_EQ(error_of("[world]\nfar_range = 250\n", {"world.far_range=far"}),
+            "--set world.far_range=far: world.far_range: expected a number");
+  EXPECT_EQ(error_of("", {"world.chasers=0"}).rfind("--set world.chasers=0: world.chasers = 0", 0), 0u);
+  // The file's own values still name the file and line.
+  EXPECT_EQ(error_of("[world]\nchasers = 2.5\n", {"world.far_range=300"}),
+            "exp.toml:2: world.chasers: expected an integer");
 }
 
 TEST(ConfigTest, ImpossibleValueIsNamed) {
