@@ -22,6 +22,10 @@ HuntingParams HuntingParams::from(const ChaserParams& params) {
   h.macro_length = params.macro_length < 1 ? 1 : params.macro_length;
   h.align = params.hunt_align;
   h.back_distance = params.hunt_back_distance;
+  h.reading = params.hunting_reading();
+  h.lead_cycles = params.hunt_lead_cycles;
+  h.own_speed = params.own_speed;
+  h.search = params.search_reading();
   return h;
 }
 
@@ -39,14 +43,42 @@ bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose,
   return bus::Move::kForward;
 }
 
+bus::Point hunting_aim(const HuntingParams& params, const MacroInput& in) {
+  if (params.reading != HuntingReading::kIntercept || !in.velocity_known ||
+      !std::isfinite(in.velocity.x) || !std::isfinite(in.velocity.y)) {
+    return in.target;
+  }
+  const double d = bus::distance(bus::position(in.pose), in.target);
+  double lead = params.own_speed > 0.0 ? d / params.own_speed : params.lead_cycles;
+  if (!(lead <= params.lead_cycles)) lead = params.lead_cycles;
+  return {in.target.x + lead * in.velocity.x, in.target.y + lead * in.velocity.y};
+}
+
+ChaserStep hunting_step(const HuntingParams& params, const MacroInput& in) {
+  if (params.reading == HuntingReading::kBearing) {
+    return {hunting_move(params, in.pose, in.target), 0.0};
+  }
+  // Backing onto a close escapee behind beats turning round, whatever the reading.
+  const bus::Polar rel = bus::to_polar(in.pose, in.target);
+  if (rel.distance < params.back_distance && std::fabs(rel.angle) > bus::deg(135.0)) {
+    return {hunting_move(params, in.pose, in.target), 0.0};
+  }
+  const bus::Polar aim = bus::to_polar(in.pose, hunting_aim(params, in));
+  return {bus::Move::kSteer, std::isfinite(aim.angle) ? aim.angle : 0.0};
+}
+
 void MacroRunner::start(uint32_t action, const MacroInput& in) {
   action_ = ActionSet::is_macro(action) ? action : 0;
   cycles_ = 0;
   turn_left_ = true;
-  if (in.target_known) turn_left_ = bus::to_polar(in.pose, in.target).angle >= 0.0;
+  if (in.target_known) {
+    turn_left_ = bus::to_polar(in.pose, in.target).angle >= 0.0;
+  } else if (params_.search == SearchReading::kLastSeen && in.last_known) {
+    turn_left_ = bus::to_polar(in.pose, in.last_position).angle >= 0.0;
+  }
 }
 
-bool MacroRunner::next(const MacroInput& in, bus::Move* move) {
+bool MacroRunner::next(const MacroInput& in, ChaserStep* step) {
   if (action_ == 0) return false;
   bool ended = cycles_ >= params_.macro_length;
   if (action_ == kSearching && cycles_ > 0 && in.target_fresh) ended = true;
@@ -57,9 +89,9 @@ bool MacroRunner::next(const MacroInput& in, bus::Move* move) {
     return false;
   }
   if (action_ == kHunting) {
-    *move = hunting_move(params_, in.pose, in.target);
+    *step = hunting_step(params_, in);
   } else {
-    *move = turn_left_ ? bus::Move::kTurnLeft : bus::Move::kTurnRight;
+    *step = {turn_left_ ? bus::Move::kTurnLeft : bus::Move::kTurnRight, 0.0};
   }
   cycles_++;
   return true;

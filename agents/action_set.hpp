@@ -45,23 +45,47 @@ struct MacroInput {
   bool target_known = false;  // a position of the escapee exists (possibly from an earlier cycle)
   bus::Point target;          // its latest known global position
   bool target_fresh = false;  // seen by this chaser or reported by a teammate this cycle
+  bool velocity_known = false;  // the escapee's velocity estimate exists
+  bus::Point velocity;          // units per cycle, global
+  bool last_known = false;      // the escapee was fixed at some time this round
+  bus::Point last_position;     // where (searching turns toward it)
 };
 
-/// The geometry of hunting, from ChaserParams.
+/// One cycle's move of a chaser: a simple move, or kSteer with a turn (hunting's steer readings).
+struct ChaserStep {
+  bus::Move move = bus::Move::kStop;
+  double turn = 0.0;  // with kSteer: wanted heading change (the world clamps it to its turn step)
+};
+
+/// The geometry of hunting and searching, from ChaserParams.
 struct HuntingParams {
   uint32_t macro_length = 5;
   double align = 0.0;           // radians: turn when off by more than this (half a turn step)
   double back_distance = 40.0;  // reverse onto an escapee behind and closer than this
+  HuntingReading reading = HuntingReading::kBearing;
+  double lead_cycles = 10.0;  // intercept: at most this far ahead
+  double own_speed = 5.0;     // intercept: the chaser's speed, for the time to reach the escapee
+  SearchReading search = SearchReading::kLastSeen;
 
   /// Hunting as configured.
   static HuntingParams from(const ChaserParams& params);
 };
 
-/// The one simple move hunting makes toward `target` from `pose`: turn toward its bearing when off
-/// by more than `align`, else forward; when it is behind (beyond 135 deg) and close, back onto it
-/// along the nearest backward direction (backward beyond 157.5 deg, else left-back or right-back).
+/// The one simple move hunting makes toward `target` from `pose` (the bearing reading): turn
+/// toward its bearing when off by more than `align`, else forward; when it is behind (beyond 135
+/// deg) and close, back onto it along the nearest backward direction (backward beyond 157.5 deg,
+/// else left-back or right-back).
 bus::Move hunting_move(const HuntingParams& params, const bus::Pose& pose,
                        const bus::Point& target);
+
+/// Where hunting aims: the target itself, or for the intercept reading with a known velocity
+/// the point the escapee reaches in min(lead_cycles, distance / own_speed) cycles.
+bus::Point hunting_aim(const HuntingParams& params, const MacroInput& in);
+
+/// One cycle of hunting under params.reading: hunting_move for kBearing; for kSteer and
+/// kIntercept a kSteer toward hunting_aim (turn and move at once), with hunting_move's backing
+/// onto a close escapee behind.
+ChaserStep hunting_step(const HuntingParams& params, const MacroInput& in);
 
 /// One running macro-action.
 class MacroRunner {
@@ -81,7 +105,7 @@ class MacroRunner {
   uint32_t cycles() const { return cycles_; }
   /// The macro's move for this cycle; false when it has ended (duration reached, or a search found
   /// the escapee), in which case the chaser decides anew this cycle and the runner is idle.
-  bool next(const MacroInput& in, bus::Move* move);
+  bool next(const MacroInput& in, ChaserStep* step);
 
  private:
   HuntingParams params_;

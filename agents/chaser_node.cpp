@@ -86,7 +86,8 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
       signature_(discretizer_.signature(actions_.count())),
       learner_(&table_, params, id, seed),
       macro_(HuntingParams::from(params)),
-      estimate_(params.cooperation.escapee_memory_cycles) {
+      estimate_(params.cooperation.escapee_memory_cycles),
+      formation_(params.formation_reading()) {
   error_ = params_.check();
   if (error_.empty() && (chasers_ < 1 || chasers_ > bus::kMaxChasers)) {
     error_ = "chaser team size " + std::to_string(chasers_) + " is outside 1.." +
@@ -247,7 +248,7 @@ void ChaserNode::on_observation(const bus::Observation& obs) {
 
   if (obs.round_over) {
     if (round_open_ && obs.round == round_) finish_round(&obs, obs.captured, obs.captor);
-    publish_action(obs, bus::Move::kStop);
+    publish_action(obs, ChaserStep{});
     return;
   }
   if (!round_open_ || obs.round != round_) {
@@ -429,6 +430,7 @@ void ChaserNode::decide() {
   int nearest = -1;
   double nearest_distance = 0.0;
   bus::Point nearest_position;
+  double nearest_speed = 0.0;
   for (int i = 0; i < mate_count_; ++i) {
     Mate& m = mates_[i];
     bus::Point p;
@@ -441,12 +443,14 @@ void ChaserNode::decide() {
     } else {
       continue;
     }
+    const double speed = m.forecast.expected_speed();
     chasers[chaser_count++] = p;
     const double d = bus::distance(bus::position(o.pose), p);
     if (nearest < 0 || d < nearest_distance) {
       nearest = i;
       nearest_distance = d;
       nearest_position = p;
+      nearest_speed = speed;
     }
   }
   const EscapeeFix fix = estimate_.fuse();
@@ -476,6 +480,16 @@ void ChaserNode::decide() {
       f.mate_heading_known = true;
       f.mate_heading_offset =
           bus::wrap_angle(mates_[nearest].forecast.expected_heading(o.cycle) - bearing);
+    }
+    f.mate_speed_known = mates_[nearest].forecast.has_track();
+    f.mate_speed = nearest_speed;
+  }
+  if (fix.known) {
+    f.target_position_known = true;
+    f.target_position = fix.position;
+    if (chaser_count > 1) {
+      f.slot_known = true;
+      f.slot_offset = slot_offset(chasers[0], chasers.data() + 1, chaser_count - 1, fix.position);
     }
   }
   const uint32_t state = discretizer_.index(f);
@@ -512,9 +526,11 @@ void ChaserNode::decide() {
   in.target = fix.position;
   in.target_fresh = seen != nullptr || fix.source == EstimateSource::kSelf ||
                     fix.source == EstimateSource::kTeammate;
-  bus::Move move = bus::Move::kStop;
-  if (macro_.active() && macro_.next(in, &move)) {
-    publish_action(o, move);
+  in.velocity_known = estimate_.velocity(&in.velocity);
+  in.last_known = estimate_.last_fix(&in.last_position);
+  ChaserStep step;
+  if (macro_.active() && macro_.next(in, &step)) {
+    publish_action(o, step);
     return;
   }
   if (learner_.pending()) learner_.complete(state, mask);
@@ -524,11 +540,11 @@ void ChaserNode::decide() {
   last_action_ = action;
   if (ActionSet::is_macro(action)) {
     macro_.start(action, in);
-    if (!macro_.next(in, &move)) move = bus::Move::kStop;
+    if (!macro_.next(in, &step)) step = ChaserStep{};
   } else {
-    move = static_cast<bus::Move>(action);
+    step = {static_cast<bus::Move>(action), 0.0};
   }
-  publish_action(o, move);
+  publish_action(o, step);
 }
 
 void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_t captor) {
@@ -629,13 +645,14 @@ void ChaserNode::say_bye() {
   log_->info("bye after {} rounds ({} rounds trained)", rounds_done_, table_.rounds_trained());
 }
 
-void ChaserNode::publish_action(const bus::Observation& obs, bus::Move move) {
+void ChaserNode::publish_action(const bus::Observation& obs, const ChaserStep& step) {
   bus::Action action;
   action.experiment_id = experiment_id_;
   action.round = obs.round;
   action.cycle = obs.cycle;
   action.robot_id = id_;
-  action.move = move;
+  action.move = step.move;
+  action.turn = step.turn;
   bus_.publish(action);
   actions_sent_++;
 }

@@ -114,7 +114,7 @@ class ChaserNode {
   void decide();
   void finish_round(const bus::Observation* obs, bool captured, int32_t captor);
   void begin_round(const bus::Observation& obs);
-  void publish_action(const bus::Observation& obs, bus::Move move);
+  void publish_action(const bus::Observation& obs, const ChaserStep& step);
   void publish_status(bus::StatusKind kind);
   void say_bye();
   Mate* mate(int32_t id);

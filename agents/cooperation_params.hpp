@@ -11,7 +11,8 @@ namespace pursuit::agents {
 /// Cooperation knobs of a chaser; follows the params convention of bus/params.hpp.
 struct CooperationParams {
   bool use_formation = true;         // add the formation reward (Section IV.B) to the learner's reward
-  double formation_weight = 1.0;     // its weight
+  double formation_weight = 1.0;     // its weight (the paper's "rewards and punishment coefficient")
+  std::string formation = "team";    // FormationReading: team, own or slot (chaser_params.hpp)
   uint32_t peer_deadline_ms = 1000;  // how long a chaser waits for its teammates' reports: long enough
                                      // that a loaded machine does not expire it (200 ms did, twice in
                                      // 605k cycles at load 10); only a real loss waits this long
@@ -28,6 +29,9 @@ struct CooperationParams {
   void visit(V& v) {
     v("use_formation", use_formation, "add the formation reward of Section IV.B");
     v("formation_weight", formation_weight, "weight of the formation reward", 0.0, 1000.0);
+    v("formation", formation,
+      "reading of the formation reward: team (change of the team's joint force), own (the change "
+      "this chaser's move made), slot (change of its distance to an evenly spread slot)");
     v("peer_deadline_ms", peer_deadline_ms, "wait for teammates' reports at most this long (ms)", 1u, 600000u);
     v("forecast_velocity_noise", forecast_velocity_noise, "teammate forecast: process noise of the displacement per cycle, std per axis", 1e-6, 1e6);
     v("forecast_turn_noise", forecast_turn_noise, "teammate forecast: process noise of turn rate per cycle, std (rad)", 1e-6, 100.0);

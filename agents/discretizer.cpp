@@ -50,6 +50,13 @@ StateLayout StateLayout::from(const ChaserParams& params) {
   l.mate_near = params.mate_near;
   l.mate_sectors = params.mate_sectors < 1 ? 1 : params.mate_sectors;
   l.wall_near = params.wall_near;
+  l.spread = params.state_spread;
+  l.mate_speed = params.state_mate_speed;
+  l.mate_moving = 0.25 * params.own_speed;
+  l.escapee_wall = params.state_escapee_wall;
+  l.escapee_wall_near = params.escapee_wall_near;
+  l.arena_width = params.arena_width;
+  l.arena_height = params.arena_height;
   return l;
 }
 
@@ -66,7 +73,16 @@ uint32_t angle_sector(double angle, uint32_t sectors) {
 Discretizer::Discretizer(const StateLayout& layout) : layout_(layout) {
   if (layout_.target_sectors < 1) layout_.target_sectors = 1;
   if (layout_.mate_sectors < 1) layout_.mate_sectors = 1;
-  radix_ = {3, 3, layout_.target_sectors, 2, layout_.mate_sectors, 2, 3};
+  radix_ = {3,
+            3,
+            layout_.target_sectors,
+            2,
+            layout_.mate_sectors,
+            2,
+            3,
+            layout_.spread ? 3u : 1u,
+            layout_.mate_speed ? 2u : 1u,
+            layout_.escapee_wall ? 3u : 1u};
   state_count_ = 1;
   for (uint32_t r : radix_) state_count_ *= r;
 }
@@ -97,6 +113,21 @@ std::array<uint32_t, kDimCount> Discretizer::bins(const StateFacts& f) const {
         std::isfinite(f.wall_angle) && std::fabs(bus::wrap_angle(f.wall_angle)) <= 0.5 * bus::kPi;
     b[static_cast<int>(Dim::kWall)] = ahead ? 1 : 2;
   }
+  if (layout_.spread && f.slot_known && std::isfinite(f.slot_offset)) {
+    const double s = bus::wrap_angle(f.slot_offset);
+    b[static_cast<int>(Dim::kSpread)] = std::fabs(s) < layout_.slot_tolerance ? 0 : (s > 0.0 ? 1 : 2);
+  }
+  if (layout_.mate_speed) {
+    b[static_cast<int>(Dim::kMateSpeed)] =
+        f.mate_known && f.mate_speed_known && f.mate_speed > layout_.mate_moving ? 0 : 1;
+  }
+  if (layout_.escapee_wall && f.target != TargetKnowledge::kUnknown && f.target_position_known) {
+    const double n = layout_.escapee_wall_near;
+    const bus::Point p = f.target_position;
+    const uint32_t walls = (p.x < n || p.x > layout_.arena_width - n ? 1u : 0u) +
+                           (p.y < n || p.y > layout_.arena_height - n ? 1u : 0u);
+    b[static_cast<int>(Dim::kEscapeeWall)] = walls;
+  }
   return b;
 }
 
@@ -110,13 +141,28 @@ uint32_t Discretizer::index(const StateFacts& facts) const {
 uint64_t Discretizer::signature(uint32_t action_count) const {
   uint64_t h = kFnvOffset;
   fnv_u64(&h, kLayoutRevision);
-  fnv_u64(&h, kDimCount);
-  for (uint32_t r : radix_) fnv_u64(&h, r);
+  fnv_u64(&h, kBaseDimCount);
+  for (int i = 0; i < kBaseDimCount; ++i) fnv_u64(&h, radix_[i]);
   fnv_double(&h, layout_.target_near);
   fnv_double(&h, layout_.target_far);
   fnv_double(&h, layout_.mate_near);
   fnv_double(&h, layout_.wall_near);
   fnv_u64(&h, action_count);
+  // Optional dimensions only when enabled, so the original grid keeps its signature (and files).
+  if (layout_.spread) {
+    fnv_u64(&h, 0x5350u);
+    fnv_double(&h, layout_.slot_tolerance);
+  }
+  if (layout_.mate_speed) {
+    fnv_u64(&h, 0x4d53u);
+    fnv_double(&h, layout_.mate_moving);
+  }
+  if (layout_.escapee_wall) {
+    fnv_u64(&h, 0x4557u);
+    fnv_double(&h, layout_.escapee_wall_near);
+    fnv_double(&h, layout_.arena_width);
+    fnv_double(&h, layout_.arena_height);
+  }
   return h;
 }
 

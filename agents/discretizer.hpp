@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "agents/chaser_params.hpp"
+#include "bus/geometry.hpp"
 
 namespace pursuit::agents {
 
@@ -31,6 +32,13 @@ struct StateFacts {
   double mate_heading_offset = 0.0;  // its expected heading minus its bearing to the escapee
   double wall_distance = 0.0;
   double wall_angle = 0.0;
+  // Optional features (StateLayout::spread / mate_speed / escapee_wall).
+  bool slot_known = false;    // the escapee and at least one teammate are placed
+  double slot_offset = 0.0;   // formation.hpp slot_offset: CCW angle to the evenly spread slot
+  bool mate_speed_known = false;
+  double mate_speed = 0.0;    // the nearest teammate's expected speed (units per cycle)
+  bool target_position_known = false;
+  bus::Point target_position;  // the escapee estimate, global
 };
 
 /// The grid's bin edges and sector counts (from ChaserParams).
@@ -41,6 +49,14 @@ struct StateLayout {
   double mate_near = 60.0;
   uint32_t mate_sectors = 4;
   double wall_near = 30.0;
+  bool spread = false;        // + on slot / slot to the left / slot to the right around the escapee
+  double slot_tolerance = bus::deg(30.0);  // "on slot" within this
+  bool mate_speed = false;    // + nearest teammate moving / not
+  double mate_moving = 1.25;  // expected speed above which it moves (a quarter of own_speed)
+  bool escapee_wall = false;  // + escapee free / near one wall / in a corner
+  double escapee_wall_near = 60.0;
+  double arena_width = 600.0;
+  double arena_height = 600.0;
 
   /// The layout a chaser with these params uses.
   static StateLayout from(const ChaserParams& params);
@@ -55,8 +71,13 @@ enum class Dim : uint8_t {
   kMateAngle,       // sector, 0 = straight ahead (0 when none)
   kMateHeading,     // expected heading toward the escapee (within 90 deg) or not
   kWall,            // free / near ahead / near behind
+  // Optional dimensions: 1 bin (no effect on the index or the signature) unless enabled.
+  kSpread,          // on slot / slot CCW / slot CW (0 when unknown)
+  kMateSpeed,       // nearest teammate expected to move / not (1 when unknown)
+  kEscapeeWall,     // escapee free / near one arena wall / near two (a corner); 0 when unknown
 };
-constexpr int kDimCount = 7;
+constexpr int kBaseDimCount = 7;  // the original grid
+constexpr int kDimCount = 10;
 
 /// Turns StateFacts into a state index in [0, state_count()).
 class Discretizer {

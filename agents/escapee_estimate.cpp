@@ -13,7 +13,8 @@ bool finite_sighting(const bus::Pose& from, double distance, double angle) {
 
 }  // namespace
 
-EscapeeEstimate::EscapeeEstimate(uint32_t memory_cycles) : memory_cycles_(memory_cycles) {}
+EscapeeEstimate::EscapeeEstimate(uint32_t memory_cycles, double velocity_smoothing)
+    : memory_cycles_(memory_cycles), velocity_smoothing_(velocity_smoothing) {}
 
 void EscapeeEstimate::reset() {
   cycle_ = 0;
@@ -25,6 +26,8 @@ void EscapeeEstimate::reset() {
   fix_position_ = {};
   fix_cycle_ = 0;
   current_ = {};
+  has_velocity_ = false;
+  velocity_ = {};
 }
 
 void EscapeeEstimate::begin_cycle(uint32_t cycle) {
@@ -75,6 +78,21 @@ EscapeeFix EscapeeEstimate::fuse() {
   // A late teammate sighting older than the held fix must not replace it.
   const bool newer = fix.known && (!has_fix_ || cycle_ - fix.age >= fix_cycle_);
   if (newer) {
+    const uint32_t at = cycle_ - fix.age;
+    if (has_fix_ && at > fix_cycle_ && at - fix_cycle_ <= memory_cycles_) {
+      const double dt = static_cast<double>(at - fix_cycle_);
+      const bus::Point raw{(fix.position.x - fix_position_.x) / dt,
+                           (fix.position.y - fix_position_.y) / dt};
+      if (has_velocity_) {
+        const double a = velocity_smoothing_;
+        velocity_ = {a * raw.x + (1.0 - a) * velocity_.x, a * raw.y + (1.0 - a) * velocity_.y};
+      } else {
+        velocity_ = raw;
+      }
+      has_velocity_ = true;
+    } else if (has_fix_ && at > fix_cycle_) {
+      has_velocity_ = false;  // fixes too far apart to say how it moves now
+    }
     has_fix_ = true;
     fix_position_ = fix.position;
     fix_cycle_ = cycle_ - fix.age;
@@ -87,6 +105,20 @@ EscapeeFix EscapeeEstimate::fuse() {
   if (fix.known && fix.age > memory_cycles_) fix = {};
   current_ = fix;
   return fix;
+}
+
+bool EscapeeEstimate::velocity(bus::Point* v) const {
+  if (!has_velocity_ || !has_fix_ || cycle_ < fix_cycle_ || cycle_ - fix_cycle_ > memory_cycles_) {
+    return false;
+  }
+  *v = velocity_;
+  return true;
+}
+
+bool EscapeeEstimate::last_fix(bus::Point* p) const {
+  if (!has_fix_) return false;
+  *p = fix_position_;
+  return true;
 }
 
 bus::Polar EscapeeEstimate::relative_to(const bus::Pose& self) const {

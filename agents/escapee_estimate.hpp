@@ -37,7 +37,7 @@ struct EscapeeFix {
 class EscapeeEstimate {
  public:
   /// `memory_cycles`: how long the last fix is held without a new sighting.
-  explicit EscapeeEstimate(uint32_t memory_cycles = 10);
+  explicit EscapeeEstimate(uint32_t memory_cycles = 10, double velocity_smoothing = 0.5);
 
   /// Forgets everything (new round).
   void reset();
@@ -58,9 +58,19 @@ class EscapeeEstimate {
   const EscapeeFix& current() const { return current_; }
   /// The fused position in the frame of a robot at `self` (distance, angle); {0, 0} if unknown.
   bus::Polar relative_to(const bus::Pose& self) const;
+  /// The escapee's velocity (units per cycle, global), estimated from successive fixes of this
+  /// round: the displacement between two fixes over the cycles between them, smoothed
+  /// exponentially (weight velocity_smoothing on the newest). False until two fixes at most
+  /// memory_cycles apart exist, and once the newest fix is older than memory_cycles.
+  bool velocity(bus::Point* v) const;
+  /// Where the escapee was last fixed this round, however long ago (searching turns toward it).
+  bool last_fix(bus::Point* p) const;
 
  private:
   uint32_t memory_cycles_;
+  double velocity_smoothing_;
+  bool has_velocity_ = false;
+  bus::Point velocity_;
   uint32_t cycle_ = 0;
   bool own_ = false;
   bus::Point own_position_;

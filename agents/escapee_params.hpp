@@ -16,6 +16,8 @@ struct EscapeeParams {
   double random_turn = 0.5;           // RandomAI: max heading change per cycle
   double back_jitter = 0.05;          // BackAI: uniform noise on the flee heading, +-
   double wall_margin = 30.0;          // BackAI slides along / RandomAI turns from a wall this close
+  bool wall_slide = true;             // BackAI near a wall drops the flee component into it; false:
+                                      // the literal "opposite direction", into the wall if need be
   uint32_t human_timeout_cycles = 10;  // HumanControl: input older than this many cycles means stop
   double human_turn = 0.5;            // HumanControl: steering turn for up+left / up+right
   uint32_t ready_poll_ms = 20;        // EscapeeNode: poll period of the start-up hand-shake
@@ -27,6 +29,7 @@ struct EscapeeParams {
     v("random_turn", random_turn, "RandomAI: max heading change per cycle (radians)", 0.0, bus::kPi);
     v("back_jitter", back_jitter, "BackAI: uniform noise on the flee heading, +- (radians)", 0.0, bus::kPi);
     v("wall_margin", wall_margin, "distance from a wall at which BackAI slides along it and RandomAI turns away", 0.0, 1e6);
+    v("wall_slide", wall_slide, "BackAI slides along a wall (true) or flees straight away from the chaser even into it (false, the literal reading)");
     v("human_timeout_cycles", human_timeout_cycles, "HumanControl: stop when the last key input is older than this (cycles)", 1u, 1000000u);
     v("human_turn", human_turn, "HumanControl: turn per cycle while steering forward with left/right (radians)", 0.0, bus::kPi);
     v("ready_poll_ms", ready_poll_ms, "EscapeeNode: poll period while waiting for the world's action reader (ms)", 1u, 60000u);

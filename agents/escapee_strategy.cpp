@@ -58,7 +58,9 @@ bus::Action RandomWalk::step(const bus::Observation& obs) {
 // ---- BackAI ----
 
 BackAI::BackAI(const EscapeeParams& params, uint64_t seed)
-    : back_jitter_(params.back_jitter), wall_margin_(params.wall_margin), walk_(params, seed) {}
+    : back_jitter_(params.back_jitter),
+      wall_margin_(params.wall_slide ? params.wall_margin : -1.0),
+      walk_(params, seed) {}
 
 void BackAI::reset_round(uint64_t stream_round) { walk_.reset_round(stream_round); }
 

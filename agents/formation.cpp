@@ -25,9 +25,47 @@ double formation_reward(double delta_force) {
   return -std::tanh(0.5 * delta_force);
 }
 
+double slot_offset(bus::Point self, const bus::Point* others, int n, bus::Point escapee) {
+  const double me = std::atan2(self.y - escapee.y, self.x - escapee.x);
+  if (!std::isfinite(me)) return 0.0;
+  // Teammates' bearings from the escapee, sorted; the widest gap between neighbours holds the slot.
+  double bearings[32];
+  int m = 0;
+  for (int i = 0; i < n && m < 32; ++i) {
+    const double dx = others[i].x - escapee.x;
+    const double dy = others[i].y - escapee.y;
+    if (!(std::hypot(dx, dy) > 0.0) || !std::isfinite(dx) || !std::isfinite(dy)) continue;
+    bearings[m++] = std::atan2(dy, dx);
+  }
+  if (m == 0) return 0.0;
+  for (int i = 1; i < m; ++i) {  // insertion sort: m is at most a few teammates
+    const double b = bearings[i];
+    int j = i - 1;
+    while (j >= 0 && bearings[j] > b) {
+      bearings[j + 1] = bearings[j];
+      --j;
+    }
+    bearings[j + 1] = b;
+  }
+  double best_gap = -1.0;
+  double slot = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double from = bearings[i];
+    const double to = i + 1 < m ? bearings[i + 1] : bearings[0] + bus::kTwoPi;
+    const double gap = to - from;
+    if (gap > best_gap) {
+      best_gap = gap;
+      slot = from + 0.5 * gap;
+    }
+  }
+  return bus::wrap_angle(slot - me);
+}
+
 void FormationTracker::reset() {
   has_force_ = false;
   force_ = 0.0;
+  slot_ = 0.0;
+  self_ = {};
   n_ = 0;
   cycle_ = 0;
 }
@@ -36,13 +74,27 @@ double FormationTracker::update(uint32_t cycle, const bus::Point* chasers, int n
                                 bool escapee_known, bus::Point escapee) {
   if (!escapee_known || n <= 0 || !std::isfinite(escapee.x) || !std::isfinite(escapee.y)) {
     has_force_ = false;
+    slot_ = 0.0;
     return 0.0;
   }
   const double f = formation_force(chasers, n, escapee);
   const bool first = !has_force_ || n != n_ || cycle <= cycle_;
-  const double delta = f - force_;
+  double delta = f - force_;
+  const double slot = slot_offset(chasers[0], chasers + 1, n - 1, escapee);
+  if (!first && reading_ == FormationReading::kOwn) {
+    // The same team, with only this chaser moved back to where it was.
+    bus::Point before[32];
+    const int m = n < 32 ? n : 32;
+    for (int i = 0; i < m; ++i) before[i] = chasers[i];
+    before[0] = self_;
+    delta = f - formation_force(before, m, escapee);
+  } else if (!first && reading_ == FormationReading::kSlot) {
+    delta = std::fabs(slot) - std::fabs(slot_offset(self_, chasers + 1, n - 1, escapee));
+  }
   has_force_ = true;
   force_ = f;
+  slot_ = slot;
+  self_ = chasers[0];
   n_ = n;
   cycle_ = cycle;
   return first ? 0.0 : formation_reward(delta);

@@ -26,15 +26,22 @@ RewardItems reward_items(const RewardFacts& f, const ChaserParams& p) {
   }
   if (f.saw_target_before && !f.sees_target) r.lost_target = p.lost_target;
   if (!f.saw_target_before && f.sees_target) r.found_target = p.found_target;
-  if (f.distance_known_before && f.distance_known && std::isfinite(f.distance_before) &&
-      std::isfinite(f.distance)) {
+  if (p.close_reading() == CloseReading::kProximity) {
+    // "Maximum distance - ... distance": paid every cycle the distance is known, more the closer.
+    if (f.distance_known && std::isfinite(f.distance)) {
+      r.closer = p.closer * std::max(0.0, p.close_max_distance - f.distance);
+    }
+  } else if (f.distance_known_before && f.distance_known && std::isfinite(f.distance_before) &&
+             std::isfinite(f.distance)) {
     r.closer = p.closer * (f.distance_before - f.distance);
   }
   if (f.captured) {
     if (f.self_captor) {
       r.seize = p.seize;
     } else if (f.distance_known && std::isfinite(f.distance)) {
-      r.team_victory = std::max(0.0, p.team_victory_max - p.team_victory * f.distance);
+      r.team_victory = p.team_victory_kind() == TeamVictoryReading::kLiteral
+                           ? p.team_victory * f.distance
+                           : std::max(0.0, p.team_victory_max - p.team_victory * f.distance);
     }
   }
   return r;

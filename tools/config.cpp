@@ -516,6 +516,14 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   check_params(c.launch, origin);
   c.run.faults = c.faults;
   c.run.escapee_strategy = c.escapee.strategy;  // one key, escapee.strategy, sets the initial strategy
+  // Facts of the world some readings of the chaser need (not keys of [chaser]).
+  c.chaser.own_speed = c.world.chaser_speed;
+  c.chaser.arena_width = c.world.arena_width;
+  c.chaser.arena_height = c.world.arena_height;
+  if (c.chaser.exploration_schedule == "run") {
+    c.chaser.temperature_rounds = c.run.rounds;
+    c.chaser.epsilon_rounds = c.run.rounds;
+  }
   return c;
 }
 

@@ -174,6 +174,57 @@ struct KeyCollector {
   }
 };
 
+TEST(DiscretizerTest, OptionalFeaturesKeepTheOriginalGridWhenOff) {
+  const ChaserParams off;
+  const Discretizer base(StateLayout::from(off));
+  EXPECT_EQ(base.state_count(), 3456u);
+  ChaserParams on = off;
+  on.state_spread = true;
+  on.state_mate_speed = true;
+  on.state_escapee_wall = true;
+  const Discretizer more(StateLayout::from(on));
+  EXPECT_EQ(more.state_count(), 3456u * 3u * 2u * 3u);
+  EXPECT_NE(more.signature(9), base.signature(9));
+  // Turning a feature on changes the signature; the same layout keeps it.
+  ChaserParams spread = off;
+  spread.state_spread = true;
+  EXPECT_NE(Discretizer(StateLayout::from(spread)).signature(9), base.signature(9));
+  EXPECT_EQ(Discretizer(StateLayout::from(spread)).signature(9),
+            Discretizer(StateLayout::from(spread)).signature(9));
+}
+
+TEST(DiscretizerTest, OptionalFeatureBins) {
+  ChaserParams p;
+  p.state_spread = true;
+  p.state_mate_speed = true;
+  p.state_escapee_wall = true;
+  p.escapee_wall_near = 60.0;
+  const Discretizer d(StateLayout::from(p));
+  StateFacts f = seen_at(100.0, 0.0);
+  f.slot_known = true;
+  f.slot_offset = deg(10.0);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kSpread)], 0u);  // on its slot
+  f.slot_offset = deg(50.0);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kSpread)], 1u);  // slot counter-clockwise
+  f.slot_offset = deg(-50.0);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kSpread)], 2u);
+  f.mate_known = true;
+  f.mate_speed_known = true;
+  f.mate_speed = 5.0;
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kMateSpeed)], 0u);  // moving
+  f.mate_speed = 0.0;
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kMateSpeed)], 1u);
+  f.target_position_known = true;
+  f.target_position = {300.0, 300.0};
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kEscapeeWall)], 0u);  // free
+  f.target_position = {30.0, 300.0};
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kEscapeeWall)], 1u);  // near the left wall
+  f.target_position = {580.0, 20.0};
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kEscapeeWall)], 2u);  // in a corner
+  f.target = TargetKnowledge::kUnknown;
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kEscapeeWall)], 0u);
+}
+
 TEST(ChaserParamsTest, VisitListsEveryRewardAndCooperationKey) {
   ChaserParams p;
   KeyCollector c;

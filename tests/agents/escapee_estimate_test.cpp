@@ -140,6 +140,40 @@ TEST(EscapeeEstimateTest, BadAndUnseenReportsAreIgnored) {
   EXPECT_TRUE(e.fuse().known);
 }
 
+TEST(EscapeeEstimateTest, VelocityFromSuccessiveFixes) {
+  EscapeeEstimate e(10, 0.5);
+  const bus::Pose self{0.0, 0.0, 0.0};
+  auto see = [&](uint32_t cycle, bus::Point p) {
+    e.begin_cycle(cycle);
+    const bus::Polar rel = bus::to_polar(self, p);
+    e.add_own(self, rel.distance, rel.angle);
+    e.fuse();
+  };
+  bus::Point v;
+  see(0, {100.0, 0.0});
+  EXPECT_FALSE(e.velocity(&v));  // one fix says nothing of motion
+  see(1, {100.0, 10.0});
+  ASSERT_TRUE(e.velocity(&v));
+  EXPECT_NEAR(v.x, 0.0, 1e-9);
+  EXPECT_NEAR(v.y, 10.0, 1e-9);
+  see(3, {100.0, 30.0});  // two cycles later, 20 further: the same 10 per cycle
+  ASSERT_TRUE(e.velocity(&v));
+  EXPECT_NEAR(v.y, 10.0, 1e-9);
+  see(4, {110.0, 30.0});  // turned: smoothed half-way
+  ASSERT_TRUE(e.velocity(&v));
+  EXPECT_NEAR(v.x, 5.0, 1e-9);
+  EXPECT_NEAR(v.y, 5.0, 1e-9);
+  // Unseen for longer than the memory: no velocity, but the last fix is still known.
+  e.begin_cycle(20);
+  e.fuse();
+  EXPECT_FALSE(e.velocity(&v));
+  bus::Point last;
+  ASSERT_TRUE(e.last_fix(&last));
+  EXPECT_NEAR(last.x, 110.0, 1e-9);
+  e.reset();
+  EXPECT_FALSE(e.last_fix(&last));
+}
+
 TEST(EscapeeEstimateTest, ResetForgetsTheRound) {
   EscapeeEstimate e;
   e.begin_cycle(9);

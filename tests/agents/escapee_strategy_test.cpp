@@ -131,6 +131,19 @@ TEST(EscapeeStrategyTest, BackAIFleeingStraightIntoAWallTakesATangent) {
   EXPECT_NEAR(std::abs(back.decide(obs).turn), bus::kPi / 2.0, 1e-9);
 }
 
+TEST(EscapeeStrategyTest, BackAILiteralFleeIgnoresTheWall) {
+  EscapeeParams p = no_jitter();
+  p.wall_slide = false;
+  BackAI back(p, 1);
+  back.reset_round(1);
+  // As in the sliding test: flee ahead-left, wall on the left. The literal reading flees into it.
+  bus::Observation obs = escapee_observation(
+      {0.0, 0.0, 0.0}, {{30.0 * std::cos(-0.75 * bus::kPi), 30.0 * std::sin(-0.75 * bus::kPi), 0.0}});
+  obs.wall_distance = 5.0;
+  obs.wall_angle = bus::kPi / 2.0;
+  EXPECT_NEAR(back.decide(obs).turn, bus::kPi / 4.0, 1e-9);
+}
+
 TEST(EscapeeStrategyTest, RandomAIIsDeterministicFromItsSeed) {
   const EscapeeParams p;
   RandomAI a(p, 5);
@@ -258,7 +271,7 @@ TEST(EscapeeParamsTest, KeysAreUniqueAndDefaultsValid) {
   EscapeeParams params;
   coop_test::KeyRecorder keys;
   params.visit(keys);
-  EXPECT_EQ(keys.keys.size(), 7u);
+  EXPECT_EQ(keys.keys.size(), 8u);
   EXPECT_TRUE(keys.duplicates().empty());
   EXPECT_TRUE(keys.out_of_range.empty());
   EXPECT_EQ(params.check(), "");

@@ -111,5 +111,52 @@ TEST(FormationTest, ResetAndChangedChaserCountRestart) {
   EXPECT_EQ(tracker.update(0, line.data(), 3, true, escapee), 0.0);
 }
 
+TEST(FormationTest, SlotIsTheMiddleOfTheWidestGap) {
+  const bus::Point escapee{0.0, 0.0};
+  // Teammates at 0 and 90 degrees: the widest gap runs from 90 to 360, its middle at 225 degrees.
+  const std::vector<bus::Point> mates{{10.0, 0.0}, {0.0, 10.0}};
+  const bus::Point at_slot{10.0 * std::cos(bus::deg(225.0)), 10.0 * std::sin(bus::deg(225.0))};
+  EXPECT_NEAR(slot_offset(at_slot, mates.data(), 2, escapee), 0.0, 1e-12);
+  const bus::Point at_180{-10.0, 0.0};
+  EXPECT_NEAR(slot_offset(at_180, mates.data(), 2, escapee), bus::deg(45.0), 1e-12);  // CCW
+  // One teammate: the slot is opposite it.
+  EXPECT_NEAR(slot_offset({0.0, -10.0}, mates.data(), 1, escapee), bus::deg(-90.0), 1e-12);
+  EXPECT_EQ(slot_offset(at_180, mates.data(), 0, escapee), 0.0);
+}
+
+TEST(FormationTest, OwnReadingRewardsOnlyThisChasersMove) {
+  const bus::Point escapee{0.0, 0.0};
+  FormationTracker own(FormationReading::kOwn);
+  FormationTracker team(FormationReading::kTeam);
+  // This chaser (index 0) and two teammates, all on the +x side: bunched.
+  std::vector<bus::Point> c{{50.0, 0.0}, {50.0, 5.0}, {50.0, -5.0}};
+  EXPECT_EQ(own.update(1, c.data(), 3, true, escapee), 0.0);
+  EXPECT_EQ(team.update(1, c.data(), 3, true, escapee), 0.0);
+  // This chaser stays; the teammates spread out. The team's F falls, but not by its doing.
+  c[1] = {40.0, 30.0};
+  c[2] = {40.0, -30.0};
+  EXPECT_GT(team.update(2, c.data(), 3, true, escapee), 0.0);
+  EXPECT_NEAR(own.update(2, c.data(), 3, true, escapee), 0.0, 1e-12);
+  // Now it moves to the far side of the escapee: its own move lowers F, and it is rewarded.
+  c[0] = {-50.0, 0.0};
+  EXPECT_GT(own.update(3, c.data(), 3, true, escapee), 0.0);
+  // And moving back is punished.
+  c[0] = {50.0, 0.0};
+  EXPECT_LT(own.update(4, c.data(), 3, true, escapee), 0.0);
+}
+
+TEST(FormationTest, SlotReadingRewardsMovingTowardTheSlot) {
+  const bus::Point escapee{0.0, 0.0};
+  FormationTracker slot(FormationReading::kSlot);
+  // Teammates at 90 and 270 degrees: slots at 0 and 180. This chaser at 45 degrees.
+  std::vector<bus::Point> c{{50.0 * std::cos(0.785), 50.0 * std::sin(0.785)}, {0.0, 50.0}, {0.0, -50.0}};
+  EXPECT_EQ(slot.update(1, c.data(), 3, true, escapee), 0.0);
+  EXPECT_NEAR(std::fabs(slot.slot()), 0.785, 1e-9);
+  c[0] = {50.0 * std::cos(0.5), 50.0 * std::sin(0.5)};  // toward the slot at 0 degrees
+  EXPECT_GT(slot.update(2, c.data(), 3, true, escapee), 0.0);
+  c[0] = {50.0 * std::cos(0.9), 50.0 * std::sin(0.9)};  // away again
+  EXPECT_LT(slot.update(3, c.data(), 3, true, escapee), 0.0);
+}
+
 }  // namespace
 }  // namespace pursuit::agents

@@ -120,5 +120,28 @@ TEST_F(RewardsTest, EveryRowIsItsOwnKey) {
   EXPECT_NEAR(reward(facts_, params_), -0.3, 1e-12);
 }
 
+TEST_F(RewardsTest, ProximityReadingPaysForBeingClose) {
+  params_.close_reward = "proximity";
+  params_.close_max_distance = 200.0;
+  facts_.distance_known = true;
+  facts_.distance = 50.0;
+  EXPECT_DOUBLE_EQ(items().closer, 0.01 * 150.0);  // no previous distance needed
+  facts_.distance = 250.0;
+  EXPECT_DOUBLE_EQ(items().closer, 0.0);  // beyond the maximum: nothing, never negative
+  facts_.distance_known = false;
+  EXPECT_DOUBLE_EQ(items().closer, 0.0);
+}
+
+TEST_F(RewardsTest, LiteralTeamVictoryGrowsWithDistance) {
+  params_.team_victory_reading = "literal";
+  facts_.captured = true;
+  facts_.distance_known = true;
+  facts_.distance = 80.0;
+  EXPECT_DOUBLE_EQ(items().team_victory, 0.05 * 80.0);
+  facts_.self_captor = true;
+  EXPECT_DOUBLE_EQ(items().team_victory, 0.0);
+  EXPECT_DOUBLE_EQ(items().seize, 3.0);
+}
+
 }  // namespace
 }  // namespace pursuit::agents

@@ -252,7 +252,7 @@ TEST(CooperationParamsTest, KeysAreUniqueAndDefaultsValid) {
   EXPECT_EQ(params.check(), "");
   coop_test::KeyRecorder keys;
   params.visit(keys);
-  EXPECT_EQ(keys.keys.size(), 9u);
+  EXPECT_EQ(keys.keys.size(), 10u);
   EXPECT_TRUE(keys.duplicates().empty());
   EXPECT_TRUE(keys.out_of_range.empty());
   // They share the [chaser] section with ChaserParams: no key may be listed twice there.

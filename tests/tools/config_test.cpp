@@ -78,6 +78,21 @@ TEST(ConfigTest, SyntaxErrorNamesTheLine) {
   EXPECT_EQ(e.rfind("exp.toml:2:", 0), 0u) << e;
 }
 
+TEST(ConfigTest, WorldFactsReachTheChaserAndTheRunScheduleSpansTheRun) {
+  const ExperimentConfig c =
+      parse_config("[world]\nchaser_speed = 4\narena_width = 500\n[chaser]\nexploration_schedule = \"run\"\n",
+                   "exp.toml", {"run.rounds=7000"});
+  EXPECT_DOUBLE_EQ(c.chaser.own_speed, 4.0);
+  EXPECT_DOUBLE_EQ(c.chaser.arena_width, 500.0);
+  EXPECT_EQ(c.chaser.temperature_rounds, 7000u);
+  EXPECT_EQ(c.chaser.epsilon_rounds, 7000u);
+  const ExperimentConfig d = parse_config("", "exp.toml", {"run.rounds=7000"});
+  EXPECT_EQ(d.chaser.temperature_rounds, 1000u);  // "rounds": the key as set
+  EXPECT_NE(error_of("", {"chaser.exploration_schedule=forever"}).find("chaser.exploration_schedule"),
+            std::string::npos);
+  EXPECT_NE(error_of("", {"chaser.hunting=chase"}).find("chaser.hunting"), std::string::npos);
+}
+
 TEST(ConfigTest, CanonicalTextRoundTripsExactly) {
   ExperimentConfig c = parse_config("[world]\nfar_range = 200.1\nobstacles = [{x = 100, y = 100, width = 50, height = 20}]\n",
                                     "exp.toml", {"faults.report.loss=0.3", "faults.links.action:2->0.loss=0.5"});
