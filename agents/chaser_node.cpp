@@ -457,6 +457,7 @@ void ChaserNode::decide() {
 
   // The state.
   StateFacts f;
+  f.own_position = bus::position(o.pose);
   f.wall_distance = o.wall_distance;
   f.wall_angle = o.wall_angle;
   if (seen) {

@@ -86,6 +86,7 @@ struct ChaserParams {
   bool state_mate_speed = false;  // whether the nearest teammate is expected to move
   bool state_escapee_wall = false;  // whether the escapee is near a wall, or in a corner
   double escapee_wall_near = 60.0;  // the escapee's distance to a wall that counts as near
+  uint32_t state_position = 1;  // own x, y in this many cells per axis (1 = left out, the original)
 
   // Rewards: the paper's Table 1, one key per row.
   double hit_wall = -0.3;
@@ -172,6 +173,8 @@ struct ChaserParams {
       "state feature: the escapee free, near a wall, or in a corner");
     v("escapee_wall_near", escapee_wall_near, "escapee wall feature: distance that counts as near",
       0.0, 1e6);
+    v("state_position", state_position,
+      "state feature: own x and y, each cut into this many cells (1 = left out)", 1u, 16u);
     v("hit_wall", hit_wall, "reward: single hit the wall", -1e3, 1e3);
     v("hit_wall_repeated", hit_wall_repeated, "reward: repeatedly hit the wall", -1e3, 1e3);
     v("wall_freed", wall_freed, "reward: solved from hit the wall state", -1e3, 1e3);

@@ -57,6 +57,7 @@ StateLayout StateLayout::from(const ChaserParams& params) {
   l.escapee_wall_near = params.escapee_wall_near;
   l.arena_width = params.arena_width;
   l.arena_height = params.arena_height;
+  l.position_cells = params.state_position < 1 ? 1 : params.state_position;
   return l;
 }
 
@@ -82,7 +83,9 @@ Discretizer::Discretizer(const StateLayout& layout) : layout_(layout) {
             3,
             layout_.spread ? 3u : 1u,
             layout_.mate_speed ? 2u : 1u,
-            layout_.escapee_wall ? 3u : 1u};
+            layout_.escapee_wall ? 3u : 1u,
+            layout_.position_cells,
+            layout_.position_cells};
   state_count_ = 1;
   for (uint32_t r : radix_) state_count_ *= r;
 }
@@ -128,6 +131,17 @@ std::array<uint32_t, kDimCount> Discretizer::bins(const StateFacts& f) const {
                            (p.y < n || p.y > layout_.arena_height - n ? 1u : 0u);
     b[static_cast<int>(Dim::kEscapeeWall)] = walls;
   }
+  if (layout_.position_cells > 1) {
+    const auto cell = [&](double v, double size) {
+      if (!std::isfinite(v) || !(size > 0.0)) return 0u;
+      const double c = std::floor(v / size * layout_.position_cells);
+      if (c <= 0.0) return 0u;
+      const auto i = static_cast<uint32_t>(c);
+      return i >= layout_.position_cells ? layout_.position_cells - 1 : i;
+    };
+    b[static_cast<int>(Dim::kPositionX)] = cell(f.own_position.x, layout_.arena_width);
+    b[static_cast<int>(Dim::kPositionY)] = cell(f.own_position.y, layout_.arena_height);
+  }
   return b;
 }
 
@@ -160,6 +174,12 @@ uint64_t Discretizer::signature(uint32_t action_count) const {
   if (layout_.escapee_wall) {
     fnv_u64(&h, 0x4557u);
     fnv_double(&h, layout_.escapee_wall_near);
+    fnv_double(&h, layout_.arena_width);
+    fnv_double(&h, layout_.arena_height);
+  }
+  if (layout_.position_cells > 1) {
+    fnv_u64(&h, 0x5859u);
+    fnv_u64(&h, layout_.position_cells);
     fnv_double(&h, layout_.arena_width);
     fnv_double(&h, layout_.arena_height);
   }

@@ -39,6 +39,7 @@ struct StateFacts {
   double mate_speed = 0.0;    // the nearest teammate's expected speed (units per cycle)
   bool target_position_known = false;
   bus::Point target_position;  // the escapee estimate, global
+  bus::Point own_position;     // own global x, y
 };
 
 /// The grid's bin edges and sector counts (from ChaserParams).
@@ -57,6 +58,7 @@ struct StateLayout {
   double escapee_wall_near = 60.0;
   double arena_width = 600.0;
   double arena_height = 600.0;
+  uint32_t position_cells = 1;  // + own x and y, each in this many cells (1 = off)
 
   /// The layout a chaser with these params uses.
   static StateLayout from(const ChaserParams& params);
@@ -75,9 +77,11 @@ enum class Dim : uint8_t {
   kSpread,          // on slot / slot CCW / slot CW (0 when unknown)
   kMateSpeed,       // nearest teammate expected to move / not (1 when unknown)
   kEscapeeWall,     // escapee free / near one arena wall / near two (a corner); 0 when unknown
+  kPositionX,       // own x cell (the paper's "robot's x, y coordinate")
+  kPositionY,       // own y cell
 };
 constexpr int kBaseDimCount = 7;  // the original grid
-constexpr int kDimCount = 10;
+constexpr int kDimCount = 12;
 
 /// Turns StateFacts into a state index in [0, state_count()).
 class Discretizer {

@@ -77,6 +77,19 @@ def write(world, sets, readings=READINGS, name=None, seeds=(1, 2, 3, 4, 5), roun
         f.write("\n".join(lines))
 
 
+# The second stage: the readings that helped alone, together (one profile for every condition),
+# over 5,000 rounds, still on the choosing seeds 1-5.
+CORE = ["chaser.hunting=intercept", "escapee.wall_slide=false"]
+COMBOS = [
+    ("C1-own", CORE + ["chaser.formation=own"]),
+    ("C2-slot-spread", CORE + ["chaser.formation=slot", "chaser.state_spread=true"]),
+    ("C3-own-pos3", CORE + ["chaser.formation=own", "chaser.state_position=3"]),
+    ("C4-own-pos5", CORE + ["chaser.formation=own", "chaser.state_position=5"]),
+    ("C5-own-wall", CORE + ["chaser.formation=own", "chaser.state_escapee_wall=true"]),
+]
+
 if __name__ == "__main__":
     for w, s in WORLDS.items():
         write(w, s)
+        write(w, s, readings=COMBOS, name="fid-combo-" + w, rounds=5000,
+              checkpoints="100,500,1000,5000", path=os.path.join(HERE, "combo_%s.toml" % w))

@@ -225,6 +225,26 @@ TEST(DiscretizerTest, OptionalFeatureBins) {
   EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kEscapeeWall)], 0u);
 }
 
+TEST(DiscretizerTest, PositionCellsCutTheArena) {
+  ChaserParams p;
+  p.state_position = 3;
+  p.arena_width = 600.0;
+  p.arena_height = 300.0;
+  const Discretizer d(StateLayout::from(p));
+  EXPECT_EQ(d.state_count(), 3456u * 9u);
+  StateFacts f = seen_at(100.0, 0.0);
+  f.own_position = {599.0, 10.0};
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionX)], 2u);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionY)], 0u);
+  f.own_position = {250.0, 150.0};
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionX)], 1u);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionY)], 1u);
+  f.own_position = {-5.0, 1e9};  // outside (never, but clamped)
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionX)], 0u);
+  EXPECT_EQ(d.bins(f)[static_cast<int>(Dim::kPositionY)], 2u);
+  EXPECT_NE(d.signature(9), Discretizer(StateLayout::from(ChaserParams{})).signature(9));
+}
+
 TEST(ChaserParamsTest, VisitListsEveryRewardAndCooperationKey) {
   ChaserParams p;
   KeyCollector c;
