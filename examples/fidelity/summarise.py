@@ -7,8 +7,10 @@ training capture rate over the last K training rounds, and the two differences t
 is about: advanced - simple (Table 2) and advanced - noform (Section V.B). With --csv FILE every
 number is also written one row per (sweep, reading, condition, checkpoint), for plotting.
 
-Usage: python3 summarise.py DIR [DIR ...] [--last K] [--csv FILE] [--ci]
+Usage: python3 summarise.py DIR [DIR ...] [--last K] [--csv FILE] [--ci] [--dat FILE]
   --ci   print each evaluation cell as mean [95% t-interval across seeds] (the report tables)
+  --dat  write, per sweep and reading, the mean eval rate at the last checkpoint of advanced,
+         simple and noform as a gnuplot data file (one block per sweep; plot_screen.gp draws it)
 """
 import csv
 import json
@@ -104,6 +106,12 @@ def main():
         i = args.index("--csv")
         out_csv = args[i + 1]
         del args[i:i + 2]
+    out_dat = None
+    if "--dat" in args:
+        i = args.index("--dat")
+        out_dat = args[i + 1]
+        del args[i:i + 2]
+    dat_blocks = []
     if "--ci" in args:
         args.remove("--ci")
         ci = True
@@ -144,6 +152,20 @@ def main():
                 line += [diff("advanced", "simple", cps[0]), diff("advanced", "simple", cps[-1]),
                          diff("advanced", "noform", cps[-1])]
             print("| " + " | ".join(line) + " |")
+            if cps:
+                means = [mean_ci([r["ev"].get(cps[-1], float("nan")) for r in rd.get(c, [])])[0]
+                         for c in ("advanced", "simple", "noform")]
+                dat_blocks.append((os.path.basename(os.path.normpath(root)), reading, means))
+    if out_dat:
+        with open(out_dat, "w") as f:
+            last_sweep = None
+            for sweep, reading, means in dat_blocks:
+                if sweep != last_sweep:
+                    if last_sweep is not None:
+                        f.write("\n\n")
+                    f.write("# %s: reading advanced simple noform (eval rate, last checkpoint)\n" % sweep)
+                    last_sweep = sweep
+                f.write('"%s" %s\n' % (reading, " ".join("%.4f" % m if m == m else "NaN" for m in means)))
     if out_csv:
         with open(out_csv, "w", newline="") as f:
             w = csv.writer(f)
