@@ -19,6 +19,7 @@
 #include "bus/geometry.hpp"
 #include "tools/app.hpp"
 #include "tools/commands.hpp"
+#include "tools/profiles.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -361,10 +362,12 @@ Command add_view_command(CLI::App& sub) {
 }
 
 Command add_config_command(CLI::App& sub) {
-  auto path = std::make_shared<std::string>();
+  auto path = std::make_shared<std::string>(kDefaultProfile);
   auto sets = std::make_shared<std::vector<std::string>>();
   auto keys = std::make_shared<bool>(false);
-  sub.add_option("--config", *path, "experiment file (TOML)");
+  sub.add_option("--config", *path,
+                 "experiment file (TOML) or profile:paper (default, what pursuit run runs) / "
+                 "profile:literal");
   sub.add_option("--set", *sets, "KEY=VALUE override (any key)");
   sub.add_flag("--keys", *keys, "list every key with its default, range and help");
   return [=] {

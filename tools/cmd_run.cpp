@@ -10,12 +10,13 @@
 
 #include "tools/commands.hpp"
 #include "tools/experiment.hpp"
+#include "tools/profiles.hpp"
 
 namespace pursuit::tools {
 namespace {
 
 struct RunFlags {
-  std::string config_path;
+  std::string config_path = kDefaultProfile;
   std::string mode;
   int64_t rounds = -1;
   int64_t seed = -1;
@@ -80,7 +81,10 @@ int run(const RunFlags& f) {
 
 Command add_run_command(CLI::App& sub) {
   auto f = std::make_shared<RunFlags>();
-  sub.add_option("--config", f->config_path, "experiment file (TOML); every key has a default");
+  sub.add_option("--config", f->config_path,
+                 "experiment file (TOML), or a built-in profile: profile:paper (the default: the "
+                 "readings that reproduce the paper's shape, examples/paper.toml) or profile:literal "
+                 "(every key at its default, the literal reading)");
   sub.add_option("--mode", f->mode, "distributed (default: a process per robot over DDS) | inprocess")
       ->check(CLI::IsMember({"distributed", "inprocess"}));
   sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)");

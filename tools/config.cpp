@@ -1,4 +1,5 @@
 #include "tools/config.hpp"
+#include "tools/profiles.hpp"
 
 #include <charconv>
 #include <cmath>
@@ -529,6 +530,9 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
 
 ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return parse_config("", "defaults", overrides);
+  if (is_profile(path)) {
+    return parse_config(profile_text(path.substr(std::string(kProfilePrefix).size())), path, overrides);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open the config file");
   std::ostringstream text;

@@ -54,7 +54,8 @@ class ConfigError : public std::runtime_error {
 /// `KEY=VALUE` overrides in order, then checks every section. `origin` names the text in errors.
 ExperimentConfig parse_config(const std::string& text, const std::string& origin,
                               const std::vector<std::string>& overrides = {});
-/// Reads and parses a file (empty path: defaults only).
+/// Reads and parses a file (empty path: defaults only; "profile:NAME": a built-in profile, see
+/// tools/profiles.hpp).
 ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
 /// The whole effective config as canonical TOML (every key, fixed order, exact doubles).
 std::string to_toml(const ExperimentConfig& config);

@@ -1,5 +1,7 @@
 #include "tools/sweep.hpp"
 
+#include "tools/profiles.hpp"
+
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
@@ -313,9 +315,13 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
   if (const toml::node* n = sweep->get("config")) {
     const auto* s = n->as_string();
     if (!s || s->get().empty()) fail(origin, "sweep.config", "must be a non-empty path string");
-    fs::path p(s->get());
-    if (p.is_relative()) p = fs::path(base_dir.empty() ? "." : base_dir) / p;
-    spec.config = p.lexically_normal().string();
+    if (is_profile(s->get())) {
+      spec.config = s->get();  // a built-in profile (profile:paper, profile:literal)
+    } else {
+      fs::path p(s->get());
+      if (p.is_relative()) p = fs::path(base_dir.empty() ? "." : base_dir) / p;
+      spec.config = p.lexically_normal().string();
+    }
   }
   if (const toml::node* n = sweep->get("mode")) {
     const auto* s = n->as_string();
@@ -386,8 +392,11 @@ SweepSpec load_sweep(const std::string& path) {
   const std::string text = read_text(path, &ok);
   if (!ok) throw SweepError(path + ": cannot read the sweep file");
   SweepSpec spec = parse_sweep(text, path, fs::path(path).parent_path().string());
-  if (!spec.config.empty()) spec.config = fs::absolute(spec.config).lexically_normal().string();
-  if (!spec.config.empty() && !fs::is_regular_file(spec.config)) {
+  // Without sweep.config a sweep runs what `pursuit run` runs without --config.
+  if (spec.config.empty()) spec.config = kDefaultProfile;
+  if (is_profile(spec.config)) return spec;
+  spec.config = fs::absolute(spec.config).lexically_normal().string();
+  if (!fs::is_regular_file(spec.config)) {
     throw SweepError(path + ": sweep.config: " + spec.config + " is not a file");
   }
   return spec;

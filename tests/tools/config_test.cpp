@@ -93,6 +93,31 @@ TEST(ConfigTest, WorldFactsReachTheChaserAndTheRunScheduleSpansTheRun) {
   EXPECT_NE(error_of("", {"chaser.hunting=chase"}).find("chaser.hunting"), std::string::npos);
 }
 
+TEST(ConfigTest, BuiltInProfiles) {
+  // profile:paper is examples/paper.toml compiled in: the study's chosen readings.
+  const ExperimentConfig paper = pursuit::tools::load_config("profile:paper");
+  EXPECT_EQ(paper.chaser.hunting, "intercept");
+  EXPECT_EQ(paper.chaser.cooperation.formation, "own");
+  EXPECT_FALSE(paper.escapee.wall_slide);
+  // profile:literal is every key at its default.
+  const ExperimentConfig literal = pursuit::tools::load_config("profile:literal");
+  EXPECT_EQ(to_toml(literal), to_toml(parse_config("", "defaults")));
+  EXPECT_EQ(literal.chaser.hunting, "bearing");
+  try {
+    pursuit::tools::load_config("profile:fancy");
+    ADD_FAILURE() << "an unknown profile must be refused";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("profile:fancy"), std::string::npos) << e.what();
+  }
+  // An error in a --set over a profile names the --set.
+  try {
+    pursuit::tools::load_config("profile:paper", {"chaser.hunting=chase"});
+    ADD_FAILURE();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("chaser.hunting"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ConfigTest, CanonicalTextRoundTripsExactly) {
   ExperimentConfig c = parse_config("[world]\nfar_range = 200.1\nobstacles = [{x = 100, y = 100, width = 50, height = 20}]\n",
                                     "exp.toml", {"faults.report.loss=0.3", "faults.links.action:2->0.loss=0.5"});

@@ -50,6 +50,11 @@ set = ["chaser.advanced=false", "chaser.use_formation=false"]
   EXPECT_EQ(s.conditions[1].set.size(), 2u);
 }
 
+TEST(SweepParserTest, ProfileConfigIsKeptAsNamed) {
+  const SweepSpec s = parse_sweep("[sweep]\nseeds = [1]\nconfig = \"profile:literal\"\n", "/x/p.toml", "/x");
+  EXPECT_EQ(s.config, "profile:literal");  // not a path relative to the sweep file
+}
+
 TEST(SweepParserTest, GridIsTheProductFirstKeySlowest) {
   const SweepSpec s = parse_sweep(R"(
 [sweep]
