@@ -31,10 +31,27 @@ add_executable(pursuit-world pursuit_world.cpp)
 target_link_libraries(pursuit-world PRIVATE pursuit_run CLI11::CLI11)
 pursuit_strict(pursuit-world)
 
+# The web view (pursuit view): its page files are embedded at build time, served with Debian's
+# cpp-httplib (a compiled library: its pkg-config flags must match how it was built).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set(PURSUIT_WEB_FILES ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html ${CMAKE_CURRENT_SOURCE_DIR}/web/view.js
+    ${CMAKE_CURRENT_SOURCE_DIR}/web/view.css)
+set(PURSUIT_WEB_ASSETS ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cpp)
+add_custom_command(OUTPUT ${PURSUIT_WEB_ASSETS}
+                   COMMAND ${CMAKE_COMMAND} -DOUT=${PURSUIT_WEB_ASSETS} "-DFILES=${PURSUIT_WEB_FILES}"
+                           -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
+                   DEPENDS ${PURSUIT_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
+                   COMMENT "Embedding the web view's page files" VERBATIM)
+add_library(pursuit_web STATIC state_source.cpp dds_state_source.cpp web_view.cpp ${PURSUIT_WEB_ASSETS})
+target_include_directories(pursuit_web PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_web PUBLIC pursuit_app PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
+pursuit_strict(pursuit_web)
+
 # pursuit: the user's entry point; its subcommands are one file each.
 file(GLOB PURSUIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(pursuit pursuit_main.cpp ${PURSUIT_COMMAND_SOURCES})
-target_link_libraries(pursuit PRIVATE pursuit_run CLI11::CLI11)
+target_link_libraries(pursuit PRIVATE pursuit_run pursuit_web CLI11::CLI11)
 pursuit_strict(pursuit)
 # `pursuit run` starts these from its own folder.
 add_dependencies(pursuit pursuit-world pursuit-chaser pursuit-escapee)

@@ -19,6 +19,8 @@
 #include "bus/geometry.hpp"
 #include "tools/app.hpp"
 #include "tools/commands.hpp"
+#include "tools/dds_state_source.hpp"
+#include "tools/web_view.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -26,6 +28,7 @@ namespace {
 constexpr int32_t kCtlId = bus::kFirstToolId;
 constexpr int32_t kHumanId = bus::kFirstToolId + 1;
 constexpr int32_t kViewId = bus::kFirstToolId + 2;
+constexpr int32_t kWebViewId = bus::kFirstToolId + 3;
 
 // Every DDS tool finds the experiment as the robots do, but must be told the domain.
 struct Where : JoinFlags {
@@ -169,7 +172,6 @@ int run_ctl(const CtlFlags& f) {
     std::printf("%s: done\n", w.c_str());
     return EXIT_SUCCESS;
   }
-  // Paused worlds publish no state, so a sleep or strategy change while paused is not confirmed.
   std::printf("%s: sent, not confirmed within %u ms\n", w.c_str(), f.timeout_ms);
   return EXIT_SUCCESS;
 }
@@ -221,6 +223,9 @@ int run_human(const HumanFlags& f) {
 
 struct ViewFlags {
   Where where;
+  bool tty = false;
+  int port = -1;  // -1: 8080 if free, else any free port; 0: any free port
+  bool until_end = false;
   int width = 72;
   int height = 30;
   uint32_t frames = 0;  // 0 = until q
@@ -268,7 +273,23 @@ std::string render(const bus::WorldState& s, const ViewFlags& f) {
   return out;
 }
 
+// The web page: a viewer participant on the domain and the HTTP server on 127.0.0.1.
+int run_web_view(const ViewFlags& f) {
+  const bus::DdsOptions options = f.where.options(kWebViewId);
+  DdsStateSource source(options, parse_experiment_id(f.where.experiment));
+  stop_on_signals(&source.bus());
+  WebView web(source);
+  web.start(f.port);
+  // One line on stdout, the first: scripts and `pursuit run --view` read the URL from it.
+  std::printf("pursuit view: %s  (domain %d; Ctrl-C stops)\n", web.url().c_str(), options.domain);
+  std::fflush(stdout);
+  source.run([&] { return f.until_end && source.finished(); });
+  web.stop();
+  return EXIT_SUCCESS;  // Ctrl-C is how a view normally ends
+}
+
 int run_view(ViewFlags f) {
+  if (!f.tty) return run_web_view(f);
   RawTerminal term;
   bus::DdsBus dds(f.where.options(kViewId));
   stop_on_signals(&dds);
@@ -354,9 +375,13 @@ Command add_human_command(CLI::App& sub) {
 Command add_view_command(CLI::App& sub) {
   auto f = std::make_shared<ViewFlags>();
   f->where.add(sub);
-  sub.add_option("--width", f->width, "columns of the arena drawing")->check(CLI::Range(10, 400));
-  sub.add_option("--height", f->height, "rows of the arena drawing")->check(CLI::Range(5, 200));
-  sub.add_option("--frames", f->frames, "draw this many frames and exit (0 = until q or the end)");
+  sub.add_option("--width", f->width, "--tty: columns of the arena drawing")->check(CLI::Range(10, 400));
+  sub.add_option("--height", f->height, "--tty: rows of the arena drawing")->check(CLI::Range(5, 200));
+  sub.add_flag("--tty", f->tty, "the text view in this terminal instead of the web page");
+  sub.add_option("--port", f->port, "web page port on 127.0.0.1 (-1: 8080 if free, else any; 0: any free)")
+      ->check(CLI::Range(-1, 65535));
+  sub.add_flag("--until-end", f->until_end, "web view: exit when the experiment ends (default: serve until Ctrl-C)");
+  sub.add_option("--frames", f->frames, "--tty: draw this many frames and exit (0 = until q or the end)");
   return [f] { return run_view(*f); };
 }
 

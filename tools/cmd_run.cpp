@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <memory>
 
@@ -32,6 +33,8 @@ struct RunFlags {
   int32_t domain = -1;
   bool no_progress = false;
   bool no_plot = false;
+  CLI::Option* view = nullptr;
+  std::string view_port;
 };
 
 std::string default_out(uint64_t seed) {
@@ -72,6 +75,15 @@ int run(const RunFlags& f) {
   options.out_dir = f.out.empty() ? default_out(config.run.seed) : f.out;
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
+  if (f.view->count() > 0) {
+    options.view = true;
+    char* end = nullptr;
+    const long port = f.view_port.empty() ? -1 : std::strtol(f.view_port.c_str(), &end, 10);
+    if (!f.view_port.empty() && (*end != '\0' || port < 0 || port > 65535)) {
+      throw ConfigError("--view " + f.view_port + ": expected a port 0..65535 (0: any free port)");
+    }
+    options.view_port = static_cast<int>(port);
+  }
   const RunResult result = run_experiment(config, options);
   return result.exit_code;
 }
@@ -100,6 +112,9 @@ Command add_run_command(CLI::App& sub) {
   sub.add_option("--domain", f->domain, "DDS domain id (default: a random free one)");
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
+  f->view = sub.add_option("--view", f->view_port,
+                           "[PORT] also serve the web view of this run (distributed; default port 8080 if free)")
+                ->expected(0, 1);
   sub.footer("Defaults of every key: pursuit config --keys");
   return [f] { return run(*f); };
 }

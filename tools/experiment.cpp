@@ -146,6 +146,25 @@ RunResult finish(const RunOptions& options, RunResult result) {
   return result;
 }
 
+// Prints the web view's URL once its log has it ("pursuit view: http://..."); true when printed
+// or when the view reported that it cannot serve.
+bool announce_view(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto at = line.find("pursuit view: http");
+    if (at != std::string::npos) {
+      std::fprintf(stderr, "%s\n", line.substr(at).c_str());
+      return true;
+    }
+    if (line.find("[error]") != std::string::npos) {
+      std::fprintf(stderr, "web view: %s\n", line.c_str());
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 int32_t random_domain() {
@@ -154,6 +173,9 @@ int32_t random_domain() {
 }
 
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
+  if (options.view) {
+    throw ConfigError("--view: watching an in-process run is not built yet; use --mode distributed");
+  }
   ExperimentConfig config = config_in;
   config.launch.mode = "inprocess";
   std::string text;
@@ -254,10 +276,24 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       group.spawn("chaser." + std::to_string(i), argv, (out / ("chaser." + std::to_string(i) + ".log")).string());
     }
 
+    // The domain is random: say it, and how to watch the run, before anything else.
+    const std::string view_line = exe + "/pursuit view --domain " + std::to_string(config.bus.domain);
+    std::fprintf(stderr, "domain %d, experiment %s; watch it with:\n  %s\n", config.bus.domain,
+                 format_experiment_id(id).c_str(), view_line.c_str());
+    const fs::path view_log = out / "view.log";
+    bool view_announced = !options.view;
+    if (options.view) {
+      group.spawn("view",
+                  {exe + "/pursuit", "view", "--domain", std::to_string(config.bus.domain), "--experiment",
+                   format_experiment_id(id), "--port", std::to_string(options.view_port), "--until-end"},
+                  view_log.string());
+    }
+
     Progress progress(options.progress, config.run.rounds);
     RoundsTail tail(out / "rounds.csv");
     bool signalled = false;
     while (group.poll()) {
+      if (!view_announced) view_announced = announce_view(view_log);
       if (!group.child(world).running) break;
       if (stop_signalled() && !signalled) {
         // Only the world is told: it ends the experiment, and the robots save and say bye.
@@ -280,6 +316,11 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
     for (const Child& c : group.children()) {
       result.processes.push_back(ProcessStat{c.name, c.max_rss_kb, c.exit_code});
+      if (c.name == "view") {
+        // Watching is not the experiment: a view that failed does not fail the run.
+        if (c.exit_code != 0) spdlog::warn("the web view exited with {}: see {}", c.exit_code, view_log.string());
+        continue;
+      }
       if (c.exit_code != 0 && result.exit_code == 0) {
         spdlog::error("{} exited with {}: see {}", c.name, c.exit_code, (out / (c.name + ".log")).string());
         result.exit_code = c.exit_code == 130 ? 130 : EXIT_FAILURE;

@@ -17,6 +17,8 @@ struct RunOptions {
   bool progress = true;     // a progress line on stderr while it runs
   bool plot = true;         // make capture_rate.png with gnuplot
   bool print_summary = true;
+  bool view = false;   // distributed: also start `pursuit view` on the run's domain (the web page)
+  int view_port = -1;  // its --port: -1 8080 if free, else any; 0 any free port
 };
 
 /// One process of a run, for the benchmark.

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   add("bench", "measure decision cycles/s and memory against a bare Fast DDS baseline", add_bench_command);
   add("ctl", "control a running experiment: run|stop|pause|resume|save|strategy S|sleep MS", add_ctl_command);
   add("human", "steer the escapee with the arrow keys (escapee strategy human)", add_human_command);
-  add("view", "the 2-D view of a running experiment, with the control keys", add_view_command);
+  add("view", "watch and steer a running experiment: a web page on 127.0.0.1 (--tty: in the terminal)", add_view_command);
   add("config", "print the effective config, or every key with its default", add_config_command);
   try {
     app.parse(argc, argv);

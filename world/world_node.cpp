@@ -736,10 +736,12 @@ void WorldNode::on_control(const bus::Control& c) {
       }
       strategy_ = c.strategy;
       log_->info("escapee strategy: {}", escapee_strategy_name(strategy_));
+      publish_state();  // confirms the change to viewers, even while paused
       return;
     case bus::Command::kSleepTime:
       if (c.sleep_ms > 60'000) break;
       sleep_ms_ = c.sleep_ms;
+      publish_state();
       return;
   }
   bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kOutOfRange);

@@ -1,0 +1,122 @@
+#include "tools/state_source.hpp"
+
+#include <exception>
+
+#include "tools/config.hpp"
+
+namespace pursuit::tools {
+
+std::optional<ViewScene> scene_from_config(uint64_t experiment_id, const std::string& config_text,
+                                           std::string* why) {
+  try {
+    const ExperimentConfig c = parse_config(config_text, "experiment " + std::to_string(experiment_id));
+    ViewScene s;
+    s.experiment_id = experiment_id;
+    s.arena_width = c.world.arena_width;
+    s.arena_height = c.world.arena_height;
+    s.obstacles = c.world.obstacles;
+    s.chasers = c.world.chasers;
+    s.robot_radius = c.world.robot_radius;
+    s.far_range = c.world.far_range;
+    s.far_half_angle = c.world.far_half_angle;
+    s.near_range = c.world.near_range;
+    s.capture_distance = c.world.capture_distance;
+    s.max_cycles = c.world.max_cycles;
+    s.rounds = c.run.rounds;
+    return s;
+  } catch (const std::exception& e) {
+    if (why) *why = e.what();
+    return std::nullopt;
+  }
+}
+
+void ViewBoard::join(const ViewScene& scene) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  joined_ = true;
+  scene_ = scene;
+}
+
+bool ViewBoard::joined() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return joined_;
+}
+
+uint64_t ViewBoard::experiment_id() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return joined_ ? scene_.experiment_id : 0;
+}
+
+void ViewBoard::on_state(const bus::WorldState& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!joined_ || s.experiment_id != scene_.experiment_id) return;
+  if (s.robot_count > bus::kMaxRobots) return;  // a bad sample: never index past the array
+  const bool new_round = !state_ || state_->round != s.round || s.cycle < state_->cycle;
+  states_++;
+  // Trails are per robot id and start again with each round.
+  std::vector<int32_t> ids;
+  for (int i = 0; i < s.robot_count; ++i) ids.push_back(s.robots[static_cast<std::size_t>(i)].id);
+  if (new_round || ids != trail_ids_) {
+    trail_ids_ = ids;
+    trails_.assign(ids.size(), {});
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const bus::Pose& p = s.robots[i].pose;
+    trails_[i].emplace_back(p.x, p.y);
+    if (trails_[i].size() > kTrailLength) trails_[i].pop_front();
+  }
+  state_ = s;
+}
+
+void ViewBoard::on_round(const bus::RoundResult& r) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!joined_ || r.experiment_id != scene_.experiment_id) return;
+  if (r.last) finished_ = true;
+  if (!r.captured) return;
+  CaptureMark m;
+  m.round = r.round;
+  m.captor = r.captor;
+  if (state_) {
+    for (int i = 0; i < state_->robot_count; ++i) {
+      const bus::RobotPose& rp = state_->robots[static_cast<std::size_t>(i)];
+      if (rp.id == bus::kEscapeeId) {
+        m.x = rp.pose.x;
+        m.y = rp.pose.y;
+      }
+    }
+  }
+  last_capture_ = m;
+}
+
+void ViewBoard::on_status(const bus::RobotStatus& s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!joined_ || s.experiment_id != scene_.experiment_id) return;
+  if (s.kind == bus::StatusKind::kSaved) saves_++;
+}
+
+bool ViewBoard::finished() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return finished_;
+}
+
+void ViewBoard::count_control() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  controls_++;
+}
+
+ViewSnapshot ViewBoard::snapshot() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ViewSnapshot v;
+  v.source = source_;
+  v.joined = joined_;
+  v.scene = scene_;
+  v.state = state_;
+  for (const auto& t : trails_) v.trails.emplace_back(t.begin(), t.end());
+  v.last_capture = last_capture_;
+  v.finished = finished_;
+  v.saves_confirmed = saves_;
+  v.states_received = states_;
+  v.controls_sent = controls_;
+  return v;
+}
+
+}  // namespace pursuit::tools

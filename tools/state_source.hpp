@@ -1,0 +1,120 @@
+#pragma once
+// What the web view shows, and where it comes from. A StateSource is anything that can tell the
+// page the experiment's scene (arena, obstacles, fields) and its latest world state, and that may
+// take the page's controls: today a live experiment over DDS (tools/dds_state_source.hpp); later
+// an in-process run over LocalBus and a recording. ViewBoard is the part they all share: it is fed
+// the bus samples a viewer reads (Experiment, WorldState, RoundResult, RobotStatus) on the bus's
+// thread and hands consistent copies to the web server's threads.
+
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bus/messages.hpp"
+#include "bus/params.hpp"
+
+namespace pursuit::tools {
+
+/// What stays fixed during one experiment and the page draws to scale.
+struct ViewScene {
+  uint64_t experiment_id = 0;
+  double arena_width = 600.0;
+  double arena_height = 600.0;
+  std::vector<bus::Rect> obstacles;
+  int32_t chasers = 0;
+  double robot_radius = 10.0;
+  double far_range = 0.0;
+  double far_half_angle = 0.0;  // rad, either side of the heading
+  double near_range = 0.0;
+  double capture_distance = 0.0;
+  uint32_t max_cycles = 0;
+  uint32_t rounds = 0;  // training rounds of the run
+};
+
+/// Where a capture happened, for the mark on the page.
+struct CaptureMark {
+  uint32_t round = 0;
+  int32_t captor = 0;
+  double x = 0.0;  // the escapee's last position
+  double y = 0.0;
+};
+
+/// A consistent copy of everything the page shows now.
+struct ViewSnapshot {
+  std::string source;  // what the view watches: "domain 17", later "recording ..."
+  bool joined = false;  // the scene is known
+  ViewScene scene;
+  std::optional<bus::WorldState> state;
+  /// Per robot of the state (same order): its last positions in this round, oldest first.
+  std::vector<std::vector<std::pair<double, double>>> trails;
+  std::optional<CaptureMark> last_capture;
+  bool finished = false;       // the world announced the last round
+  uint32_t saves_confirmed = 0;  // robots that reported their Q-table saved
+  uint64_t states_received = 0;
+  uint32_t controls_sent = 0;
+  bool controllable = false;  // the source takes controls (a recording does not)
+};
+
+/// The state source of the web view: thread-safe, called from the web server's threads.
+class StateSource {
+ public:
+  virtual ~StateSource() = default;
+  /// Everything the page shows now.
+  virtual ViewSnapshot snapshot() const = 0;
+  /// Queues a control for the experiment (the same sample `pursuit ctl` sends). Returns false,
+  /// with `*why` set, if this source takes no controls or is not joined yet.
+  virtual bool send(const bus::Control& control, std::string* why) = 0;
+  /// Queues the human controller's keys (KeyBits) for the escapee; false as for send().
+  virtual bool send(const bus::HumanInput& input, std::string* why) = 0;
+};
+
+/// The scene of an experiment from its config text; std::nullopt with `*why` if the text is bad.
+std::optional<ViewScene> scene_from_config(uint64_t experiment_id, const std::string& config_text,
+                                           std::string* why);
+
+/// The shared board of a viewer: fed on the bus thread, read from any thread.
+class ViewBoard {
+ public:
+  /// Trail length kept per robot, in cycles.
+  static constexpr std::size_t kTrailLength = 60;
+
+  explicit ViewBoard(std::string source) : source_(std::move(source)) {}
+
+  /// The experiment is known: from now on only its samples count.
+  void join(const ViewScene& scene);
+  /// True once join() was called.
+  bool joined() const;
+  /// The joined experiment's id (0 before).
+  uint64_t experiment_id() const;
+  /// A world state; samples of other experiments are ignored.
+  void on_state(const bus::WorldState& state);
+  /// A round result: marks captures and the end of the run.
+  void on_round(const bus::RoundResult& result);
+  /// A robot's status: counts saves.
+  void on_status(const bus::RobotStatus& status);
+  /// True once the world announced the last round.
+  bool finished() const;
+  /// Counts a control the source published.
+  void count_control();
+  /// Everything the page shows now (source-specific fields left default).
+  ViewSnapshot snapshot() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::string source_;
+  bool joined_ = false;
+  ViewScene scene_;
+  std::optional<bus::WorldState> state_;
+  std::vector<int32_t> trail_ids_;
+  std::vector<std::deque<std::pair<double, double>>> trails_;
+  std::optional<CaptureMark> last_capture_;
+  bool finished_ = false;
+  uint32_t saves_ = 0;
+  uint64_t states_ = 0;
+  uint32_t controls_ = 0;
+};
+
+}  // namespace pursuit::tools

@@ -1,0 +1,299 @@
+#include "tools/web_view.hpp"
+
+#include <sys/socket.h>
+
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+#include <thread>
+
+#include "tools/app.hpp"
+#include "tools/web_assets.hpp"
+
+namespace pursuit::tools {
+namespace {
+
+using nlohmann::json;
+
+constexpr int kDefaultPort = 8080;
+constexpr std::size_t kServerThreads = 4;
+
+// JSON has no NaN or infinity: a bad number from the wire is sent as null, never as garbage.
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+const char* command_name(bus::Command c) {
+  switch (c) {
+    case bus::Command::kRun: return "run";
+    case bus::Command::kStop: return "stop";
+    case bus::Command::kPause: return "pause";
+    case bus::Command::kResume: return "resume";
+    case bus::Command::kSave: return "save";
+    case bus::Command::kEscapeeStrategy: return "strategy";
+    case bus::Command::kSleepTime: return "sleep";
+  }
+  return "unknown";
+}
+
+void reply_error(httplib::Response& res, int status, const std::string& why) {
+  res.status = status;
+  res.set_content(json{{"error", why}}.dump() + "\n", "application/json");
+}
+
+// The only socket option: no SO_REUSEPORT (httplib's default), so two views never share a port.
+void reuse_address_only(socket_t sock) {
+  int yes = 1;
+  setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+}
+
+}  // namespace
+
+std::string state_json(const ViewSnapshot& v) {
+  json j;
+  j["source"] = v.source;
+  j["joined"] = v.joined;
+  j["experiment"] = v.joined ? format_experiment_id(v.scene.experiment_id) : "";
+  j["finished"] = v.finished;
+  j["controllable"] = v.controllable;
+  j["states_received"] = v.states_received;
+  j["controls_sent"] = v.controls_sent;
+  j["saves_confirmed"] = v.saves_confirmed;
+  json robots = json::array();
+  json trails = json::array();
+  if (v.state) {
+    const bus::WorldState& s = *v.state;
+    j["round"] = s.round;
+    j["cycle"] = s.cycle;
+    j["paused"] = s.paused;
+    j["rounds_done"] = s.rounds_done;
+    j["captures"] = s.captures;
+    j["rate"] = s.rounds_done ? static_cast<double>(s.captures) / s.rounds_done : 0.0;
+    j["used_steps"] = s.last_capture_cycles;
+    j["sleep_ms"] = s.sleep_ms;
+    j["escapee_strategy"] = bus::escapee_strategy_name(static_cast<bus::EscapeeStrategy>(s.escapee_strategy));
+    const int n = std::min<int>(s.robot_count, bus::kMaxRobots);
+    for (int i = 0; i < n; ++i) {
+      const bus::RobotPose& r = s.robots[static_cast<std::size_t>(i)];
+      robots.push_back({{"id", r.id},
+                        {"role", r.id == bus::kEscapeeId ? "escapee" : "chaser"},
+                        {"x", number(r.pose.x)},
+                        {"y", number(r.pose.y)},
+                        {"heading", number(r.pose.heading)}});
+    }
+  } else {
+    j["round"] = 0;
+    j["cycle"] = 0;
+    j["paused"] = false;
+  }
+  for (const auto& t : v.trails) {
+    json points = json::array();
+    // Trails are for drawing: a hundredth of a unit is plenty, and keeps the reply small.
+    for (const auto& [x, y] : t) points.push_back({number(std::round(x * 100) / 100), number(std::round(y * 100) / 100)});
+    trails.push_back(points);
+  }
+  j["robots"] = robots;
+  j["trails"] = trails;
+  if (v.last_capture) {
+    j["last_capture"] = {{"round", v.last_capture->round},
+                         {"captor", v.last_capture->captor},
+                         {"x", number(v.last_capture->x)},
+                         {"y", number(v.last_capture->y)}};
+  } else {
+    j["last_capture"] = nullptr;
+  }
+  return j.dump() + "\n";
+}
+
+std::string scene_json(const ViewSnapshot& v) {
+  const ViewScene& s = v.scene;
+  json obstacles = json::array();
+  for (const bus::Rect& r : s.obstacles) {
+    obstacles.push_back({{"x", number(r.x)}, {"y", number(r.y)}, {"width", number(r.width)}, {"height", number(r.height)}});
+  }
+  json j{{"source", v.source},
+         {"joined", v.joined},
+         {"experiment", v.joined ? format_experiment_id(s.experiment_id) : ""},
+         {"arena", {{"width", number(s.arena_width)}, {"height", number(s.arena_height)}}},
+         {"obstacles", obstacles},
+         {"chasers", s.chasers},
+         {"robot_radius", number(s.robot_radius)},
+         {"far_range", number(s.far_range)},
+         {"far_half_angle", number(s.far_half_angle)},
+         {"near_range", number(s.near_range)},
+         {"capture_distance", number(s.capture_distance)},
+         {"max_cycles", s.max_cycles},
+         {"rounds", s.rounds}};
+  return j.dump() + "\n";
+}
+
+bool parse_control_request(const std::string& body, bus::Control* out, std::string* why) {
+  const json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) {
+    *why = "expected a JSON object such as {\"command\": \"pause\"}";
+    return false;
+  }
+  const auto cmd = j.find("command");
+  if (cmd == j.end() || !cmd->is_string()) {
+    *why = "\"command\": expected one of run, stop, pause, resume, save, strategy, sleep";
+    return false;
+  }
+  const std::string w = cmd->get<std::string>();
+  bus::Control c;
+  if (w == "run") c.command = bus::Command::kRun;
+  else if (w == "stop") c.command = bus::Command::kStop;
+  else if (w == "pause") c.command = bus::Command::kPause;
+  else if (w == "resume") c.command = bus::Command::kResume;
+  else if (w == "save") c.command = bus::Command::kSave;
+  else if (w == "strategy") {
+    c.command = bus::Command::kEscapeeStrategy;
+    const auto s = j.find("strategy");
+    if (s == j.end() || !s->is_string() || !bus::parse_escapee_strategy(s->get<std::string>(), &c.strategy)) {
+      *why = "\"strategy\": expected back, random or human";
+      return false;
+    }
+  } else if (w == "sleep") {
+    c.command = bus::Command::kSleepTime;
+    const auto ms = j.find("sleep_ms");
+    if (ms == j.end() || !ms->is_number_integer() || ms->get<int64_t>() < 0 || ms->get<int64_t>() > 60000) {
+      *why = "\"sleep_ms\": expected an integer 0..60000";
+      return false;
+    }
+    c.sleep_ms = static_cast<uint32_t>(ms->get<int64_t>());
+  } else {
+    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, save, strategy, sleep";
+    return false;
+  }
+  *out = c;
+  return true;
+}
+
+bool parse_human_request(const std::string& body, bus::HumanInput* out, std::string* why) {
+  const json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  const auto keys = j.is_object() ? j.find("keys") : j.end();
+  if (j.is_discarded() || !j.is_object() || keys == j.end() || !keys->is_array()) {
+    *why = "expected {\"keys\": [...]} with up, down, left, right";
+    return false;
+  }
+  bus::HumanInput in;
+  for (const json& k : *keys) {
+    const std::string name = k.is_string() ? k.get<std::string>() : "";
+    if (name == "up") in.keys |= bus::kKeyUp;
+    else if (name == "down") in.keys |= bus::kKeyDown;
+    else if (name == "left") in.keys |= bus::kKeyLeft;
+    else if (name == "right") in.keys |= bus::kKeyRight;
+    else {
+      *why = "\"keys\": expected up, down, left or right";
+      return false;
+    }
+  }
+  *out = in;
+  return true;
+}
+
+struct WebView::Impl {
+  explicit Impl(StateSource& s) : source(s) {}
+  StateSource& source;
+  httplib::Server server;
+  std::thread thread;
+  int port = 0;
+};
+
+WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
+  httplib::Server& s = impl_->server;
+  s.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
+  s.set_socket_options(reuse_address_only);
+  s.set_payload_max_length(kMaxBody);
+  s.set_read_timeout(5, 0);
+  s.set_write_timeout(5, 0);
+  s.set_keep_alive_timeout(5);
+  StateSource& src = impl_->source;
+
+  // Every handler catches: nothing a client sends may end the server.
+  auto guarded = [](auto f) {
+    return [f](const httplib::Request& req, httplib::Response& res) {
+      try {
+        f(req, res);
+      } catch (const std::exception& e) {
+        spdlog::error("web view: {} {}: {}", req.method, req.path, e.what());
+        reply_error(res, 500, e.what());
+      }
+    };
+  };
+  s.Get("/api/state", guarded([&src](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(state_json(src.snapshot()), "application/json");
+  }));
+  s.Get("/api/scene", guarded([&src](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(scene_json(src.snapshot()), "application/json");
+  }));
+  s.Post("/api/control", guarded([&src](const httplib::Request& req, httplib::Response& res) {
+    bus::Control c;
+    std::string why;
+    if (!parse_control_request(req.body, &c, &why)) return reply_error(res, 400, why);
+    if (!src.send(c, &why)) return reply_error(res, 409, why);
+    res.set_content(json{{"sent", command_name(c.command)}}.dump() + "\n", "application/json");
+  }));
+  s.Post("/api/human", guarded([&src](const httplib::Request& req, httplib::Response& res) {
+    bus::HumanInput in;
+    std::string why;
+    if (!parse_human_request(req.body, &in, &why)) return reply_error(res, 400, why);
+    if (!src.send(in, &why)) return reply_error(res, 409, why);
+    res.set_content(json{{"keys", in.keys}}.dump() + "\n", "application/json");
+  }));
+  s.Get(R"(/[A-Za-z0-9_.\-]*)", guarded([](const httplib::Request& req, httplib::Response& res) {
+    const WebAsset* a = find_web_asset(req.path == "/" ? "/index.html" : req.path);
+    if (a == nullptr) return reply_error(res, 404, req.path.substr(0, 80) + ": no such page");
+    res.set_header("Cache-Control", "no-cache");
+    res.set_content(reinterpret_cast<const char*>(a->data), a->size, a->content_type);
+  }));
+  // Unknown paths and methods: one JSON line, whatever httplib found wrong.
+  s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (!res.body.empty()) return;
+    const std::string why = res.status == 404   ? req.path.substr(0, 80) + ": not found"
+                            : res.status == 413 ? "request body over " + std::to_string(kMaxBody) + " bytes"
+                                                : "bad request";
+    res.set_content(json{{"error", why}}.dump() + "\n", "application/json");
+  });
+}
+
+WebView::~WebView() { stop(); }
+
+int WebView::start(int port) {
+  httplib::Server& s = impl_->server;
+  const std::string host = "127.0.0.1";
+  int bound = -1;
+  if (port < 0) {
+    bound = s.bind_to_port(host, kDefaultPort) ? kDefaultPort : s.bind_to_any_port(host);
+  } else if (port == 0) {
+    bound = s.bind_to_any_port(host);
+  } else {
+    bound = s.bind_to_port(host, port) ? port : -1;
+  }
+  if (bound <= 0) {
+    throw std::runtime_error("--port " + std::to_string(port) + ": cannot listen on " + host +
+                             (port > 0 ? ":" + std::to_string(port) + " (in use?)" : ""));
+  }
+  impl_->port = bound;
+  impl_->thread = std::thread([this] {
+    if (!impl_->server.listen_after_bind()) spdlog::error("web view: the server on port {} stopped", impl_->port);
+  });
+  // stop() only stops a server that is running: wait (bounded) until it is.
+  for (int i = 0; i < 2000 && !s.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return bound;
+}
+
+void WebView::stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->server.stop();
+  impl_->thread.join();
+}
+
+std::string WebView::url() const { return "http://127.0.0.1:" + std::to_string(impl_->port) + "/"; }
+
+}  // namespace pursuit::tools

@@ -1,0 +1,55 @@
+#pragma once
+// The web view: a small HTTP/1.1 server on 127.0.0.1 (cpp-httplib) that serves the page (files of
+// tools/web/, built into the binary), the JSON of a StateSource, and takes the page's controls.
+//   GET  /, /view.js, /view.css   the page
+//   GET  /api/state               round, cycle, paused, robots [{id, x, y, heading}], Environment
+//   GET  /api/scene               arena, obstacles, robot radius, far and near fields
+//   POST /api/control             {"command": "pause"} | {"command": "strategy", "strategy": "human"}
+//                                 | {"command": "sleep", "sleep_ms": 50}; run stop resume save too
+//   POST /api/human               {"keys": ["up", "left"]}: the escapee's arrow keys
+// Anything else is 404; a body over kMaxBody bytes is 413; a bad body is 400 with one line why.
+
+#include <memory>
+#include <string>
+
+#include "bus/messages.hpp"
+#include "tools/state_source.hpp"
+
+namespace pursuit::tools {
+
+/// Largest request body accepted, bytes.
+constexpr std::size_t kMaxBody = 4096;
+
+/// /api/state of a snapshot.
+std::string state_json(const ViewSnapshot& view);
+/// /api/scene of a snapshot.
+std::string scene_json(const ViewSnapshot& view);
+/// Reads a POST /api/control body into `out` (command, strategy, sleep_ms); false with `*why`.
+bool parse_control_request(const std::string& body, bus::Control* out, std::string* why);
+/// Reads a POST /api/human body into `out` (keys); false with `*why`.
+bool parse_human_request(const std::string& body, bus::HumanInput* out, std::string* why);
+
+/// The HTTP server of the web view over one state source.
+class WebView {
+ public:
+  /// Serves `source`, which must outlive this.
+  explicit WebView(StateSource& source);
+  /// Stops the server and joins its thread.
+  ~WebView();
+  WebView(const WebView&) = delete;
+  WebView& operator=(const WebView&) = delete;
+
+  /// Binds 127.0.0.1:`port` and serves on a thread of its own. `port` -1: 8080 if free, else any
+  /// free port; 0: any free port. Returns the port; throws std::runtime_error naming the port.
+  int start(int port);
+  /// Stops serving (idempotent).
+  void stop();
+  /// The URL of the page ("http://127.0.0.1:8080/").
+  std::string url() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pursuit::tools
