@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "tools/app.hpp"
 #include "tools/commands.hpp"
 #include "tools/dds_state_source.hpp"
+#include "tools/launcher.hpp"
 #include "tools/web_view.hpp"
 
 namespace pursuit::tools {
@@ -276,15 +278,22 @@ std::string render(const bus::WorldState& s, const ViewFlags& f) {
 // The web page: a viewer participant on the domain and the HTTP server on 127.0.0.1.
 int run_web_view(const ViewFlags& f) {
   const bus::DdsOptions options = f.where.options(kWebViewId);
-  DdsStateSource source(options, parse_experiment_id(f.where.experiment));
-  stop_on_signals(&source.bus());
-  WebView web(source);
-  web.start(f.port);
-  // One line on stdout, the first: scripts and `pursuit run --view` read the URL from it.
-  std::printf("pursuit view: %s  (domain %d; Ctrl-C stops)\n", web.url().c_str(), options.domain);
-  std::fflush(stdout);
-  source.run([&] { return f.until_end && source.finished(); });
-  web.stop();
+  const std::set<std::string> shm_before = fastdds_shm_files();
+  {
+    DdsStateSource source(options, parse_experiment_id(f.where.experiment));
+    stop_on_signals(&source.bus());
+    WebView web(source);
+    web.start(f.port);
+    // One line on stdout, the first: scripts and `pursuit run --view` read the URL from it.
+    std::printf("pursuit view: %s  (domain %d; Ctrl-C stops)\n", web.url().c_str(), options.domain);
+    std::fflush(stdout);
+    source.run([&] { return f.until_end && source.finished(); });
+    web.stop();
+    stop_on_signals(nullptr);
+  }
+  // A viewer outlives the run's processes and re-creates their port files by writing to them.
+  const int removed = remove_unused_shm_files(shm_before);
+  if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
   return EXIT_SUCCESS;  // Ctrl-C is how a view normally ends
 }
 

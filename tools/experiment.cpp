@@ -154,7 +154,8 @@ bool announce_view(const fs::path& log) {
   while (std::getline(in, line)) {
     const auto at = line.find("pursuit view: http");
     if (at != std::string::npos) {
-      std::fprintf(stderr, "%s\n", line.substr(at).c_str());
+      // On a terminal the progress line is being redrawn: clear it first.
+      std::fprintf(stderr, "%s%s\n", isatty(STDERR_FILENO) ? "\r\x1b[K" : "", line.substr(at).c_str());
       return true;
     }
     if (line.find("[error]") != std::string::npos) {

@@ -161,11 +161,13 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   wait_all(std::chrono::milliseconds(2000));
 }
 
-int ProcessGroup::clean_shm() {
+int ProcessGroup::clean_shm() { return remove_unused_shm_files(shm_before_); }
+
+int remove_unused_shm_files(const std::set<std::string>& before) {
   const std::set<std::string> in_use = shm_files_in_use();
   int removed = 0;
   for (const std::string& f : fastdds_shm_files()) {
-    if (shm_before_.count(f) || in_use.count(f)) continue;
+    if (before.count(f) || in_use.count(f)) continue;
     if (unlink(("/dev/shm/" + f).c_str()) == 0) removed++;
   }
   return removed;

@@ -51,6 +51,10 @@ class ProcessGroup {
 
 /// The Fast DDS files now in /dev/shm (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
 std::set<std::string> fastdds_shm_files();
+/// Removes the Fast DDS files in /dev/shm that are not in `before` and that no live process holds
+/// open. Returns the count. A process that joined a domain calls it after its participant is gone:
+/// writing to peers' ports re-creates their files after they left.
+int remove_unused_shm_files(const std::set<std::string>& before);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
 /// The folder of the running executable (where pursuit-world and the others are built).

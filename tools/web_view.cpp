@@ -23,6 +23,7 @@ using nlohmann::json;
 
 constexpr int kDefaultPort = 8080;
 constexpr std::size_t kServerThreads = 4;
+constexpr std::size_t kMaxHeaders = 64;
 
 // JSON has no NaN or infinity: a bad number from the wire is sent as null, never as garbage.
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -248,10 +249,16 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
   }));
   s.Get(R"(/[A-Za-z0-9_.\-]*)", guarded([](const httplib::Request& req, httplib::Response& res) {
     const WebAsset* a = find_web_asset(req.path == "/" ? "/index.html" : req.path);
-    if (a == nullptr) return reply_error(res, 404, req.path.substr(0, 80) + ": no such page");
+    if (a == nullptr) return reply_error(res, 404, req.path.substr(0, 80) + ": not found");
     res.set_header("Cache-Control", "no-cache");
     res.set_content(reinterpret_cast<const char*>(a->data), a->size, a->content_type);
   }));
+  // httplib bounds each header line, not their number: bound that too.
+  s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
+    if (req.headers.size() <= kMaxHeaders) return httplib::Server::HandlerResponse::Unhandled;
+    reply_error(res, 431, "more than " + std::to_string(kMaxHeaders) + " header fields");
+    return httplib::Server::HandlerResponse::Handled;
+  });
   // Unknown paths and methods: one JSON line, whatever httplib found wrong.
   s.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;

@@ -1,1 +1,1 @@
-pursuit_add_tests(pursuit_tools_tests pursuit_run)
+pursuit_add_tests(pursuit_tools_tests pursuit_run pursuit_web)

@@ -1,0 +1,187 @@
+// The web view on a live distributed run: `pursuit view --domain D` joins the run's random domain,
+// /api/state shows every robot inside the arena, Pause from the page holds the cycle and Resume
+// goes on (both confirmed by the world's state), and headless Chromium draws the page to a PNG
+// with the data area filled. Each test starts its own run, stops it, and leaves nothing in /dev/shm.
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "tests/dds/process.hpp"
+#include "tests/support/http_client.hpp"
+#include "tests/support/shm_files.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using pursuit::bus::testing::Child;
+using pursuit::testing::http_get;
+using pursuit::testing::http_post;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Polls `done` every 50 ms until it holds or `timeout_ms` passed; returns done().
+bool wait_for(const std::function<bool()>& done, int timeout_ms) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > end) return done();
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling, not ordering
+  }
+  return true;
+}
+
+class WebViewLiveTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    domain_ = 1 + static_cast<int>(rd() % 200);
+    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+    dir_ = fs::temp_directory_path() / ("pursuit-web-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string bin = PURSUIT_BIN_DIR;
+    // Paced (2 ms a cycle) so that the run leaves the shared machine some CPU.
+    run_ = std::make_unique<Child>(std::vector<std::string>{
+        bin + "/pursuit", "run", "--rounds", "100000", "--seed", "5", "--eval-rounds", "0", "--domain",
+        std::to_string(domain_), "--out", (dir_ / "run").string(), "--qtable-dir", (dir_ / "q").string(),
+        "--no-progress", "--no-plot", "--set", "world.max_cycles=200", "--set", "run.sleep_ms=2"});
+    view_ = std::make_unique<Child>(std::vector<std::string>{bin + "/pursuit", "view", "--domain",
+                                                             std::to_string(domain_), "--port", "0"});
+    const std::string line = view_->read_line(20000);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(line, m, std::regex("http://127\\.0\\.0\\.1:([0-9]+)/"))) << "view said: " << line;
+    port_ = std::stoi(m[1]);
+    url_ = "http://127.0.0.1:" + std::to_string(port_) + "/";
+  }
+
+  void TearDown() override {
+    // Stop the run through the page, as a user would; bounded, then the guards kill what is left.
+    if (port_ > 0) http_post(port_, "/api/control", R"({"command": "stop"})");
+    if (run_ && run_->wait_exit(30000) == -1) ADD_FAILURE() << "pursuit run did not stop within 30 s of Stop";
+    run_.reset();
+    view_.reset();
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+      EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
+    }
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  json state() {
+    const auto r = http_get(port_, "/api/state");
+    if (r.status != 200) return json();
+    return json::parse(r.body, nullptr, false);
+  }
+  // Waits until the page sees every robot of the run.
+  void wait_for_robots() {
+    json s;
+    ASSERT_TRUE(wait_for([&] { s = state(); return s.is_object() && s["robots"].size() == 4; }, 60000))
+        << "no robots on /api/state within 60 s: " << s.dump() << "\n" << read(dir_ / "run" / "world.log");
+  }
+
+  int domain_ = 0;
+  std::set<std::string> shm_before_;
+  fs::path dir_;
+  std::unique_ptr<Child> run_;
+  std::unique_ptr<Child> view_;
+  int port_ = 0;
+  std::string url_;
+};
+
+TEST_F(WebViewLiveTest, StateShowsTheRobotsAndPauseHoldsTheCycle) {
+  wait_for_robots();
+  const json s = state();
+  const json scene = json::parse(http_get(port_, "/api/scene").body);
+  EXPECT_EQ(scene["chasers"], 3);
+  const double w = scene["arena"]["width"], h = scene["arena"]["height"];
+  int escapees = 0;
+  for (const json& r : s["robots"]) {
+    escapees += r["id"] == -1;
+    EXPECT_GE(r["x"].get<double>(), 0.0) << r.dump();
+    EXPECT_LE(r["x"].get<double>(), w) << r.dump();
+    EXPECT_GE(r["y"].get<double>(), 0.0) << r.dump();
+    EXPECT_LE(r["y"].get<double>(), h) << r.dump();
+  }
+  EXPECT_EQ(escapees, 1);
+
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
+  ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
+  const json held = state();
+  // The world is paused: for half a second, not one cycle may pass.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  while (std::chrono::steady_clock::now() < until) {
+    const json now = state();
+    ASSERT_EQ(now["round"], held["round"]);
+    ASSERT_EQ(now["cycle"], held["cycle"]) << "the cycle advanced while paused";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  // A strategy change while paused is confirmed from the world's state too.
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "strategy", "strategy": "random"})").status, 200);
+  EXPECT_TRUE(wait_for([&] { return state()["escapee_strategy"] == "random"; }, 10000));
+
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "resume"})").status, 200);
+  EXPECT_TRUE(wait_for([&] {
+    const json now = state();
+    return now["paused"] == false && (now["cycle"] != held["cycle"] || now["round"] != held["round"]);
+  }, 10000)) << "the run did not go on after Resume";
+}
+
+TEST_F(WebViewLiveTest, HeadlessBrowserDrawsThePage) {
+  if (std::system("command -v chromium > /dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "chromium is not installed (tools/setup installs it): no browser test";
+  }
+  wait_for_robots();
+  const fs::path png = fs::current_path() / "web_view_screenshot.png";
+  fs::remove(png);
+  const std::string chromium = "timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
+                               (dir_ / "chromium").string() + " --window-size=1200,800 --virtual-time-budget=3000 ";
+  const std::string log = (dir_ / "chromium.log").string();
+  ASSERT_EQ(std::system((chromium + "--screenshot=" + png.string() + " " + url_ + " > " + log + " 2>&1").c_str()), 0)
+      << read(log);
+  ASSERT_TRUE(fs::exists(png)) << read(log);
+  const std::string bytes = read(png);
+  EXPECT_EQ(bytes.substr(0, 4), "\x89PNG");
+  // A blank 1200x800 page compresses to a few kB; the arena with robots and fields is far more.
+  EXPECT_GT(bytes.size(), 20000u) << "the screenshot looks empty: " << png;
+  RecordProperty("screenshot", png.string());
+
+  const fs::path dom = dir_ / "dom.html";
+  ASSERT_EQ(std::system((chromium + "--dump-dom " + url_ + " > " + dom.string() + " 2>> " + log).c_str()), 0)
+      << read(log);
+  const std::string html = read(dom);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(html, m, std::regex("id=\"env-round\">([0-9]+)<"))) << "no round in the data area:\n" << html;
+  EXPECT_GE(std::stoi(m[1]), 1);
+  EXPECT_NE(html.find("class=\"badge running\""), std::string::npos) << "the page does not show the run as running";
+  // The Hunter area lists the three chasers, the Runner area the escapee.
+  const auto hunters = html.find("id=\"hunter-rows\"");
+  const auto runner = html.find("id=\"runner-rows\"");
+  ASSERT_NE(hunters, std::string::npos);
+  ASSERT_NE(runner, std::string::npos);
+  const std::string hunter_rows = html.substr(hunters, runner - hunters);
+  std::size_t rows = 0;
+  for (auto at = hunter_rows.find("<tr><td>"); at != std::string::npos; at = hunter_rows.find("<tr><td>", at + 1)) rows++;
+  EXPECT_EQ(rows, 3u) << "the Hunter area must list the three chasers";
+  EXPECT_NE(html.find("<tr><td>-1</td>", runner), std::string::npos) << "the Runner area must list the escapee";
+}
+
+}  // namespace
