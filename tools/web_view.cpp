@@ -211,7 +211,7 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
   s.set_payload_max_length(kMaxBody);
   s.set_read_timeout(5, 0);
   s.set_write_timeout(5, 0);
-  s.set_keep_alive_timeout(5);
+  s.set_keep_alive_timeout(2);  // bounds how long stop() waits for an idle browser connection
   StateSource& src = impl_->source;
 
   // Every handler catches: nothing a client sends may end the server.
