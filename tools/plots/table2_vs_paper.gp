@@ -17,14 +17,15 @@ if (strstrt(GPVAL_TERMINALS, "pngcairo") > 0) {
   set terminal png size 1000,600 noenhanced
 }
 set output outfile
-set title 'Table 2: capture rate with and without the Advanced Action Set (ours: greedy evaluation, 5 seeds)'
+if (!exists("plottitle")) plottitle = 'Table 2: capture rate with and without the Advanced Action Set (ours: greedy evaluation, 5 seeds)'
+set title plottitle
 set xlabel 'training rounds (log scale)'
 set ylabel 'capture rate'
 set logscale x
 set xrange [70:14000]
 set yrange [0:1.02]
 set grid
-set key at graph 0.98, graph 0.75 right top
+set key outside right top
 plot datafile index 0 using 1:2:3:4 with yerrorlines lw 2 pt 7 lc 1 title 'advanced, ours', \
      datafile index 1 using 1:2:3:4 with yerrorlines lw 2 pt 7 lc 2 title 'simple, ours', \
      datafile index 0 using 1:5 with linespoints lw 1 dt 3 pt 6 lc 1 title 'advanced, ours while training', \
