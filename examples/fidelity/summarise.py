@@ -9,6 +9,8 @@ number is also written one row per (sweep, reading, condition, checkpoint), for 
 
 Usage: python3 summarise.py DIR [DIR ...] [--last K] [--csv FILE] [--ci] [--dat FILE]
   --ci   print each evaluation cell as mean [95% t-interval across seeds] (the report tables)
+  --compact  one short row per reading: eval at the first and last checkpoint of each condition
+         and the two differences at the last (the screening table of docs/results-fidelity.md)
   --dat  write, per sweep and reading, the mean eval rate at the last checkpoint of advanced,
          simple and noform as a gnuplot data file (one block per sweep; plot_screen.gp draws it)
 """
@@ -115,12 +117,37 @@ def main():
     if "--ci" in args:
         args.remove("--ci")
         ci = True
+    compact = "--compact" in args
+    if compact:
+        args.remove("--compact")
     rows_csv = []
     for root in args:
         order, data = load_sweep(root, last)
         cps = sorted({cp for rd in data.values() for runs in rd.values() for r in runs
                       for cp in r["ev"]})
         print("\n### %s\n" % os.path.basename(os.path.normpath(root)))
+        if compact and cps:
+            a, z = cps[0], cps[-1]
+            head = ["reading", "adv @%d" % a, "adv @%d" % z, "simple @%d" % a, "simple @%d" % z,
+                    "noform @%d" % z, "adv - simple @%d" % a, "adv - simple @%d" % z,
+                    "adv - noform @%d" % z]
+            print("| " + " | ".join(head) + " |")
+            print("|---|" + "---:|" * (len(head) - 1))
+            for reading in order:
+                rd = data[reading]
+
+                def ev(c, cp):
+                    return [r["ev"].get(cp, float("nan")) for r in rd.get(c, [])]
+
+                def d(x, y, cp):
+                    rx = {r["seed"]: r["ev"].get(cp, float("nan")) for r in rd.get(x, [])}
+                    ry = {r["seed"]: r["ev"].get(cp, float("nan")) for r in rd.get(y, [])}
+                    return cell([rx[k] - ry[k] for k in rx if k in ry], ci)
+                print("| " + " | ".join([reading, cell(ev("advanced", a), ci), cell(ev("advanced", z), ci),
+                                         cell(ev("simple", a), ci), cell(ev("simple", z), ci),
+                                         cell(ev("noform", z), ci), d("advanced", "simple", a),
+                                         d("advanced", "simple", z), d("advanced", "noform", z)]) + " |")
+            continue
         head = ["reading", "seeds"]
         for c in ("advanced", "simple", "noform"):
             head += ["%s eval@%d" % (c, cp) for cp in cps]
