@@ -18,6 +18,23 @@ std::string topic_name(Topic topic, int32_t robot_id) {
   return name;
 }
 
+bool parse_command(const std::string& word, Command* out) {
+  static const struct {
+    const char* word;
+    Command command;
+  } kWords[] = {{"run", Command::kRun},         {"stop", Command::kStop},
+                {"pause", Command::kPause},     {"resume", Command::kResume},
+                {"save", Command::kSave},       {"strategy", Command::kEscapeeStrategy},
+                {"sleep", Command::kSleepTime}};
+  for (const auto& w : kWords) {
+    if (word == w.word) {
+      *out = w.command;
+      return true;
+    }
+  }
+  return false;
+}
+
 bool parse_escapee_strategy(const std::string& name, EscapeeStrategy* out) {
   if (name == "back") {
     *out = EscapeeStrategy::kBack;

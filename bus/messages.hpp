@@ -223,6 +223,9 @@ enum class Command : uint8_t {
   kEscapeeStrategy = 5,
   kSleepTime = 6,
 };
+/// The control surface's word for a command ("run", "stop", "pause", "resume", "save",
+/// "strategy", "sleep") -> the command; false if the word is none of them.
+bool parse_command(const std::string& word, Command* out);
 
 /// Escapee strategies (the paper's RunnerAIBase subclasses).
 enum class EscapeeStrategy : uint8_t { kBack = 0, kRandom = 1, kHuman = 2 };

@@ -110,25 +110,19 @@ int run_ctl(const CtlFlags& f) {
     if (f.words.size() != 2) throw ConfigError("pursuit ctl " + w + ": expected one argument (" + what + ")");
     return f.words[1];
   };
-  if (w == "run") c.command = bus::Command::kRun;
-  else if (w == "stop") c.command = bus::Command::kStop;
-  else if (w == "pause") c.command = bus::Command::kPause;
-  else if (w == "resume") c.command = bus::Command::kResume;
-  else if (w == "save") c.command = bus::Command::kSave;
-  else if (w == "strategy") {
-    c.command = bus::Command::kEscapeeStrategy;
+  if (!bus::parse_command(w, &c.command)) {
+    throw ConfigError("pursuit ctl " + w + ": unknown command (run|stop|pause|resume|save|strategy S|sleep MS)");
+  }
+  if (c.command == bus::Command::kEscapeeStrategy) {
     if (!bus::parse_escapee_strategy(need_arg("back|random|human"), &c.strategy)) {
       throw ConfigError("pursuit ctl strategy " + f.words[1] + ": expected back, random or human");
     }
-  } else if (w == "sleep") {
-    c.command = bus::Command::kSleepTime;
+  } else if (c.command == bus::Command::kSleepTime) {
     const std::string& ms = need_arg("milliseconds");
     char* end = nullptr;
     const unsigned long v = std::strtoul(ms.c_str(), &end, 10);
     if (ms.empty() || *end != '\0' || v > 60000) throw ConfigError("pursuit ctl sleep " + ms + ": expected 0..60000 ms");
     c.sleep_ms = static_cast<uint32_t>(v);
-  } else {
-    throw ConfigError("pursuit ctl " + w + ": unknown command (run|stop|pause|resume|save|strategy S|sleep MS)");
   }
   if (c.command != bus::Command::kEscapeeStrategy && c.command != bus::Command::kSleepTime && f.words.size() > 1) {
     throw ConfigError("pursuit ctl " + w + ": takes no argument");

@@ -145,29 +145,23 @@ bool parse_control_request(const std::string& body, bus::Control* out, std::stri
   }
   const std::string w = cmd->get<std::string>();
   bus::Control c;
-  if (w == "run") c.command = bus::Command::kRun;
-  else if (w == "stop") c.command = bus::Command::kStop;
-  else if (w == "pause") c.command = bus::Command::kPause;
-  else if (w == "resume") c.command = bus::Command::kResume;
-  else if (w == "save") c.command = bus::Command::kSave;
-  else if (w == "strategy") {
-    c.command = bus::Command::kEscapeeStrategy;
+  if (!bus::parse_command(w, &c.command)) {
+    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, save, strategy, sleep";
+    return false;
+  }
+  if (c.command == bus::Command::kEscapeeStrategy) {
     const auto s = j.find("strategy");
     if (s == j.end() || !s->is_string() || !bus::parse_escapee_strategy(s->get<std::string>(), &c.strategy)) {
       *why = "\"strategy\": expected back, random or human";
       return false;
     }
-  } else if (w == "sleep") {
-    c.command = bus::Command::kSleepTime;
+  } else if (c.command == bus::Command::kSleepTime) {
     const auto ms = j.find("sleep_ms");
     if (ms == j.end() || !ms->is_number_integer() || ms->get<int64_t>() < 0 || ms->get<int64_t>() > 60000) {
       *why = "\"sleep_ms\": expected an integer 0..60000";
       return false;
     }
     c.sleep_ms = static_cast<uint32_t>(ms->get<int64_t>());
-  } else {
-    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, save, strategy, sleep";
-    return false;
   }
   *out = c;
   return true;
