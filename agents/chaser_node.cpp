@@ -488,7 +488,7 @@ void ChaserNode::decide() {
   if (fix.known) {
     f.target_position_known = true;
     f.target_position = fix.position;
-    if (chaser_count > 1) {
+    if (params_.state_spread && chaser_count > 1) {
       f.slot_known = true;
       f.slot_offset = slot_offset(chasers[0], chasers.data() + 1, chaser_count - 1, fix.position);
     }

@@ -80,7 +80,9 @@ double FormationTracker::update(uint32_t cycle, const bus::Point* chasers, int n
   const double f = formation_force(chasers, n, escapee);
   const bool first = !has_force_ || n != n_ || cycle <= cycle_;
   double delta = f - force_;
-  const double slot = slot_offset(chasers[0], chasers + 1, n - 1, escapee);
+  // Only the slot reading needs the slot (its atan2 per teammate is not free on every cycle).
+  const double slot =
+      reading_ == FormationReading::kSlot ? slot_offset(chasers[0], chasers + 1, n - 1, escapee) : 0.0;
   if (!first && reading_ == FormationReading::kOwn) {
     // The same team, with only this chaser moved back to where it was.
     bus::Point before[32];

@@ -50,7 +50,8 @@ class FormationTracker {
   double force() const { return force_; }
   /// True if the latest update had a known escapee.
   bool has_force() const { return has_force_; }
-  /// slot_offset of the latest update (0 without a known escapee or teammates).
+  /// slot_offset of the latest update under the kSlot reading (0 otherwise, and without a known
+  /// escapee or teammates).
   double slot() const { return slot_; }
 
  private:
