@@ -579,6 +579,9 @@ uint64_t experiment_id(const std::string& canonical_text) {
 std::string describe_keys() {
   ExperimentConfig c;
   std::ostringstream out;
+  out << "# Defaults below are the literal reading (profile:literal, examples/base.toml); pursuit run\n"
+         "# starts from profile:paper (examples/paper.toml), which sets chaser.hunting = intercept,\n"
+         "# chaser.formation = own and escapee.wall_slide = false: `pursuit config` prints it all.\n";
   describe_section(out, "world", c.world);
   describe_section(out, "chaser", c.chaser);
   describe_section(out, "escapee", c.escapee);
