@@ -226,7 +226,7 @@ void EscapeeNode::on_control(const bus::Control& control) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
     return;
   }
-  if (static_cast<uint8_t>(control.command) > static_cast<uint8_t>(bus::Command::kSleepTime) ||
+  if (static_cast<uint8_t>(control.command) > static_cast<uint8_t>(bus::Command::kStep) ||
       static_cast<uint8_t>(control.strategy) > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kOutOfRange);
     return;

@@ -25,7 +25,7 @@ bool parse_command(const std::string& word, Command* out) {
   } kWords[] = {{"run", Command::kRun},         {"stop", Command::kStop},
                 {"pause", Command::kPause},     {"resume", Command::kResume},
                 {"save", Command::kSave},       {"strategy", Command::kEscapeeStrategy},
-                {"sleep", Command::kSleepTime}};
+                {"sleep", Command::kSleepTime}, {"step", Command::kStep}};
   for (const auto& w : kWords) {
     if (word == w.word) {
       *out = w.command;

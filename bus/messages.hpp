@@ -222,8 +222,9 @@ enum class Command : uint8_t {
   kSave = 4,
   kEscapeeStrategy = 5,
   kSleepTime = 6,
+  kStep = 7,  // while paused: one more cycle, then paused again
 };
-/// The control surface's word for a command ("run", "stop", "pause", "resume", "save",
+/// The control surface's word for a command ("run", "stop", "pause", "resume", "step", "save",
 /// "strategy", "sleep") -> the command; false if the word is none of them.
 bool parse_command(const std::string& word, Command* out);
 

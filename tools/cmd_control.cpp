@@ -100,7 +100,7 @@ struct CtlFlags {
 };
 
 int run_ctl(const CtlFlags& f) {
-  if (f.words.empty()) throw ConfigError("pursuit ctl: expected a command: run|stop|pause|resume|save|strategy S|sleep MS");
+  if (f.words.empty()) throw ConfigError("pursuit ctl: expected a command: run|stop|pause|resume|step|save|strategy S|sleep MS");
   bus::Control c;
   c.sender = kCtlId;
   c.experiment_id = parse_experiment_id(f.where.experiment);
@@ -111,7 +111,7 @@ int run_ctl(const CtlFlags& f) {
     return f.words[1];
   };
   if (!bus::parse_command(w, &c.command)) {
-    throw ConfigError("pursuit ctl " + w + ": unknown command (run|stop|pause|resume|save|strategy S|sleep MS)");
+    throw ConfigError("pursuit ctl " + w + ": unknown command (run|stop|pause|resume|step|save|strategy S|sleep MS)");
   }
   if (c.command == bus::Command::kEscapeeStrategy) {
     if (!bus::parse_escapee_strategy(need_arg("back|random|human"), &c.strategy)) {
@@ -151,6 +151,8 @@ int run_ctl(const CtlFlags& f) {
     if (c.experiment_id != 0 && s.experiment_id != c.experiment_id) return;
     switch (c.command) {
       case bus::Command::kPause: confirmed |= s.paused; break;
+      // A paused world publishes its state only on a change: this is the stepped cycle.
+      case bus::Command::kStep: confirmed |= s.paused; break;
       case bus::Command::kResume:
       case bus::Command::kRun: confirmed |= !s.paused; break;
       case bus::Command::kEscapeeStrategy: confirmed |= s.escapee_strategy == static_cast<uint8_t>(c.strategy); break;
@@ -327,6 +329,7 @@ int run_view(ViewFlags f) {
         case 's': c.command = bus::Command::kStop; break;
         case 'p': c.command = bus::Command::kPause; break;
         case 'c': c.command = bus::Command::kResume; break;
+        case 't': c.command = bus::Command::kStep; break;
         case 'w': c.command = bus::Command::kSave; break;
         case 'b': c.command = bus::Command::kEscapeeStrategy; c.strategy = bus::EscapeeStrategy::kBack; break;
         case 'n': c.command = bus::Command::kEscapeeStrategy; c.strategy = bus::EscapeeStrategy::kRandom; break;
@@ -345,7 +348,7 @@ int run_view(ViewFlags f) {
       sleep_ms = latest->sleep_ms;
       if (term.active()) std::fputs("\x1b[H\x1b[2J", stdout);
       std::fputs(render(*latest, f).c_str(), stdout);
-      if (term.active()) std::fputs("keys: r run  s stop  p pause  c resume  w save  b/n/h escapee back/random/human  +/- sleep  q quit\n", stdout);
+      if (term.active()) std::fputs("keys: r run  s stop  p pause  c resume  t step  w save  b/n/h escapee back/random/human  +/- sleep  q quit\n", stdout);
       std::fflush(stdout);
       drawn++;
       latest.reset();

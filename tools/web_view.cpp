@@ -37,6 +37,7 @@ const char* command_name(bus::Command c) {
     case bus::Command::kSave: return "save";
     case bus::Command::kEscapeeStrategy: return "strategy";
     case bus::Command::kSleepTime: return "sleep";
+    case bus::Command::kStep: return "step";
   }
   return "unknown";
 }
@@ -140,13 +141,13 @@ bool parse_control_request(const std::string& body, bus::Control* out, std::stri
   }
   const auto cmd = j.find("command");
   if (cmd == j.end() || !cmd->is_string()) {
-    *why = "\"command\": expected one of run, stop, pause, resume, save, strategy, sleep";
+    *why = "\"command\": expected one of run, stop, pause, resume, step, save, strategy, sleep";
     return false;
   }
   const std::string w = cmd->get<std::string>();
   bus::Control c;
   if (!bus::parse_command(w, &c.command)) {
-    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, save, strategy, sleep";
+    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, step, save, strategy, sleep";
     return false;
   }
   if (c.command == bus::Command::kEscapeeStrategy) {

@@ -5,7 +5,7 @@
 //   GET  /api/state               round, cycle, paused, robots [{id, x, y, heading}], Environment
 //   GET  /api/scene               arena, obstacles, robot radius, far and near fields
 //   POST /api/control             {"command": "pause"} | {"command": "strategy", "strategy": "human"}
-//                                 | {"command": "sleep", "sleep_ms": 50}; run stop resume save too
+//                                 | {"command": "sleep", "sleep_ms": 50}; run stop resume step save too
 //   POST /api/human               {"keys": ["up", "left"]}: the escapee's arrow keys
 // Anything else is 404; a body over kMaxBody bytes is 413; a bad body is 400 with one line why.
 

@@ -369,7 +369,8 @@ void WorldNode::wait_or_go() {
 }
 
 void WorldNode::go_on() {
-  if (phase_ != Phase::kBetween || paused_) return;
+  if (phase_ != Phase::kBetween || (paused_ && !stepping_)) return;
+  stepping_ = false;
   if (stop_requested_) {
     if (between_rounds_) {
       end_run_between_rounds();
@@ -701,6 +702,15 @@ void WorldNode::on_control(const bus::Control& c) {
         paused_ = true;
         log_->info("paused");
         publish_state();
+      }
+      return;
+    case bus::Command::kStep:
+      // One cycle while paused: it runs as any other, and wait_or_go() then holds again. A cycle
+      // already in flight, or a run that is not paused, makes the step a no-op.
+      if (paused_ && phase_ == Phase::kBetween) {
+        stepping_ = true;
+        log_->debug("step: one cycle");
+        if (sleep_timer_ == 0) go_on();  // else the pacing timer goes on
       }
       return;
     case bus::Command::kStop:

@@ -248,6 +248,7 @@ class WorldNode {
 
   // Controls.
   bool paused_ = false;
+  bool stepping_ = false;  // a step control lets go_on() run one cycle while paused
   bool stop_requested_ = false;
   bus::EscapeeStrategy strategy_ = bus::EscapeeStrategy::kBack;
   uint32_t sleep_ms_ = 0;

@@ -63,7 +63,7 @@ class Checker {
 constexpr int kRoleCount = 2;
 constexpr int kContactCount = 4;
 constexpr int kStatusKindCount = 4;
-constexpr int kCommandCount = 7;
+constexpr int kCommandCount = 8;  // kRun .. kStep
 constexpr int kStrategyCount = 3;
 constexpr uint8_t kFieldMask = kFarField | kNearField;
 constexpr uint8_t kKeyMask = kKeyUp | kKeyDown | kKeyLeft | kKeyRight;

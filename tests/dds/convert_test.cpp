@@ -165,8 +165,11 @@ TEST(ConvertTest, EnumsOutOfRangeAreRejected) {
   {
     wire::Control w;
     to_wire(sample_control(), &w);
-    w.command(7);
+    w.command(7);  // step, the last command
     Control out;
+    EXPECT_EQ(from_wire(w, &out), std::nullopt);
+    EXPECT_EQ(out.command, Command::kStep);
+    w.command(8);
     EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
     to_wire(sample_control(), &w);
     w.strategy(3);

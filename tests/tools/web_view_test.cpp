@@ -289,7 +289,7 @@ TEST(ParseControlTest, EveryCommandOfPursuitCtl) {
   std::string why;
   const std::pair<const char*, bus::Command> cases[] = {
       {"run", bus::Command::kRun}, {"stop", bus::Command::kStop}, {"pause", bus::Command::kPause},
-      {"resume", bus::Command::kResume}, {"save", bus::Command::kSave}};
+      {"resume", bus::Command::kResume}, {"save", bus::Command::kSave}, {"step", bus::Command::kStep}};
   for (const auto& [name, command] : cases) {
     ASSERT_TRUE(parse_control_request(json{{"command", name}}.dump(), &c, &why)) << name << ": " << why;
     EXPECT_EQ(c.command, command);

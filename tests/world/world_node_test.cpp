@@ -430,6 +430,45 @@ TEST_F(WorldNodeTest, PauseHoldsBeforeTheNextCycleAndResumeGoesOn) {
   EXPECT_EQ(world->summary().deadline_expiries, 0u);
 }
 
+TEST_F(WorldNodeTest, StepWhilePausedAdvancesExactlyOneCycle) {
+  params.max_cycles = 50;  // the steps stay inside the round
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 2) control(Command::kPause);
+    r.answer(o);
+  };
+  start();
+  EXPECT_FALSE(run_to_end());  // paused: idle
+  ASSERT_EQ(world->state().cycle, 3u);
+  for (uint32_t step = 1; step <= 2; ++step) {
+    control(Command::kStep);
+    EXPECT_FALSE(run_to_end()) << "step " << step << " did not hold again";
+    EXPECT_TRUE(world->paused());
+    EXPECT_EQ(world->state().cycle, 3u + step);
+    EXPECT_EQ(robot(1).observations.size(), 3u + step);
+    ASSERT_FALSE(states.empty());
+    EXPECT_EQ(states.back().cycle, 3u + step) << "the stepped cycle is published";
+    EXPECT_TRUE(states.back().paused);
+  }
+  control(Command::kResume);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  EXPECT_EQ(world->summary().controls_ignored, 0u);
+}
+
+TEST_F(WorldNodeTest, StepWhileRunningChangesNothing) {
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 2) control(Command::kStep);
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_FALSE(world->paused());
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+}
+
 TEST_F(WorldNodeTest, StopEndsRunAfterCurrentCycleWithLastResult) {
   run.rounds = 5;
   build();

@@ -190,6 +190,10 @@ for (const b of document.querySelectorAll('button[data-command]')) {
   b.addEventListener('click', () => {
     const c = b.dataset.command;
     let check = CONFIRM[c];
+    if (c === 'step') {
+      const r = state ? state.round : 0, k = state ? state.cycle : 0;
+      check = (s) => s.paused && (s.round !== r || s.cycle !== k);
+    }
     if (c === 'save') {
       const before = state ? state.saves_confirmed : 0;
       check = (s) => s.saves_confirmed > before;
