@@ -25,7 +25,7 @@ file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 add_library(pursuit_run STATIC experiment.cpp results.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
 target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_run PUBLIC pursuit_app nlohmann_json::nlohmann_json
-                      PRIVATE tomlplusplus::tomlplusplus)
+                      PRIVATE tomlplusplus::tomlplusplus pursuit_web)
 pursuit_strict(pursuit_run)
 
 add_executable(pursuit-chaser pursuit_chaser.cpp)
@@ -48,7 +48,7 @@ add_custom_command(OUTPUT ${PURSUIT_WEB_ASSETS}
                            -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
                    DEPENDS ${PURSUIT_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
                    COMMENT "Embedding the web view's page files" VERBATIM)
-add_library(pursuit_web STATIC state_source.cpp dds_state_source.cpp web_view.cpp ${PURSUIT_WEB_ASSETS})
+add_library(pursuit_web STATIC state_source.cpp dds_state_source.cpp local_state_source.cpp web_view.cpp ${PURSUIT_WEB_ASSETS})
 target_include_directories(pursuit_web PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_web PUBLIC pursuit_app PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 pursuit_strict(pursuit_web)

@@ -117,7 +117,7 @@ Command add_run_command(CLI::App& sub) {
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
   f->view = sub.add_option("--view", f->view_port,
-                           "[PORT] also serve the web view of this run (distributed; default port 8080 if free)")
+                           "[PORT] also serve the web view of this run, in either mode (default port 8080 if free)")
                 ->expected(0, 1);
   sub.footer("Defaults of every key: pursuit config --keys");
   return [f] { return run(*f); };

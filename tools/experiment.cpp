@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -22,7 +23,9 @@
 #include "bus/local_bus.hpp"
 #include "tools/app.hpp"
 #include "tools/launcher.hpp"
+#include "tools/local_state_source.hpp"
 #include "tools/results.hpp"
+#include "tools/web_view.hpp"
 #include "world/world_node.hpp"
 
 namespace pursuit::tools {
@@ -174,9 +177,6 @@ int32_t random_domain() {
 }
 
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
-  if (options.view) {
-    throw ConfigError("--view: watching an in-process run is not built yet; use --mode distributed");
-  }
   ExperimentConfig config = config_in;
   config.launch.mode = "inprocess";
   std::string text;
@@ -210,12 +210,31 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
         config.run.seed, agents::QTableStore(config.launch.qtable_dir, config.launch.fresh)));
   }
   for (auto& c : chasers) c->set_faults(config.faults);
+
+  // The web view: a tool participant on the same network, served on the HTTP server's threads.
+  // Watching never changes results: it only reads samples, and its controls are the user's.
+  std::unique_ptr<LocalStateSource> view_source;
+  std::unique_ptr<WebView> web;
+  if (options.view) {
+    std::string why;
+    const std::optional<ViewScene> scene = scene_from_config(id, text, &why);
+    if (!scene) throw ConfigError("--view: " + why);
+    view_source = std::make_unique<LocalStateSource>(net, bus::kFirstToolId, *scene);
+    web = std::make_unique<WebView>(*view_source);
+    web->start(options.view_port);
+    // Paced cycles (run.sleep_ms) and pauses then take real time, so a person can watch.
+    net.set_real_time(true);
+    std::printf("pursuit view: %s  (in-process run; Stop on the page or Ctrl-C ends it)\n", web->url().c_str());
+    std::fflush(stdout);
+  }
   stop_on_signals(nullptr);
   for (auto& c : chasers) c->start();
   escapee.start();
   world.start();
+  if (view_source) view_source->start();
   bool stopping = false;
   auto all_done = [&] {
+    if (view_source) view_source->publish_queued();
     if (!world.finished()) {
       if (stop_signalled() && !stopping) {
         stopping = true;
@@ -229,6 +248,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     return escapee.finished();
   };
   const bool completed = net.run(all_done);
+  if (web) web->stop();
   progress.done();
 
   RunResult result;

@@ -17,8 +17,9 @@ struct RunOptions {
   bool progress = true;     // a progress line on stderr while it runs
   bool plot = true;         // make capture_rate.png with gnuplot
   bool print_summary = true;
-  bool view = false;   // distributed: also start `pursuit view` on the run's domain (the web page)
-  int view_port = -1;  // its --port: -1 8080 if free, else any; 0 any free port
+  bool view = false;   // also serve the web page of this run: distributed, a `pursuit view` on the
+                       // run's domain; in-process, a server in this process (and real-time pacing)
+  int view_port = -1;  // its port: -1 8080 if free, else any; 0 any free port
 };
 
 /// One process of a run, for the benchmark.

@@ -1,8 +1,8 @@
 #pragma once
 // What the web view shows, and where it comes from. A StateSource is anything that can tell the
 // page the experiment's scene (arena, obstacles, fields) and its latest world state, and that may
-// take the page's controls: today a live experiment over DDS (tools/dds_state_source.hpp); later
-// an in-process run over LocalBus and a recording. ViewBoard is the part they all share: it is fed
+// take the page's controls: a live experiment over DDS (tools/dds_state_source.hpp), an in-process
+// run over LocalBus (tools/local_state_source.hpp); later a recording. ViewBoard is the part they all share: it is fed
 // the bus samples a viewer reads (Experiment, WorldState, RoundResult, RobotStatus) on the bus's
 // thread and hands consistent copies to the web server's threads.
 

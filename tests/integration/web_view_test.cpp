@@ -2,6 +2,8 @@
 // /api/state shows every robot inside the arena, Pause from the page holds the cycle and Resume
 // goes on (both confirmed by the world's state), and headless Chromium draws the page to a PNG
 // with the data area filled. Each test starts its own run, stops it, and leaves nothing in /dev/shm.
+// The same page on an in-process run (`pursuit run --mode inprocess --view 0`): Pause holds, Step
+// advances one cycle, Resume goes on, Stop ends the run; and watching leaves rounds.csv unchanged.
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -182,6 +184,115 @@ TEST_F(WebViewLiveTest, HeadlessBrowserDrawsThePage) {
   for (auto at = hunter_rows.find("<tr><td>"); at != std::string::npos; at = hunter_rows.find("<tr><td>", at + 1)) rows++;
   EXPECT_EQ(rows, 3u) << "the Hunter area must list the three chasers";
   EXPECT_NE(html.find("<tr><td>-1</td>", runner), std::string::npos) << "the Runner area must list the escapee";
+}
+
+}  // namespace
+
+namespace {
+
+// `pursuit run --mode inprocess --view 0`: the same page, fed from the run's LocalBus, with the
+// same controls. No DDS is opened, so no domain and no /dev/shm files to clean up.
+class WebViewInprocessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pursuit-web-inproc-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::vector<std::string> run_argv(const std::string& out, int64_t rounds, int sleep_ms) const {
+    const std::string bin = PURSUIT_BIN_DIR;
+    return {bin + "/pursuit", "run", "--mode", "inprocess", "--rounds", std::to_string(rounds), "--seed", "5",
+            "--eval-rounds", "0", "--out", (dir_ / out).string(), "--qtable-dir", (dir_ / (out + "-q")).string(),
+            "--no-progress", "--no-plot", "--set", "world.max_cycles=200", "--set",
+            "run.sleep_ms=" + std::to_string(sleep_ms)};
+  }
+  // Starts a run with --view 0 and reads the port it prints.
+  std::unique_ptr<Child> start_watched(const std::string& out, int64_t rounds, int sleep_ms) {
+    std::vector<std::string> argv = run_argv(out, rounds, sleep_ms);
+    argv.push_back("--view");
+    argv.push_back("0");
+    auto run = std::make_unique<Child>(argv);
+    const std::string line = run->read_line(20000);
+    std::smatch m;
+    if (!std::regex_search(line, m, std::regex("pursuit view: http://127\\.0\\.0\\.1:([0-9]+)/"))) {
+      ADD_FAILURE() << "the run did not print its view's URL, it said: " << line;
+      return run;
+    }
+    port_ = std::stoi(m[1]);
+    return run;
+  }
+  json state() {
+    const auto r = http_get(port_, "/api/state");
+    if (r.status != 200) return json();
+    return json::parse(r.body, nullptr, false);
+  }
+
+  fs::path dir_;
+  int port_ = 0;
+};
+
+TEST_F(WebViewInprocessTest, PauseStepResumeAndStopFromThePage) {
+  auto run = start_watched("run", 100000, 5);
+  ASSERT_GT(port_, 0);
+  json s;
+  ASSERT_TRUE(wait_for([&] { s = state(); return s.is_object() && s["robots"].size() == 4; }, 30000))
+      << "no robots on /api/state within 30 s: " << s.dump();
+  EXPECT_EQ(s["source"], "in-process run");
+  EXPECT_EQ(s["controllable"], true);
+
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
+  ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
+  const json held = state();
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
+  while (std::chrono::steady_clock::now() < until) {
+    const json now = state();
+    ASSERT_EQ(now["round"], held["round"]);
+    ASSERT_EQ(now["cycle"], held["cycle"]) << "the cycle advanced while paused";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+
+  // Step: exactly one cycle (or the start of the next round), then paused again.
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "step"})").status, 200);
+  json stepped;
+  ASSERT_TRUE(wait_for([&] {
+    stepped = state();
+    return stepped["cycle"] != held["cycle"] || stepped["round"] != held["round"];
+  }, 10000)) << "Step did not advance the cycle";
+  EXPECT_EQ(stepped["paused"], true);
+  if (stepped["round"] == held["round"]) {
+    EXPECT_EQ(stepped["cycle"].get<int>(), held["cycle"].get<int>() + 1) << stepped.dump();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // a wrong second cycle would show by now
+  EXPECT_EQ(state()["cycle"], stepped["cycle"]) << "more than one cycle ran after Step";
+
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "sleep", "sleep_ms": 2})").status, 200);
+  EXPECT_TRUE(wait_for([&] { return state()["sleep_ms"] == 2; }, 10000)) << "Sleep Time not confirmed while paused";
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "resume"})").status, 200);
+  EXPECT_TRUE(wait_for([&] {
+    const json now = state();
+    return now["paused"] == false && (now["cycle"] != stepped["cycle"] || now["round"] != stepped["round"]);
+  }, 10000)) << "the run did not go on after Resume";
+
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "stop"})").status, 200);
+  EXPECT_EQ(run->wait_exit(30000), 0) << "pursuit run did not end cleanly within 30 s of Stop";
+  EXPECT_TRUE(fs::exists(dir_ / "run" / "summary.json"));
+}
+
+TEST_F(WebViewInprocessTest, WatchingDoesNotChangeTheResults) {
+  Child plain(run_argv("plain", 15, 0));
+  ASSERT_EQ(plain.wait_exit(120000), 0);
+  auto watched = start_watched("watched", 15, 0);
+  ASSERT_GT(port_, 0);
+  ASSERT_EQ(watched->wait_exit(120000), 0);
+  const std::string a = read(dir_ / "plain" / "rounds.csv");
+  const std::string b = read(dir_ / "watched" / "rounds.csv");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(a, b) << "rounds.csv changed because a view watched the run";
 }
 
 }  // namespace
