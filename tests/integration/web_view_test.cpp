@@ -1,6 +1,6 @@
 // The web view on a live distributed run: `pursuit view --domain D` joins the run's random domain,
-// /api/state shows every robot inside the arena, Pause from the page holds the cycle and Resume
-// goes on (both confirmed by the world's state), and headless Chromium draws the page to a PNG
+// /api/state shows every robot inside the arena, Pause from the page holds the cycle, Step advances
+// it by one, and Resume goes on (both confirmed by the world's state), and headless Chromium draws the page to a PNG
 // with the data area filled. Each test starts its own run, stops it, and leaves nothing in /dev/shm.
 // The same page on an in-process run (`pursuit run --mode inprocess --view 0`): Pause holds, Step
 // advances one cycle, Resume goes on, Stop ends the run; and watching leaves rounds.csv unchanged.
@@ -127,7 +127,14 @@ TEST_F(WebViewLiveTest, StateShowsTheRobotsAndPauseHoldsTheCycle) {
 
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
   ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
-  const json held = state();
+  // A pause that landed mid-cycle lets that cycle finish: hold once two reads agree.
+  json held;
+  ASSERT_TRUE(wait_for([&] {
+    const json before = state();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling interval
+    held = state();
+    return before["cycle"] == held["cycle"] && before["round"] == held["round"];
+  }, 10000)) << "the cycle kept advancing after the pause was confirmed";
   // The world is paused: for half a second, not one cycle may pass.
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
   while (std::chrono::steady_clock::now() < until) {
@@ -140,10 +147,22 @@ TEST_F(WebViewLiveTest, StateShowsTheRobotsAndPauseHoldsTheCycle) {
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "strategy", "strategy": "random"})").status, 200);
   EXPECT_TRUE(wait_for([&] { return state()["escapee_strategy"] == "random"; }, 10000));
 
+  // Step over DDS: one cycle (or the next round's start), still paused.
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "step"})").status, 200);
+  json stepped;
+  ASSERT_TRUE(wait_for([&] {
+    stepped = state();
+    return stepped["cycle"] != held["cycle"] || stepped["round"] != held["round"];
+  }, 10000)) << "Step did not advance the cycle";
+  EXPECT_EQ(stepped["paused"], true);
+  if (stepped["round"] == held["round"]) {
+    EXPECT_EQ(stepped["cycle"].get<int>(), held["cycle"].get<int>() + 1) << stepped.dump();
+  }
+
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "resume"})").status, 200);
   EXPECT_TRUE(wait_for([&] {
     const json now = state();
-    return now["paused"] == false && (now["cycle"] != held["cycle"] || now["round"] != held["round"]);
+    return now["paused"] == false && (now["cycle"] != stepped["cycle"] || now["round"] != stepped["round"]);
   }, 10000)) << "the run did not go on after Resume";
 }
 
@@ -247,7 +266,14 @@ TEST_F(WebViewInprocessTest, PauseStepResumeAndStopFromThePage) {
 
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
   ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
-  const json held = state();
+  // A pause that landed mid-cycle lets that cycle finish: hold once two reads agree.
+  json held;
+  ASSERT_TRUE(wait_for([&] {
+    const json before = state();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling interval
+    held = state();
+    return before["cycle"] == held["cycle"] && before["round"] == held["round"];
+  }, 10000)) << "the cycle kept advancing after the pause was confirmed";
   const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
   while (std::chrono::steady_clock::now() < until) {
     const json now = state();
