@@ -16,6 +16,7 @@
 #include <optional>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "agents/chaser_node.hpp"
@@ -221,7 +222,15 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     if (!scene) throw ConfigError("--view: " + why);
     view_source = std::make_unique<LocalStateSource>(net, bus::kFirstToolId, *scene);
     web = std::make_unique<WebView>(*view_source);
-    web->start(options.view_port);
+    try {
+      web->start(options.view_port);
+    } catch (const std::runtime_error& e) {
+      // WebView names its own --port; here the flag is --view.
+      const std::string why = e.what();
+      const auto colon = why.find(": ");
+      throw ConfigError("--view " + std::to_string(options.view_port) +
+                        (colon == std::string::npos ? ": " + why : why.substr(colon)));
+    }
     // Paced cycles (run.sleep_ms) and pauses then take real time, so a person can watch.
     net.set_real_time(true);
     std::printf("pursuit view: %s  (in-process run; Stop on the page or Ctrl-C ends it)\n", web->url().c_str());

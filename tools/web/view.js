@@ -136,6 +136,8 @@ function fill() {
   const mode = !state.joined ? 'waiting' : state.finished ? 'finished' : state.paused ? 'paused' : 'running';
   badge.textContent = mode;
   badge.className = 'badge ' + mode;
+  // Step means one cycle while paused; the world ignores it otherwise.
+  document.querySelector('button[data-command="step"]').disabled = mode !== 'paused';
   $('env-round').textContent = state.round;
   $('env-cycle').textContent = state.cycle;
   $('env-cached').textContent = state.captures === undefined ? '–' : state.captures;
