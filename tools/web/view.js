@@ -136,6 +136,8 @@ function fill() {
   const mode = !state.joined ? 'waiting' : state.finished ? 'finished' : state.paused ? 'paused' : 'running';
   badge.textContent = mode;
   badge.className = 'badge ' + mode;
+  // Step means one cycle while paused; the world ignores it otherwise.
+  document.querySelector('button[data-command="step"]').disabled = mode !== 'paused';
   $('env-round').textContent = state.round;
   $('env-cycle').textContent = state.cycle;
   $('env-cached').textContent = state.captures === undefined ? '–' : state.captures;
@@ -190,6 +192,10 @@ for (const b of document.querySelectorAll('button[data-command]')) {
   b.addEventListener('click', () => {
     const c = b.dataset.command;
     let check = CONFIRM[c];
+    if (c === 'step') {
+      const r = state ? state.round : 0, k = state ? state.cycle : 0;
+      check = (s) => s.paused && (s.round !== r || s.cycle !== k);
+    }
     if (c === 'save') {
       const before = state ? state.saves_confirmed : 0;
       check = (s) => s.saves_confirmed > before;
