@@ -130,6 +130,12 @@ ForecastErrorStats ChaserNode::forecast_errors() const {
   return all;
 }
 
+QTableShape ChaserNode::table_shape(const ChaserParams& params) {
+  const Discretizer discretizer(StateLayout::from(params));
+  const ActionSet actions(params.advanced);
+  return QTableShape{discretizer.signature(actions.count()), actions.count(), discretizer.state_count()};
+}
+
 void ChaserNode::start() {
   if (started_ || finished_) return;
   started_ = true;

@@ -41,6 +41,8 @@ class ChaserNode {
   ChaserNode(const ChaserNode&) = delete;
   ChaserNode& operator=(const ChaserNode&) = delete;
 
+  /// The shape of the Q-table a chaser with `params` uses (for checking tables before a run).
+  static QTableShape table_shape(const ChaserParams& params);
   /// Loads the Q-table (an error ends the node: finished() with error()), subscribes (obs/<id>,
   /// teammates' reports, round, control, losses), then polls until the teammates read its reports
   /// and the world its actions and status, and publishes RobotStatus kReady.

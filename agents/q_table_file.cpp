@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -78,6 +79,10 @@ bool write_all(int fd, const unsigned char* data, std::size_t n) {
 }
 
 std::string make_dirs(const std::string& dir) {
+  struct stat st {};
+  if (!dir.empty() && ::stat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
+    return dir + ": not a folder (Q-table folder)";
+  }
   if (dir.empty() || exists(dir)) return "";
   const std::string parent = dir_of(dir);
   if (parent != dir) {
@@ -87,6 +92,23 @@ std::string make_dirs(const std::string& dir) {
   if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST)
     return sys_error(dir, "cannot create folder");
   return "";
+}
+
+// Writes and removes a temp file of `bytes` zero bytes in `dir`: the folder takes a table now, not
+// only at the final save.
+std::string probe_writable(const std::string& dir, std::size_t bytes) {
+  std::string name = dir + "/.qtable-probe-XXXXXX";
+  std::vector<char> templ(name.begin(), name.end());
+  templ.push_back('\0');
+  const int fd = ::mkstemp(templ.data());
+  if (fd < 0) return sys_error(dir, "Q-table folder is not writable");
+  name.assign(templ.data());
+  const std::vector<unsigned char> zeros(bytes, 0);
+  const bool ok = write_all(fd, zeros.data(), zeros.size()) && ::fsync(fd) == 0;
+  const std::string err = ok ? "" : sys_error(dir, "cannot write a Q-table into the folder");
+  ::close(fd);
+  ::unlink(name.c_str());
+  return err;
 }
 
 }  // namespace
@@ -155,8 +177,19 @@ std::string save_qtable(const std::string& path, const QTable& table, uint64_t s
 
 std::string load_qtable(const std::string& path, const QTableShape& expected, QTable* table,
                         QTableFileInfo* info) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; anything but a regular file is refused.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) return sys_error(path, "cannot open Q-table");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
+    const std::string err = sys_error(path, "cannot stat Q-table");
+    ::close(fd);
+    return err;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return path + ": not a regular file (a Q-table must be a plain file)";
+  }
   std::vector<unsigned char> bytes;
   unsigned char chunk[65536];
   for (;;) {
@@ -223,6 +256,11 @@ std::string load_qtable(const std::string& path, const QTableShape& expected, QT
   for (std::size_t i = 0; i < values.size(); ++i) {
     const uint64_t bits = get_u64(h + kQTableHeaderBytes + 8 * i);
     std::memcpy(&values[i], &bits, 8);
+    if (!std::isfinite(values[i])) {
+      return where + "Q-table value " + std::to_string(i) + " (state " +
+             std::to_string(i / head.action_count) + ", action " +
+             std::to_string(i % head.action_count) + ") is not finite";
+    }
   }
   loaded.set_rounds_trained(head.rounds_trained);
   *table = std::move(loaded);
@@ -251,7 +289,7 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
     start_new();
     return "";
   }
-  const std::string err = make_dirs(dir_);
+  const std::string err = check(robot_id, shape);
   if (!err.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
   if (!exists(path)) {
@@ -265,6 +303,19 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
     return "";
   }
   return load_qtable(path, shape, table);
+}
+
+std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const {
+  if (dir_.empty()) return "";
+  std::string err = make_dirs(dir_);
+  if (err.empty()) {
+    err = probe_writable(dir_, kQTableHeaderBytes + static_cast<std::size_t>(shape.states) * shape.actions * 8);
+  }
+  if (!err.empty()) return err;
+  const std::string path = qtable_path(dir_, robot_id);
+  if (fresh_ || !exists(path)) return "";
+  QTable scratch;
+  return load_qtable(path, shape, &scratch);
 }
 
 std::string QTableStore::save(int32_t robot_id, const QTable& table, uint64_t signature,

@@ -67,6 +67,10 @@ class QTableStore {
   /// randomised from (seed, robot_id) with `init_scale`. "" on success, else a one-line error.
   std::string open(int32_t robot_id, const QTableShape& shape, uint64_t seed, double init_scale,
                    QTable* table) const;
+  /// Checks before any training what open() and the final save() will need: the folder can be
+  /// created and takes a table-sized file (written and removed), and without `fresh` an existing
+  /// table of `robot_id` loads. "" or a one-line error naming the folder or file. Changes nothing.
+  std::string check(int32_t robot_id, const QTableShape& shape) const;
   /// Saves chaser `robot_id`'s table atomically (a no-op without a dir). "" or a one-line error.
   std::string save(int32_t robot_id, const QTable& table, uint64_t signature, uint64_t seed) const;
 

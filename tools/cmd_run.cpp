@@ -6,8 +6,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <ctime>
+#include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "tools/commands.hpp"
 #include "tools/experiment.hpp"
@@ -36,7 +39,30 @@ struct RunFlags {
   bool no_plot = false;
   CLI::Option* view = nullptr;
   std::string view_port;
+  std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
+  int64_t chasers_flag = -1;
+  int64_t domain_flag = -1;
 };
+
+// -1 means "not given" inside RunFlags, so a negative value the user typed must be an error, not
+// silently the default.
+void check_counts(const RunFlags& f) {
+  for (const auto& [option, value] : f.counts) {
+    if (option->count() > 0 && *value < 0) {
+      throw ConfigError(option->get_name() + " " + std::to_string(*value) + ": must be 0 or more");
+    }
+  }
+}
+
+// A run folder that already holds results is not truncated unless --fresh says to start anew.
+void check_out_dir(const std::string& out, bool fresh) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fresh && fs::exists(fs::path(out) / "rounds.csv", ec)) {
+    throw ConfigError("--out " + out +
+                      ": already holds rounds.csv of a run; pass --fresh to replace it, or pick another folder");
+  }
+}
 
 std::string default_out(uint64_t seed) {
   const std::time_t now = std::time(nullptr);
@@ -47,7 +73,10 @@ std::string default_out(uint64_t seed) {
   return "runs/" + std::string(buf) + "-" + std::to_string(seed);
 }
 
-int run(const RunFlags& f) {
+int run(RunFlags& f) {
+  check_counts(f);
+  f.chasers = static_cast<int32_t>(std::min<int64_t>(f.chasers_flag, 1000000));
+  f.domain = static_cast<int32_t>(std::min<int64_t>(f.domain_flag, 1000000));
   // Flags are overrides like any --set, applied after the file and in this order.
   std::vector<std::string> sets;
   if (!f.mode.empty()) sets.push_back("run.mode=" + f.mode);
@@ -74,6 +103,7 @@ int run(const RunFlags& f) {
   }
   RunOptions options;
   options.out_dir = f.out.empty() ? default_out(config.run.seed) : f.out;
+  check_out_dir(options.out_dir, config.launch.fresh);
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
   if (f.view->count() > 0) {
@@ -99,21 +129,28 @@ Command add_run_command(CLI::App& sub) {
                  "(every key at its default, the literal reading)");
   sub.add_option("--mode", f->mode, "distributed (default: a process per robot over DDS) | inprocess")
       ->check(CLI::IsMember({"distributed", "inprocess"}));
-  sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)");
-  sub.add_option("--seed", f->seed, "seed of every random stream (run.seed)");
-  sub.add_option("--out", f->out, "run folder (default runs/<time>-<seed>)");
+  f->counts.emplace_back(sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)"), &f->rounds);
+  f->counts.emplace_back(sub.add_option("--seed", f->seed, "seed of every random stream (run.seed)"), &f->seed);
+  sub.add_option("--out", f->out,
+                 "run folder (default runs/<time>-<seed>); one that already holds rounds.csv is refused "
+                 "unless --fresh");
   sub.add_option("--set", f->sets, "KEY=VALUE: any config key (pursuit config --keys lists them)");
   sub.add_flag("--no-advanced", f->no_advanced, "simple action set only (chaser.advanced=false)");
   sub.add_flag("--no-formation", f->no_formation, "no formation reward (chaser.use_formation=false)");
   sub.add_option("--escapee", f->escapee, "escapee strategy")->check(CLI::IsMember({"back", "random", "human"}));
-  sub.add_option("--chasers", f->chasers, "number of chasers (world.chasers)");
+  f->counts.emplace_back(sub.add_option("--chasers", f->chasers_flag, "number of chasers (world.chasers)"),
+                         &f->chasers_flag);
   sub.add_option("--loss", f->loss, "injected loss: KIND=P or KIND:FROM-TO=P (KIND obs|report|action|state)");
   sub.add_option("--delay", f->delay, "injected delay in cycles: KIND=C or KIND:FROM-TO=C");
   sub.add_option("--dup", f->dup, "injected duplication: KIND=P or KIND:FROM-TO=P");
   sub.add_option("--qtable-dir", f->qtable_dir, "folder of the Q-table files (run.qtable_dir)");
-  sub.add_flag("--fresh", f->fresh, "start new Q-tables; old files are kept as backups");
-  sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)");
-  sub.add_option("--domain", f->domain, "DDS domain id (default: a random free one)");
+  sub.add_flag("--fresh", f->fresh,
+               "start new Q-tables (old files are kept as backups) and replace the results of --out");
+  f->counts.emplace_back(
+      sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)"),
+      &f->eval_rounds);
+  f->counts.emplace_back(sub.add_option("--domain", f->domain_flag, "DDS domain id (default: a random free one)"),
+                         &f->domain_flag);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
   f->view = sub.add_option("--view", f->view_port,

@@ -1,6 +1,8 @@
 #include "tools/config.hpp"
 #include "tools/profiles.hpp"
 
+#include <sys/stat.h>
+
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +15,8 @@
 
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
+
+#include "bus/messages.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -525,13 +529,28 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
     c.chaser.temperature_rounds = c.run.rounds;
     c.chaser.epsilon_rounds = c.run.rounds;
   }
+  check_config_size(c, origin);
   return c;
+}
+
+void check_config_size(const ExperimentConfig& config, const std::string& origin) {
+  // Every robot receives the canonical text in one pursuit/experiment sample of bounded size.
+  const std::size_t bytes = to_toml(config).size();
+  if (bytes > bus::kMaxConfigText) {
+    throw ConfigError(origin + ": the effective config is " + std::to_string(bytes) +
+                      " bytes in canonical form, more than the limit of " +
+                      std::to_string(bus::kMaxConfigText) + " bytes (fewer [faults.links] entries?)");
+  }
 }
 
 ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return parse_config("", "defaults", overrides);
   if (is_profile(path)) {
     return parse_config(profile_text(path.substr(std::string(kProfilePrefix).size())), path, overrides);
+  }
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    throw ConfigError(path + ": not a regular file (--config needs a TOML file or profile:NAME)");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(path + ": cannot open the config file");

@@ -59,6 +59,10 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
 ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
 /// The whole effective config as canonical TOML (every key, fixed order, exact doubles).
 std::string to_toml(const ExperimentConfig& config);
+/// Throws ConfigError (naming `origin` and the limit) if the canonical text of `config` is larger
+/// than one experiment sample carries (bus::kMaxConfigText).
+void check_config_size(const ExperimentConfig& config, const std::string& origin);
+
 /// The experiment id: a 64-bit hash of the canonical config text (the seed is part of it).
 uint64_t experiment_id(const std::string& canonical_text);
 /// Every key with its default and help, one per line ("world.far_range = 200  far field ...").

@@ -118,7 +118,25 @@ class Progress {
   double last_plain_ = -1e9;
 };
 
+// Everything a run can know to be wrong before it starts, checked before any output is opened or
+// any robot runs: the config fits one experiment sample, and every chaser's Q-table folder and file
+// (throws ConfigError naming the culprit).
+void preflight(const ExperimentConfig& config, const RunOptions& options) {
+  check_config_size(config, "the effective config");
+  std::error_code ec;
+  if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec)) {
+    throw ConfigError(options.out_dir + ": the run folder (--out) is not a folder");
+  }
+  const agents::QTableStore store(config.launch.qtable_dir, config.launch.fresh);
+  const agents::QTableShape shape = agents::ChaserNode::table_shape(config.chaser);
+  for (int i = 1; i <= config.world.chasers; ++i) {
+    const std::string err = store.check(i, shape);
+    if (!err.empty()) throw ConfigError("chaser " + std::to_string(i) + ": " + err);
+  }
+}
+
 void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
+  preflight(config, options);
   fs::create_directories(options.out_dir);
   *text = to_toml(config);
   write_file(fs::path(options.out_dir) / "config.toml", *text);
@@ -216,19 +234,24 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
   world.start();
   bool stopping = false;
   auto all_done = [&] {
-    if (!world.finished()) {
-      if (stop_signalled() && !stopping) {
+    if (stop_signalled()) {
+      if (!world.finished() && !stopping) {
         stopping = true;
         world.request_stop();
+      } else if (world.finished()) {
+        // The world is over (the robots said bye, or it gave up on them): a stop signal ends the
+        // run even if a robot never finishes.
+        return true;
       }
-      return false;
     }
+    if (!world.finished()) return false;
     for (auto& c : chasers) {
       if (!c->finished()) return false;
     }
     return escapee.finished();
   };
-  const bool completed = net.run(all_done);
+  // A world that failed at start (its checks) runs no round: nothing would ever finish the robots.
+  const bool completed = world.finished() && !world.error().empty() ? true : net.run(all_done);
   progress.done();
 
   RunResult result;

@@ -5,8 +5,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -100,9 +102,22 @@ ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& con
   fs::create_directories(dir_);
   const fs::path path = dir_ / "rounds.csv";
   rounds_ = std::fopen(path.c_str(), "w");
-  if (!rounds_) throw std::runtime_error(path.string() + ": cannot write");
-  std::fputs(rounds_csv_header(config_.world.chasers).c_str(), rounds_);
-  std::fflush(rounds_);
+  if (!rounds_) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
+  try {
+    append_rounds(rounds_csv_header(config_.world.chasers));
+  } catch (...) {
+    std::fclose(rounds_);
+    rounds_ = nullptr;
+    throw;
+  }
+}
+
+void ResultsWriter::append_rounds(const std::string& text) {
+  // A round is on disk as soon as it is over; a full disk or an I/O error names the file.
+  if (std::fputs(text.c_str(), rounds_) < 0 || std::fflush(rounds_) != 0) {
+    const int e = errno;
+    throw std::runtime_error((dir_ / "rounds.csv").string() + ": cannot write: " + std::strerror(e));
+  }
 }
 
 ResultsWriter::~ResultsWriter() {
@@ -110,8 +125,7 @@ ResultsWriter::~ResultsWriter() {
 }
 
 void ResultsWriter::on_round(const world::RoundRecord& record) {
-  std::fputs(rounds_csv_row(record).c_str(), rounds_);
-  std::fflush(rounds_);  // a round is on disk as soon as it is over
+  append_rounds(rounds_csv_row(record));
   cycles_ += record.cycles;
   if (!record.evaluation) {
     train_++;

@@ -34,6 +34,8 @@ class ResultsWriter final : public world::RoundSink {
   bool finished() const { return finished_; }
 
  private:
+  void append_rounds(const std::string& text);  // throws, naming rounds.csv, if not written
+
   std::filesystem::path dir_;
   ExperimentConfig config_;
   std::string text_;

@@ -428,16 +428,19 @@ void WorldNode::end_round() {
   }
   if (checkpoint_done) record_checkpoint();
 
-  const bool last = stop_requested_ ||
-                    (!evaluation_next_ && training_done_ >= run_.rounds);
+  bool sink_failed = false;
   if (sink_) {
     try {
       sink_->on_round(record_);
     } catch (const std::exception& e) {
+      // Results that cannot be kept (a full disk): end the run now, not after all the training.
       log_->error("round sink failed: {}", e.what());
       summary_.error = std::string("round sink: ") + e.what();
+      sink_failed = true;
     }
   }
+  const bool last = stop_requested_ || sink_failed ||
+                    (!evaluation_next_ && training_done_ >= run_.rounds);
   bus::RoundResult result;
   result.experiment_id = experiment_id_;
   result.round = round_;

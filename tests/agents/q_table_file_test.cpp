@@ -1,8 +1,12 @@
 #include "agents/q_table_file.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/mount.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -223,6 +227,72 @@ TEST_F(QTableFileTest, StoreWithoutFolderKeepsTablesInMemory) {
   ASSERT_EQ(store.open(1, shape_, 5, 0.01, &out), "");
   EXPECT_EQ(out.states(), 20u);
   EXPECT_EQ(store.save(1, out, kSignature, 5), "");
+}
+
+TEST_F(QTableFileTest, NonFiniteValueWithAValidChecksumIsAnError) {
+  // The checksum only says the bytes are the ones saved: a table of NaNs is still refused.
+  table_.at(7, 2) = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_EQ(save_qtable(path_, table_, kSignature, 99), "");
+  expect_load_error(shape_, "is not finite");
+  table_.at(7, 2) = std::numeric_limits<double>::infinity();
+  ASSERT_EQ(save_qtable(path_, table_, kSignature, 99), "");
+  expect_load_error(shape_, "(state 7, action 2) is not finite");
+}
+
+TEST_F(QTableFileTest, FifoIsRefusedWithoutBlocking) {
+  fs::remove(path_);
+  ASSERT_EQ(::mkfifo(path_.c_str(), 0644), 0);
+  QTable out;
+  const std::string err = load_qtable(path_, shape_, &out);  // would block forever on a plain open
+  EXPECT_NE(err.find(path_ + ": not a regular file"), std::string::npos) << err;
+  EXPECT_EQ(QTableStore(dir_, false).check(1, shape_).find(path_), 0u);
+}
+
+TEST_F(QTableFileTest, StoreCheckLoadsTheTableAndLeavesNothingBehind) {
+  const QTableStore store(dir_, false);
+  EXPECT_EQ(store.check(1, shape_), "");
+  EXPECT_EQ(store.check(2, shape_), "");  // no table yet: fine
+  write_bytes(qtable_path(dir_, 2), {'x'});
+  const std::string err = store.check(2, shape_);
+  EXPECT_EQ(err.find(qtable_path(dir_, 2)), 0u) << err;
+  EXPECT_EQ(QTableStore(dir_, true).check(2, shape_), "");  // fresh: the old file is only backed up
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"chaser-1.qtable", "chaser-2.qtable"}));  // no probe left
+}
+
+TEST_F(QTableFileTest, StoreCheckRefusesAFileAsFolder) {
+  const QTableStore store(path_, false);  // a Q-table file given as the folder
+  const std::string err = store.check(1, shape_);
+  EXPECT_EQ(err, path_ + ": not a folder (Q-table folder)");
+}
+
+TEST_F(QTableFileTest, StoreCheckRefusesAnUnwritableFolder) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root writes into read-only folders";
+  const std::string ro = dir_ + "/ro";
+  fs::create_directories(ro);
+  fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+  const std::string err = QTableStore(ro, false).check(1, shape_);
+  fs::permissions(ro, fs::perms::owner_all);
+  EXPECT_EQ(err.find(ro + ": Q-table folder is not writable"), 0u) << err;
+}
+
+TEST_F(QTableFileTest, StoreCheckRefusesAFolderThatCannotBeCreated) {
+  const std::string err = QTableStore("/proc/pursuit-no-such/q", false).check(1, shape_);
+  EXPECT_NE(err.find("/proc/pursuit-no-such: cannot create folder"), std::string::npos) << err;
+}
+
+TEST_F(QTableFileTest, StoreCheckRefusesAFullFolder) {
+  // A tiny tmpfs needs root (mount); without it the full-disk case is left to /dev/full tests.
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a tiny tmpfs";
+  const std::string mnt = dir_ + "/full";
+  fs::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=4k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  const QTableShape big{kSignature, 9, 2000};  // 144 KB: more than the 4 KB folder takes
+  const std::string err = QTableStore(mnt, false).check(1, big);
+  ::umount(mnt.c_str());
+  EXPECT_EQ(err.find(mnt + ": cannot write a Q-table into the folder"), 0u) << err;
 }
 
 }  // namespace

@@ -157,5 +157,37 @@ TEST(ConfigTest, DescribeListsEveryKey) {
   }
 }
 
+// Many link faults make a valid config whose canonical text no experiment sample can carry.
+std::vector<std::string> many_link_faults() {
+  std::vector<std::string> sets{"world.chasers=15"};
+  for (int from = 1; from <= 15; ++from) {
+    for (int to = 1; to <= 15; ++to) {
+      if (from != to) sets.push_back("faults.links.report:" + std::to_string(from) + "->" + std::to_string(to) + ".loss=0.1");
+    }
+  }
+  return sets;
+}
+
+TEST(ConfigTest, ConfigLargerThanAnExperimentSampleIsAnErrorNamingTheLimit) {
+  const std::string err = error_of("", many_link_faults());
+  EXPECT_EQ(err.rfind("exp.toml: the effective config is ", 0), 0u) << err;
+  EXPECT_NE(err.find("more than the limit of 16384 bytes"), std::string::npos) << err;
+  EXPECT_EQ(err.find('\n'), std::string::npos) << err;
+  std::vector<std::string> fewer = many_link_faults();
+  fewer.resize(20);
+  EXPECT_EQ(error_of("", fewer), "");
+}
+
+TEST(ConfigTest, FolderAsConfigIsAnError) {
+  const std::string dir = ::testing::TempDir();
+  try {
+    load_config(dir);
+    FAIL() << "a folder was read as a config";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), dir + ": not a regular file (--config needs a TOML file or profile:NAME)");
+  }
+  EXPECT_THROW(load_config("/dev/null"), ConfigError);
+}
+
 }  // namespace
 }  // namespace pursuit::tools

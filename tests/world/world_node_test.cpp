@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "bus/local_bus.hpp"
@@ -25,7 +26,11 @@ struct RecordingSink : RoundSink {
   std::vector<RoundRecord> rounds;
   WorldSummary summary;
   int finished_calls = 0;
-  void on_round(const RoundRecord& r) override { rounds.push_back(r); }
+  bool full = false;  // every on_round fails, as rounds.csv on a full disk
+  void on_round(const RoundRecord& r) override {
+    rounds.push_back(r);
+    if (full) throw std::runtime_error("run/rounds.csv: cannot write: No space left on device");
+  }
   void on_finished(const WorldSummary& s) override {
     summary = s;
     finished_calls++;
@@ -129,6 +134,16 @@ TEST_F(WorldNodeTest, RunsEveryRoundThenCollectsByes) {
   EXPECT_EQ(sink.rounds[0].robot_count, 3);
   EXPECT_EQ(sink.rounds[0].start[0].id, bus::kEscapeeId);
   EXPECT_EQ(sink.rounds[0].state_hash, results[0].state_hash);
+}
+
+TEST_F(WorldNodeTest, ResultsThatCannotBeWrittenEndTheRunAtOnce) {
+  run.rounds = 50;
+  sink.full = true;
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "round sink: run/rounds.csv: cannot write: No space left on device");
+  ASSERT_EQ(results.size(), 1u);  // not 50 rounds of training whose results are lost
+  EXPECT_TRUE(results[0].last);
 }
 
 TEST_F(WorldNodeTest, SameSeedGivesSameRoundHashes) {
