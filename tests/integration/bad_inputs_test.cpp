@@ -1,0 +1,153 @@
+// `pursuit run` with bad inputs: each fails within seconds, before any training, with one line
+// naming the culprit (flag, file or key), and leaves an existing run folder as it was.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+class BadInputsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::random_device rd;
+    dir_ = fs::temp_directory_path() / ("pursuit-bad-inputs-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // `pursuit run ARGS --mode inprocess ...` into dir_/run, bounded: a run that does not fail within
+  // 20 s is killed and the test fails.
+  Outcome run(std::vector<std::string> args) {
+    const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
+    std::vector<std::string> argv{exe, "run", "--no-progress", "--no-plot", "--qtable-dir", (dir_ / "q").string()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    const std::string log = (dir_ / "pursuit.out").string();
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      std::vector<char*> cargv;
+      for (std::string& a : argv) cargv.push_back(a.data());
+      cargv.push_back(nullptr);
+      execv(exe.c_str(), cargv.data());
+      _exit(127);
+    }
+    Outcome o;
+    int status = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (;;) {
+      if (waitpid(pid, &status, WNOHANG) == pid) break;
+      if (std::chrono::steady_clock::now() > until) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &status, 0);
+        ADD_FAILURE() << "pursuit run did not fail within 20 s\n" << read(log);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    o.output = read(log);
+    return o;
+  }
+
+  // A failed start: non-zero, one error line holding `culprit`, and no training done.
+  void expect_refused(const Outcome& o, const std::string& culprit) {
+    EXPECT_NE(o.exit_code, 0) << o.output;
+    EXPECT_NE(o.output.find(culprit), std::string::npos) << o.output;
+    const auto lines = std::count(o.output.begin(), o.output.end(), '\n');
+    EXPECT_EQ(lines, 1) << o.output;
+    EXPECT_FALSE(fs::exists(dir_ / "q" / "chaser-1.qtable")) << o.output;
+  }
+
+  std::string out() const { return (dir_ / "run").string(); }
+
+  fs::path dir_;
+};
+
+TEST_F(BadInputsTest, NegativeCountsAreErrorsNamingTheFlag) {
+  for (const std::string flag : {"--rounds", "--seed", "--chasers", "--eval-rounds", "--domain"}) {
+    const Outcome o = run({"--mode", "inprocess", "--out", out(), flag, "-1"});
+    expect_refused(o, flag + " -1: must be 0 or more");
+    EXPECT_FALSE(fs::exists(out())) << flag;
+  }
+}
+
+TEST_F(BadInputsTest, FolderAsConfigIsAnError) {
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--config", dir_.string()});
+  expect_refused(o, dir_.string() + ": not a regular file");
+}
+
+TEST_F(BadInputsTest, ConfigTooLargeForAnExperimentSampleFailsAtOnce) {
+  // In-process this used to spin at 100 % CPU, deaf to SIGTERM.
+  std::vector<std::string> args{"--mode", "inprocess", "--out", out(), "--chasers", "15"};
+  for (int from = 1; from <= 15; ++from) {
+    for (int to = 1; to <= 15; ++to) {
+      if (from == to) continue;
+      args.push_back("--set");
+      args.push_back("faults.links.report:" + std::to_string(from) + "->" + std::to_string(to) + ".loss=0.1");
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome o = run(args);
+  expect_refused(o, "more than the limit of 16384 bytes");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+TEST_F(BadInputsTest, ExistingResultsAreKeptUnlessFresh) {
+  fs::create_directories(out());
+  std::ofstream(fs::path(out()) / "rounds.csv") << "earlier results\n";
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--rounds", "2", "--eval-rounds", "0"});
+  expect_refused(o, "--out " + out() + ": already holds rounds.csv");
+  EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "earlier results\n");
+  // --fresh says to start anew: the run replaces them.
+  const Outcome fresh = run({"--mode", "inprocess", "--out", out(), "--rounds", "2", "--eval-rounds", "0", "--fresh",
+                             "--set", "world.max_cycles=20"});
+  EXPECT_EQ(fresh.exit_code, 0) << fresh.output;
+  EXPECT_EQ(read(fs::path(out()) / "rounds.csv").rfind("round,", 0), 0u);
+}
+
+TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
+  fs::create_directories(dir_ / "q");
+  std::ofstream(dir_ / "q" / "chaser-2.qtable") << "not a table";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome o = run({"--mode", "distributed", "--out", out(), "--rounds", "2"});
+  EXPECT_NE(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("chaser 2: " + (dir_ / "q" / "chaser-2.qtable").string() + ": truncated Q-table header"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  EXPECT_EQ(o.output.find("chaser 1"), std::string::npos) << o.output;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));  // not the 30 s ready timeout
+  EXPECT_FALSE(fs::exists(dir_ / "q" / "chaser-1.qtable"));  // no chaser ran
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+}  // namespace
