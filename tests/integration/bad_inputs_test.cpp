@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/files.hpp"
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -20,12 +22,7 @@
 namespace {
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
 struct Outcome {
   int exit_code = -1;

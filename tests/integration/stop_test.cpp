@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include "tests/support/files.hpp"
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -24,12 +26,7 @@
 namespace {
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
 TEST(StopTest, InterruptEndsTheRunCleanly) {
   const fs::path dir = fs::temp_directory_path() / ("pursuit-stop-" + std::to_string(::getpid()));

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/files.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -21,12 +23,7 @@ using pursuit::tools::ExperimentConfig;
 using pursuit::tools::parse_config;
 using pursuit::tools::RunOptions;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
 // The rows of rounds.csv whose phase column says `phase`, without the two columns that carry the
 // wire round number (which counts evaluation rounds too): the round itself and the state hash,
