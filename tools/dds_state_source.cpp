@@ -2,8 +2,6 @@
 
 #include <spdlog/spdlog.h>
 
-#include <exception>
-
 #include "tools/app.hpp"
 #include "tools/config.hpp"
 
@@ -14,23 +12,11 @@ namespace {
 constexpr bus::Nanos kPublishPeriod = 20 * bus::kMillis;
 constexpr bus::Nanos kJoinWarning = 10'000 * bus::kMillis;
 
-// No exception may escape a bus handler: a bad sample is logged and dropped.
-template <class T, class F>
-bus::Handler<T> guarded(const char* what, F f) {
-  return [what, f](const T& m) {
-    try {
-      f(m);
-    } catch (const std::exception& e) {
-      spdlog::error("web view: {} handler: {}", what, e.what());
-    }
-  };
-}
-
 }  // namespace
 
 DdsStateSource::DdsStateSource(const bus::DdsOptions& options, uint64_t want)
     : bus_(options), want_(want), board_("domain " + std::to_string(options.domain)) {
-  bus_.subscribe(guarded<bus::Experiment>("experiment", [this](const bus::Experiment& e) {
+  bus_.subscribe(viewer_handler<bus::Experiment>("experiment", [this](const bus::Experiment& e) {
     if (board_.joined() || (want_ != 0 && e.experiment_id != want_)) return;
     std::string why;
     std::optional<ViewScene> scene;
@@ -47,9 +33,7 @@ DdsStateSource::DdsStateSource(const bus::DdsOptions& options, uint64_t want)
     board_.join(*scene);
     spdlog::info("watching experiment {}", format_experiment_id(e.experiment_id));
   }));
-  bus_.subscribe(guarded<bus::WorldState>("state", [this](const bus::WorldState& s) { board_.on_state(s); }));
-  bus_.subscribe(guarded<bus::RoundResult>("round", [this](const bus::RoundResult& r) { board_.on_round(r); }));
-  bus_.subscribe(guarded<bus::RobotStatus>("status", [this](const bus::RobotStatus& s) { board_.on_status(s); }));
+  feed_board(bus_, board_);
   // Make the writers now, so that they are matched long before the first click.
   bus_.matched_readers(bus::Topic::kControl);
   bus_.matched_readers(bus::Topic::kHuman);
@@ -67,14 +51,7 @@ bool DdsStateSource::send(const bus::Control& control, std::string* why) {
     if (why) *why = "no experiment seen on domain " + std::to_string(bus_.options().domain) + " yet";
     return false;
   }
-  std::lock_guard<std::mutex> lock(queue_mutex_);
-  if (controls_.size() >= 64) {
-    if (why) *why = "too many controls queued";
-    return false;
-  }
-  controls_.push_back(control);
-  controls_.back().experiment_id = id;
-  return true;
+  return queue_.push(control, id, why);
 }
 
 bool DdsStateSource::send(const bus::HumanInput& input, std::string* why) {
@@ -83,32 +60,11 @@ bool DdsStateSource::send(const bus::HumanInput& input, std::string* why) {
     if (why) *why = "no experiment seen on domain " + std::to_string(bus_.options().domain) + " yet";
     return false;
   }
-  std::lock_guard<std::mutex> lock(queue_mutex_);
-  // Only the newest keys matter.
-  inputs_.assign(1, input);
-  inputs_.back().experiment_id = id;
+  queue_.push(input, id);
   return true;
 }
 
-void DdsStateSource::publish_queued() {
-  std::vector<bus::Control> controls;
-  std::vector<bus::HumanInput> inputs;
-  {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
-    controls.swap(controls_);
-    inputs.swap(inputs_);
-  }
-  for (bus::Control& c : controls) {
-    c.sender = bus_.self();
-    c.sequence = ++sequence_;
-    bus_.publish(c);
-    board_.count_control();
-  }
-  for (bus::HumanInput& in : inputs) {
-    in.sequence = ++sequence_;
-    bus_.publish(in);
-  }
-}
+void DdsStateSource::publish_queued() { queue_.publish(bus_, board_); }
 
 void DdsStateSource::run(const std::function<bool()>& done) {
   const bus::Nanos start = bus_.now();

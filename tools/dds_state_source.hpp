@@ -7,9 +7,7 @@
 
 #include <cstdint>
 #include <functional>
-#include <mutex>
 #include <string>
-#include <vector>
 
 #include "bus/dds/dds_bus.hpp"
 #include "tools/state_source.hpp"
@@ -39,10 +37,7 @@ class DdsStateSource final : public StateSource {
   bus::DdsBus bus_;
   uint64_t want_ = 0;
   ViewBoard board_;
-  mutable std::mutex queue_mutex_;
-  std::vector<bus::Control> controls_;
-  std::vector<bus::HumanInput> inputs_;
-  uint32_t sequence_ = 0;
+  ControlQueue queue_;
   std::string bad_experiment_;  // why the last experiment sample could not be read (logged once)
 };
 

@@ -8,10 +8,7 @@
 // any thread (the web server's). A keep-alive timer keeps the network running while the world is
 // paused (a paused world has nothing pending of its own).
 
-#include <atomic>
 #include <cstdint>
-#include <mutex>
-#include <vector>
 
 #include "bus/local_bus.hpp"
 #include "tools/state_source.hpp"
@@ -45,11 +42,7 @@ class LocalStateSource final : public StateSource {
   bus::LocalBus& bus_;
   uint64_t experiment_id_ = 0;
   ViewBoard board_;
-  std::atomic<bool> queued_{false};
-  mutable std::mutex queue_mutex_;
-  std::vector<bus::Control> controls_;
-  std::vector<bus::HumanInput> inputs_;
-  uint32_t sequence_ = 0;
+  ControlQueue queue_;
   bus::TimerId timer_ = 0;
 };
 

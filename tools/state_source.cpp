@@ -2,6 +2,8 @@
 
 #include <exception>
 
+#include <spdlog/spdlog.h>
+
 #include "tools/config.hpp"
 
 namespace pursuit::tools {
@@ -117,6 +119,58 @@ ViewSnapshot ViewBoard::snapshot() const {
   v.states_received = states_;
   v.controls_sent = controls_;
   return v;
+}
+
+void log_handler_error(const char* what, const std::exception& e) {
+  spdlog::error("web view: {} handler: {}", what, e.what());
+}
+
+void feed_board(bus::Bus& bus, ViewBoard& board) {
+  ViewBoard* b = &board;
+  bus.subscribe(viewer_handler<bus::WorldState>("state", [b](const bus::WorldState& s) { b->on_state(s); }));
+  bus.subscribe(viewer_handler<bus::RoundResult>("round", [b](const bus::RoundResult& r) { b->on_round(r); }));
+  bus.subscribe(viewer_handler<bus::RobotStatus>("status", [b](const bus::RobotStatus& s) { b->on_status(s); }));
+}
+
+bool ControlQueue::push(const bus::Control& control, uint64_t experiment_id, std::string* why) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (controls_.size() >= kMaxControls) {
+    if (why) *why = "too many controls queued";
+    return false;
+  }
+  controls_.push_back(control);
+  controls_.back().experiment_id = experiment_id;
+  queued_.store(true, std::memory_order_release);
+  return true;
+}
+
+void ControlQueue::push(const bus::HumanInput& input, uint64_t experiment_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  inputs_.assign(1, input);
+  inputs_.back().experiment_id = experiment_id;
+  queued_.store(true, std::memory_order_release);
+}
+
+void ControlQueue::publish(bus::Bus& bus, ViewBoard& board) {
+  if (!queued_.load(std::memory_order_acquire)) return;
+  std::vector<bus::Control> controls;
+  std::vector<bus::HumanInput> inputs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    controls.swap(controls_);
+    inputs.swap(inputs_);
+    queued_.store(false, std::memory_order_relaxed);
+  }
+  for (bus::Control& c : controls) {
+    c.sender = bus.self();
+    c.sequence = ++sequence_;
+    bus.publish(c);
+    board.count_control();
+  }
+  for (bus::HumanInput& in : inputs) {
+    in.sequence = ++sequence_;
+    bus.publish(in);
+  }
 }
 
 }  // namespace pursuit::tools

@@ -6,13 +6,16 @@
 // the bus samples a viewer reads (Experiment, WorldState, RoundResult, RobotStatus) on the bus's
 // thread and hands consistent copies to the web server's threads.
 
+#include <atomic>
 #include <cstdint>
+#include <exception>
 #include <deque>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "bus/bus.hpp"
 #include "bus/messages.hpp"
 #include "bus/params.hpp"
 
@@ -115,6 +118,50 @@ class ViewBoard {
   uint32_t saves_ = 0;
   uint64_t states_ = 0;
   uint32_t controls_ = 0;
+};
+
+/// Logs an exception a viewer's bus handler threw (viewer_handler).
+void log_handler_error(const char* what, const std::exception& e);
+
+/// A bus handler running `f` whose exceptions are logged and dropped: no exception may escape a
+/// bus handler (bus/bus.hpp).
+template <class T, class F>
+bus::Handler<T> viewer_handler(const char* what, F f) {
+  return [what, f](const T& m) {
+    try {
+      f(m);
+    } catch (const std::exception& e) {
+      log_handler_error(what, e);
+    }
+  };
+}
+
+/// Subscribes `board` to what every viewer reads from its bus (WorldState, RoundResult,
+/// RobotStatus); a handler that throws is logged, never let out of the bus.
+void feed_board(bus::Bus& bus, ViewBoard& board);
+
+/// The page's controls and keys on their way from the web server's threads to the bus thread:
+/// push() from any thread, publish() on the bus's thread. Controls queue (a bounded number);
+/// of the keys only the newest matter.
+class ControlQueue {
+ public:
+  /// Controls queued at most; push() refuses more.
+  static constexpr std::size_t kMaxControls = 64;
+
+  /// Queues `control` for experiment `experiment_id`; false with `*why` when full.
+  bool push(const bus::Control& control, uint64_t experiment_id, std::string* why);
+  /// Replaces the queued keys with `input`, for experiment `experiment_id`.
+  void push(const bus::HumanInput& input, uint64_t experiment_id);
+  /// Publishes everything queued on `bus` as its own samples (sender, increasing sequence) and
+  /// counts the controls on `board`. Cheap when nothing is queued.
+  void publish(bus::Bus& bus, ViewBoard& board);
+
+ private:
+  std::atomic<bool> queued_{false};
+  std::mutex mutex_;
+  std::vector<bus::Control> controls_;
+  std::vector<bus::HumanInput> inputs_;
+  uint32_t sequence_ = 0;  // bus thread only
 };
 
 }  // namespace pursuit::tools
