@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "tests/dds/process.hpp"
+#include "tests/support/files.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/shm_files.hpp"
 
@@ -34,12 +35,7 @@ using pursuit::bus::testing::Child;
 using pursuit::testing::http_get;
 using pursuit::testing::http_post;
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
 // Polls `done` every 50 ms until it holds or `timeout_ms` passed; returns done().
 bool wait_for(const std::function<bool()>& done, int timeout_ms) {
@@ -49,6 +45,49 @@ bool wait_for(const std::function<bool()>& done, int timeout_ms) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling, not ordering
   }
   return true;
+}
+
+using StateFn = std::function<json()>;
+
+// For `ms` milliseconds, polling, not one cycle may pass: the world is holding at `held`.
+void expect_held(const StateFn& state, const json& held, int ms) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+  while (std::chrono::steady_clock::now() < until) {
+    const json now = state();
+    ASSERT_EQ(now["round"], held["round"]);
+    ASSERT_EQ(now["cycle"], held["cycle"]) << "the cycle advanced while paused";
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling interval
+  }
+}
+
+// Pauses from the page, waits for the world to confirm it and for the cycle to settle, checks
+// that it holds for half a second, and returns the held state in `*held`.
+void pause_and_hold(int port, const StateFn& state, json* held) {
+  ASSERT_EQ(http_post(port, "/api/control", R"({"command": "pause"})").status, 200);
+  ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
+  // A pause that landed mid-cycle lets that cycle finish: hold once two reads agree.
+  ASSERT_TRUE(wait_for([&] {
+    const json before = state();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling interval
+    *held = state();
+    return before["cycle"] == (*held)["cycle"] && before["round"] == (*held)["round"];
+  }, 10000)) << "the cycle kept advancing after the pause was confirmed";
+  expect_held(state, *held, 500);
+}
+
+// Steps from the page while paused at `held`: exactly one cycle (or the start of the next round),
+// then paused again, holding there; the new state in `*stepped`.
+void step_once(int port, const StateFn& state, const json& held, json* stepped) {
+  ASSERT_EQ(http_post(port, "/api/control", R"({"command": "step"})").status, 200);
+  ASSERT_TRUE(wait_for([&] {
+    *stepped = state();
+    return (*stepped)["cycle"] != held["cycle"] || (*stepped)["round"] != held["round"];
+  }, 10000)) << "Step did not advance the cycle";
+  EXPECT_EQ((*stepped)["paused"], true);
+  if ((*stepped)["round"] == held["round"]) {
+    EXPECT_EQ((*stepped)["cycle"].get<int>(), held["cycle"].get<int>() + 1) << stepped->dump();
+  }
+  expect_held(state, *stepped, 300);  // a second cycle after the step would show
 }
 
 class WebViewLiveTest : public ::testing::Test {
@@ -125,39 +164,16 @@ TEST_F(WebViewLiveTest, StateShowsTheRobotsAndPauseHoldsTheCycle) {
   }
   EXPECT_EQ(escapees, 1);
 
-  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
-  ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
-  // A pause that landed mid-cycle lets that cycle finish: hold once two reads agree.
+  const StateFn get = [this] { return state(); };
   json held;
-  ASSERT_TRUE(wait_for([&] {
-    const json before = state();
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling interval
-    held = state();
-    return before["cycle"] == held["cycle"] && before["round"] == held["round"];
-  }, 10000)) << "the cycle kept advancing after the pause was confirmed";
-  // The world is paused: for half a second, not one cycle may pass.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  while (std::chrono::steady_clock::now() < until) {
-    const json now = state();
-    ASSERT_EQ(now["round"], held["round"]);
-    ASSERT_EQ(now["cycle"], held["cycle"]) << "the cycle advanced while paused";
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  ASSERT_NO_FATAL_FAILURE(pause_and_hold(port_, get, &held));
   // A strategy change while paused is confirmed from the world's state too.
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "strategy", "strategy": "random"})").status, 200);
   EXPECT_TRUE(wait_for([&] { return state()["escapee_strategy"] == "random"; }, 10000));
 
   // Step over DDS: one cycle (or the next round's start), still paused.
-  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "step"})").status, 200);
   json stepped;
-  ASSERT_TRUE(wait_for([&] {
-    stepped = state();
-    return stepped["cycle"] != held["cycle"] || stepped["round"] != held["round"];
-  }, 10000)) << "Step did not advance the cycle";
-  EXPECT_EQ(stepped["paused"], true);
-  if (stepped["round"] == held["round"]) {
-    EXPECT_EQ(stepped["cycle"].get<int>(), held["cycle"].get<int>() + 1) << stepped.dump();
-  }
+  ASSERT_NO_FATAL_FAILURE(step_once(port_, get, held, &stepped));
 
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "resume"})").status, 200);
   EXPECT_TRUE(wait_for([&] {
@@ -264,37 +280,11 @@ TEST_F(WebViewInprocessTest, PauseStepResumeAndStopFromThePage) {
   EXPECT_EQ(s["source"], "in-process run");
   EXPECT_EQ(s["controllable"], true);
 
-  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "pause"})").status, 200);
-  ASSERT_TRUE(wait_for([&] { return state()["paused"] == true; }, 10000)) << "the world never confirmed the pause";
-  // A pause that landed mid-cycle lets that cycle finish: hold once two reads agree.
+  const StateFn get = [this] { return state(); };
   json held;
-  ASSERT_TRUE(wait_for([&] {
-    const json before = state();
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling interval
-    held = state();
-    return before["cycle"] == held["cycle"] && before["round"] == held["round"];
-  }, 10000)) << "the cycle kept advancing after the pause was confirmed";
-  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(500);
-  while (std::chrono::steady_clock::now() < until) {
-    const json now = state();
-    ASSERT_EQ(now["round"], held["round"]);
-    ASSERT_EQ(now["cycle"], held["cycle"]) << "the cycle advanced while paused";
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-
-  // Step: exactly one cycle (or the start of the next round), then paused again.
-  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "step"})").status, 200);
+  ASSERT_NO_FATAL_FAILURE(pause_and_hold(port_, get, &held));
   json stepped;
-  ASSERT_TRUE(wait_for([&] {
-    stepped = state();
-    return stepped["cycle"] != held["cycle"] || stepped["round"] != held["round"];
-  }, 10000)) << "Step did not advance the cycle";
-  EXPECT_EQ(stepped["paused"], true);
-  if (stepped["round"] == held["round"]) {
-    EXPECT_EQ(stepped["cycle"].get<int>(), held["cycle"].get<int>() + 1) << stepped.dump();
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // a wrong second cycle would show by now
-  EXPECT_EQ(state()["cycle"], stepped["cycle"]) << "more than one cycle ran after Step";
+  ASSERT_NO_FATAL_FAILURE(step_once(port_, get, held, &stepped));
 
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "sleep", "sleep_ms": 2})").status, 200);
   EXPECT_TRUE(wait_for([&] { return state()["sleep_ms"] == 2; }, 10000)) << "Sleep Time not confirmed while paused";
