@@ -22,10 +22,11 @@ HuntingParams HuntingParams::from(const ChaserParams& params) {
   h.macro_length = params.macro_length < 1 ? 1 : params.macro_length;
   h.align = params.hunt_align;
   h.back_distance = params.hunt_back_distance;
-  h.reading = params.hunting_reading();
+  const ChaserReadings readings = params.readings();
+  h.reading = readings.hunting;
   h.lead_cycles = params.hunt_lead_cycles;
   h.own_speed = params.own_speed;
-  h.search = params.search_reading();
+  h.search = readings.search;
   return h;
 }
 

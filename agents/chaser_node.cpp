@@ -87,7 +87,8 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
       learner_(&table_, params, id, seed),
       macro_(HuntingParams::from(params)),
       estimate_(params.cooperation.escapee_memory_cycles),
-      formation_(params.formation_reading()) {
+      readings_(params.readings()),
+      formation_(readings_.formation) {
   error_ = params_.check();
   if (error_.empty() && (chasers_ < 1 || chasers_ > bus::kMaxChasers)) {
     error_ = "chaser team size " + std::to_string(chasers_) + " is outside 1.." +
@@ -516,7 +517,7 @@ void ChaserNode::decide() {
     rf.distance_before = prev_distance_;
     rf.distance_known = known;
     rf.distance = f.target_distance;
-    last_reward_ = reward_items(rf, params_);
+    last_reward_ = reward_items(rf, params_, readings_);
     last_formation_ =
         params_.cooperation.use_formation ? params_.cooperation.formation_weight * formation : 0.0;
     learner_.reward(last_reward_.total() + last_formation_);
@@ -574,7 +575,7 @@ void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_
     rf.distance = seen ? seen->distance : estimate_.relative_to(obs->pose).distance;
   }
   if (learner_.pending()) {
-    last_reward_ = reward_items(rf, params_);
+    last_reward_ = reward_items(rf, params_, readings_);
     last_formation_ = 0.0;
     learner_.reward(last_reward_.total());
   }

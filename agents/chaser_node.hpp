@@ -140,6 +140,7 @@ class ChaserNode {
   Learner learner_;
   MacroRunner macro_;
   EscapeeEstimate estimate_;
+  ChaserReadings readings_;  // resolved once from params_ (declared before formation_, which uses it)
   FormationTracker formation_;
   std::array<Mate, bus::kMaxChasers> mates_;
   int mate_count_ = 0;

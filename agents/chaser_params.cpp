@@ -19,6 +19,14 @@ constexpr const char* kHuntingNames[] = {"bearing", "steer", "intercept"};
 constexpr const char* kSearchNames[] = {"last_seen", "left"};
 constexpr const char* kCloseNames[] = {"delta", "proximity"};
 constexpr const char* kTeamVictoryNames[] = {"falloff", "literal"};
+constexpr const char* kFormationNames[] = {"team", "own", "slot"};  // cooperation.formation
+
+// The enum value at `value`'s index in `names` (its first value if `value` is none of them).
+template <class E, std::size_t N>
+E reading_of(const std::string& value, const char* const (&names)[N]) {
+  const int i = find_name(value, names);
+  return static_cast<E>(i < 0 ? 0 : i);
+}
 
 // "" or the one-line message for a reading key whose value is not one of `names`.
 template <std::size_t N>
@@ -31,27 +39,14 @@ std::string check_name(const char* key, const std::string& value, const char* co
 
 }  // namespace
 
-HuntingReading ChaserParams::hunting_reading() const {
-  const int i = find_name(hunting, kHuntingNames);
-  return static_cast<HuntingReading>(i < 0 ? 0 : i);
-}
-SearchReading ChaserParams::search_reading() const {
-  const int i = find_name(search_turn, kSearchNames);
-  return static_cast<SearchReading>(i < 0 ? 0 : i);
-}
-CloseReading ChaserParams::close_reading() const {
-  const int i = find_name(close_reward, kCloseNames);
-  return static_cast<CloseReading>(i < 0 ? 0 : i);
-}
-TeamVictoryReading ChaserParams::team_victory_kind() const {
-  const int i = find_name(team_victory_reading, kTeamVictoryNames);
-  return static_cast<TeamVictoryReading>(i < 0 ? 0 : i);
-}
-
-FormationReading ChaserParams::formation_reading() const {
-  if (cooperation.formation == "own") return FormationReading::kOwn;
-  if (cooperation.formation == "slot") return FormationReading::kSlot;
-  return FormationReading::kTeam;
+ChaserReadings ChaserParams::readings() const {
+  ChaserReadings r;
+  r.hunting = reading_of<HuntingReading>(hunting, kHuntingNames);
+  r.search = reading_of<SearchReading>(search_turn, kSearchNames);
+  r.close = reading_of<CloseReading>(close_reward, kCloseNames);
+  r.team_victory = reading_of<TeamVictoryReading>(team_victory_reading, kTeamVictoryNames);
+  r.formation = reading_of<FormationReading>(cooperation.formation, kFormationNames);
+  return r;
 }
 
 std::string ChaserParams::check() const {
@@ -59,7 +54,8 @@ std::string ChaserParams::check() const {
        {check_name("hunting", hunting, kHuntingNames),
         check_name("search_turn", search_turn, kSearchNames),
         check_name("close_reward", close_reward, kCloseNames),
-        check_name("team_victory_reading", team_victory_reading, kTeamVictoryNames)}) {
+        check_name("team_victory_reading", team_victory_reading, kTeamVictoryNames),
+        check_name("formation", cooperation.formation, kFormationNames)}) {
     if (!e.empty()) return e;
   }
   std::ostringstream out;

@@ -45,6 +45,16 @@ enum class SearchReading : uint8_t {
   kLeft = 1,      // always left (the behaviour before the fix)
 };
 
+/// Every reading of a chaser, resolved once from its string keys (ChaserParams::readings), so
+/// that nothing per cycle compares strings.
+struct ChaserReadings {
+  HuntingReading hunting = HuntingReading::kBearing;
+  SearchReading search = SearchReading::kLastSeen;
+  CloseReading close = CloseReading::kDelta;
+  TeamVictoryReading team_victory = TeamVictoryReading::kFalloff;
+  FormationReading formation = FormationReading::kTeam;
+};
+
 /// Everything a chaser learns with; [chaser] in the experiment file.
 struct ChaserParams {
   // Q-learning (the paper's Section V: alpha 0.1, gamma 0.9).
@@ -117,11 +127,8 @@ struct ChaserParams {
   double arena_width = 600.0;   // world.arena_width: the escapee's wall feature
   double arena_height = 600.0;  // world.arena_height
 
-  HuntingReading hunting_reading() const;
-  SearchReading search_reading() const;
-  CloseReading close_reading() const;
-  TeamVictoryReading team_victory_kind() const;
-  FormationReading formation_reading() const;
+  /// The readings the string keys name (the first value of a key that check() would refuse).
+  ChaserReadings readings() const;
 
   /// The exploration enum for `exploration` (check() guarantees it parses).
   Exploration exploration_kind() const {

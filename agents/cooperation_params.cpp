@@ -14,9 +14,6 @@ std::string CooperationParams::check() const {
   if (!(std::isfinite(formation_weight) && formation_weight >= 0.0)) {
     return "chaser.formation_weight must be a finite number >= 0";
   }
-  if (formation != "team" && formation != "own" && formation != "slot") {
-    return "chaser.formation (\"" + formation + "\") must be one of team, own, slot";
-  }
   if (peer_deadline_ms == 0) return "chaser.peer_deadline_ms must be >= 1";
   if (!positive(forecast_velocity_noise)) return "chaser.forecast_velocity_noise must be > 0";
   if (!positive(forecast_turn_noise)) return "chaser.forecast_turn_noise must be > 0";

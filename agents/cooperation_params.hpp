@@ -12,7 +12,8 @@ namespace pursuit::agents {
 struct CooperationParams {
   bool use_formation = true;         // add the formation reward (Section IV.B) to the learner's reward
   double formation_weight = 1.0;     // its weight (the paper's "rewards and punishment coefficient")
-  std::string formation = "team";    // FormationReading: team, own or slot (chaser_params.hpp)
+  std::string formation = "team";    // FormationReading: team, own or slot (checked and resolved
+                                     // by ChaserParams, which owns the readings)
   uint32_t peer_deadline_ms = 1000;  // how long a chaser waits for its teammates' reports: long enough
                                      // that a loaded machine does not expire it (200 ms did, twice in
                                      // 605k cycles at load 10); only a real loss waits this long

@@ -10,7 +10,7 @@ double RewardItems::total() const {
          teammate_freed + lost_target + found_target + closer + seize + team_victory;
 }
 
-RewardItems reward_items(const RewardFacts& f, const ChaserParams& p) {
+RewardItems reward_items(const RewardFacts& f, const ChaserParams& p, const ChaserReadings& readings) {
   RewardItems r;
   switch (f.wall_contact) {
     case bus::Contact::kFirst: r.hit_wall = p.hit_wall; break;
@@ -26,7 +26,7 @@ RewardItems reward_items(const RewardFacts& f, const ChaserParams& p) {
   }
   if (f.saw_target_before && !f.sees_target) r.lost_target = p.lost_target;
   if (!f.saw_target_before && f.sees_target) r.found_target = p.found_target;
-  if (p.close_reading() == CloseReading::kProximity) {
+  if (readings.close == CloseReading::kProximity) {
     // "Maximum distance - ... distance": paid every cycle the distance is known, more the closer.
     if (f.distance_known && std::isfinite(f.distance)) {
       r.closer = p.closer * std::max(0.0, p.close_max_distance - f.distance);
@@ -39,7 +39,7 @@ RewardItems reward_items(const RewardFacts& f, const ChaserParams& p) {
     if (f.self_captor) {
       r.seize = p.seize;
     } else if (f.distance_known && std::isfinite(f.distance)) {
-      r.team_victory = p.team_victory_kind() == TeamVictoryReading::kLiteral
+      r.team_victory = readings.team_victory == TeamVictoryReading::kLiteral
                            ? p.team_victory * f.distance
                            : std::max(0.0, p.team_victory_max - p.team_victory * f.distance);
     }

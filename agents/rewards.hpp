@@ -43,9 +43,15 @@ struct RewardItems {
   double total() const;
 };
 
-/// Every Table 1 row that fired for `facts`.
-RewardItems reward_items(const RewardFacts& facts, const ChaserParams& params);
-/// The sum of reward_items (no itemisation; the per-cycle path).
+/// Every Table 1 row that fired for `facts`, under `readings` (params.readings(), resolved once
+/// by the caller: the per-cycle path compares no strings).
+RewardItems reward_items(const RewardFacts& facts, const ChaserParams& params,
+                         const ChaserReadings& readings);
+/// The same, resolving params.readings() on each call (tests, tools).
+inline RewardItems reward_items(const RewardFacts& facts, const ChaserParams& params) {
+  return reward_items(facts, params, params.readings());
+}
+/// The sum of reward_items (no itemisation).
 inline double reward(const RewardFacts& facts, const ChaserParams& params) {
   return reward_items(facts, params).total();
 }
