@@ -59,7 +59,8 @@ bus::Action RandomWalk::step(const bus::Observation& obs) {
 
 BackAI::BackAI(const EscapeeParams& params, uint64_t seed)
     : back_jitter_(params.back_jitter),
-      wall_margin_(params.wall_slide ? params.wall_margin : -1.0),
+      wall_margin_(params.wall_margin),
+      wall_slide_(params.wall_slide),
       walk_(params, seed) {}
 
 void BackAI::reset_round(uint64_t stream_round) { walk_.reset_round(stream_round); }
@@ -71,7 +72,8 @@ bus::Action BackAI::decide(const bus::Observation& obs) {
   const double jitter = walk_.rng().uniform(-back_jitter_, back_jitter_);
   // "Move in the opposite direction of that chaser": the flee direction, in the escapee's frame.
   double flee = bus::wrap_angle(chaser->angle + bus::kPi + jitter);
-  if (finite(obs.wall_distance) && finite(obs.wall_angle) && obs.wall_distance < wall_margin_) {
+  if (wall_slide_ && finite(obs.wall_distance) && finite(obs.wall_angle) &&
+      obs.wall_distance < wall_margin_) {
     // Drop the component of the flee direction that points into the wall: the escapee slides along
     // the wall, still moving away from the chaser as far as the wall allows, instead of pinning
     // itself against it.

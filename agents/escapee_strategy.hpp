@@ -67,6 +67,7 @@ class BackAI final : public EscapeeStrategy {
  private:
   double back_jitter_;
   double wall_margin_;
+  bool wall_slide_;  // false: the literal flee, straight away even into a wall
   RandomWalk walk_;
 };
 
