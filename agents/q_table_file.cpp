@@ -289,7 +289,8 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
     start_new();
     return "";
   }
-  const std::string err = check(robot_id, shape);
+  // The folder is checked here; the table itself is checked by loading it, once, below.
+  const std::string err = check_folder(shape);
   if (!err.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
   if (!exists(path)) {
@@ -305,13 +306,16 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
   return load_qtable(path, shape, table);
 }
 
-std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const {
+std::string QTableStore::check_folder(const QTableShape& shape) const {
   if (dir_.empty()) return "";
-  std::string err = make_dirs(dir_);
-  if (err.empty()) {
-    err = probe_writable(dir_, kQTableHeaderBytes + static_cast<std::size_t>(shape.states) * shape.actions * 8);
-  }
+  const std::string err = make_dirs(dir_);
   if (!err.empty()) return err;
+  return probe_writable(dir_, kQTableHeaderBytes + static_cast<std::size_t>(shape.states) * shape.actions * 8);
+}
+
+std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const {
+  const std::string err = check_folder(shape);
+  if (!err.empty() || dir_.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
   if (fresh_ || !exists(path)) return "";
   QTable scratch;

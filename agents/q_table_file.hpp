@@ -78,6 +78,9 @@ class QTableStore {
   bool fresh() const { return fresh_; }
 
  private:
+  /// The folder part of check(): it can be created and takes a table of `shape` now.
+  std::string check_folder(const QTableShape& shape) const;
+
   std::string dir_;
   bool fresh_ = false;
 };
