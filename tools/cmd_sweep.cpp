@@ -31,7 +31,8 @@ constexpr const char* kSweepFormat = R"(
 Sweep file (TOML):
   [sweep]
   name = "table2"              # names the default output folder runs/sweep-<name>-<time>
-  config = "base.toml"         # base experiment file, relative to the sweep file (default: defaults)
+  config = "base.toml"         # base experiment file, relative to the sweep file, or profile:NAME
+                               # (default: profile:paper, what pursuit run runs)
   mode = "inprocess"           # or "distributed" (each run on its own random DDS domain)
   seeds = [1, 2, 3, 4, 5]      # every condition runs once per seed
   set = ["run.eval_rounds=100"]  # KEY=VALUE overrides common to every run, applied first

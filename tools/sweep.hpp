@@ -27,7 +27,7 @@ struct SweepCondition {
 /// A parsed sweep file (format in docs/results.md and `pursuit sweep --help`).
 struct SweepSpec {
   std::string name;                 // sweep.name: names the default output folder
-  std::string config;               // sweep.config resolved against the sweep file's folder ("" = defaults)
+  std::string config;               // sweep.config resolved against the sweep file's folder (or profile:NAME; load_sweep makes "" profile:paper)
   std::string mode = "inprocess";   // sweep.mode: inprocess | distributed
   std::vector<uint64_t> seeds;      // sweep.seeds
   std::vector<std::string> set;     // sweep.set: overrides common to every run, applied first
