@@ -29,19 +29,17 @@ struct RunFlags {
   bool no_advanced = false;
   bool no_formation = false;
   std::string escapee;
-  int32_t chasers = -1;
+  int64_t chasers = -1;
   std::vector<std::string> loss, delay, dup;
   std::string qtable_dir;
   bool fresh = false;
   int64_t eval_rounds = -1;
-  int32_t domain = -1;
+  int64_t domain = -1;
   bool no_progress = false;
   bool no_plot = false;
   CLI::Option* view = nullptr;
   std::string view_port;
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
-  int64_t chasers_flag = -1;
-  int64_t domain_flag = -1;
 };
 
 // -1 means "not given" inside RunFlags, so a negative value the user typed must be an error, not
@@ -73,10 +71,8 @@ std::string default_out(uint64_t seed) {
   return "runs/" + std::string(buf) + "-" + std::to_string(seed);
 }
 
-int run(RunFlags& f) {
+int run(const RunFlags& f) {
   check_counts(f);
-  f.chasers = static_cast<int32_t>(std::min<int64_t>(f.chasers_flag, 1000000));
-  f.domain = static_cast<int32_t>(std::min<int64_t>(f.domain_flag, 1000000));
   // Flags are overrides like any --set, applied after the file and in this order.
   std::vector<std::string> sets;
   if (!f.mode.empty()) sets.push_back("run.mode=" + f.mode);
@@ -99,7 +95,8 @@ int run(RunFlags& f) {
   }
   if (config.launch.mode == "distributed") {
     // A fresh domain per run, so concurrent runs on one machine never mix (ids also guard that).
-    config.bus.domain = f.domain >= 0 ? f.domain : random_domain();
+    config.bus.domain =
+        f.domain >= 0 ? static_cast<int32_t>(std::min<int64_t>(f.domain, 1000000)) : random_domain();
   }
   RunOptions options;
   options.out_dir = f.out.empty() ? default_out(config.run.seed) : f.out;
@@ -138,8 +135,8 @@ Command add_run_command(CLI::App& sub) {
   sub.add_flag("--no-advanced", f->no_advanced, "simple action set only (chaser.advanced=false)");
   sub.add_flag("--no-formation", f->no_formation, "no formation reward (chaser.use_formation=false)");
   sub.add_option("--escapee", f->escapee, "escapee strategy")->check(CLI::IsMember({"back", "random", "human"}));
-  f->counts.emplace_back(sub.add_option("--chasers", f->chasers_flag, "number of chasers (world.chasers)"),
-                         &f->chasers_flag);
+  f->counts.emplace_back(sub.add_option("--chasers", f->chasers, "number of chasers (world.chasers)"),
+                         &f->chasers);
   sub.add_option("--loss", f->loss, "injected loss: KIND=P or KIND:FROM-TO=P (KIND obs|report|action|state)");
   sub.add_option("--delay", f->delay, "injected delay in cycles: KIND=C or KIND:FROM-TO=C");
   sub.add_option("--dup", f->dup, "injected duplication: KIND=P or KIND:FROM-TO=P");
@@ -149,8 +146,8 @@ Command add_run_command(CLI::App& sub) {
   f->counts.emplace_back(
       sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)"),
       &f->eval_rounds);
-  f->counts.emplace_back(sub.add_option("--domain", f->domain_flag, "DDS domain id (default: a random free one)"),
-                         &f->domain_flag);
+  f->counts.emplace_back(sub.add_option("--domain", f->domain, "DDS domain id (default: a random free one)"),
+                         &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
   f->view = sub.add_option("--view", f->view_port,
