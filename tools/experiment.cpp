@@ -241,13 +241,9 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     view_source = std::make_unique<LocalStateSource>(net, bus::kFirstToolId, *scene);
     web = std::make_unique<WebView>(*view_source);
     try {
-      web->start(options.view_port);
+      web->start(options.view_port, "--view");
     } catch (const std::runtime_error& e) {
-      // WebView names its own --port; here the flag is --view.
-      const std::string why = e.what();
-      const auto colon = why.find(": ");
-      throw ConfigError("--view " + std::to_string(options.view_port) +
-                        (colon == std::string::npos ? ": " + why : why.substr(colon)));
+      throw ConfigError(e.what());
     }
     // Paced cycles (run.sleep_ms) and pauses then take real time, so a person can watch.
     net.set_real_time(true);
@@ -279,7 +275,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     return escapee.finished();
   };
   // A world that failed at start (its checks) runs no round: nothing would ever finish the robots.
-  const bool completed = world.finished() && !world.error().empty() ? true : net.run(all_done);
+  const bool completed = (world.finished() && !world.error().empty()) || net.run(all_done);
   if (web) web->stop();
   progress.done();
 

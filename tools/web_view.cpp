@@ -266,7 +266,7 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
 
 WebView::~WebView() { stop(); }
 
-int WebView::start(int port) {
+int WebView::start(int port, const std::string& flag) {
   httplib::Server& s = impl_->server;
   const std::string host = "127.0.0.1";
   int bound = -1;
@@ -278,7 +278,7 @@ int WebView::start(int port) {
     bound = s.bind_to_port(host, port) ? port : -1;
   }
   if (bound <= 0) {
-    throw std::runtime_error("--port " + std::to_string(port) + ": cannot listen on " + host +
+    throw std::runtime_error(flag + " " + std::to_string(port) + ": cannot listen on " + host +
                              (port > 0 ? ":" + std::to_string(port) + " (in use?)" : ""));
   }
   impl_->port = bound;

@@ -40,8 +40,9 @@ class WebView {
   WebView& operator=(const WebView&) = delete;
 
   /// Binds 127.0.0.1:`port` and serves on a thread of its own. `port` -1: 8080 if free, else any
-  /// free port; 0: any free port. Returns the port; throws std::runtime_error naming the port.
-  int start(int port);
+  /// free port; 0: any free port. Returns the port; throws std::runtime_error naming `flag` (the
+  /// command-line flag the port came from) and the port.
+  int start(int port, const std::string& flag = "--port");
   /// Stops serving (idempotent).
   void stop();
   /// The URL of the page ("http://127.0.0.1:8080/").
