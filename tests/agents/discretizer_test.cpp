@@ -178,6 +178,10 @@ TEST(DiscretizerTest, OptionalFeaturesKeepTheOriginalGridWhenOff) {
   const ChaserParams off;
   const Discretizer base(StateLayout::from(off));
   EXPECT_EQ(base.state_count(), 3456u);
+  // The original grid's signatures, as computed before the optional features existed (commit
+  // d1219ed): Q-table files written then still load.
+  EXPECT_EQ(base.signature(9), 0xae80a0e0a744b6ffULL);
+  EXPECT_EQ(base.signature(7), 0xfcc9be620e2ea931ULL);
   ChaserParams on = off;
   on.state_spread = true;
   on.state_mate_speed = true;
