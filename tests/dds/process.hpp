@@ -47,6 +47,19 @@ class Child {
     }
     if (out_ >= 0) close(out_);
   }
+  /// The same with the child's stdout and stderr both written to the file `log_path` (nothing to
+  /// read_line(); for children whose whole output the test reads after they exit).
+  Child(const std::vector<std::string>& argv, const std::string& log_path) {
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    if (posix_spawn(&pid_, args[0], &actions, nullptr, args.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
 

@@ -8,8 +8,6 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/support/files.hpp"
-
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +16,9 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "tests/dds/process.hpp"
+#include "tests/support/files.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -45,31 +46,14 @@ class BadInputsTest : public ::testing::Test {
     std::vector<std::string> argv{exe, "run", "--no-progress", "--no-plot", "--qtable-dir", (dir_ / "q").string()};
     argv.insert(argv.end(), args.begin(), args.end());
     const std::string log = (dir_ / "pursuit.out").string();
-    const pid_t pid = fork();
-    if (pid == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(fd, 1);
-      dup2(fd, 2);
-      std::vector<char*> cargv;
-      for (std::string& a : argv) cargv.push_back(a.data());
-      cargv.push_back(nullptr);
-      execv(exe.c_str(), cargv.data());
-      _exit(127);
-    }
     Outcome o;
     int status = 0;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    for (;;) {
-      if (waitpid(pid, &status, WNOHANG) == pid) break;
-      if (std::chrono::steady_clock::now() > until) {
-        kill(pid, SIGKILL);
-        waitpid(pid, &status, 0);
-        ADD_FAILURE() << "pursuit run did not fail within 20 s\n" << read(log);
-        break;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    {
+      pursuit::bus::testing::Child child(argv, log);
+      status = child.wait_exit(20000);
+      if (status == -1) ADD_FAILURE() << "pursuit run did not fail within 20 s\n" << read(log);
+    }  // a child still running is killed here
+    o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     o.output = read(log);
     return o;
   }
