@@ -4,10 +4,10 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <string>
 
 #include "bus/messages.hpp"
+#include "tests/support/domains.hpp"
 
 namespace pursuit::bus::testing {
 
@@ -241,14 +241,7 @@ inline std::string diff(const HumanInput& a, const HumanInput& b) {
 
 #undef PURSUIT_SAME
 
-/// A domain id of this test's own in [1, 200], so parallel runs and other programs do not mix.
-inline int random_domain() {
-  unsigned char byte = 0;
-  if (FILE* f = std::fopen("/dev/urandom", "rb")) {
-    if (std::fread(&byte, 1, 1, f) != 1) byte = 0;
-    std::fclose(f);
-  }
-  return 1 + byte % 200;
-}
+/// A domain id in [1, 200] leased to this test process alone (tests/support/domains.hpp).
+inline int random_domain() { return pursuit::testing::lease_domain(); }
 
 }  // namespace pursuit::bus::testing

@@ -9,12 +9,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
@@ -49,8 +49,7 @@ class ModesTest : public ::testing::Test {
     return nlohmann::json::parse(read(dir_ / mode / "summary.json"));
   }
   void expect_same_rounds(const std::string& args) {
-    std::random_device rd;
-    domain_ = 1 + static_cast<int>(rd() % 200);
+    domain_ = pursuit::testing::lease_domain();
     const auto shm_before = pursuit::testing::domain_shm_files(domain_);
     ASSERT_EQ(run("inprocess", args), 0) << read(dir_ / "inprocess.out");
     ASSERT_EQ(run("distributed", args), 0) << read(dir_ / "distributed.out");

@@ -15,11 +15,11 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
 
+#include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
@@ -32,8 +32,7 @@ TEST(StopTest, InterruptEndsTheRunCleanly) {
   const fs::path dir = fs::temp_directory_path() / ("pursuit-stop-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::random_device rd;
-  const int domain_id = static_cast<int>(1 + rd() % 200);
+  const int domain_id = pursuit::testing::lease_domain();
   const std::string domain = std::to_string(domain_id);
   const auto shm_before = pursuit::testing::domain_shm_files(domain_id);
   const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";

@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
 
 namespace {
@@ -100,7 +101,7 @@ class TwoHostsTest : public ::testing::Test {
   std::string tag_, a_, b_, ip_a_, ip_b_, va_, vb_;
   fs::path dir_;
   bool made_ = false;
-  int domain_ = static_cast<int>(getpid() % 150 + 50);
+  int domain_ = pursuit::testing::lease_domain();
 };
 
 TEST_F(TwoHostsTest, MulticastDiscoveryAcrossHostsEqualsInProcess) {

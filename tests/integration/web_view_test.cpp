@@ -17,7 +17,6 @@
 #include <fstream>
 #include <functional>
 #include <memory>
-#include <random>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -26,6 +25,7 @@
 #include "tests/dds/process.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/http_client.hpp"
+#include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
 
 namespace {
@@ -93,8 +93,7 @@ void step_once(int port, const StateFn& state, const json& held, json* stepped) 
 class WebViewLiveTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::random_device rd;
-    domain_ = 1 + static_cast<int>(rd() % 200);
+    domain_ = pursuit::testing::lease_domain();
     shm_before_ = pursuit::testing::domain_shm_files(domain_);
     dir_ = fs::temp_directory_path() / ("pursuit-web-" + std::to_string(::getpid()) + "-" +
                                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
