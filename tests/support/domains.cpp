@@ -40,8 +40,9 @@ int lease_domain() {
     for (int attempt = 0; attempt < 400; ++attempt) {
       const int domain = 1 + static_cast<int>(rd() % 200);
       const std::string path = (dir / (std::to_string(domain) + ".lock")).string();
-      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
       if (fd < 0) continue;
+      // flock needs no write access, so another user's lock file serves as well.
       // Per open file description: a second lease of the same domain in this process fails too.
       if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
         held().push_back(fd);
