@@ -438,8 +438,12 @@ void ChaserNode::decide() {
   double nearest_distance = 0.0;
   bus::Point nearest_position;
   double nearest_speed = 0.0;
+  trace_ = bus::Trace{};
   for (int i = 0; i < mate_count_; ++i) {
     Mate& m = mates_[i];
+    const uint16_t bit = static_cast<uint16_t>(1u << (m.id - 1));
+    if (m.current.present) trace_.reports |= bit;
+    if (m.lost) trace_.reports_lost |= bit;
     bus::Point p;
     if (m.current.present) {
       m.forecast.update(o.cycle, m.current.report.pose, m.current.report.speed);
@@ -461,6 +465,17 @@ void ChaserNode::decide() {
     }
   }
   const EscapeeFix fix = estimate_.fuse();
+  trace_.estimate_known = fix.known;
+  if (fix.known) {
+    trace_.estimate_x = fix.position.x;
+    trace_.estimate_y = fix.position.y;
+  }
+  if (nearest >= 0) {
+    trace_.mate = mates_[nearest].id;
+    trace_.mate_forecast = !mates_[nearest].current.present;
+    trace_.mate_x = nearest_position.x;
+    trace_.mate_y = nearest_position.y;
+  }
 
   // The state.
   StateFacts f;
@@ -521,6 +536,7 @@ void ChaserNode::decide() {
     last_formation_ =
         params_.cooperation.use_formation ? params_.cooperation.formation_weight * formation : 0.0;
     learner_.reward(last_reward_.total() + last_formation_);
+    trace_.reward = last_reward_.total() + last_formation_;
   }
   prev_valid_ = true;
   prev_seen_ = seen != nullptr;
@@ -578,6 +594,8 @@ void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_
     last_reward_ = reward_items(rf, params_, readings_);
     last_formation_ = 0.0;
     learner_.reward(last_reward_.total());
+    trace_ = bus::Trace{};
+    trace_.reward = last_reward_.total();  // sent with the answer to the round's final observation
   }
   learner_.terminal();
   macro_.cancel();
@@ -661,6 +679,8 @@ void ChaserNode::publish_action(const bus::Observation& obs, const ChaserStep& s
   action.robot_id = id_;
   action.move = step.move;
   action.turn = step.turn;
+  action.trace = trace_;
+  trace_ = bus::Trace{};  // a trace belongs to the decision that made it
   bus_.publish(action);
   actions_sent_++;
 }

@@ -143,6 +143,7 @@ class ChaserNode {
   ChaserReadings readings_;  // resolved once from params_ (declared before formation_, which uses it)
   FormationTracker formation_;
   std::array<Mate, bus::kMaxChasers> mates_;
+  bus::Trace trace_;  // what decide() knew, sent with its action
   int mate_count_ = 0;
 
   bool started_ = false;

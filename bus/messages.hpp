@@ -170,6 +170,22 @@ enum class Move : uint8_t {
 constexpr int kSimpleMoveCount = 7;
 constexpr int kMoveCount = 8;
 
+/// What a chaser knew and was paid when it chose a move: carried by its Action so that the world
+/// can show it to viewers (WorldState::traces) and keep it in recordings. Informational only: the
+/// world's physics never reads it, so it changes no result. The escapee's trace stays empty.
+struct Trace {
+  double reward = 0.0;          // credited for its previous move at this cycle (Table 1 + formation)
+  bool estimate_known = false;  // its fused estimate of the escapee's position
+  double estimate_x = 0.0;
+  double estimate_y = 0.0;
+  int32_t mate = 0;             // the nearest teammate it tracks (0: none known)
+  bool mate_forecast = false;   // that teammate's position is the Kalman forecast (no report this cycle)
+  double mate_x = 0.0;
+  double mate_y = 0.0;
+  uint16_t reports = 0;       // bit i-1: chaser i's report of this cycle was there at the decision
+  uint16_t reports_lost = 0;  // bit i-1: chaser i's report was told lost (fault injection)
+};
+
 /// pursuit/action/<id>: a robot's move for cycle (round, cycle).
 struct Action {
   uint64_t experiment_id = 0;
@@ -178,6 +194,7 @@ struct Action {
   int32_t robot_id = 0;
   Move move = Move::kStop;
   double turn = 0.0;  // radians, only for kSteer
+  Trace trace;
 };
 
 /// One robot in a WorldState.
@@ -185,6 +202,11 @@ struct RobotPose {
   int32_t id = 0;
   Pose pose;
 };
+
+/// The bit of robot `id` in a sight mask (WorldState::sees): escapee bit 0, chaser i bit i.
+inline uint16_t sight_bit(int32_t id) {
+  return static_cast<uint16_t>(id == kEscapeeId ? 1u : (id >= 1 && id <= kMaxChasers ? 1u << id : 0u));
+}
 
 /// pursuit/state: all poses and the paper's Environment area, world -> viewers and recorders.
 struct WorldState {
@@ -200,6 +222,11 @@ struct WorldState {
   bool paused = false;
   uint8_t escapee_strategy = 0;
   uint64_t state_hash = 0;
+  /// Per robot (same order as robots): whom it sensed in this cycle's observation (sight_bit),
+  /// and the trace of the action it answered the previous observation with.
+  std::array<uint16_t, kMaxRobots> sees{};
+  std::array<Trace, kMaxRobots> traces{};
+  uint32_t cycle_latency_us = 0;  // the last cycle, observations out to the last action in (bus clock)
 };
 
 /// pursuit/round: the outcome of one round, world -> all.

@@ -22,9 +22,16 @@ pursuit_strict(pursuit-escapee)
 
 file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+# Recordings (recording.sqlite): Debian's libsqlite3.
+find_package(SQLite3 REQUIRED)
+add_library(pursuit_recording STATIC recording.cpp)
+target_include_directories(pursuit_recording PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_recording PUBLIC pursuit_world SQLite::SQLite3)
+pursuit_strict(pursuit_recording)
+
 add_library(pursuit_run STATIC experiment.cpp results.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
 target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_run PUBLIC pursuit_app nlohmann_json::nlohmann_json
+target_link_libraries(pursuit_run PUBLIC pursuit_app pursuit_recording nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus pursuit_web)
 pursuit_strict(pursuit_run)
 

@@ -78,6 +78,7 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
     o.out_dir = dir.string();
     o.progress = false;
     o.plot = false;
+    o.record = "none";  // recording has its own measurement
     o.print_summary = false;
     const RunResult r = run_experiment(c, o);
     m.wall_s = r.wall_seconds;

@@ -37,6 +37,7 @@ struct RunFlags {
   int64_t domain = -1;
   bool no_progress = false;
   bool no_plot = false;
+  std::string record = "eval";
   CLI::Option* view = nullptr;
   std::string view_port;
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
@@ -103,6 +104,7 @@ int run(const RunFlags& f) {
   check_out_dir(options.out_dir, config.launch.fresh);
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
+  options.record = f.record;
   if (f.view->count() > 0) {
     options.view = true;
     char* end = nullptr;
@@ -150,6 +152,9 @@ Command add_run_command(CLI::App& sub) {
                          &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
+  sub.add_option("--record", f->record,
+                 "rounds kept cycle by cycle in recording.sqlite for pursuit replay: eval (default: the "
+                 "evaluation rounds), all, none, every:K (training rounds K, 2K, ... and evaluation)");
   f->view = sub.add_option("--view", f->view_port,
                            "[PORT] also serve the web view of this run, in either mode (default port 8080 if free)")
                 ->expected(0, 1);

@@ -25,6 +25,7 @@
 #include "tools/app.hpp"
 #include "tools/launcher.hpp"
 #include "tools/local_state_source.hpp"
+#include "tools/recording.hpp"
 #include "tools/results.hpp"
 #include "tools/web_view.hpp"
 #include "world/world_node.hpp"
@@ -122,11 +123,20 @@ class Progress {
   double last_plain_ = -1e9;
 };
 
+// The --record policy of a run, or a ConfigError naming the flag.
+RecordPolicy record_policy(const std::string& text) {
+  std::string why;
+  const std::optional<RecordPolicy> p = RecordPolicy::parse(text, &why);
+  if (!p) throw ConfigError("--record: " + why);
+  return *p;
+}
+
 // Everything a run can know to be wrong before it starts, checked before any output is opened or
 // any robot runs: the config fits one experiment sample, and every chaser's Q-table folder and file
 // (throws ConfigError naming the culprit).
 void preflight(const ExperimentConfig& config, const RunOptions& options) {
   check_config_size(config, "the effective config");
+  record_policy(options.record);
   std::error_code ec;
   if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec)) {
     throw ConfigError(options.out_dir + ": the run folder (--out) is not a folder");
@@ -221,6 +231,13 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     progress.show(rounds, captures, t > 0 ? static_cast<double>(cycles) / t : 0.0, t);
   });
   world::WorldNode world(world_bus, config.world, config.run, id, text, &sink);
+  std::unique_ptr<Recorder> recorder;
+  const RecordPolicy policy = record_policy(options.record);
+  if (policy.kind != RecordPolicy::Kind::kNone) {
+    recorder = std::make_unique<Recorder>((fs::path(options.out_dir) / "recording.sqlite").string(), id, text,
+                                          config.world.chasers, policy);
+    world.set_recorder(recorder.get());
+  }
   agents::EscapeeNode escapee(escapee_bus, config.escapee, id, config.run.seed);
   std::vector<std::unique_ptr<agents::ChaserNode>> chasers;
   for (int i = 1; i <= config.world.chasers; ++i) {
@@ -285,6 +302,13 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
   getrusage(RUSAGE_SELF, &usage);
   result.processes.push_back(ProcessStat{"inprocess", usage.ru_maxrss, 0});
   std::string error = world.error();
+  if (recorder) {
+    try {
+      recorder->close();
+    } catch (const std::exception& e) {
+      if (error.empty()) error = e.what();
+    }
+  }
   for (auto& c : chasers) {
     if (error.empty()) error = c->error();
   }
@@ -313,7 +337,10 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   {
     ProcessGroup group;
     const std::size_t world = group.spawn(
-        "world", {exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir}, (out / "world.log").string());
+        "world",
+        {exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir, "--record",
+         record_policy(options.record).text()},
+        (out / "world.log").string());
     group.spawn("escapee",
                 {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id)},
                 (out / "escapee.log").string());

@@ -6,8 +6,11 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
+#include <optional>
 
 #include "tools/app.hpp"
+#include "tools/recording.hpp"
 #include "tools/results.hpp"
 #include "world/world_node.hpp"
 
@@ -19,11 +22,13 @@ int main(int argc, char** argv) {
   int32_t domain = -1;
   std::string out = ".";
   std::string log_file;
+  std::string record = "eval";
   app.add_option("--config", config_path, "experiment file (TOML); default: every default");
   app.add_option("--set", sets, "KEY=VALUE override of any config key");
   app.add_option("--domain", domain, "DDS domain id (overrides bus.domain)");
   app.add_option("--out", out, "folder for rounds.csv and summary.json");
   app.add_option("--log", log_file, "also log to this file");
+  app.add_option("--record", record, "rounds kept in --out/recording.sqlite: eval (default), all, none, every:K");
   CLI11_PARSE(app, argc, argv);
   tools::setup_logging("world", log_file);
   try {
@@ -31,6 +36,9 @@ int main(int argc, char** argv) {
     tools::ExperimentConfig config = tools::load_config(config_path, sets);
     const std::string text = tools::to_toml(config);
     const uint64_t id = tools::experiment_id(text);
+    std::string why;
+    const std::optional<tools::RecordPolicy> policy = tools::RecordPolicy::parse(record, &why);
+    if (!policy) throw tools::ConfigError("--record: " + why);
     std::filesystem::create_directories(out);
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
@@ -41,6 +49,12 @@ int main(int argc, char** argv) {
     dds.set_faults(config.faults);
     tools::ResultsWriter sink(out, config, text, id);
     world::WorldNode node(dds, config.world, config.run, id, text, &sink);
+    std::unique_ptr<tools::Recorder> recorder;
+    if (policy->kind != tools::RecordPolicy::Kind::kNone) {
+      recorder = std::make_unique<tools::Recorder>((std::filesystem::path(out) / "recording.sqlite").string(), id,
+                                                   text, config.world.chasers, *policy);
+      node.set_recorder(recorder.get());
+    }
     spdlog::info("experiment {} on domain {}: {} chasers, {} rounds", tools::format_experiment_id(id),
                  options.domain, config.world.chasers, config.run.rounds);
     node.start();
@@ -53,6 +67,7 @@ int main(int argc, char** argv) {
       }
       return node.finished();
     });
+    if (recorder) recorder->close();  // throws, naming the file, if it cannot be completed
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;

@@ -432,7 +432,7 @@ std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_di
       }
       const std::vector<std::string> tail{"--seed", std::to_string(seed), "--out", r.dir,
                                           "--qtable-dir", (fs::path(r.dir) / "qtables").string(),
-                                          "--fresh", "--no-progress", "--no-plot"};
+                                          "--fresh", "--no-progress", "--no-plot", "--record", "none"};
       r.argv.insert(r.argv.end(), tail.begin(), tail.end());
       runs.push_back(std::move(r));
     }

@@ -116,6 +116,20 @@ WorldNode::WorldNode(bus::Bus& bus, const WorldParams& params, const WorldRunPar
   sleep_ms_ = run.sleep_ms;
 }
 
+template <class F>
+void WorldNode::record(F call) {
+  try {
+    call();
+  } catch (const std::exception& e) {
+    // A recording that cannot be kept (a full disk) ends the run, as a failing results file does.
+    log_->error("recording failed: {}", e.what());
+    if (summary_.error.empty()) summary_.error = std::string("recording: ") + e.what();
+    recorder_ = nullptr;
+    recording_ = false;
+    stop_requested_ = true;
+  }
+}
+
 WorldNode::~WorldNode() {
   // Timers hold `this`: cancel what is pending so a bus that outlives the node never calls it.
   if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
@@ -262,6 +276,10 @@ void WorldNode::begin_round() {
   rejects_at_round_start_ = bus_.counters().rejected_total();
   late_mask_ = 0;
   between_rounds_ = false;
+  sees_ = {};
+  traces_ = {};
+  recording_ = false;
+  if (recorder_) record([this] { recording_ = recorder_->begin_round(record_); });
   publish_state();
   publish_observations();
 }
@@ -277,6 +295,10 @@ void WorldNode::publish_observations() {
                                    evaluation_ ? record_.eval_index + 1 : 0};
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     build_observation(params_, state_, slot, context, &obs_);
+    uint16_t sees = 0;
+    for (int k = 0; k < obs_.percept_count; ++k) sees |= bus::sight_bit(obs_.percepts[k].id);
+    sees_[slot] = sees;
+    if (recording_) record([this] { recorder_->on_observation(obs_); });
     bus_.publish(obs_);
     // Faults are decided at the receiver by a pure hash, so the world knows which robots will
     // not see this observation and does not wait for their answers.
@@ -290,6 +312,7 @@ void WorldNode::publish_observations() {
       expected_ |= 1u << slot;
     }
   }
+  observations_at_ = bus_.now();
   arm_deadline();
 }
 
@@ -328,6 +351,8 @@ void WorldNode::maybe_advance() {
 }
 
 void WorldNode::advance() {
+  const bus::Nanos waited = bus_.now() - observations_at_;
+  cycle_latency_us_ = static_cast<uint32_t>(std::clamp<bus::Nanos>(waited / 1000, 0, UINT32_MAX));
   if (phase_ == Phase::kFinalAnswers) {
     end_round();
     return;
@@ -440,6 +465,8 @@ void WorldNode::end_round() {
       sink_failed = true;
     }
   }
+  if (recording_) record([this] { recorder_->end_round(record_); });
+  recording_ = false;
   const bool last = stop_requested_ || sink_failed ||
                     (!evaluation_next_ && training_done_ >= run_.rounds);
   bus::RoundResult result;
@@ -530,8 +557,12 @@ void WorldNode::publish_state() {
   m.paused = paused_;
   m.escapee_strategy = static_cast<uint8_t>(strategy_);
   m.state_hash = state_hash(state_);
+  m.sees = sees_;
+  m.traces = traces_;
+  m.cycle_latency_us = cycle_latency_us_;
   bus_.publish(m);
 }
+
 
 void WorldNode::fail(const std::string& message) {
   log_->error("{}", message);
@@ -661,6 +692,8 @@ void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
   }
   received_ |= bit;
   moves_[slot] = RobotMove{a.move, a.turn};
+  traces_[slot] = a.trace;
+  if (recording_) record([this, &a] { recorder_->on_action(a); });
   maybe_advance();
 }
 

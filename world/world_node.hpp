@@ -133,6 +133,21 @@ class RoundSink {
   virtual void on_finished(const WorldSummary& summary) = 0;
 };
 
+/// Receives every cycle of the rounds it asks for (the tools layer writes recordings). A call that
+/// throws ends the run with an error, as a failing RoundSink does.
+class CycleRecorder {
+ public:
+  virtual ~CycleRecorder() = default;
+  /// A round begins (`record` has its numbers and start poses); true to record it.
+  virtual bool begin_round(const RoundRecord& record) = 0;
+  /// An observation of a recorded round, as published (one per robot and cycle, and the final one).
+  virtual void on_observation(const bus::Observation& observation) = 0;
+  /// An action of a recorded round that the world accepted for its cycle.
+  virtual void on_action(const bus::Action& action) = 0;
+  /// The recorded round is over (`record` as rounds.csv has it).
+  virtual void end_round(const RoundRecord& record) = 0;
+};
+
 /// The world process's node: owns the truth, runs the rounds, arbitrates everything.
 class WorldNode {
  public:
@@ -144,6 +159,8 @@ class WorldNode {
   WorldNode(const WorldNode&) = delete;
   WorldNode& operator=(const WorldNode&) = delete;
 
+  /// Records the rounds `recorder` asks for (null: none); set before start().
+  void set_recorder(CycleRecorder* recorder) { recorder_ = recorder; }
   /// Subscribes, publishes the Experiment and waits (bounded) for every robot to be ready.
   void start();
   /// Ends the experiment cleanly, as a stop control would: after the current cycle, results flushed,
@@ -200,6 +217,9 @@ class WorldNode {
   void goodbye();
   void publish_state();
   void fail(const std::string& message);
+  /// Runs a recorder call; a throw ends the run with an error naming the recording.
+  template <class F>
+  void record(F call);
   void finish();
   uint32_t all_robots_mask() const { return (1u << params_.robot_count()) - 1u; }
 
@@ -209,6 +229,13 @@ class WorldNode {
   uint64_t experiment_id_;
   std::string config_text_;
   RoundSink* sink_;
+  CycleRecorder* recorder_ = nullptr;
+  bool recording_ = false;  // the recorder takes this round
+  // For viewers: whom each slot sensed in the last observation, and its last action's trace.
+  std::array<uint16_t, bus::kMaxRobots> sees_{};
+  std::array<bus::Trace, bus::kMaxRobots> traces_{};
+  bus::Nanos observations_at_ = 0;  // when the cycle's observations went out
+  uint32_t cycle_latency_us_ = 0;
   std::shared_ptr<spdlog::logger> log_;
   std::vector<uint32_t> checkpoints_;
 

@@ -48,6 +48,11 @@ class Checker {
     }
     return id;
   }
+  /// A 16-bit mask: valid if no bit outside `mask` is set.
+  uint16_t bits16(uint16_t v, uint16_t mask) {
+    if ((v & ~mask) != 0) fail(Reject::kOutOfRange);
+    return v;
+  }
   void same_robot(int32_t id, int32_t topic_id) {
     if (id != topic_id) fail(Reject::kWrongSender);
   }
@@ -165,6 +170,19 @@ void to_wire(const TeamReport& in, wire::TeamReport* out) {
   out->escapee_angle(in.escapee_angle);
 }
 
+void trace_to_wire(const Trace& in, wire::ActionTrace* out) {
+  out->reward(in.reward);
+  out->estimate_known(in.estimate_known);
+  out->estimate_x(in.estimate_x);
+  out->estimate_y(in.estimate_y);
+  out->mate(in.mate);
+  out->mate_forecast(in.mate_forecast);
+  out->mate_x(in.mate_x);
+  out->mate_y(in.mate_y);
+  out->reports(in.reports);
+  out->reports_lost(in.reports_lost);
+}
+
 void to_wire(const Action& in, wire::Action* out) {
   out->experiment_id(in.experiment_id);
   out->round(in.round);
@@ -172,6 +190,7 @@ void to_wire(const Action& in, wire::Action* out) {
   out->robot_id(in.robot_id);
   out->move(u8(in.move));
   out->turn(in.turn);
+  trace_to_wire(in.trace, &out->trace());
 }
 
 void to_wire(const WorldState& in, wire::WorldState* out) {
@@ -190,6 +209,11 @@ void to_wire(const WorldState& in, wire::WorldState* out) {
   out->paused(in.paused);
   out->escapee_strategy(in.escapee_strategy);
   out->state_hash(in.state_hash);
+  for (int i = 0; i < kMaxRobots; ++i) {
+    out->sees()[i] = in.sees[i];
+    trace_to_wire(in.traces[i], &out->traces()[i]);
+  }
+  out->cycle_latency_us(in.cycle_latency_us);
 }
 
 void to_wire(const RoundResult& in, wire::RoundResult* out) {
@@ -308,6 +332,27 @@ std::optional<Reject> from_wire(const wire::TeamReport& in, int32_t topic_id, Te
   return c.verdict();
 }
 
+// Chaser ids 1..kMaxChasers as bits 0..kMaxChasers-1 (Trace::reports).
+constexpr uint16_t kChaserBits = static_cast<uint16_t>((1u << kMaxChasers) - 1);
+// Sight bits: escapee bit 0, chaser i bit i (sight_bit).
+constexpr uint16_t kSightBits = static_cast<uint16_t>((1u << (kMaxChasers + 1)) - 1);
+
+Trace trace_from_wire(const wire::ActionTrace& in, Checker& c) {
+  Trace t;
+  t.reward = c.finite(in.reward());
+  t.estimate_known = in.estimate_known();
+  t.estimate_x = c.finite(in.estimate_x());
+  t.estimate_y = c.finite(in.estimate_y());
+  t.mate = in.mate() == 0 ? 0 : c.robot(in.mate(), false);
+  if (t.mate == kEscapeeId) c.fail(Reject::kOutOfRange);
+  t.mate_forecast = in.mate_forecast();
+  t.mate_x = c.finite(in.mate_x());
+  t.mate_y = c.finite(in.mate_y());
+  t.reports = c.bits16(in.reports(), kChaserBits);
+  t.reports_lost = c.bits16(in.reports_lost(), kChaserBits);
+  return t;
+}
+
 std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action* out) {
   Checker c;
   c.same_robot(in.robot_id(), topic_id);
@@ -317,6 +362,7 @@ std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action
   out->robot_id = in.robot_id();
   out->move = c.enumerated<Move>(in.move(), kMoveCount);
   out->turn = c.finite(in.turn());
+  out->trace = trace_from_wire(in.trace(), c);
   return c.verdict();
 }
 
@@ -339,6 +385,13 @@ std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out) {
   out->paused = in.paused();
   out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
   out->state_hash = in.state_hash();
+  out->sees = {};
+  out->traces = {};
+  for (int i = 0; i < n; ++i) {
+    out->sees[i] = c.bits16(in.sees()[i], kSightBits);
+    out->traces[i] = trace_from_wire(in.traces()[i], c);
+  }
+  out->cycle_latency_us = in.cycle_latency_us();
   return c.verdict();
 }
 

@@ -87,7 +87,18 @@ TEST(ConvertTest, NotFiniteNumbersAreRejected) {
     Action aout;
     EXPECT_EQ(from_wire(wa, 2, &aout), Reject::kNotFinite);
 
+    a = sample_action();
+    a.trace.estimate_y = bad;
+    to_wire(a, &wa);
+    EXPECT_EQ(from_wire(wa, 2, &aout), Reject::kNotFinite) << "a trace is checked like the move";
+
     WorldState s = sample_state();
+    s.traces[3].reward = bad;
+    wire::WorldState wt;
+    to_wire(s, &wt);
+    WorldState tout;
+    EXPECT_EQ(from_wire(wt, &tout), Reject::kNotFinite);
+    s = sample_state();
     s.robots[5].pose.y = bad;
     wire::WorldState ws;
     to_wire(s, &ws);
@@ -195,4 +206,34 @@ TEST(ConvertTest, EnumsOutOfRangeAreRejected) {
 }
 
 }  // namespace
+TEST(ConvertTest, TraceMasksAndMateIdsOutOfRangeAreRejected) {
+  wire::Action w;
+  Action out;
+  to_wire(sample_action(), &w);
+  w.trace().reports(0x8000);  // chaser 16 does not exist
+  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
+  to_wire(sample_action(), &w);
+  w.trace().mate(kEscapeeId);  // a teammate is a chaser
+  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
+  to_wire(sample_action(), &w);
+  w.trace().mate(kMaxChasers + 1);
+  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
+  to_wire(sample_action(), &w);
+  w.trace().mate(0);  // none known
+  EXPECT_FALSE(from_wire(w, 2, &out).has_value());
+
+  wire::WorldState ws;
+  WorldState s;
+  to_wire(sample_state(), &ws);
+  ws.traces()[1].reports_lost(0x8000);
+  EXPECT_EQ(from_wire(ws, &s), Reject::kOutOfRange);
+  to_wire(sample_state(), &ws);
+  ws.robot_count(2);
+  ws.traces()[5].reward(std::nan(""));  // beyond the robot count: not part of the sample
+  ws.sees()[5] = 0xFFFF;
+  EXPECT_FALSE(from_wire(ws, &s).has_value());
+  EXPECT_EQ(s.sees[5], 0);
+  EXPECT_EQ(s.traces[5].reward, 0.0);
+}
+
 }  // namespace pursuit::bus

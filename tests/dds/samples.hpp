@@ -73,6 +73,21 @@ inline TeamReport sample_report() {
   return m;
 }
 
+inline Trace sample_trace(int i) {
+  Trace t;
+  t.reward = -0.75 + i;
+  t.estimate_known = true;
+  t.estimate_x = 101.5 + i;
+  t.estimate_y = 202.25;
+  t.mate = 1 + i % kMaxChasers;
+  t.mate_forecast = i % 2 == 1;
+  t.mate_x = 33.125;
+  t.mate_y = 44.0 + i;
+  t.reports = static_cast<uint16_t>(0x0005 + i);
+  t.reports_lost = 0x0002;
+  return t;
+}
+
 inline Action sample_action() {
   Action m;
   m.experiment_id = 77;
@@ -81,6 +96,7 @@ inline Action sample_action() {
   m.robot_id = 2;
   m.move = Move::kSteer;
   m.turn = -0.3125;
+  m.trace = sample_trace(2);
   return m;
 }
 
@@ -98,6 +114,11 @@ inline WorldState sample_state() {
   m.paused = true;
   m.escapee_strategy = 1;
   m.state_hash = 0xFEEDFACECAFEBEEFULL;
+  for (int i = 0; i < kMaxRobots; ++i) {
+    m.sees[i] = static_cast<uint16_t>(0x0003 << (i % 8));
+    m.traces[i] = sample_trace(i);
+  }
+  m.cycle_latency_us = 1234;
   return m;
 }
 
@@ -185,6 +206,19 @@ inline std::string diff(const TeamReport& a, const TeamReport& b) {
   PURSUIT_SAME(escapee_angle);
   return "";
 }
+inline std::string diff(const Trace& a, const Trace& b) {
+  PURSUIT_SAME(reward);
+  PURSUIT_SAME(estimate_known);
+  PURSUIT_SAME(estimate_x);
+  PURSUIT_SAME(estimate_y);
+  PURSUIT_SAME(mate);
+  PURSUIT_SAME(mate_forecast);
+  PURSUIT_SAME(mate_x);
+  PURSUIT_SAME(mate_y);
+  PURSUIT_SAME(reports);
+  PURSUIT_SAME(reports_lost);
+  return "";
+}
 inline std::string diff(const Action& a, const Action& b) {
   PURSUIT_SAME(experiment_id);
   PURSUIT_SAME(round);
@@ -192,6 +226,7 @@ inline std::string diff(const Action& a, const Action& b) {
   PURSUIT_SAME(robot_id);
   PURSUIT_SAME(move);
   PURSUIT_SAME(turn);
+  if (!diff(a.trace, b.trace).empty()) return "trace." + diff(a.trace, b.trace);
   return "";
 }
 inline std::string diff(const WorldState& a, const WorldState& b) {
@@ -210,6 +245,11 @@ inline std::string diff(const WorldState& a, const WorldState& b) {
   PURSUIT_SAME(paused);
   PURSUIT_SAME(escapee_strategy);
   PURSUIT_SAME(state_hash);
+  for (int i = 0; i < kMaxRobots; ++i) {
+    PURSUIT_SAME(sees[i]);
+    if (!diff(a.traces[i], b.traces[i]).empty()) return "traces[]." + diff(a.traces[i], b.traces[i]);
+  }
+  PURSUIT_SAME(cycle_latency_us);
   return "";
 }
 inline std::string diff(const RoundResult& a, const RoundResult& b) {

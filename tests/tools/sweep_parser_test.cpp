@@ -125,7 +125,7 @@ name = "b"
                                       "--set", "run.eval_rounds=50", "--set", "chaser.advanced=true",
                                       "--rounds", "200", "--eval-rounds", "20", "--seed", "2",
                                       "--out", "/out/a/seed-2", "--qtable-dir", "/out/a/seed-2/qtables",
-                                      "--fresh", "--no-progress", "--no-plot"};
+                                      "--fresh", "--no-progress", "--no-plot", "--record", "none"};
   EXPECT_EQ(runs[1].argv, want);
   EXPECT_EQ(runs[2].overrides, (std::vector<std::string>{"run.eval_rounds=50"}));
 }
