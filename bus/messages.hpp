@@ -226,6 +226,7 @@ struct WorldState {
   /// and the trace of the action it answered the previous observation with.
   std::array<uint16_t, kMaxRobots> sees{};
   std::array<Trace, kMaxRobots> traces{};
+  uint32_t acted = 0;  // bit per robot (same order): its action for the last cycle arrived, so traces[i] is of it
   uint32_t cycle_latency_us = 0;  // the last cycle, observations out to the last action in (bus clock)
 };
 

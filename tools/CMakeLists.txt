@@ -55,9 +55,10 @@ add_custom_command(OUTPUT ${PURSUIT_WEB_ASSETS}
                            -P ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
                    DEPENDS ${PURSUIT_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/web/embed.cmake
                    COMMENT "Embedding the web view's page files" VERBATIM)
-add_library(pursuit_web STATIC state_source.cpp dds_state_source.cpp local_state_source.cpp web_view.cpp ${PURSUIT_WEB_ASSETS})
+add_library(pursuit_web STATIC state_source.cpp dds_state_source.cpp local_state_source.cpp replay_source.cpp
+            render.cpp web_view.cpp ${PURSUIT_WEB_ASSETS})
 target_include_directories(pursuit_web PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_web PUBLIC pursuit_app PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
+target_link_libraries(pursuit_web PUBLIC pursuit_app pursuit_recording PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 pursuit_strict(pursuit_web)
 
 # pursuit: the user's entry point; its subcommands are one file each.

@@ -225,6 +225,7 @@ struct ViewFlags {
   bool tty = false;
   int port = -1;  // -1: 8080 if free, else any free port; 0: any free port
   bool until_end = false;
+  bool open = false;  // open the page with xdg-open
   int width = 72;
   int height = 30;
   uint32_t frames = 0;  // 0 = until q
@@ -284,6 +285,7 @@ int run_web_view(const ViewFlags& f) {
     // One line on stdout, the first: scripts and `pursuit run --view` read the URL from it.
     std::printf("pursuit view: %s  (domain %d; Ctrl-C stops)\n", web.url().c_str(), options.domain);
     std::fflush(stdout);
+    if (f.open) open_in_browser(web.url());
     source.run([&] { return f.until_end && source.finished(); });
     web.stop();
     stop_on_signals(nullptr);
@@ -387,6 +389,7 @@ Command add_view_command(CLI::App& sub) {
   sub.add_flag("--tty", f->tty, "the text view in this terminal instead of the web page");
   sub.add_option("--port", f->port, "web page port on 127.0.0.1 (-1: 8080 if free, else any; 0: any free)")
       ->check(CLI::Range(-1, 65535));
+  sub.add_flag("--open", f->open, "web view: open the page in the desktop's browser (xdg-open)");
   sub.add_flag("--until-end", f->until_end, "web view: exit when the experiment ends (default: serve until Ctrl-C)");
   sub.add_option("--frames", f->frames, "--tty: draw this many frames and exit (0 = until q or the end)");
   return [f] { return run_view(*f); };

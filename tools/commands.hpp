@@ -16,6 +16,7 @@ Command add_bench_command(CLI::App& sub);
 Command add_ctl_command(CLI::App& sub);
 Command add_human_command(CLI::App& sub);
 Command add_view_command(CLI::App& sub);
+Command add_replay_command(CLI::App& sub);
 Command add_config_command(CLI::App& sub);
 
 }  // namespace pursuit::tools

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add("ctl", "control a running experiment: run|stop|pause|resume|save|strategy S|sleep MS", add_ctl_command);
   add("human", "steer the escapee with the arrow keys (escapee strategy human)", add_human_command);
   add("view", "watch and steer a running experiment: a web page on 127.0.0.1 (--tty: in the terminal)", add_view_command);
+  add("replay", "replay a run's recording in the web page (play, step, scrub), or --export it as a GIF", add_replay_command);
   add("config", "print the effective config, or every key with its default", add_config_command);
   try {
     app.parse(argc, argv);

@@ -66,7 +66,40 @@ void ViewBoard::on_state(const bus::WorldState& s) {
     trails_[i].emplace_back(p.x, p.y);
     if (trails_[i].size() > kTrailLength) trails_[i].pop_front();
   }
+  // The Network area: each stepped cycle once (a paused world republishes the same one).
+  if (s.cycle > 0 && (s.round != counted_round_ || s.cycle != counted_cycle_)) {
+    counted_round_ = s.round;
+    counted_cycle_ = s.cycle;
+    cycles_counted_++;
+    latency_sum_us_ += s.cycle_latency_us;
+    last_latency_us_ = s.cycle_latency_us;
+    const auto now = std::chrono::steady_clock::now();
+    rate_window_.emplace_back(now, cycles_counted_);
+    while (rate_window_.size() > 2 && now - rate_window_.front().first > std::chrono::seconds(3)) rate_window_.pop_front();
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      const int32_t receiver = ids[i];
+      if (receiver < 1 || receiver > bus::kMaxChasers || !(s.acted & (1u << i))) continue;
+      decided_[static_cast<std::size_t>(receiver)]++;
+      const bus::Trace& t = s.traces[i];
+      for (const int32_t sender : ids) {
+        if (sender < 1 || sender > bus::kMaxChasers || sender == receiver) continue;
+        const uint16_t bit = static_cast<uint16_t>(1u << (sender - 1));
+        LinkCount& c = links_[static_cast<std::size_t>(sender)][static_cast<std::size_t>(receiver)];
+        if (t.reports & bit) c.received++;
+        else if (t.reports_lost & bit) c.lost++;
+        else c.late++;
+      }
+    }
+  }
   state_ = s;
+}
+
+void ViewBoard::clear_state() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.reset();
+  trail_ids_.clear();
+  trails_.clear();
+  last_capture_.reset();
 }
 
 void ViewBoard::on_round(const bus::RoundResult& r) {
@@ -118,6 +151,22 @@ ViewSnapshot ViewBoard::snapshot() const {
   v.saves_confirmed = saves_;
   v.states_received = states_;
   v.controls_sent = controls_;
+  NetworkStats& n = v.network;
+  for (std::size_t s = 1; s <= static_cast<std::size_t>(bus::kMaxChasers); ++s) {
+    if (decided_[s] > 0) n.reports_sent.emplace_back(static_cast<int32_t>(s), decided_[s]);
+    for (std::size_t r = 1; r <= static_cast<std::size_t>(bus::kMaxChasers); ++r) {
+      const LinkCount& c = links_[s][r];
+      if (c.received + c.lost + c.late == 0) continue;
+      n.links.push_back(LinkStats{static_cast<int32_t>(s), static_cast<int32_t>(r), c.received, c.lost, c.late});
+    }
+  }
+  n.cycles_counted = cycles_counted_;
+  n.last_latency_us = last_latency_us_;
+  n.mean_latency_us = cycles_counted_ ? static_cast<double>(latency_sum_us_) / cycles_counted_ : 0.0;
+  if (rate_window_.size() >= 2) {
+    const double dt = std::chrono::duration<double>(rate_window_.back().first - rate_window_.front().first).count();
+    if (dt > 0) n.cycles_per_second = static_cast<double>(rate_window_.back().second - rate_window_.front().second) / dt;
+  }
   return v;
 }
 

@@ -6,7 +6,9 @@
 // the bus samples a viewer reads (Experiment, WorldState, RoundResult, RobotStatus) on the bus's
 // thread and hands consistent copies to the web server's threads.
 
+#include <array>
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <deque>
@@ -45,6 +47,50 @@ struct CaptureMark {
   double y = 0.0;
 };
 
+/// Teammate reports on one link (sender -> receiver), as the receiver had them at its decisions.
+struct LinkStats {
+  int32_t sender = 0;
+  int32_t receiver = 0;
+  uint64_t received = 0;  // there when it decided
+  uint64_t lost = 0;      // told lost: dropped or delayed by fault injection
+  uint64_t late = 0;      // not there at its deadline
+};
+
+/// The paper's Network area, counted from the world states this view received (a view that
+/// misses states, e.g. over a lossy link, counts fewer cycles: cycles_counted says how many).
+struct NetworkStats {
+  std::vector<LinkStats> links;  // every ordered pair of chasers seen acting
+  std::vector<std::pair<int32_t, uint64_t>> reports_sent;  // per chaser: cycles it decided (one report each)
+  uint64_t cycles_counted = 0;
+  double cycles_per_second = 0.0;  // over the last seconds of wall time
+  uint32_t last_latency_us = 0;    // observations out to the last action in, the last cycle
+  double mean_latency_us = 0.0;    // over the cycles counted
+};
+
+/// One round of a recording, for the replay's round list.
+struct ReplayRound {
+  uint32_t round = 0;
+  uint32_t training_round = 0;
+  bool evaluation = false;
+  bool captured = false;
+  int32_t captor = 0;
+  uint32_t cycles = 0;
+};
+
+/// Where a replay stands.
+struct ReplayInfo {
+  std::string path;  // the recording
+  std::vector<ReplayRound> rounds;
+  uint32_t round = 0;      // shown now
+  std::size_t frame = 0;   // index of the shown cycle in the round
+  std::size_t frames = 0;  // cycles recorded in the round (its final observation included)
+  bool playing = false;
+  double speed = 1.0;  // 1: kReplayCyclesPerSecond cycles a second
+};
+
+/// Cycles a second a replay plays at speed 1.
+constexpr double kReplayCyclesPerSecond = 20.0;
+
 /// A consistent copy of everything the page shows now.
 struct ViewSnapshot {
   std::string source;  // what the view watches: "domain 17", later "recording ..."
@@ -59,6 +105,16 @@ struct ViewSnapshot {
   uint64_t states_received = 0;
   uint32_t controls_sent = 0;
   bool controllable = false;  // the source takes controls (a recording does not)
+  NetworkStats network;
+  std::optional<ReplayInfo> replay;  // set by a replay source
+};
+
+/// A command of the replay bar (POST /api/replay).
+struct ReplayCommand {
+  enum class Kind : uint8_t { kPlay, kPause, kStep, kBack, kSeek, kRound, kSpeed, kNextCapture };
+  Kind kind = Kind::kPause;
+  uint32_t value = 0;  // kSeek: frame index; kRound: round number
+  double speed = 1.0;  // kSpeed
 };
 
 /// The state source of the web view: thread-safe, called from the web server's threads.
@@ -72,6 +128,12 @@ class StateSource {
   virtual bool send(const bus::Control& control, std::string* why) = 0;
   /// Queues the human controller's keys (KeyBits) for the escapee; false as for send().
   virtual bool send(const bus::HumanInput& input, std::string* why) = 0;
+  /// Applies a replay command; live sources have none (false, with `*why`).
+  virtual bool replay(const ReplayCommand& command, std::string* why) {
+    (void)command;
+    if (why) *why = "not a replay: this view shows a live run";
+    return false;
+  }
 };
 
 /// The scene of an experiment from its config text; std::nullopt with `*why` if the text is bad.
@@ -94,6 +156,8 @@ class ViewBoard {
   uint64_t experiment_id() const;
   /// A world state; samples of other experiments are ignored.
   void on_state(const bus::WorldState& state);
+  /// Forgets the state and trails (a replay that jumps) but keeps the scene.
+  void clear_state();
   /// A round result: marks captures and the end of the run.
   void on_round(const bus::RoundResult& result);
   /// A robot's status: counts saves.
@@ -118,6 +182,18 @@ class ViewBoard {
   uint32_t saves_ = 0;
   uint64_t states_ = 0;
   uint32_t controls_ = 0;
+  // The Network area: per (sender, receiver) chaser ids 1..kMaxChasers.
+  struct LinkCount {
+    uint64_t received = 0, lost = 0, late = 0;
+  };
+  std::array<std::array<LinkCount, bus::kMaxChasers + 1>, bus::kMaxChasers + 1> links_{};
+  std::array<uint64_t, bus::kMaxChasers + 1> decided_{};
+  uint32_t counted_round_ = 0;
+  uint32_t counted_cycle_ = 0;
+  uint64_t cycles_counted_ = 0;
+  uint64_t latency_sum_us_ = 0;
+  uint32_t last_latency_us_ = 0;
+  std::deque<std::pair<std::chrono::steady_clock::time_point, uint64_t>> rate_window_;
 };
 
 /// Logs an exception a viewer's bus handler threw (viewer_handler).

@@ -1,6 +1,10 @@
 #include "tools/web_view.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <httplib.h>
 #include <nlohmann/json.hpp>
@@ -9,12 +13,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <exception>
 #include <stdexcept>
 #include <thread>
 
 #include "tools/app.hpp"
 #include "tools/web_assets.hpp"
+
+extern char** environ;
 
 namespace pursuit::tools {
 namespace {
@@ -78,14 +86,41 @@ std::string state_json(const ViewSnapshot& v) {
     j["used_steps"] = s.last_capture_cycles;
     j["sleep_ms"] = s.sleep_ms;
     j["escapee_strategy"] = bus::escapee_strategy_name(static_cast<bus::EscapeeStrategy>(s.escapee_strategy));
+    j["cycle_latency_us"] = s.cycle_latency_us;
     const int n = std::min<int>(s.robot_count, bus::kMaxRobots);
     for (int i = 0; i < n; ++i) {
-      const bus::RobotPose& r = s.robots[static_cast<std::size_t>(i)];
-      robots.push_back({{"id", r.id},
-                        {"role", r.id == bus::kEscapeeId ? "escapee" : "chaser"},
-                        {"x", number(r.pose.x)},
-                        {"y", number(r.pose.y)},
-                        {"heading", number(r.pose.heading)}});
+      const auto k = static_cast<std::size_t>(i);
+      const bus::RobotPose& r = s.robots[k];
+      json robot{{"id", r.id},
+                 {"role", r.id == bus::kEscapeeId ? "escapee" : "chaser"},
+                 {"x", number(r.pose.x)},
+                 {"y", number(r.pose.y)},
+                 {"heading", number(r.pose.heading)}};
+      // Whom it sensed at its last observation: ids, from the sight mask.
+      json sees = json::array();
+      for (int m = 0; m < n; ++m) {
+        const int32_t other = s.robots[static_cast<std::size_t>(m)].id;
+        if (m != i && (s.sees[k] & bus::sight_bit(other))) sees.push_back(other);
+      }
+      robot["sees"] = sees;
+      // What it knew when it chose its last move (chasers whose action for that cycle arrived).
+      if (r.id != bus::kEscapeeId && (s.acted & (1u << i))) {
+        const bus::Trace& t = s.traces[k];
+        robot["reward"] = number(t.reward);
+        robot["estimate"] = t.estimate_known ? json{{"x", number(t.estimate_x)}, {"y", number(t.estimate_y)}} : json(nullptr);
+        robot["mate"] = t.mate != 0 ? json{{"id", t.mate}, {"x", number(t.mate_x)}, {"y", number(t.mate_y)},
+                                           {"forecast", t.mate_forecast}}
+                                    : json(nullptr);
+        json reports = json::array();
+        json lost = json::array();
+        for (int c = 1; c <= bus::kMaxChasers; ++c) {
+          if (t.reports & (1u << (c - 1))) reports.push_back(c);
+          if (t.reports_lost & (1u << (c - 1))) lost.push_back(c);
+        }
+        robot["reports"] = reports;
+        robot["reports_lost"] = lost;
+      }
+      robots.push_back(robot);
     }
   } else {
     j["round"] = 0;
@@ -100,6 +135,30 @@ std::string state_json(const ViewSnapshot& v) {
   }
   j["robots"] = robots;
   j["trails"] = trails;
+  json links = json::array();
+  for (const LinkStats& l : v.network.links) {
+    links.push_back({{"from", l.sender}, {"to", l.receiver}, {"received", l.received}, {"lost", l.lost}, {"late", l.late}});
+  }
+  json sent = json::array();
+  for (const auto& [id, count] : v.network.reports_sent) sent.push_back({{"id", id}, {"sent", count}});
+  j["network"] = {{"links", links},
+                  {"reports_sent", sent},
+                  {"cycles_counted", v.network.cycles_counted},
+                  {"cycles_per_second", number(v.network.cycles_per_second)},
+                  {"last_latency_us", v.network.last_latency_us},
+                  {"mean_latency_us", number(v.network.mean_latency_us)}};
+  if (v.replay) {
+    const ReplayInfo& r = *v.replay;
+    json rounds = json::array();
+    for (const ReplayRound& x : r.rounds) {
+      rounds.push_back({{"round", x.round}, {"training_round", x.training_round}, {"evaluation", x.evaluation},
+                        {"captured", x.captured}, {"captor", x.captor}, {"cycles", x.cycles}});
+    }
+    j["replay"] = {{"path", r.path}, {"rounds", rounds}, {"round", r.round}, {"frame", r.frame},
+                   {"frames", r.frames}, {"playing", r.playing}, {"speed", number(r.speed)}};
+  } else {
+    j["replay"] = nullptr;
+  }
   if (v.last_capture) {
     j["last_capture"] = {{"round", v.last_capture->round},
                          {"captor", v.last_capture->captor},
@@ -191,6 +250,56 @@ bool parse_human_request(const std::string& body, bus::HumanInput* out, std::str
   return true;
 }
 
+bool parse_replay_request(const std::string& body, ReplayCommand* out, std::string* why) {
+  const json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  const char* kinds = "play, pause, step, back, seek, round, speed, next_capture";
+  if (j.is_discarded() || !j.is_object()) {
+    *why = "expected a JSON object such as {\"command\": \"play\"}";
+    return false;
+  }
+  const auto cmd = j.find("command");
+  if (cmd == j.end() || !cmd->is_string()) {
+    *why = std::string("\"command\": expected one of ") + kinds;
+    return false;
+  }
+  const std::string w = cmd->get<std::string>();
+  ReplayCommand c;
+  const auto whole = [&](const char* key, uint32_t* v) {
+    const auto it = j.find(key);
+    if (it == j.end() || !it->is_number_integer() || it->get<int64_t>() < 0 || it->get<int64_t>() > 0xFFFFFFFFll) {
+      *why = std::string("\"") + key + "\": expected a whole number >= 0";
+      return false;
+    }
+    *v = static_cast<uint32_t>(it->get<int64_t>());
+    return true;
+  };
+  if (w == "play") c.kind = ReplayCommand::Kind::kPlay;
+  else if (w == "pause") c.kind = ReplayCommand::Kind::kPause;
+  else if (w == "step") c.kind = ReplayCommand::Kind::kStep;
+  else if (w == "back") c.kind = ReplayCommand::Kind::kBack;
+  else if (w == "next_capture") c.kind = ReplayCommand::Kind::kNextCapture;
+  else if (w == "seek") {
+    c.kind = ReplayCommand::Kind::kSeek;
+    if (!whole("frame", &c.value)) return false;
+  } else if (w == "round") {
+    c.kind = ReplayCommand::Kind::kRound;
+    if (!whole("round", &c.value)) return false;
+  } else if (w == "speed") {
+    c.kind = ReplayCommand::Kind::kSpeed;
+    const auto it = j.find("speed");
+    if (it == j.end() || !it->is_number() || !(it->get<double>() >= 0.05 && it->get<double>() <= 100.0)) {
+      *why = "\"speed\": expected a number 0.05..100";
+      return false;
+    }
+    c.speed = it->get<double>();
+  } else {
+    *why = "\"command\" " + w.substr(0, 40) + ": expected one of " + kinds;
+    return false;
+  }
+  *out = c;
+  return true;
+}
+
 struct WebView::Impl {
   explicit Impl(StateSource& s) : source(s) {}
   StateSource& source;
@@ -234,6 +343,13 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
     if (!parse_control_request(req.body, &c, &why)) return reply_error(res, 400, why);
     if (!src.send(c, &why)) return reply_error(res, 409, why);
     res.set_content(json{{"sent", command_name(c.command)}}.dump() + "\n", "application/json");
+  }));
+  s.Post("/api/replay", guarded([&src](const httplib::Request& req, httplib::Response& res) {
+    ReplayCommand c;
+    std::string why;
+    if (!parse_replay_request(req.body, &c, &why)) return reply_error(res, 400, why);
+    if (!src.replay(c, &why)) return reply_error(res, 409, why);
+    res.set_content(state_json(src.snapshot()), "application/json");
   }));
   s.Post("/api/human", guarded([&src](const httplib::Request& req, httplib::Response& res) {
     bus::HumanInput in;
@@ -294,6 +410,29 @@ void WebView::stop() {
   if (!impl_->thread.joinable()) return;
   impl_->server.stop();
   impl_->thread.join();
+}
+
+void open_in_browser(const std::string& url) {
+  std::string arg = url;
+  char* argv[] = {const_cast<char*>("xdg-open"), arg.data(), nullptr};
+  pid_t pid = 0;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  const int rc = posix_spawnp(&pid, "xdg-open", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    std::fprintf(stderr, "--open: no xdg-open here (%s); open %s in a browser\n", std::strerror(rc), url.c_str());
+    return;
+  }
+  std::thread([pid] {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::fprintf(stderr, "--open: xdg-open could not open the page (no desktop?); open it in a browser\n");
+    }
+  }).detach();
 }
 
 std::string WebView::url() const { return "http://127.0.0.1:" + std::to_string(impl_->port) + "/"; }

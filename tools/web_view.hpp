@@ -7,6 +7,8 @@
 //   POST /api/control             {"command": "pause"} | {"command": "strategy", "strategy": "human"}
 //                                 | {"command": "sleep", "sleep_ms": 50}; run stop resume step save too
 //   POST /api/human               {"keys": ["up", "left"]}: the escapee's arrow keys
+//   POST /api/replay              a replay's bar: play pause step back next_capture, seek {frame},
+//                                 round {round}, speed {speed}; replies with the new state
 // Anything else is 404; a body over kMaxBody bytes is 413; a bad body is 400 with one line why.
 
 #include <memory>
@@ -26,8 +28,16 @@ std::string state_json(const ViewSnapshot& view);
 std::string scene_json(const ViewSnapshot& view);
 /// Reads a POST /api/control body into `out` (command, strategy, sleep_ms); false with `*why`.
 bool parse_control_request(const std::string& body, bus::Control* out, std::string* why);
+/// Reads a POST /api/replay body: {"command": "play" | "pause" | "step" | "back" | "next_capture"}
+/// | {"command": "seek", "frame": N} | {"command": "round", "round": N} | {"command": "speed",
+/// "speed": X} (0.05 .. 100); false with `*why`.
+bool parse_replay_request(const std::string& body, ReplayCommand* out, std::string* why);
 /// Reads a POST /api/human body into `out` (keys); false with `*why`.
 bool parse_human_request(const std::string& body, bus::HumanInput* out, std::string* why);
+
+/// Opens `url` in the desktop's browser with xdg-open, without waiting for it; says so on stderr
+/// when there is no xdg-open (a headless machine) so the user opens it by hand.
+void open_in_browser(const std::string& url);
 
 /// The HTTP server of the web view over one state source.
 class WebView {

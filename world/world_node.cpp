@@ -278,6 +278,7 @@ void WorldNode::begin_round() {
   between_rounds_ = false;
   sees_ = {};
   traces_ = {};
+  acted_ = 0;
   recording_ = false;
   if (recorder_) record([this] { recording_ = recorder_->begin_round(record_); });
   publish_state();
@@ -357,6 +358,7 @@ void WorldNode::advance() {
     end_round();
     return;
   }
+  acted_ = received_;
   const uint32_t stopped = all_robots_mask() & ~received_;  // run as stop this cycle
   record_.actions_missing += static_cast<uint32_t>(popcount(stopped));
   summary_.actions_missing += static_cast<uint64_t>(popcount(stopped));
@@ -559,6 +561,7 @@ void WorldNode::publish_state() {
   m.state_hash = state_hash(state_);
   m.sees = sees_;
   m.traces = traces_;
+  m.acted = acted_;
   m.cycle_latency_us = cycle_latency_us_;
   bus_.publish(m);
 }

@@ -236,6 +236,7 @@ class WorldNode {
   std::array<bus::Trace, bus::kMaxRobots> traces_{};
   bus::Nanos observations_at_ = 0;  // when the cycle's observations went out
   uint32_t cycle_latency_us_ = 0;
+  uint32_t acted_ = 0;  // slots whose action for the last stepped cycle arrived
   std::shared_ptr<spdlog::logger> log_;
   std::vector<uint32_t> checkpoints_;
 

@@ -213,6 +213,7 @@ void to_wire(const WorldState& in, wire::WorldState* out) {
     out->sees()[i] = in.sees[i];
     trace_to_wire(in.traces[i], &out->traces()[i]);
   }
+  out->acted(in.acted);
   out->cycle_latency_us(in.cycle_latency_us);
 }
 
@@ -391,6 +392,7 @@ std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out) {
     out->sees[i] = c.bits16(in.sees()[i], kSightBits);
     out->traces[i] = trace_from_wire(in.traces()[i], c);
   }
+  out->acted = in.acted() & ((n >= 32 ? 0u : (1u << n)) - 1u);  // robots beyond the count acted in no cycle
   out->cycle_latency_us = in.cycle_latency_us();
   return c.verdict();
 }

@@ -118,6 +118,7 @@ inline WorldState sample_state() {
     m.sees[i] = static_cast<uint16_t>(0x0003 << (i % 8));
     m.traces[i] = sample_trace(i);
   }
+  m.acted = 0x5A5A;
   m.cycle_latency_us = 1234;
   return m;
 }
@@ -249,6 +250,7 @@ inline std::string diff(const WorldState& a, const WorldState& b) {
     PURSUIT_SAME(sees[i]);
     if (!diff(a.traces[i], b.traces[i]).empty()) return "traces[]." + diff(a.traces[i], b.traces[i]);
   }
+  PURSUIT_SAME(acted);
   PURSUIT_SAME(cycle_latency_us);
   return "";
 }

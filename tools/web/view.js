@@ -1,6 +1,8 @@
 // The Pursuit web view: polls /api/state, draws the arena to scale on the canvas and fills the
-// paper's data area (Environment, Hunter, Runner); sends the Control area's buttons as the same
-// pursuit/control samples `pursuit ctl` sends, and confirms them from the world's state.
+// paper's data area (Environment, Hunter, Runner, Network); sends the Control area's buttons as the
+// same pursuit/control samples `pursuit ctl` sends, and confirms them from the world's state. On a
+// recording (`pursuit replay`) the Control area gives way to the replay bar (/api/replay).
+// window.pursuitDrawn lists what the last draw put on the canvas (for browser tests).
 'use strict';
 
 const POLL_MS = 100;
@@ -48,6 +50,7 @@ function draw() {
   for (const o of scene.obstacles) ctx.fillRect(L.X(o.x), L.Y(o.y + o.height), o.width * L.s, o.height * L.s);
   if (!state || !state.robots) return;
   const robots = state.robots;
+  const byId = new Map(robots.map((r) => [r.id, r]));
   // Fields and trails stay inside the walls (walls block sight anyway).
   ctx.save();
   ctx.beginPath();
@@ -81,6 +84,53 @@ function draw() {
       ctx.stroke();
     });
   }
+  // Who sensed whom (amber), and the reports each chaser had at its decision (blue, from the sender).
+  if ($('show-sights').checked) {
+    ctx.strokeStyle = '#ffb300';
+    ctx.lineWidth = 1.5;
+    for (const r of robots) {
+      for (const id of r.sees || []) {
+        const o = byId.get(id);
+        if (!o || r.x === null || o.x === null) continue;
+        ctx.beginPath(); ctx.moveTo(L.X(r.x), L.Y(r.y)); ctx.lineTo(L.X(o.x), L.Y(o.y)); ctx.stroke();
+      }
+    }
+  }
+  if ($('show-reports').checked) {
+    ctx.strokeStyle = '#64b5f6';
+    ctx.lineWidth = 1.5;
+    ctx.setLineDash([4, 3]);
+    for (const r of robots) {
+      for (const id of r.reports || []) {
+        const o = byId.get(id);
+        if (!o || r.x === null || o.x === null) continue;
+        ctx.beginPath(); ctx.moveTo(L.X(o.x), L.Y(o.y)); ctx.lineTo(L.X(r.x), L.Y(r.y)); ctx.stroke();
+      }
+    }
+    ctx.setLineDash([]);
+  }
+  // Each chaser's estimate of the escapee (a cross) and its Kalman forecast of a teammate whose
+  // report was missing (a square, dashed to where the teammate really is).
+  if ($('show-estimates').checked) {
+    ctx.lineWidth = 2;
+    for (const r of robots) {
+      ctx.strokeStyle = colour(r.id);
+      if (r.estimate && r.estimate.x !== null) {
+        const x = L.X(r.estimate.x), y = L.Y(r.estimate.y);
+        ctx.beginPath(); ctx.moveTo(x - 5, y - 5); ctx.lineTo(x + 5, y + 5); ctx.moveTo(x + 5, y - 5); ctx.lineTo(x - 5, y + 5); ctx.stroke();
+      }
+      if (r.mate && r.mate.forecast && r.mate.x !== null) {
+        const x = L.X(r.mate.x), y = L.Y(r.mate.y);
+        ctx.strokeRect(x - 5, y - 5, 10, 10);
+        const m = byId.get(r.mate.id);
+        if (m && m.x !== null) {
+          ctx.setLineDash([2, 3]);
+          ctx.beginPath(); ctx.moveTo(x, y); ctx.lineTo(L.X(m.x), L.Y(m.y)); ctx.stroke();
+          ctx.setLineDash([]);
+        }
+      }
+    }
+  }
   ctx.restore();
   if ($('show-captures').checked && state.last_capture && state.last_capture.x !== null) {
     const c = state.last_capture, x = L.X(c.x), y = L.Y(c.y), m = 12;
@@ -98,9 +148,11 @@ function draw() {
     ctx.fillText(label, right ? x + m + 2 : x - m - 2, y - m);
     ctx.textAlign = 'start';
   }
+  const drawn = [];
   for (const r of robots) {
     if (r.x === null || r.y === null) continue;
     const cx = L.X(r.x), cy = L.Y(r.y), rad = Math.max(3, scene.robot_radius * L.s);
+    drawn.push({ id: r.id, x: r.x, y: r.y, canvasX: cx, canvasY: cy, radius: rad, colour: colour(r.id) });
     ctx.fillStyle = colour(r.id);
     ctx.beginPath();
     ctx.arc(cx, cy, rad, 0, 2 * Math.PI);
@@ -121,6 +173,7 @@ function draw() {
     ctx.textAlign = 'start';
     ctx.textBaseline = 'alphabetic';
   }
+  window.pursuitDrawn = { round: state.round, cycle: state.cycle, robots: drawn };
 }
 
 // ---- data area ----
@@ -133,9 +186,10 @@ function rows(list) {
 function fill() {
   $('source').textContent = state.source + (state.joined ? '' : ': waiting for an experiment');
   const badge = $('run-state');
-  const mode = !state.joined ? 'waiting' : state.finished ? 'finished' : state.paused ? 'paused' : 'running';
+  const mode = !state.joined ? 'waiting' : state.replay ? (state.replay.playing ? 'replaying' : 'replay paused')
+    : state.finished ? 'finished' : state.paused ? 'paused' : 'running';
   badge.textContent = mode;
-  badge.className = 'badge ' + mode;
+  badge.className = 'badge ' + mode.replace(' ', '-');
   // Step means one cycle while paused; the world ignores it otherwise.
   document.querySelector('button[data-command="step"]').disabled = mode !== 'paused';
   $('env-round').textContent = state.round;
@@ -150,11 +204,64 @@ function fill() {
   $('runner-rows').innerHTML = rows(state.robots.filter((r) => r.id === -1));
   if (state.escapee_strategy && document.activeElement !== $('strategy')) $('strategy').value = state.escapee_strategy;
   if (state.sleep_ms !== undefined && document.activeElement !== $('sleep')) $('sleep').value = state.sleep_ms;
+  fillNetwork();
+  fillReplay();
   if (pending && pending.check(state)) {
     status(pending.text + ': confirmed by the world', false);
     pending = null;
   }
 }
+
+function fillNetwork() {
+  const n = state.network;
+  if (!n) return;
+  $('net-rate').textContent = fmt(n.cycles_per_second, 0);
+  $('net-latency').textContent = n.cycles_counted ? (n.last_latency_us / 1000).toFixed(2) + ' ms (mean ' + (n.mean_latency_us / 1000).toFixed(2) + ')' : '–';
+  $('net-cycles').textContent = n.cycles_counted;
+  const sent = new Map((n.reports_sent || []).map((s) => [s.id, s.sent]));
+  $('net-links').innerHTML = (n.links || []).map((l) => '<tr><td>' + l.from + ' → ' + l.to + '</td><td>' +
+    (sent.get(l.from) || 0) + '</td><td>' + l.received + '</td><td>' + l.lost + '</td><td>' + l.late + '</td></tr>').join('');
+}
+
+// ---- replay ----
+
+let replayRounds = '';
+function fillReplay() {
+  const r = state.replay;
+  $('replay-bar').hidden = !r;
+  $('controls').hidden = !!r;
+  if (!r) return;
+  const scrub = $('replay-scrub');
+  scrub.max = Math.max(0, r.frames - 1);
+  if (document.activeElement !== scrub) scrub.value = r.frame;
+  $('replay-frame').textContent = 'cycle ' + state.cycle + ' (' + (r.frame + 1) + ' / ' + r.frames + ')' + (r.playing ? ' playing' : '');
+  const key = r.rounds.map((x) => x.round).join(',');
+  if (key !== replayRounds) {
+    replayRounds = key;
+    $('replay-round').innerHTML = r.rounds.map((x) => '<option value="' + x.round + '">' + x.round +
+      (x.evaluation ? ' eval' : '') + (x.captured ? ' captured by ' + x.captor : ' escaped') + ', ' + x.cycles + ' cycles</option>').join('');
+  }
+  if (document.activeElement !== $('replay-round')) $('replay-round').value = String(r.round);
+  if (document.activeElement !== $('replay-speed')) $('replay-speed').value = String(r.speed);
+}
+
+async function replay(body) {
+  try {
+    state = await post('/api/replay', body);
+    fill();
+    draw();
+  } catch (e) {
+    status('replay: ' + e.message, true);
+  }
+}
+$('replay-play').addEventListener('click', () => replay({ command: 'play' }));
+$('replay-pause').addEventListener('click', () => replay({ command: 'pause' }));
+$('replay-step').addEventListener('click', () => replay({ command: 'step' }));
+$('replay-back').addEventListener('click', () => replay({ command: 'back' }));
+$('replay-capture').addEventListener('click', () => replay({ command: 'next_capture' }));
+$('replay-scrub').addEventListener('input', () => replay({ command: 'seek', frame: Number($('replay-scrub').value) }));
+$('replay-speed').addEventListener('change', () => replay({ command: 'speed', speed: Number($('replay-speed').value) }));
+$('replay-round').addEventListener('change', () => replay({ command: 'round', round: Number($('replay-round').value) }));
 
 function status(text, error) {
   const el = $('control-status');
@@ -229,7 +336,9 @@ document.addEventListener('keyup', (e) => {
 });
 setInterval(() => { if (held.size) sendKeys(); }, 100);
 
-for (const id of ['show-fields', 'show-trails', 'show-captures']) $(id).addEventListener('change', draw);
+for (const id of ['show-fields', 'show-trails', 'show-captures', 'show-sights', 'show-reports', 'show-estimates']) {
+  $(id).addEventListener('change', draw);
+}
 
 // ---- polling ----
 
