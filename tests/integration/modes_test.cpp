@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sqlite3.h>
+
 #include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
@@ -22,6 +24,36 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
+
+// Every row of a recording's tables as text, in key order ("" if there is no recording); not the
+// config and experiment id, which name the mode.
+std::string dump_recording(const fs::path& file) {
+  if (!fs::exists(file)) return "";
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return "cannot open " + file.string();
+  }
+  std::string out;
+  for (const char* sql : {"SELECT * FROM rounds ORDER BY round", "SELECT * FROM robots ORDER BY round, cycle, robot",
+                          "SELECT key, value FROM meta WHERE key NOT IN ('config', 'experiment_id') ORDER BY key"}) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(db, sql, -1, &st, nullptr) != SQLITE_OK) {
+      out += std::string("bad query: ") + sqlite3_errmsg(db);
+      continue;
+    }
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const unsigned char* t = sqlite3_column_text(st, c);
+        out += t ? reinterpret_cast<const char*>(t) : "NULL";
+        out += c + 1 < sqlite3_column_count(st) ? "," : "\n";
+      }
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return out;
+}
 
 class ModesTest : public ::testing::Test {
  protected:
@@ -59,6 +91,11 @@ class ModesTest : public ::testing::Test {
     EXPECT_EQ(a, b) << "rounds.csv differs between the modes (see " << dir_ << ")";
     EXPECT_EQ(read(dir_ / "inprocess" / "q" / "chaser-1.qtable"), read(dir_ / "distributed" / "q" / "chaser-1.qtable"))
         << "the learned Q-tables differ";
+    const std::string rec = dump_recording(dir_ / "inprocess" / "recording.sqlite");
+    EXPECT_EQ(rec, dump_recording(dir_ / "distributed" / "recording.sqlite")) << "the recordings differ";
+    if (expect_recording_) {
+      EXPECT_GT(std::count(rec.begin(), rec.end(), '\n'), 100) << "nothing was recorded";
+    }
     // Nothing of this run's domain may remain (other tests may be running beside this one).
     for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
       EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
@@ -66,6 +103,7 @@ class ModesTest : public ::testing::Test {
   }
   fs::path dir_;
   int domain_ = 0;
+  bool expect_recording_ = true;
 };
 
 TEST_F(ModesTest, DistributedEqualsInProcess) {
@@ -73,7 +111,7 @@ TEST_F(ModesTest, DistributedEqualsInProcess) {
 }
 
 TEST_F(ModesTest, DistributedEqualsInProcessUnderInjectedFaults) {
-  expect_same_rounds("--rounds 5 --seed 12 --eval-rounds 0 --set world.max_cycles=100 --loss report=0.3 "
+  expect_same_rounds("--rounds 5 --seed 12 --eval-rounds 0 --record all --set world.max_cycles=100 --loss report=0.3 "
                      "--dup action=0.1 --loss obs:0-2=0.1 --delay report:1-3=2");
   for (const char* mode : {"inprocess", "distributed"}) {
     const nlohmann::json s = summary(mode);
