@@ -186,6 +186,42 @@ std::string stamp() {
 
 nlohmann::json number_or_null(double x, bool ok) { return ok && std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
 
+// The cost of recording at its default (--record eval): the same in-process run with evaluation
+// checkpoints, recorded and not, alternated `repeats` times; the best wall time of each counts
+// (the machine is shared: the best is the least disturbed). Returns wall seconds {none, eval}.
+std::pair<double, double> measure_recording(uint32_t rounds, uint32_t eval_rounds, int repeats, const fs::path& dir,
+                                            std::string* error) {
+  double best[2] = {0.0, 0.0};
+  for (int k = 0; k < repeats; ++k) {
+    for (int r = 0; r < 2; ++r) {
+      ExperimentConfig c = load_config("");
+      c.run.seed = kSeed;
+      c.run.rounds = rounds;
+      c.run.eval_rounds = eval_rounds;
+      c.run.checkpoints = std::to_string(rounds / 10) + "," + std::to_string(rounds / 2) + "," + std::to_string(rounds);
+      c.launch.mode = "inprocess";
+      c.launch.qtable_dir = (dir / "qtables").string();
+      c.launch.fresh = true;
+      c.chaser.save_every = 0;
+      RunOptions o;
+      o.out_dir = (dir / (r == 0 ? "none" : "eval")).string();
+      o.progress = false;
+      o.plot = false;
+      o.print_summary = false;
+      o.record = r == 0 ? "none" : "eval";
+      std::error_code ec;
+      fs::remove_all(o.out_dir, ec);
+      const RunResult res = run_experiment(c, o);
+      if (res.exit_code != 0) {
+        *error = "recording run failed: see " + o.out_dir;
+        return {0.0, 0.0};
+      }
+      best[r] = best[r] == 0.0 ? res.wall_seconds : std::min(best[r], res.wall_seconds);
+    }
+  }
+  return {best[0], best[1]};
+}
+
 nlohmann::json ratio(double a, double b) {
   return (a > 0 && b > 0) ? nlohmann::json(a / b) : nlohmann::json();
 }
@@ -318,6 +354,24 @@ int run_bench(const BenchOptions& o) {
   }
   j["peak_rss_mb"] = mem;
 
+  // (e) recording at its default: the evaluation rounds of three checkpoints.
+  say("in-process with and without recording ...");
+  {
+    std::string err;
+    const auto [none_s, eval_s] = measure_recording(o.quick ? 300 : 1000, o.quick ? 20 : 50, o.quick ? 2 : 3,
+                                                    dir / "recording", &err);
+    if (!err.empty()) {
+      problems.push_back(err);
+    } else {
+      std::error_code ec;
+      const auto bytes = fs::file_size(dir / "recording" / "eval" / "recording.sqlite", ec);
+      j["recording"] = {{"unrecorded_s", none_s},
+                        {"recorded_s", eval_s},
+                        {"speed_recorded_to_unrecorded", ratio(none_s, eval_s)},
+                        {"recording_bytes", ec ? nlohmann::json() : nlohmann::json(bytes)}};
+    }
+  }
+
   auto meets = [](const nlohmann::json& v, double threshold, bool below) -> nlohmann::json {
     if (!v.is_number()) return nlohmann::json();
     return below ? v.get<double>() < threshold : v.get<double>() >= threshold;
@@ -326,7 +380,10 @@ int run_bench(const BenchOptions& o) {
                   {"distributed_best_effort_at_least_70pct_of_baseline",
                    meets(j["distributed_best_effort_to_baseline"], 0.7, false)},
                   {"ten_thousand_rounds_under_30_s",
-                   meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 30, true)}};
+                   meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 30, true)},
+                  {"recording_costs_at_most_10pct",
+                   meets(j.contains("recording") ? j["recording"]["speed_recorded_to_unrecorded"] : nlohmann::json(), 0.9,
+                         false)}};
   j["problems"] = problems;
   j["out"] = dir.string();
 
@@ -365,6 +422,13 @@ int run_bench(const BenchOptions& o) {
                 j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
                 j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
                 j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
+    if (j.contains("recording")) {
+      const auto& r = j["recording"];
+      std::printf("  recording (--record eval): %.2f s recorded vs %.2f s not, speed ratio %s (target >= 0.90: %s), %s bytes\n",
+                  r["recorded_s"].get<double>(), r["unrecorded_s"].get<double>(),
+                  fmt_ratio(r["speed_recorded_to_unrecorded"]).c_str(),
+                  j["targets"]["recording_costs_at_most_10pct"].dump().c_str(), r["recording_bytes"].dump().c_str());
+    }
     for (const std::string& p : problems) std::printf("  problem: %s\n", p.c_str());
     std::printf("  run folders: %s\n", dir.c_str());
   }
