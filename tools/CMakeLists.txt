@@ -5,7 +5,7 @@ file(READ ${PROJECT_SOURCE_DIR}/examples/paper.toml PURSUIT_PAPER_PROFILE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/paper.toml)
 configure_file(profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/profiles.cpp @ONLY)
 
-add_library(pursuit_config STATIC config.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles.cpp)
+add_library(pursuit_config STATIC config.cpp suggest.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles.cpp)
 target_include_directories(pursuit_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit_bus_dds
                       PRIVATE tomlplusplus::tomlplusplus)

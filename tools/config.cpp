@@ -1,5 +1,6 @@
 #include "tools/config.hpp"
 #include "tools/profiles.hpp"
+#include "tools/suggest.hpp"
 
 #include <sys/stat.h>
 
@@ -342,7 +343,9 @@ void check_unknown(const toml::table* section, const std::string& name, const st
   for (const auto& [k, v] : *section) {
     const std::string key(k.str());
     if (!seen.count(key) && !subtables.count(key)) {
-      throw ConfigError(origin + ": unknown key " + name + "." + key);
+      std::vector<std::string> known(seen.begin(), seen.end());
+      for (std::string& k : known) k = name + "." + k;
+      throw ConfigError(origin + ": unknown key " + name + "." + key + did_you_mean(name + "." + key, known));
     }
   }
 }
@@ -491,7 +494,10 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run"};
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
-    if (!kSections.count(key)) throw ConfigError(origin + ": unknown section [" + key + "]");
+    if (!kSections.count(key)) {
+      throw ConfigError(origin + ": unknown section [" + key + "]" +
+                        did_you_mean(key, std::vector<std::string>(kSections.begin(), kSections.end())));
+    }
   }
 
   ExperimentConfig c;

@@ -3,11 +3,49 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "tools/app.hpp"
 #include "tools/commands.hpp"
+#include "tools/suggest.hpp"
+
+namespace {
+
+// After a parse error: "did you mean" for a mistyped subcommand or flag of the subcommand given.
+void suggest_for(CLI::App& app, int argc, char** argv) {
+  using pursuit::tools::nearest_word;
+  if (argc < 2 || argv[1][0] == '-') return;
+  std::vector<std::string> names;
+  CLI::App* chosen = nullptr;
+  for (CLI::App* sub : app.get_subcommands({})) {
+    names.push_back(sub->get_name());
+    if (sub->get_name() == argv[1]) chosen = sub;
+  }
+  if (!chosen) {
+    const std::string n = nearest_word(argv[1], names);
+    if (!n.empty()) std::fprintf(stderr, "pursuit: unknown command %s (did you mean %s?)\n", argv[1], n.c_str());
+    return;
+  }
+  std::vector<std::string> flags;
+  for (const CLI::Option* o : chosen->get_options()) {
+    for (const std::string& l : o->get_lnames()) flags.push_back("--" + l);
+  }
+  for (int i = 2; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) continue;
+    a = a.substr(0, a.find('='));
+    if (std::find(flags.begin(), flags.end(), a) != flags.end()) continue;
+    const std::string n = nearest_word(a, flags);
+    if (!n.empty()) std::fprintf(stderr, "pursuit %s: unknown flag %s (did you mean %s?)\n", argv[1], a.c_str(), n.c_str());
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace pursuit::tools;
@@ -30,6 +68,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    suggest_for(app, argc, argv);
     return app.exit(e);
   }
   setup_logging("pursuit");
