@@ -34,8 +34,8 @@ TEST(ConfigTest, FileValuesAndOverridesApplyInOrder) {
 }
 
 TEST(ConfigTest, UnknownKeyIsNamed) {
-  EXPECT_EQ(error_of("[world]\nfar_rnage = 3\n"), "exp.toml: unknown key world.far_rnage");
-  EXPECT_EQ(error_of("[wrld]\n"), "exp.toml: unknown section [wrld]");
+  EXPECT_EQ(error_of("[world]\nfar_rnage = 3\n"), "exp.toml: unknown key world.far_rnage (did you mean world.far_range?)");
+  EXPECT_EQ(error_of("[wrld]\n"), "exp.toml: unknown section [wrld] (did you mean world?)");
   EXPECT_EQ(error_of("", {"chaser.nope=1"}), "exp.toml: unknown key chaser.nope");
 }
 
