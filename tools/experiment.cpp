@@ -4,12 +4,15 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -101,15 +104,30 @@ class RoundsTail {
 class Progress {
  public:
   Progress(bool on, uint32_t total) : on_(on && isatty(STDERR_FILENO)), plain_(on && !on_), total_(total) {}
+  // A bar with the training rounds done, the capture rate overall and over the last 100 rounds,
+  // cycles/s and the time left; on a terminal one line redrawn in place, else a line every 10 s.
   void show(uint64_t rounds, uint64_t captures, double cycles_per_s, double elapsed) {
     if (!on_ && !plain_) return;
-    // A log-friendly line every 10 s when stderr is not a terminal.
-    if (plain_ && elapsed - last_plain_ < 10.0) return;
-    last_plain_ = elapsed;
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "round %llu/%u  capture rate %.1f%%  %.0f cycles/s  %.0f s",
-                  static_cast<unsigned long long>(rounds), total_, rounds ? 100.0 * captures / rounds : 0.0,
-                  cycles_per_s, elapsed);
+    if (history_.empty() || history_.back().first != rounds) history_.emplace_back(rounds, captures);
+    while (history_.size() > 101) history_.pop_front();
+    if (on_ && elapsed - last_drawn_ < 0.1 && rounds < total_) return;  // at most 10 redraws a second
+    if (plain_ && elapsed - last_drawn_ < 10.0) return;
+    last_drawn_ = elapsed;
+    const double done = total_ ? std::min(1.0, static_cast<double>(rounds) / total_) : 0.0;
+    constexpr int kWidth = 24;
+    std::string bar(kWidth, '.');
+    for (int i = 0; i < static_cast<int>(done * kWidth + 0.5) && i < kWidth; ++i) bar[static_cast<std::size_t>(i)] = '#';
+    const auto& first = history_.front();
+    const uint64_t window = rounds - first.first;
+    const double trailing = window ? 100.0 * static_cast<double>(captures - first.second) / static_cast<double>(window) : 0.0;
+    char eta[32] = "--";
+    if (done > 0.0 && done < 1.0) std::snprintf(eta, sizeof eta, "%.0f s", elapsed * (1.0 - done) / done);
+    if (done >= 1.0) std::snprintf(eta, sizeof eta, "0 s");
+    char buf[240];
+    std::snprintf(buf, sizeof buf, "[%s] %3.0f%%  round %llu/%u  capture %.1f%% (last %llu: %.1f%%)  %.0f cycles/s  %.0f s, ETA %s",
+                  bar.c_str(), 100.0 * done, static_cast<unsigned long long>(rounds), total_,
+                  rounds ? 100.0 * captures / rounds : 0.0, static_cast<unsigned long long>(window), trailing,
+                  cycles_per_s, elapsed, eta);
     std::fprintf(stderr, on_ ? "\r%s\x1b[K" : "%s\n", buf);
   }
   void done() {
@@ -120,7 +138,38 @@ class Progress {
   bool on_;
   bool plain_;
   uint32_t total_;
-  double last_plain_ = -1e9;
+  double last_drawn_ = -1e9;
+  std::deque<std::pair<uint64_t, uint64_t>> history_;  // (rounds, captures) of the last 100 rounds
+};
+
+// While alive: the default logger (and every node logger cloned from it) also writes to `path`,
+// and its console sinks show warnings and errors only.
+class LogToRunFolder {
+ public:
+  explicit LogToRunFolder(const std::string& path) : logger_(spdlog::default_logger()) {
+    for (const spdlog::sink_ptr& s : logger_->sinks()) {
+      levels_.emplace_back(s, s->level());
+      s->set_level(std::max(s->level(), spdlog::level::warn));
+    }
+    try {
+      file_ = std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, true);
+      logger_->sinks().push_back(file_);
+    } catch (const spdlog::spdlog_ex& e) {
+      spdlog::warn("cannot log to {}: {}", path, e.what());
+    }
+  }
+  ~LogToRunFolder() {
+    auto& sinks = logger_->sinks();
+    sinks.erase(std::remove(sinks.begin(), sinks.end(), file_), sinks.end());
+    for (auto& [s, level] : levels_) s->set_level(level);
+  }
+  LogToRunFolder(const LogToRunFolder&) = delete;
+  LogToRunFolder& operator=(const LogToRunFolder&) = delete;
+
+ private:
+  std::shared_ptr<spdlog::logger> logger_;
+  std::vector<std::pair<spdlog::sink_ptr, spdlog::level::level_enum>> levels_;
+  spdlog::sink_ptr file_;
 };
 
 // The --record policy of a run, or a ConfigError naming the flag.
@@ -129,6 +178,27 @@ RecordPolicy record_policy(const std::string& text) {
   const std::optional<RecordPolicy> p = RecordPolicy::parse(text, &why);
   if (!p) throw ConfigError("--record: " + why);
   return *p;
+}
+
+// Says on the console when the chasers go on from Q-tables already trained (learning carries over
+// between runs unless --fresh): "continuing 30 rounds of training from qtables/; --fresh to start over".
+void announce_tables(const ExperimentConfig& config) {
+  if (config.launch.fresh || config.launch.qtable_dir.empty()) return;
+  const agents::QTableShape shape = agents::ChaserNode::table_shape(config.chaser);
+  std::vector<uint32_t> trained;
+  for (int i = 1; i <= config.world.chasers; ++i) {
+    const std::string path = agents::qtable_path(config.launch.qtable_dir, i);
+    std::error_code ec;
+    if (!fs::exists(path, ec)) continue;
+    agents::QTable table;
+    agents::QTableFileInfo info;
+    if (agents::load_qtable(path, shape, &table, &info).empty()) trained.push_back(info.rounds_trained);
+  }
+  if (trained.empty()) return;
+  const auto [lo, hi] = std::minmax_element(trained.begin(), trained.end());
+  const std::string rounds = *lo == *hi ? std::to_string(*lo) : std::to_string(*lo) + "-" + std::to_string(*hi);
+  std::fprintf(stderr, "continuing %s rounds of training of %zu chaser%s from %s; --fresh to start over\n",
+               rounds.c_str(), trained.size(), trained.size() == 1 ? "" : "s", config.launch.qtable_dir.c_str());
 }
 
 // Everything a run can know to be wrong before it starts, checked before any output is opened or
@@ -147,6 +217,7 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
     const std::string err = store.check(i, shape);
     if (!err.empty()) throw ConfigError("chaser " + std::to_string(i) + ": " + err);
   }
+  announce_tables(config);
 }
 
 void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
@@ -222,6 +293,9 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
   world_bus.set_faults(config.faults);
   escapee_bus.set_faults(config.faults);
 
+  // The nodes' logs go to the run folder's inprocess.log; the console keeps warnings and errors,
+  // so the progress bar is never spliced with log lines.
+  const LogToRunFolder logs((fs::path(options.out_dir) / "inprocess.log").string());
   Progress progress(options.progress, config.run.rounds);
   ResultsWriter sink(options.out_dir, config, text, id);
   uint64_t cycles_seen = 0;

@@ -214,6 +214,18 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   j["wall_seconds"] = wall_seconds;
   j["cycles_per_second"] = wall_seconds > 0 ? static_cast<double>(s.cycles) / wall_seconds : 0.0;
   j["deterministic"] = s.deterministic;
+  // What "deterministic" promises, in words: the same config and seed give this rounds.csv again.
+  const uint64_t expired = j["counters"]["deadline_expiries"].get<uint64_t>();
+  if (config.escapee.strategy == "human") {
+    j["reproducible"] = "no: a human steered the escapee (the rounds follow the keys and their timing)";
+  } else if (!s.deterministic) {
+    j["reproducible"] = "no: " + std::to_string(expired) +
+                        " action deadline(s) expired (a slow, stopped or lost process), so the rounds depended on timing";
+  } else if (s.stopped) {
+    j["reproducible"] = "up to the stop: no deadline expired; the stop itself came from outside";
+  } else {
+    j["reproducible"] = "yes: no deadline expired and no human input; the same config and seed give the same rounds.csv";
+  }
   j["stopped"] = s.stopped;
   if (!s.error.empty()) j["error"] = s.error;
   return j;
@@ -272,7 +284,7 @@ std::string format_summary(const nlohmann::json& s) {
                   static_cast<unsigned long long>(c["faults"].value("dropped", 0ULL)),
                   static_cast<unsigned long long>(c["faults"].value("delayed", 0ULL)),
                   static_cast<unsigned long long>(c["faults"].value("duplicated", 0ULL)),
-                  s.value("deterministic", false) ? "deterministic" : "NOT deterministic (a deadline expired)");
+                  s.value("reproducible", std::string(s.value("deterministic", false) ? "deterministic" : "NOT deterministic")).c_str());
     out << line;
   }
   if (s.contains("robots")) {
