@@ -114,6 +114,8 @@ Recorder::Recorder(const std::string& path, uint64_t experiment_id, const std::s
     throw std::runtime_error(path + ": cannot create the recording: " + msg);
   }
   // WAL: a round's transaction is durable once committed, and an unfinished one rolls back.
+  exec("PRAGMA page_size=16384");  // fewer, fuller pages for append-only rows
+  exec("PRAGMA cache_size=-16384");
   exec("PRAGMA journal_mode=WAL");
   exec("PRAGMA synchronous=OFF");
   exec(kSchema);
