@@ -38,6 +38,7 @@ struct RunFlags {
   bool no_progress = false;
   bool no_plot = false;
   std::string record = "eval";
+  bool open = false;
   CLI::Option* view = nullptr;
   std::string view_port;
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
@@ -105,6 +106,8 @@ int run(const RunFlags& f) {
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
   options.record = f.record;
+  options.open_view = f.open;
+  if (f.open && f.view->count() == 0) throw ConfigError("--open: needs --view (the page to open)");
   if (f.view->count() > 0) {
     options.view = true;
     char* end = nullptr;
@@ -152,6 +155,7 @@ Command add_run_command(CLI::App& sub) {
                          &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
+  sub.add_flag("--open", f->open, "with --view: open the page in the desktop's browser (xdg-open)");
   sub.add_option("--record", f->record,
                  "rounds kept cycle by cycle in recording.sqlite for pursuit replay: eval (default: the "
                  "evaluation rounds), all, none, every:K (training rounds K, 2K, ... and evaluation)");

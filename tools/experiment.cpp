@@ -218,6 +218,15 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
     if (!err.empty()) throw ConfigError("chaser " + std::to_string(i) + ": " + err);
   }
   announce_tables(config);
+  // A run that ends before its first checkpoint is never evaluated: say so before it runs.
+  const std::vector<uint32_t> checkpoints = config.run.checkpoint_rounds();
+  if (config.run.eval_rounds > 0 && !checkpoints.empty() &&
+      config.run.rounds < *std::min_element(checkpoints.begin(), checkpoints.end())) {
+    std::fprintf(stderr,
+                 "warning: %u training rounds end before the first checkpoint (%u, run.checkpoints): no evaluation "
+                 "rounds will run\n",
+                 config.run.rounds, *std::min_element(checkpoints.begin(), checkpoints.end()));
+  }
 }
 
 void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
@@ -340,6 +349,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     net.set_real_time(true);
     std::printf("pursuit view: %s  (in-process run; Stop on the page or Ctrl-C ends it)\n", web->url().c_str());
     std::fflush(stdout);
+    if (options.open_view) open_in_browser(web->url());
   }
   stop_on_signals(nullptr);
   for (auto& c : chasers) c->start();
@@ -435,7 +445,8 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     if (options.view) {
       group.spawn("view",
                   {exe + "/pursuit", "view", "--domain", std::to_string(config.bus.domain), "--experiment",
-                   format_experiment_id(id), "--port", std::to_string(options.view_port), "--until-end"},
+                   format_experiment_id(id), "--port", std::to_string(options.view_port), "--until-end",
+                   options.open_view ? "--open" : "--until-end"},
                   view_log.string());
     }
 

@@ -20,6 +20,7 @@ struct RunOptions {
   bool view = false;   // also serve the web page of this run: distributed, a `pursuit view` on the
                        // run's domain; in-process, a server in this process (and real-time pacing)
   int view_port = -1;  // its port: -1 8080 if free, else any; 0 any free port
+  bool open_view = false;  // with view: open the page in the desktop's browser (xdg-open)
   std::string record = "eval";  // which rounds go into recording.sqlite (RecordPolicy::parse)
 };
 

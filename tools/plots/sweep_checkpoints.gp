@@ -17,9 +17,11 @@ set title plottitle
 set xlabel 'training rounds (log scale)'
 set ylabel 'capture rate'
 set logscale x
-set xrange [50:20000]
+# The axis fits the checkpoints that were run (a little room on each side).
+set autoscale x
+set offsets graph 0.06, graph 0.06, 0, 0
 set yrange [0:1.02]
 set grid
-set key bottom right
+set key outside below center horizontal
 n = words(names)
 plot for [i=1:n] datafile index (i-1) using 1:2:3:4 with yerrorlines lw 2 pt 7 lc i title word(names, i)

@@ -17,7 +17,7 @@ set ylabel 'capture rate'
 set yrange [0:1.02]
 set xrange [0:*]
 set grid
-set key bottom right
+set key outside below center horizontal
 set datafile missing ''
 n = words(names)
 plot for [i=1:n] datafile index (i-1) using 1:3:4 with filledcurves fs transparent solid 0.18 noborder lc i notitle, \
