@@ -443,11 +443,11 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     const fs::path view_log = out / "view.log";
     bool view_announced = !options.view;
     if (options.view) {
-      group.spawn("view",
-                  {exe + "/pursuit", "view", "--domain", std::to_string(config.bus.domain), "--experiment",
-                   format_experiment_id(id), "--port", std::to_string(options.view_port), "--until-end",
-                   options.open_view ? "--open" : "--until-end"},
-                  view_log.string());
+      std::vector<std::string> view_argv{exe + "/pursuit", "view", "--domain", std::to_string(config.bus.domain),
+                                         "--experiment", format_experiment_id(id), "--port",
+                                         std::to_string(options.view_port), "--until-end"};
+      if (options.open_view) view_argv.push_back("--open");
+      group.spawn("view", view_argv, view_log.string());
     }
 
     Progress progress(options.progress, config.run.rounds);
