@@ -6,7 +6,11 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
 #include <csignal>
+#include <ctime>
 #include <cstdlib>
 #include <cstdio>
 #include <unistd.h>
@@ -16,10 +20,22 @@ namespace pursuit::tools {
 namespace {
 std::atomic<bus::DdsBus*> g_bus{nullptr};
 volatile std::sig_atomic_t g_signals = 0;
+volatile std::sig_atomic_t g_first_signal_s = 0;  // CLOCK_MONOTONIC seconds of the first stop signal
+
+// One stop may arrive as several signals at once: a terminal's Ctrl-C and a SIGTERM to the whole
+// process group reach every process, and `pursuit run` passes the stop on to the world as well.
+// Those within 2 s of the first are the same stop; a signal after that means the user insists.
+constexpr long kSameStopSeconds = 2;
 
 extern "C" void on_stop_signal(int) {
+  timespec now{};
+  clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  if (g_signals == 0) {
+    g_first_signal_s = static_cast<std::sig_atomic_t>(now.tv_sec);
+  } else if (now.tv_sec - g_first_signal_s > kSameStopSeconds) {
+    _exit(130);
+  }
   g_signals = g_signals + 1;
-  if (g_signals > 1) _exit(130);  // a second Ctrl-C: the user insists
   if (bus::DdsBus* b = g_bus.load()) b->request_stop();
 }
 }  // namespace
@@ -45,6 +61,20 @@ void stop_on_signals(bus::DdsBus* bus) {
 }
 
 bool stop_signalled() { return g_signals > 0; }
+
+std::function<bool()> done_or_stop_grace(std::function<bool()> done, int grace_ms) {
+  auto since = std::make_shared<std::optional<std::chrono::steady_clock::time_point>>();
+  return [done = std::move(done), since, grace_ms] {
+    if (done()) return true;
+    if (!stop_signalled()) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (!*since) {
+      *since = now;
+      spdlog::info("stop signal: waiting up to {} ms for the world to end the experiment", grace_ms);
+    }
+    return now - **since >= std::chrono::milliseconds(grace_ms);
+  };
+}
 
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms) {
   std::optional<bus::Experiment> got;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -21,6 +22,11 @@ void setup_logging(const std::string& name, const std::string& log_file = "");
 void stop_on_signals(bus::DdsBus* bus);
 /// True once SIGINT or SIGTERM arrived.
 bool stop_signalled();
+/// A robot's spin predicate: `done()`, or a stop signal at least `grace_ms` ago. A stop usually
+/// reaches the world too (a group signal, or `pursuit run` passing it on), which then ends the
+/// experiment in the normal way (last round, save, bye); the grace lets that happen, and bounds the
+/// wait when the world is gone. Call stop_on_signals(nullptr) first so a signal does not end the spin.
+std::function<bool()> done_or_stop_grace(std::function<bool()> done, int grace_ms = 5000);
 
 /// A joined experiment: its id, its canonical text and the parsed config.
 struct Joined {

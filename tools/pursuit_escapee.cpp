@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
     agents::EscapeeParams params = joined->config.escapee;
     agents::EscapeeNode node(dds, params, joined->id, joined->config.run.seed);
     node.start();
-    dds.spin([&] { return node.finished(); });
+    tools::stop_on_signals(nullptr);  // from now on a signal starts the grace, it does not end the spin
+    dds.spin(tools::done_or_stop_grace([&] { return node.finished(); }));
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
       spdlog::warn("stopped by signal before the experiment ended");
       return 130;
     }
-    return EXIT_SUCCESS;
+    return tools::stop_signalled() ? 130 : EXIT_SUCCESS;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;
