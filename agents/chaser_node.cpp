@@ -81,14 +81,8 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
       seed_(seed),
       store_(std::move(store)),
       log_(chaser_logger(id)),
-      discretizer_(StateLayout::from(params)),
-      actions_(params.advanced),
-      signature_(discretizer_.signature(actions_.count())),
-      learner_(&table_, params, id, seed),
-      macro_(HuntingParams::from(params)),
-      estimate_(params.cooperation.escapee_memory_cycles),
-      readings_(params.readings()),
-      formation_(readings_.formation) {
+      hunter_(params, id, chasers, seed, &table_),
+      signature_(hunter_.discretizer().signature(hunter_.actions().count())) {
   error_ = params_.check();
   if (error_.empty() && (chasers_ < 1 || chasers_ > bus::kMaxChasers)) {
     error_ = "chaser team size " + std::to_string(chasers_) + " is outside 1.." +
@@ -105,12 +99,8 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
     finished_ = true;
     return;
   }
-  for (int32_t j = 1; j <= chasers_; ++j) {
-    if (j == id_) continue;
-    Mate& m = mates_[mate_count_++];
-    m.id = j;
-    m.forecast = TeammateForecast(params_.cooperation);
-  }
+  mate_count_ = hunter_.teammate_count();
+  for (int i = 0; i < mate_count_; ++i) mates_[i].id = hunter_.teammate_id(i);
 }
 
 ChaserNode::~ChaserNode() {
@@ -127,7 +117,7 @@ ChaserNode::Mate* ChaserNode::mate(int32_t id) {
 
 ForecastErrorStats ChaserNode::forecast_errors() const {
   ForecastErrorStats all;
-  for (int i = 0; i < mate_count_; ++i) all.merge(mates_[i].forecast.error_stats());
+  for (int i = 0; i < mate_count_; ++i) all.merge(hunter_.forecast(i).error_stats());
   return all;
 }
 
@@ -140,7 +130,8 @@ QTableShape ChaserNode::table_shape(const ChaserParams& params) {
 void ChaserNode::start() {
   if (started_ || finished_) return;
   started_ = true;
-  const QTableShape shape{signature_, actions_.count(), discretizer_.state_count()};
+  const QTableShape shape{signature_, hunter_.actions().count(),
+                          hunter_.discretizer().state_count()};
   const std::string err = store_.open(id_, shape, seed_, params_.q_init_scale, &table_);
   if (!err.empty()) {
     error_ = err;
@@ -196,7 +187,7 @@ void ChaserNode::publish_status(bus::StatusKind kind) {
   if (kind == bus::StatusKind::kBye) {
     bus_.counters().fill(&status);
     ForecastErrorStats gaps;
-    for (int i = 0; i < mate_count_; ++i) gaps.merge(mates_[i].forecast.gap_error_stats());
+    for (int i = 0; i < mate_count_; ++i) gaps.merge(hunter_.forecast(i).gap_error_stats());
     const ForecastErrorStats errors = forecast_errors();
     status.forecast_count = errors.count;
     status.forecast_mean = errors.mean();
@@ -416,171 +407,34 @@ void ChaserNode::begin_round(const bus::Observation& obs) {
   round_ = obs.round;
   round_open_ = true;
   evaluation_ = obs.evaluation;
-  learner_.begin_round(bus::stream_round(obs), obs.evaluation);
-  macro_.cancel();
-  estimate_.reset();
-  formation_.reset();
-  for (int i = 0; i < mate_count_; ++i) mates_[i].forecast.reset();
-  prev_valid_ = false;
+  hunter_.begin_round(bus::stream_round(obs), obs.evaluation);
 }
 
 void ChaserNode::decide() {
-  const bus::Observation& o = obs_;
-  const bus::Percept* seen = own_sighting(o);
-
-  // Fuse the escapee and place every teammate: its report, else its forecast.
-  estimate_.begin_cycle(o.cycle);
-  if (seen) estimate_.add_own(o.pose, seen->distance, seen->angle);
-  std::array<bus::Point, bus::kMaxChasers> chasers{};
-  int chaser_count = 0;
-  chasers[chaser_count++] = bus::position(o.pose);
-  int nearest = -1;
-  double nearest_distance = 0.0;
-  bus::Point nearest_position;
-  double nearest_speed = 0.0;
+  HeldReports held;
   for (int i = 0; i < mate_count_; ++i) {
-    Mate& m = mates_[i];
-    bus::Point p;
-    if (m.current.present) {
-      m.forecast.update(o.cycle, m.current.report.pose, m.current.report.speed);
-      estimate_.add_report(m.current.report);
-      p = bus::position(m.current.report.pose);
-    } else if (m.forecast.has_track()) {
-      p = bus::position(m.forecast.predict(o.cycle));
-    } else {
-      continue;
-    }
-    const double speed = m.forecast.expected_speed();
-    chasers[chaser_count++] = p;
-    const double d = bus::distance(bus::position(o.pose), p);
-    if (nearest < 0 || d < nearest_distance) {
-      nearest = i;
-      nearest_distance = d;
-      nearest_position = p;
-      nearest_speed = speed;
-    }
+    if (mates_[i].current.present) held.by_mate[i] = &mates_[i].current.report;
   }
-  const EscapeeFix fix = estimate_.fuse();
-
-  // The state.
-  StateFacts f;
-  f.own_position = bus::position(o.pose);
-  f.wall_distance = o.wall_distance;
-  f.wall_angle = o.wall_angle;
-  if (seen) {
-    f.target = TargetKnowledge::kSeen;
-    f.target_distance = seen->distance;
-    f.target_angle = seen->angle;
-  } else if (fix.known) {
-    const bus::Polar rel = estimate_.relative_to(o.pose);
-    f.target = TargetKnowledge::kReported;
-    f.target_distance = rel.distance;
-    f.target_angle = rel.angle;
+  const HunterStep out = hunter_.step(obs_, held);
+  if (out.rewarded) {
+    last_reward_ = out.reward;
+    last_formation_ = out.formation;
   }
-  if (nearest >= 0) {
-    const bus::Polar rel = bus::to_polar(o.pose, nearest_position);
-    f.mate_known = true;
-    f.mate_distance = rel.distance;
-    f.mate_angle = rel.angle;
-    if (fix.known && mates_[nearest].forecast.has_track()) {
-      const double bearing =
-          std::atan2(fix.position.y - nearest_position.y, fix.position.x - nearest_position.x);
-      f.mate_heading_known = true;
-      f.mate_heading_offset =
-          bus::wrap_angle(mates_[nearest].forecast.expected_heading(o.cycle) - bearing);
-    }
-    f.mate_speed_known = mates_[nearest].forecast.has_track();
-    f.mate_speed = nearest_speed;
+  if (out.decided) {
+    decisions_++;
+    last_state_ = out.state;
+    last_action_ = out.action;
   }
-  if (fix.known) {
-    f.target_position_known = true;
-    f.target_position = fix.position;
-    if (params_.state_spread && chaser_count > 1) {
-      f.slot_known = true;
-      f.slot_offset = slot_offset(chasers[0], chasers.data() + 1, chaser_count - 1, fix.position);
-    }
-  }
-  const uint32_t state = discretizer_.index(f);
-  const bool known = f.target != TargetKnowledge::kUnknown;
-  const uint32_t mask = actions_.mask(known);
-
-  // The reward of the previous move (Table 1 plus the formation term), fed to the pending decision.
-  const double formation =
-      formation_.update(o.cycle, chasers.data(), chaser_count, fix.known, fix.position);
-  if (prev_valid_ && learner_.pending()) {
-    RewardFacts rf;
-    rf.wall_contact = o.wall_contact;
-    rf.teammate_contact = o.teammate_contact;
-    rf.saw_target_before = prev_seen_;
-    rf.sees_target = seen != nullptr;
-    rf.distance_known_before = prev_distance_known_;
-    rf.distance_before = prev_distance_;
-    rf.distance_known = known;
-    rf.distance = f.target_distance;
-    last_reward_ = reward_items(rf, params_, readings_);
-    last_formation_ =
-        params_.cooperation.use_formation ? params_.cooperation.formation_weight * formation : 0.0;
-    learner_.reward(last_reward_.total() + last_formation_);
-  }
-  prev_valid_ = true;
-  prev_seen_ = seen != nullptr;
-  prev_distance_known_ = known;
-  prev_distance_ = f.target_distance;
-
-  // A running macro goes on; else learn from the decision that ended and make a new one.
-  MacroInput in;
-  in.pose = o.pose;
-  in.target_known = fix.known;
-  in.target = fix.position;
-  in.target_fresh = seen != nullptr || fix.source == EstimateSource::kSelf ||
-                    fix.source == EstimateSource::kTeammate;
-  in.velocity_known = estimate_.velocity(&in.velocity);
-  in.last_known = estimate_.last_fix(&in.last_position);
-  ChaserStep step;
-  if (macro_.active() && macro_.next(in, &step)) {
-    publish_action(o, step);
-    return;
-  }
-  if (learner_.pending()) learner_.complete(state, mask);
-  const uint32_t action = learner_.decide(state, mask);
-  decisions_++;
-  last_state_ = state;
-  last_action_ = action;
-  if (ActionSet::is_macro(action)) {
-    macro_.start(action, in);
-    if (!macro_.next(in, &step)) step = ChaserStep{};
-  } else {
-    step = {static_cast<bus::Move>(action), 0.0};
-  }
-  publish_action(o, step);
+  publish_action(obs_, out.step);
 }
 
 void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_t captor) {
   if (!round_open_) return;
-  RewardFacts rf;
-  rf.captured = captured;
-  rf.self_captor = captured && captor == id_;
-  if (obs) {
-    const bus::Percept* seen = own_sighting(*obs);
-    estimate_.begin_cycle(obs->cycle);
-    if (seen) estimate_.add_own(obs->pose, seen->distance, seen->angle);
-    const EscapeeFix fix = estimate_.fuse();
-    rf.wall_contact = obs->wall_contact;
-    rf.teammate_contact = obs->teammate_contact;
-    rf.saw_target_before = prev_seen_;
-    rf.sees_target = seen != nullptr;
-    rf.distance_known_before = prev_distance_known_;
-    rf.distance_before = prev_distance_;
-    rf.distance_known = seen != nullptr || fix.known;
-    rf.distance = seen ? seen->distance : estimate_.relative_to(obs->pose).distance;
+  const HunterStep out = hunter_.end_round(obs, captured, captor);
+  if (out.rewarded) {
+    last_reward_ = out.reward;
+    last_formation_ = out.formation;
   }
-  if (learner_.pending()) {
-    last_reward_ = reward_items(rf, params_, readings_);
-    last_formation_ = 0.0;
-    learner_.reward(last_reward_.total());
-  }
-  learner_.terminal();
-  macro_.cancel();
   round_open_ = false;
   finished_round_ = round_;
   rounds_done_++;

@@ -3,8 +3,8 @@
 // the same node runs over LocalBus in one process and over DdsBus in its own: the paper's Hunter
 // Agent. Per cycle: validate the Observation, publish this chaser's TeamReport (the paper's
 // ON_MESSAGE), wait at the barrier for every teammate's report of the cycle (or its loss, or the
-// peer deadline), then fuse the escapee estimate, forecast missing teammates, reward the previous
-// decision, learn, decide, and publish the Action.
+// peer deadline), then let its pure core (Hunter) fuse, forecast, reward, learn and decide, and
+// publish the Action.
 
 #include <array>
 #include <cstdint>
@@ -13,10 +13,7 @@
 
 #include "agents/action_set.hpp"
 #include "agents/chaser_params.hpp"
-#include "agents/discretizer.hpp"
-#include "agents/escapee_estimate.hpp"
-#include "agents/formation.hpp"
-#include "agents/learner.hpp"
+#include "agents/hunter.hpp"
 #include "agents/q_table.hpp"
 #include "agents/q_table_file.hpp"
 #include "agents/rewards.hpp"
@@ -100,7 +97,6 @@ class ChaserNode {
     bool lost = false;  // the current cycle's report was dropped or delayed by fault injection
     uint32_t lost_ahead_round = 0;  // a later cycle's loss notice (round 0 = none)
     uint32_t lost_ahead_cycle = 0;
-    TeammateForecast forecast;
   };
 
   void poll_ready();
@@ -133,16 +129,10 @@ class ChaserNode {
   bus::FaultParams faults_;
   bool faulty_ = false;
 
-  Discretizer discretizer_;
-  ActionSet actions_;
-  QTable table_;
+  QTable table_;  // declared before hunter_, which learns into it
+  Hunter hunter_;
   uint64_t signature_ = 0;
-  Learner learner_;
-  MacroRunner macro_;
-  EscapeeEstimate estimate_;
-  ChaserReadings readings_;  // resolved once from params_ (declared before formation_, which uses it)
-  FormationTracker formation_;
-  std::array<Mate, bus::kMaxChasers> mates_;
+  std::array<Mate, bus::kMaxChasers> mates_;  // by the hunter's teammate index
   int mate_count_ = 0;
 
   bool started_ = false;
@@ -161,11 +151,6 @@ class ChaserNode {
   bool round_open_ = false;      // begun, terminal update not yet done
   uint32_t finished_round_ = 0;  // the latest round whose terminal update was done
   bool evaluation_ = false;
-  // What the previous cycle looked like (for the reward of the move made then).
-  bool prev_valid_ = false;
-  bool prev_seen_ = false;
-  bool prev_distance_known_ = false;
-  double prev_distance_ = 0.0;
 
   uint64_t decisions_ = 0;
   uint64_t actions_sent_ = 0;
