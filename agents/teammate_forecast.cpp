@@ -63,9 +63,75 @@ void TeammateForecast::clear_stats() {
   gap_errors_ = {};
 }
 
+// The filter's algebra is written out over the structure of its matrices, skipping only products
+// with exact structural zeros and ones, and summing in the order the original dense Eigen
+// expressions did (tests/agents/teammate_forecast_test.cpp holds that reference and checks every
+// double against it): the forecasts, and so every run's results, are bit for bit those of
+// f * P * f^T + g * Q * g^T and the Joseph form, at a fraction of the cost. Of those expressions
+// assigned back to P, Eigen summed the left factor's 6-term products in sequence and the right
+// factor's as a tree, (t0 + (t1 + t2)) + (t3 + (t4 + t5)), and the 3-term noise products as
+// t0 + (t1 + t2); the gain's 3-term products went in sequence.
+
+namespace {
+
+// The step's Jacobian F, by its non-trivial entries: the rows of x and y are e_x + row vx and
+// e_y + row vy; heading' = heading + turn; turn' = damping * turn.
+struct Jacobian {
+  double c, s, ms;   // cos, sin, -sin of the turn
+  double vx, mvy;    // the rotated velocity (x, -y)
+  double damping;
+};
+
+// o = F u, each row's 6 terms summed in sequence (the left factor of F P F^T).
+inline void apply_f_sequence(const Jacobian& f, const double* u, double* o) {
+  o[0] = ((u[0] + f.c * u[2]) + f.ms * u[3]) + f.mvy * u[5];
+  o[1] = ((u[1] + f.s * u[2]) + f.c * u[3]) + f.vx * u[5];
+  o[2] = (f.c * u[2] + f.ms * u[3]) + f.mvy * u[5];
+  o[3] = (f.s * u[2] + f.c * u[3]) + f.vx * u[5];
+  o[4] = u[4] + u[5];
+  o[5] = f.damping * u[5];
+}
+
+// o = F u, each row's 6 terms summed as a tree (the right factor of F P F^T).
+inline void apply_f_tree(const Jacobian& f, const double* u, double* o) {
+  o[0] = (u[0] + f.c * u[2]) + (f.ms * u[3] + f.mvy * u[5]);
+  o[1] = (u[1] + f.s * u[2]) + (f.c * u[3] + f.vx * u[5]);
+  o[2] = f.c * u[2] + (f.ms * u[3] + f.mvy * u[5]);
+  o[3] = f.s * u[2] + (f.c * u[3] + f.vx * u[5]);
+  o[4] = u[4] + u[5];
+  o[5] = f.damping * u[5];
+}
+
+// I - K H by its columns x, y and heading (a[j] = row j); its other columns are those of I.
+using Gain = double[6][3];
+
+// o = (I - K H) u, 6 terms per row in sequence (the left factor of the Joseph form).
+inline void apply_ikh_sequence(const Gain& a, const double* u, double* o) {
+  o[0] = (a[0][0] * u[0] + a[0][1] * u[1]) + a[0][2] * u[4];
+  o[1] = (a[1][0] * u[0] + a[1][1] * u[1]) + a[1][2] * u[4];
+  o[2] = ((a[2][0] * u[0] + a[2][1] * u[1]) + u[2]) + a[2][2] * u[4];
+  o[3] = ((a[3][0] * u[0] + a[3][1] * u[1]) + u[3]) + a[3][2] * u[4];
+  o[4] = (a[4][0] * u[0] + a[4][1] * u[1]) + a[4][2] * u[4];
+  o[5] = ((a[5][0] * u[0] + a[5][1] * u[1]) + a[5][2] * u[4]) + u[5];
+}
+
+// o = (I - K H) u, 6 terms per row as a tree (the right factor of the Joseph form).
+inline void apply_ikh_tree(const Gain& a, const double* u, double* o) {
+  o[0] = (a[0][0] * u[0] + a[0][1] * u[1]) + a[0][2] * u[4];
+  o[1] = (a[1][0] * u[0] + a[1][1] * u[1]) + a[1][2] * u[4];
+  o[2] = (a[2][0] * u[0] + (a[2][1] * u[1] + u[2])) + a[2][2] * u[4];
+  o[3] = (a[3][0] * u[0] + a[3][1] * u[1]) + (u[3] + a[3][2] * u[4]);
+  o[4] = (a[4][0] * u[0] + a[4][1] * u[1]) + a[4][2] * u[4];
+  o[5] = (a[5][0] * u[0] + a[5][1] * u[1]) + (a[5][2] * u[4] + u[5]);
+}
+
+}  // namespace
+
 TeammateForecast::State TeammateForecast::step(const State& s) const {
-  const double c = std::cos(s[kTurn]);
-  const double sn = std::sin(s[kTurn]);
+  return step(s, std::cos(s[kTurn]), std::sin(s[kTurn]));
+}
+
+TeammateForecast::State TeammateForecast::step(const State& s, double c, double sn) const {
   State n = s;
   n[kVx] = c * s[kVx] - sn * s[kVy];
   n[kVy] = sn * s[kVx] + c * s[kVy];
@@ -76,41 +142,43 @@ TeammateForecast::State TeammateForecast::step(const State& s) const {
   return n;
 }
 
-TeammateForecast::Cov TeammateForecast::jacobian(const State& s) const {
-  const double c = std::cos(s[kTurn]);
-  const double sn = std::sin(s[kTurn]);
-  const double vx = c * s[kVx] - sn * s[kVy];  // the rotated velocity
-  const double vy = sn * s[kVx] + c * s[kVy];
-  Cov f = Cov::Identity();
-  f(kVx, kVx) = c;
-  f(kVx, kVy) = -sn;
-  f(kVx, kTurn) = -vy;
-  f(kVy, kVx) = sn;
-  f(kVy, kVy) = c;
-  f(kVy, kTurn) = vx;
-  f.row(kX) += f.row(kVx);  // x' = x + vx'
-  f.row(kY) += f.row(kVy);
-  f(kHeading, kTurn) = 1.0;
-  f(kTurn, kTurn) = damping_;
-  return f;
-}
-
 void TeammateForecast::propagate(State* s, Cov* p, uint32_t steps) const {
   steps = std::min(steps, kMaxPredictSteps);
+  const double qv = velocity_noise_ * velocity_noise_;
+  const double qt = turn_noise_ * turn_noise_;
   for (uint32_t i = 0; i < steps; ++i) {
+    const double c = std::cos((*s)[kTurn]);
+    const double sn = std::sin((*s)[kTurn]);
     if (p != nullptr) {
-      const Cov f = jacobian(*s);
+      Jacobian f;
+      f.c = c;
+      f.s = sn;
+      f.ms = -sn;
+      f.vx = c * (*s)[kVx] - sn * (*s)[kVy];
+      f.mvy = -(sn * (*s)[kVx] + c * (*s)[kVy]);
+      f.damping = damping_;
       // The noise is a change of move within the step, so it reaches the position of the same
-      // step: inject it through the Jacobian's velocity and turn columns.
-      Eigen::Matrix<double, 6, 3> g;
-      g.col(0) = f.col(kVx);
-      g.col(1) = f.col(kVy);
-      g.col(2) = f.col(kTurn);
-      const Eigen::Vector3d q(velocity_noise_ * velocity_noise_, velocity_noise_ * velocity_noise_,
-                              turn_noise_ * turn_noise_);
-      *p = f * (*p) * f.transpose() + g * q.asDiagonal() * g.transpose();
+      // step: it enters through F's velocity and turn columns g0, g1, g2 (P += G Q G^T).
+      const double g0[6] = {c, sn, c, sn, 0.0, 0.0};
+      const double g1[6] = {f.ms, c, f.ms, c, 0.0, 0.0};
+      const double g2[6] = {f.mvy, f.vx, f.mvy, f.vx, 1.0, damping_};
+      double fp[6][6];  // fp[j] = column j of F P
+      for (int j = 0; j < 6; ++j) apply_f_sequence(f, p->data() + 6 * j, fp[j]);
+      Cov next;
+      for (int r = 0; r < 6; ++r) {
+        const double row[6] = {fp[0][r], fp[1][r], fp[2][r], fp[3][r], fp[4][r], fp[5][r]};
+        double fpf[6];  // row r of F P F^T
+        apply_f_tree(f, row, fpf);
+        const double a0 = g0[r] * qv;
+        const double a1 = g1[r] * qv;
+        const double a2 = g2[r] * qt;
+        for (int j = 0; j < 4; ++j) next(r, j) = fpf[j] + (a0 * g0[j] + (a1 * g1[j] + a2 * g2[j]));
+        next(r, 4) = fpf[4] + a2;
+        next(r, 5) = fpf[5] + a2 * damping_;
+      }
+      *p = next;
     }
-    *s = step(*s);
+    *s = step(*s, c, sn);
   }
 }
 
@@ -138,21 +206,47 @@ bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double spee
   errors_.add(error);
   if (steps > 1) gap_errors_.add(error);
 
-  Eigen::Matrix<double, 3, 6> h = Eigen::Matrix<double, 3, 6>::Zero();
-  h(0, kX) = 1.0;
-  h(1, kY) = 1.0;
-  h(2, kHeading) = 1.0;
-  const Eigen::Vector3d r(position_noise_ * position_noise_, position_noise_ * position_noise_,
-                          heading_noise_ * heading_noise_);
-  const Eigen::Vector3d innovation(pose.x - x_[kX], pose.y - x_[kY],
-                                   bus::wrap_angle(pose.heading - x_[kHeading]));
-  const Eigen::Matrix3d s = h * p_ * h.transpose() + Eigen::Matrix3d(r.asDiagonal());
-  const Eigen::Matrix<double, 6, 3> k = p_ * h.transpose() * s.inverse();
-  x_ += k * innovation;
+  // The measurement H selects x, y and heading.
+  constexpr int kMeasured[3] = {kX, kY, kHeading};
+  const double r[3] = {position_noise_ * position_noise_, position_noise_ * position_noise_,
+                       heading_noise_ * heading_noise_};
+  const double innovation[3] = {pose.x - x_[kX], pose.y - x_[kY],
+                                bus::wrap_angle(pose.heading - x_[kHeading])};
+  Eigen::Matrix3d s;  // H P H^T + R
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) s(a, b) = p_(kMeasured[a], kMeasured[b]);
+    s(a, a) += r[a];
+  }
+  const Eigen::Matrix3d s_inv = s.inverse();
+  double k[6][3];  // K = P H^T S^-1
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      k[i][j] = (p_(i, kX) * s_inv(0, j) + p_(i, kY) * s_inv(1, j)) + p_(i, kHeading) * s_inv(2, j);
+    }
+  }
+  for (int i = 0; i < 6; ++i) {
+    x_[i] += (k[i][0] * innovation[0] + k[i][1] * innovation[1]) + k[i][2] * innovation[2];
+  }
   x_[kHeading] = bus::wrap_angle(x_[kHeading]);
-  // Joseph form: stays symmetric and positive definite with near-exact reports.
-  const Cov ikh = Cov::Identity() - k * h;
-  p_ = ikh * p_ * ikh.transpose() + k * r.asDiagonal() * k.transpose();
+  // Joseph form, P = (I - K H) P (I - K H)^T + K R K^T: stays symmetric and positive definite
+  // with near-exact reports.
+  Gain ikh;  // columns x, y, heading of I - K H
+  for (int i = 0; i < 6; ++i) {
+    for (int a = 0; a < 3; ++a) ikh[i][a] = (i == kMeasured[a] ? 1.0 : 0.0) - k[i][a];
+  }
+  double ip[6][6];  // ip[j] = column j of (I - K H) P
+  for (int j = 0; j < 6; ++j) apply_ikh_sequence(ikh, p_.data() + 6 * j, ip[j]);
+  Cov next;
+  for (int i = 0; i < 6; ++i) {
+    const double row[6] = {ip[0][i], ip[1][i], ip[2][i], ip[3][i], ip[4][i], ip[5][i]};
+    double ipi[6];  // row i of (I - K H) P (I - K H)^T
+    apply_ikh_tree(ikh, row, ipi);
+    const double kr0 = k[i][0] * r[0];
+    const double kr1 = k[i][1] * r[1];
+    const double kr2 = k[i][2] * r[2];
+    for (int j = 0; j < 6; ++j) next(i, j) = ipi[j] + (kr0 * k[j][0] + (kr1 * k[j][1] + kr2 * k[j][2]));
+  }
+  p_ = next;
   last_cycle_ = cycle;
   return true;
 }

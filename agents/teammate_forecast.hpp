@@ -86,7 +86,7 @@ class TeammateForecast {
   using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, heading, turn
   using Cov = Eigen::Matrix<double, 6, 6>;
   State step(const State& s) const;
-  Cov jacobian(const State& s) const;
+  State step(const State& s, double cos_turn, double sin_turn) const;
   void propagate(State* s, Cov* p, uint32_t steps) const;
 
   double velocity_noise_;
