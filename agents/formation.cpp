@@ -4,17 +4,40 @@
 
 namespace pursuit::agents {
 
+namespace {
+
+// The unit pull of a chaser at `p` on the escapee (cos theta, sin theta); false when it has no
+// direction (on top of the escapee, or not finite).
+bool pull(bus::Point p, bus::Point escapee, double* ux, double* uy) {
+  const double dx = p.x - escapee.x;
+  const double dy = p.y - escapee.y;
+  const double d = std::hypot(dx, dy);
+  // A chaser on top of the escapee pulls in no direction (and the round is about to end anyway).
+  if (!(d > 0.0) || !std::isfinite(d)) return false;
+  *ux = dx / d;
+  *uy = dy / d;
+  return true;
+}
+
+// The unit pulls of n chasers, summed in their order.
+struct Pulls {
+  double x[32];
+  double y[32];
+  bool has[32];
+  int n = 0;
+};
+
+}  // namespace
+
 double formation_force(const bus::Point* chasers, int n, bus::Point escapee) {
   double sx = 0.0;
   double sy = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double dx = chasers[i].x - escapee.x;
-    const double dy = chasers[i].y - escapee.y;
-    const double d = std::hypot(dx, dy);
-    // A chaser on top of the escapee pulls in no direction (and the round is about to end anyway).
-    if (!(d > 0.0) || !std::isfinite(d)) continue;
-    sx += dx / d;  // cos theta_i
-    sy += dy / d;  // sin theta_i
+    double ux = 0.0;
+    double uy = 0.0;
+    if (!pull(chasers[i], escapee, &ux, &uy)) continue;
+    sx += ux;
+    sy += uy;
   }
   return std::hypot(sx, sy);
 }
@@ -77,20 +100,42 @@ double FormationTracker::update(uint32_t cycle, const bus::Point* chasers, int n
     slot_ = 0.0;
     return 0.0;
   }
-  const double f = formation_force(chasers, n, escapee);
   const bool first = !has_force_ || n != n_ || cycle <= cycle_;
-  double delta = f - force_;
+  const bool own = !first && reading_ == FormationReading::kOwn;
+  double f = 0.0;
+  double delta = 0.0;
+  if (own) {
+    // F now, and F' with only this chaser moved back to where it was: the teammates' pulls are
+    // the same in both, so they are taken once (and summed in the same order as ever).
+    Pulls mates;
+    mates.n = n < 32 ? n : 32;
+    for (int i = 1; i < mates.n; ++i) mates.has[i] = pull(chasers[i], escapee, &mates.x[i], &mates.y[i]);
+    const auto force_with = [&](bus::Point self) {
+      double sx = 0.0;
+      double sy = 0.0;
+      double ux = 0.0;
+      double uy = 0.0;
+      if (pull(self, escapee, &ux, &uy)) {
+        sx += ux;
+        sy += uy;
+      }
+      for (int i = 1; i < mates.n; ++i) {
+        if (!mates.has[i]) continue;
+        sx += mates.x[i];
+        sy += mates.y[i];
+      }
+      return std::hypot(sx, sy);
+    };
+    f = n <= 32 ? force_with(chasers[0]) : formation_force(chasers, n, escapee);
+    delta = f - force_with(self_);
+  } else {
+    f = formation_force(chasers, n, escapee);
+    delta = f - force_;
+  }
   // Only the slot reading needs the slot (its atan2 per teammate is not free on every cycle).
   const double slot =
       reading_ == FormationReading::kSlot ? slot_offset(chasers[0], chasers + 1, n - 1, escapee) : 0.0;
-  if (!first && reading_ == FormationReading::kOwn) {
-    // The same team, with only this chaser moved back to where it was.
-    bus::Point before[32];
-    const int m = n < 32 ? n : 32;
-    for (int i = 0; i < m; ++i) before[i] = chasers[i];
-    before[0] = self_;
-    delta = f - formation_force(before, m, escapee);
-  } else if (!first && reading_ == FormationReading::kSlot) {
+  if (!first && reading_ == FormationReading::kSlot) {
     delta = std::fabs(slot) - std::fabs(slot_offset(self_, chasers + 1, n - 1, escapee));
   }
   has_force_ = true;

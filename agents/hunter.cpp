@@ -16,6 +16,54 @@ const bus::Percept* own_sighting(const bus::Observation& obs) {
   return nullptr;
 }
 
+// The nearest teammate, first of equals, by bus::distance (hypot) as ever, but comparing squared
+// distances where they settle it: only candidates within a relative 1e-9 of each other (or
+// non-finite, or tiny enough to underflow) are compared by hypot, so the choice is hypot's.
+struct NearestTeammate {
+  int index = -1;
+  bus::Point position;
+  double d2 = 0.0;
+  bool has_distance = false;  // distance holds hypot of the current nearest
+  double distance = 0.0;
+  bus::Point self;
+
+  void offer(int i, bus::Point from, bus::Point p) {
+    const double dx = from.x - p.x;
+    const double dy = from.y - p.y;
+    const double d2_new = dx * dx + dy * dy;
+    if (index < 0) {
+      take(i, from, p, d2_new);
+      return;
+    }
+    constexpr double kMargin = 1e-9;
+    constexpr double kTiny = 1e-200;
+    const bool clear = d2_new > kTiny && d2 > kTiny;
+    if (clear && d2_new < d2 * (1.0 - kMargin)) {
+      take(i, from, p, d2_new);
+    } else if (clear && d2_new > d2 * (1.0 + kMargin)) {
+      return;
+    } else {
+      if (!has_distance) {
+        distance = bus::distance(self, position);
+        has_distance = true;
+      }
+      const double d = bus::distance(from, p);
+      if (d < distance) {
+        take(i, from, p, d2_new);
+        distance = d;
+        has_distance = true;
+      }
+    }
+  }
+  void take(int i, bus::Point from, bus::Point p, double d2_new) {
+    index = i;
+    position = p;
+    d2 = d2_new;
+    self = from;
+    has_distance = false;
+  }
+};
+
 }  // namespace
 
 RewardFacts reward_facts(const PreviousCycle& prev, const bus::Observation& obs, bool sees,
@@ -69,10 +117,7 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
   std::array<bus::Point, bus::kMaxChasers> chasers{};
   int chaser_count = 0;
   chasers[chaser_count++] = bus::position(o.pose);
-  int nearest = -1;
-  double nearest_distance = 0.0;
-  bus::Point nearest_position;
-  double nearest_speed = 0.0;
+  NearestTeammate nearest;
   for (int i = 0; i < mate_count_; ++i) {
     TeammateForecast& forecast = forecasts_[static_cast<std::size_t>(i)];
     const bus::TeamReport* report = reports.by_mate[static_cast<std::size_t>(i)];
@@ -86,16 +131,12 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
     } else {
       continue;
     }
-    const double speed = forecast.expected_speed();
     chasers[chaser_count++] = p;
-    const double d = bus::distance(bus::position(o.pose), p);
-    if (nearest < 0 || d < nearest_distance) {
-      nearest = i;
-      nearest_distance = d;
-      nearest_position = p;
-      nearest_speed = speed;
-    }
+    nearest.offer(i, bus::position(o.pose), p);
   }
+  const double nearest_speed =
+      nearest.index >= 0 ? forecasts_[static_cast<std::size_t>(nearest.index)].expected_speed() : 0.0;
+  const bus::Point nearest_position = nearest.position;
   const EscapeeFix fix = estimate_.fuse();
 
   // The state.
@@ -113,8 +154,8 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
     f.target_distance = rel.distance;
     f.target_angle = rel.angle;
   }
-  if (nearest >= 0) {
-    const TeammateForecast& mate = forecasts_[static_cast<std::size_t>(nearest)];
+  if (nearest.index >= 0) {
+    const TeammateForecast& mate = forecasts_[static_cast<std::size_t>(nearest.index)];
     const bus::Polar rel = bus::to_polar(o.pose, nearest_position);
     f.mate_known = true;
     f.mate_distance = rel.distance;

@@ -270,7 +270,7 @@ double TeammateForecast::expected_heading(uint32_t cycle) const {
   if (!has_track_) return 0.0;
   State s = x_;
   if (cycle > last_cycle_) propagate(&s, nullptr, cycle - last_cycle_);
-  return step(s)[kHeading];
+  return bus::wrap_angle(s[kHeading] + s[kTurn]);  // step(s)[kHeading], without its sincos
 }
 
 double TeammateForecast::expected_speed() const {

@@ -14,7 +14,8 @@ constexpr double kTwoPi = 2.0 * kPi;
 
 /// Wraps an angle into (-pi, pi].
 inline double wrap_angle(double a) {
-  a = std::fmod(a, kTwoPi);
+  // fmod returns a itself when |a| < 2 pi (the common case): skip the call, not the result.
+  if (!(std::fabs(a) < kTwoPi)) a = std::fmod(a, kTwoPi);
   if (a <= -kPi) a += kTwoPi;
   if (a > kPi) a -= kTwoPi;
   return a;
