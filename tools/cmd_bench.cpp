@@ -37,6 +37,7 @@ constexpr uint64_t kPaperRounds = 10000;  // the paper's longest experiment
 struct BenchOptions {
   bool json = false;
   bool quick = false;
+  bool inprocess_only = false;  // 3, 6 and 12 chasers in one process; no DDS runs
   std::string out;
   double seconds = 4.0;  // target length of each measurement
 };
@@ -266,7 +267,7 @@ int run_bench(const BenchOptions& o) {
   Measured dist[2];
   Baseline base[2];
   const char* profiles[2] = {"best_effort", "reliable"};
-  for (int p = 0; p < 2; ++p) {
+  for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
     say(std::string("distributed, 3 chasers, ") + profiles[p] + " ...");
     dist[p] = measure_for("distributed", 3, profiles[p], seconds, o.quick ? 2 : 5, 100000,
                           dir / (std::string("distributed-3-") + profiles[p]), &note);
@@ -296,17 +297,26 @@ int run_bench(const BenchOptions& o) {
     say("in-process and distributed best-effort, " + std::to_string(n) + " chasers ...");
     const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
                                     dir / ("inprocess-" + std::to_string(n)), nullptr);
-    const Measured ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
-                                    dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
-    const Baseline bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
     if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
-    if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
-    if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
+    Measured ds;
+    Baseline bs;
+    if (!o.inprocess_only) {
+      ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
+                       dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
+      bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
+      if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
+      if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
+    }
+    // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
+    const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
+    const double reports = static_cast<double>(n * (n - 1)) / 6.0;
     scaling.push_back({{"chasers", n},
                        {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
                        {"distributed_best_effort_cycles_per_s", number_or_null(ds.cycles_per_s, ds.ok)},
                        {"baseline_best_effort_cycles_per_s", number_or_null(bs.cycles_per_s, bs.ok)},
-                       {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)}});
+                       {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)},
+                       {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
+                       {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
   }
   j["scaling"] = scaling;
 
@@ -322,6 +332,7 @@ int run_bench(const BenchOptions& o) {
     return below ? v.get<double>() < threshold : v.get<double>() >= threshold;
   };
   j["targets"] = {{"inprocess_at_least_500000_cycles_per_s", meets(j["inprocess_cycles_per_s"], 500000, false)},
+                  {"inprocess_at_least_1000000_cycles_per_s", meets(j["inprocess_cycles_per_s"], 1000000, false)},
                   {"distributed_best_effort_at_least_70pct_of_baseline",
                    meets(j["distributed_best_effort_to_baseline"], 0.7, false)},
                   {"ten_thousand_rounds_under_30_s",
@@ -346,8 +357,11 @@ int run_bench(const BenchOptions& o) {
     for (const auto& s : scaling) {
       const int n = s["chasers"].get<int>();
       if (n == 3) continue;
-      std::printf("  %-44s %12s %12s %10s\n", ("in-process, " + std::to_string(n) + " chasers").c_str(),
-                  fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "");
+      std::printf("  %-44s %12s %12s %10s   cost per cycle x%s of 3 chasers (reports x%.0f)\n",
+                  ("in-process, " + std::to_string(n) + " chasers").c_str(),
+                  fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "",
+                  fmt_ratio(s["inprocess_cost_to_3_chasers"]).c_str(), n * (n - 1) / 6.0);
+      if (o.inprocess_only) continue;
       std::printf("  %-44s %12s %12s %10s\n", ("distributed best_effort, " + std::to_string(n) + " chasers").c_str(),
                   fmt_rate(s["distributed_best_effort_cycles_per_s"]).c_str(),
                   fmt_rate(s["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(s["distributed_to_baseline"]).c_str());
@@ -377,6 +391,7 @@ Command add_bench_command(CLI::App& sub) {
   auto o = std::make_shared<BenchOptions>();
   sub.add_flag("--json", o->json, "print one JSON object instead of the table");
   sub.add_flag("--quick", o->quick, "short measurements (about 1 s each)");
+  sub.add_flag("--inprocess", o->inprocess_only, "in-process only: 3, 6 and 12 chasers, no DDS runs");
   sub.add_option("--out", o->out, "folder for the runs it makes (default: runs/bench-<time>)");
   sub.add_option("--seconds", o->seconds, "target length of each measurement, s")->check(CLI::Range(0.2, 600.0));
   return [o] { return run_bench(*o); };
