@@ -348,12 +348,14 @@ int run_bench(const BenchOptions& o) {
     std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
     std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
                 fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
-    std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
-                fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
-                fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
-    std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
-                fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
-                fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
+    if (!o.inprocess_only) {
+      std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
+                  fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
+                  fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
+      std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
+                  fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
+                  fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
+    }
     for (const auto& s : scaling) {
       const int n = s["chasers"].get<int>();
       if (n == 3) continue;
