@@ -5,7 +5,7 @@ sleeps for ordering), and leaves its screenshots in the working folder (build/*/
 
   WebBrowserTest.InprocessPageDrawsAndObeysTheButtons  an in-process run with --view: the canvas draws
       every robot of /api/state where it is; Pause, Step, Resume clicked on the page; the escapee
-      switched to human and steered with arrow keys; Stop ends the run with exit code 0.
+      switched to human and turned with the arrow key; Stop ends the run with exit code 0.
   WebBrowserTest.ReplayPagePlaysStepsScrubsAndJumps    pursuit replay on a recorded run: the replay
       bar replaces the controls; Step, Back, the scrub bar, Play, Pause, next capture, another round.
   WebBrowserTest.GifExportDecodesToTheRecordedRound    pursuit replay --export: a GIF that Pillow
@@ -189,29 +189,34 @@ class WebBrowserTest(unittest.TestCase):
         # The escapee under human control, steered with the arrow keys in the browser.
         Select(self.driver.find_element(By.ID, "strategy")).select_by_value("human")
         wait_for(lambda: get_json(port, "/api/state")["escapee_strategy"] == "human", 10, "the world to confirm human")
+        # The page sends keys only once its own state shows human control.
+        wait_for(lambda: self.text("env-strategy") == "human", 10, "the page to show human control")
         body = self.driver.find_element(By.TAG_NAME, "body")
 
         def escapee(s):
             return next(r for r in s["robots"] if r["id"] == -1)
 
+        # ArrowLeft turns it in place (left: its heading grows), which shows even against a wall.
         moved = False
+        tries = []
         for _ in range(3):  # a round may end (a capture) while the key is held: try again
             before = get_json(port, "/api/state")
-            ActionChains(self.driver).key_down(Keys.ARROW_UP, body).perform()
+            ActionChains(self.driver).key_down(Keys.ARROW_LEFT, body).perform()
             try:
-                after = wait_for(lambda: (lambda s: s if s["round"] != before["round"] or math.hypot(
-                    escapee(s)["x"] - escapee(before)["x"], escapee(s)["y"] - escapee(before)["y"]) > 20 else None)(
-                    get_json(port, "/api/state")), 15, "the escapee to move on ArrowUp")
+                after = wait_for(lambda: (lambda s: s if s["round"] != before["round"] or abs(math.remainder(
+                    escapee(s)["heading"] - escapee(before)["heading"], 2 * math.pi)) > 0.3 else None)(
+                    get_json(port, "/api/state")), 15, "the escapee to turn on ArrowLeft")
             finally:
-                ActionChains(self.driver).key_up(Keys.ARROW_UP, body).perform()
+                ActionChains(self.driver).key_up(Keys.ARROW_LEFT, body).perform()
+            tries.append((before["round"], before["cycle"], escapee(before)["heading"], after["round"], after["cycle"],
+                          escapee(after)["heading"]))
             if after["round"] == before["round"]:
                 e0, e1 = escapee(before), escapee(after)
-                h = e0["heading"]
-                # Forward: along its heading (it may turn a little on the way only by walls).
-                self.assertGreater((e1["x"] - e0["x"]) * math.cos(h) + (e1["y"] - e0["y"]) * math.sin(h), 0)
+                self.assertGreater(math.remainder(e1["heading"] - e0["heading"], 2 * math.pi), 0, "left turns counter-clockwise")
+                self.assertAlmostEqual(e1["x"], e0["x"], delta=1e-6, msg="turning in place does not move it")
                 moved = True
                 break
-        self.assertTrue(moved, "the escapee never moved under the arrow key within one round")
+        self.assertTrue(moved, "the escapee never turned under the arrow key within one round: %r" % tries)
         self.driver.save_screenshot("browser_inprocess_human.png")
 
         # Stop from the page ends the run cleanly.
