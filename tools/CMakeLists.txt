@@ -21,7 +21,7 @@ target_link_libraries(pursuit-escapee PRIVATE pursuit_app CLI11::CLI11)
 pursuit_strict(pursuit-escapee)
 
 file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp ${CMAKE_CURRENT_SOURCE_DIR}/slurm.cpp)
 add_library(pursuit_run STATIC experiment.cpp results.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
 target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_run PUBLIC pursuit_app nlohmann_json::nlohmann_json

@@ -14,33 +14,12 @@
 
 #include "tools/commands.hpp"
 #include "tools/experiment.hpp"
+#include "tools/launcher.hpp"
 #include "tools/profiles.hpp"
+#include "tools/run_flags.hpp"
 
 namespace pursuit::tools {
 namespace {
-
-struct RunFlags {
-  std::string config_path = kDefaultProfile;
-  std::string mode;
-  int64_t rounds = -1;
-  int64_t seed = -1;
-  std::string out;
-  std::vector<std::string> sets;
-  bool no_advanced = false;
-  bool no_formation = false;
-  std::string escapee;
-  int64_t chasers = -1;
-  std::vector<std::string> loss, delay, dup;
-  std::string qtable_dir;
-  bool fresh = false;
-  int64_t eval_rounds = -1;
-  int64_t domain = -1;
-  bool no_progress = false;
-  bool no_plot = false;
-  CLI::Option* view = nullptr;
-  std::string view_port;
-  std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
-};
 
 // -1 means "not given" inside RunFlags, so a negative value the user typed must be an error, not
 // silently the default.
@@ -71,7 +50,9 @@ std::string default_out(uint64_t seed) {
   return "runs/" + std::string(buf) + "-" + std::to_string(seed);
 }
 
-int run(const RunFlags& f) {
+}  // namespace
+
+ExperimentConfig run_flags_config(const RunFlags& f) {
   check_counts(f);
   // Flags are overrides like any --set, applied after the file and in this order.
   std::vector<std::string> sets;
@@ -93,17 +74,16 @@ int run(const RunFlags& f) {
     config.run.sleep_ms = 50;
     spdlog::info("escapee strategy human: pacing the world at run.sleep_ms = 50");
   }
-  if (config.launch.mode == "distributed") {
-    // A fresh domain per run, so concurrent runs on one machine never mix (ids also guard that).
-    config.bus.domain =
-        f.domain >= 0 ? static_cast<int32_t>(std::min<int64_t>(f.domain, 1000000)) : random_domain();
-  }
+  return config;
+}
+
+RunOptions run_flags_options(const RunFlags& f, const ExperimentConfig& config) {
   RunOptions options;
   options.out_dir = f.out.empty() ? default_out(config.run.seed) : f.out;
   check_out_dir(options.out_dir, config.launch.fresh);
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
-  if (f.view->count() > 0) {
+  if (f.view && f.view->count() > 0) {
     options.view = true;
     char* end = nullptr;
     const long port = f.view_port.empty() ? -1 : std::strtol(f.view_port.c_str(), &end, 10);
@@ -112,14 +92,28 @@ int run(const RunFlags& f) {
     }
     options.view_port = static_cast<int>(port);
   }
+  return options;
+}
+
+namespace {
+
+int run(const RunFlags& f) {
+  ExperimentConfig config = run_flags_config(f);
+  if (config.launch.mode == "distributed") {
+    // A domain per run that no concurrent run on this machine holds (a lease held until this
+    // process exits), so runs side by side never mix (experiment ids also guard that).
+    config.bus.domain =
+        f.domain >= 0 ? static_cast<int32_t>(std::min<int64_t>(f.domain, 1000000)) : lease_domain();
+  }
+  const RunOptions options = run_flags_options(f, config);
   const RunResult result = run_experiment(config, options);
   return result.exit_code;
 }
 
 }  // namespace
 
-Command add_run_command(CLI::App& sub) {
-  auto f = std::make_shared<RunFlags>();
+void add_run_flags(CLI::App& sub, RunFlags& fr) {
+  RunFlags* f = &fr;
   sub.add_option("--config", f->config_path,
                  "experiment file (TOML), or a built-in profile: profile:paper (the default: the "
                  "readings that reproduce the paper's shape, examples/paper.toml) or profile:literal "
@@ -153,6 +147,11 @@ Command add_run_command(CLI::App& sub) {
   f->view = sub.add_option("--view", f->view_port,
                            "[PORT] also serve the web view of this run, in either mode (default port 8080 if free)")
                 ->expected(0, 1);
+}
+
+Command add_run_command(CLI::App& sub) {
+  auto f = std::make_shared<RunFlags>();
+  add_run_flags(sub, *f);
   sub.footer("Defaults of every key: pursuit config --keys");
   return [f] { return run(*f); };
 }

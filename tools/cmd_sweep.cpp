@@ -1,12 +1,15 @@
 // pursuit sweep: run a grid of experiment conditions over seeds as child `pursuit run` processes,
-// J at a time, then aggregate their folders across seeds (runs.csv, aggregate.csv, curves.csv and
-// the plots). The file format and the statistics live in tools/sweep.* (so `pursuit` must be built
-// with tools/sweep.cpp and toml++).
+// J at a time (local backend) or as a Slurm array job (slurm backend), then aggregate their folders
+// across seeds (runs.csv, aggregate.csv, curves.csv and the plots). Both backends run the lines of
+// the folder's commands.txt; a backend only decides where each runs. The file format and the
+// statistics live in tools/sweep.*, the Slurm scripts in tools/slurm.*.
 
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +24,7 @@
 #include "tools/commands.hpp"
 #include "tools/config.hpp"
 #include "tools/launcher.hpp"
+#include "tools/slurm.hpp"
 #include "tools/sweep.hpp"
 
 namespace pursuit::tools {
@@ -55,7 +59,14 @@ OUT/logs/. At the end: OUT/runs.csv (per run and checkpoint), OUT/aggregate.csv 
 checkpoint: mean eval and train rates across seeds, 95% t-intervals, pooled Wilson interval),
 OUT/curves.csv (trailing-100-round training capture rate across seeds), OUT/capture_rate.png and
 OUT/checkpoints.png. A failed run is reported with its log and the sweep goes on; the exit code is
-then 1.)";
+then 1.
+
+--backend slurm writes the same folder plus OUT/slurm/sweep.sbatch (an array job, task i runs line
+i of OUT/commands.txt; --throttle N runs at most N at once, --time is per task, requeued on node
+failure) and OUT/slurm/collect.sbatch, submits both (the second with --dependency=afterany on the
+first) and returns. --dry-run prints both scripts; --resume --out OUT resubmits only the runs
+without results. At any time: pursuit sweep --status OUT (progress), --collect OUT (results from
+what finished, failed and missing runs named with their logs).)";
 
 std::atomic<bool> g_stop{false};
 
@@ -108,32 +119,40 @@ struct SweepOptions {
   unsigned jobs = 0;
   bool dry_run = false;
   bool resume = false;
+  std::string backend = "local";
+  SlurmOptions slurm;
+  std::vector<CLI::Option*> slurm_flags;  // given only with --backend slurm
+  CLI::Option* jobs_flag = nullptr;
+  std::string collect;  // --collect DIR
+  std::string status;   // --status DIR
 };
 
-// Where one planned run stands.
-struct RunSlot {
-  enum class State { kPending, kRunning, kDone, kSkipped };
-  State state = State::kPending;
-  std::size_t child = 0;
-  int exit_code = -1;  // -1: never ran (stopped first)
-  std::unique_ptr<RoundsCounter> counter;
-};
-
-int run_sweep(const SweepOptions& o) {
+// A sweep file read, checked and planned: what either backend runs.
+struct Prepared {
   SweepSpec spec;
+  std::string out;
+  std::vector<SweepRun> plan;
+  std::vector<uint64_t> expected_rounds;
+  std::vector<PlannedTask> tasks;
+};
+
+// Loads and plans the sweep file; every condition's config is checked before anything starts, so
+// a typo fails in a second, not after the first hour. Returns 0 or the exit code.
+int prepare(const SweepOptions& o, Prepared* p) {
   try {
-    spec = load_sweep(o.file);
+    p->spec = load_sweep(o.file);
   } catch (const SweepError& e) {
     std::fprintf(stderr, "pursuit sweep: %s\n", e.what());
     return 2;
   }
-  const std::string out = o.out.empty() ? "runs/sweep-" + spec.name + "-" + now_stamp() : o.out;
+  const SweepSpec& spec = p->spec;
+  p->out = o.out.empty() ? "runs/sweep-" + spec.name + "-" + now_stamp() : o.out;
   const std::string exe = executable_dir() + "/pursuit";
-  const std::vector<SweepRun> plan = plan_runs(spec, fs::absolute(out).lexically_normal().string(), exe);
-
-  // Every condition's config is checked before anything starts, so a typo fails in a second, not
-  // after the first hour; the effective config also tells how many rounds each run will train.
-  std::vector<uint64_t> expected_rounds(plan.size(), 0);
+  p->plan = plan_runs(spec, fs::absolute(p->out).lexically_normal().string(), exe);
+  const std::vector<SweepRun>& plan = p->plan;
+  // The effective config also tells how many rounds each run will train.
+  std::vector<uint64_t>& expected_rounds = p->expected_rounds;
+  expected_rounds.assign(plan.size(), 0);
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (i > 0 && plan[i].condition == plan[i - 1].condition) {
       expected_rounds[i] = expected_rounds[i - 1];
@@ -152,6 +171,288 @@ int run_sweep(const SweepOptions& o) {
       return 2;
     }
   }
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    p->tasks.push_back(PlannedTask{i + 1, plan[i].condition, plan[i].seed, expected_rounds[i], plan[i].dir,
+                                   plan[i].log});
+  }
+  return 0;
+}
+
+// The sweep folder both backends start from: logs/, sweep.toml, commands.txt (one line per run,
+// the single source of what runs) and plan.tsv (what each line is). Returns 0 or the exit code.
+int write_folder(const SweepOptions& o, const Prepared& p) {
+  std::error_code ec;
+  fs::create_directories(fs::path(p.out) / "logs", ec);
+  if (ec) {
+    std::fprintf(stderr, "pursuit sweep: %s: %s\n", p.out.c_str(), ec.message().c_str());
+    return 2;
+  }
+  fs::copy_file(o.file, fs::path(p.out) / "sweep.toml", fs::copy_options::overwrite_existing, ec);
+  {
+    std::ofstream cmds(fs::path(p.out) / "commands.txt");
+    for (const SweepRun& r : p.plan) cmds << shell_line(r.argv) << '\n';
+    if (!cmds.flush()) {
+      std::fprintf(stderr, "pursuit sweep: %s/commands.txt: cannot write\n", p.out.c_str());
+      return 2;
+    }
+  }
+  try {
+    write_plan_tsv((fs::path(p.out) / "plan.tsv").string(), p.plan, p.expected_rounds);
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "pursuit sweep: %s\n", e.what());
+    return 2;
+  }
+  return 0;
+}
+
+void write_exit_code(const std::string& out, std::size_t task, int code) {
+  std::error_code ec;
+  fs::create_directories(fs::path(out) / "exit", ec);
+  std::ofstream f(fs::path(out) / "exit" / std::to_string(task), std::ios::trunc);
+  f << code << '\n';
+}
+
+// The Slurm output files of task `task` in out/slurm (one per submission of it).
+std::vector<std::string> slurm_outputs(const std::string& out, std::size_t task) {
+  std::vector<std::string> found;
+  std::error_code ec;
+  const std::string tail = "_" + std::to_string(task) + ".out";
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "slurm", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0) {
+      found.push_back(e.path().string());
+    }
+  }
+  std::sort(found.begin(), found.end());
+  return found;
+}
+
+// Reads the finished runs of `tasks` (exit_codes[i] < 0: not finished, left out), writes runs.csv,
+// aggregate.csv, curves.csv and the plots into `out`, prints the table. Returns 1 if a run failed,
+// is missing or could not be read, else 0. `elapsed` < 0: not printed.
+int write_results(const std::string& out, const std::vector<PlannedTask>& tasks, const std::vector<int>& exit_codes,
+                  std::size_t failed, std::size_t missing, double elapsed) {
+  std::vector<RunOutcome> outcomes;
+  int read_errors = 0;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    if (exit_codes[i] < 0) continue;
+    outcomes.push_back(read_run(tasks[i].dir, tasks[i].condition, tasks[i].seed, exit_codes[i]));
+    if (exit_codes[i] == 0 && !outcomes.back().error.empty()) {
+      ++read_errors;
+      std::fprintf(stderr, "pursuit sweep: %s\n", outcomes.back().error.c_str());
+    }
+  }
+  const std::vector<AggregateRow> rows = aggregate_checkpoints(outcomes);
+  const std::vector<CurvePoint> curves = capture_curves(outcomes);
+  try {
+    write_runs_csv((fs::path(out) / "runs.csv").string(), outcomes);
+    write_aggregate_csv((fs::path(out) / "aggregate.csv").string(), rows);
+    write_curves_csv((fs::path(out) / "curves.csv").string(), curves);
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "pursuit sweep: %s\n", e.what());
+    return 1;
+  }
+  const std::string plot_problem = plot_sweep(out, curves, rows, find_plots_dir(executable_dir()));
+  if (!plot_problem.empty()) std::fprintf(stderr, "pursuit sweep: plots: %s\n", plot_problem.c_str());
+
+  std::printf("%-40s %10s %5s  %-24s  %-24s\n", "condition", "checkpoint", "seeds", "eval capture rate [95% t]",
+              "train capture rate [95% t]");
+  for (const AggregateRow& r : rows) {
+    std::printf("%-40s %10llu %5zu  %-24s  %-24s\n", r.condition.c_str(), static_cast<unsigned long long>(r.checkpoint),
+                r.seeds, interval_text(r.eval).c_str(), interval_text(r.train).c_str());
+  }
+  const std::string missing_text = missing ? ", " + std::to_string(missing) + " not finished" : "";
+  const std::string elapsed_text = elapsed >= 0 ? ", " + duration_text(elapsed) : "";
+  std::printf("%zu runs, %zu failed%s%s; results in %s\n", outcomes.size(), failed, missing_text.c_str(),
+              elapsed_text.c_str(), out.c_str());
+  return (failed > 0 || missing > 0 || read_errors > 0) ? 1 : 0;
+}
+
+// pursuit sweep --collect DIR: the results of whatever finished; failed and missing runs named.
+int collect_sweep(const std::string& out) {
+  std::vector<PlannedTask> tasks;
+  try {
+    tasks = read_plan_tsv((fs::path(out) / "plan.tsv").string());
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "pursuit sweep --collect: %s\n", e.what());
+    return 2;
+  }
+  std::vector<int> codes;
+  std::size_t failed = 0, missing = 0;
+  for (const PlannedTask& t : tasks) {
+    codes.push_back(task_exit_code(out, t));
+    if (codes.back() == 0) continue;
+    const std::vector<std::string> slurm = slurm_outputs(out, t.task);
+    if (codes.back() > 0) {
+      ++failed;
+      std::fprintf(stderr, "pursuit sweep: task %zu (%s seed %llu) failed (exit %d): see %s%s%s\n", t.task,
+                   t.condition.c_str(), static_cast<unsigned long long>(t.seed), codes.back(), t.log.c_str(),
+                   slurm.empty() ? "" : " and ", slurm.empty() ? "" : slurm.back().c_str());
+    } else {
+      ++missing;
+      std::fprintf(stderr,
+                   "pursuit sweep: task %zu (%s seed %llu) has not finished (not run yet, running, or killed by "
+                   "a time limit or node failure)%s%s\n",
+                   t.task, t.condition.c_str(), static_cast<unsigned long long>(t.seed),
+                   slurm.empty() ? "" : ": see ", slurm.empty() ? "" : slurm.back().c_str());
+    }
+  }
+  const int rc = write_results(out, tasks, codes, failed, missing, -1.0);
+  if (failed + missing > 0) {
+    std::fprintf(stderr,
+                 "pursuit sweep: to rerun what has no results: pursuit sweep SWEEP.toml --backend slurm --resume "
+                 "--out %s\n",
+                 out.c_str());
+  }
+  return rc;
+}
+
+// pursuit sweep --status DIR: one progress line from the exit codes and rounds already written.
+int sweep_status(const std::string& out) {
+  std::vector<PlannedTask> tasks;
+  try {
+    tasks = read_plan_tsv((fs::path(out) / "plan.tsv").string());
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "pursuit sweep --status: %s\n", e.what());
+    return 2;
+  }
+  std::size_t done = 0, failed = 0;
+  uint64_t rounds = 0, total = 0;
+  bool total_known = true;
+  for (const PlannedTask& t : tasks) {
+    const int code = task_exit_code(out, t);
+    if (code >= 0) ++done;
+    if (code > 0) ++failed;
+    RoundsCounter counter((fs::path(t.dir) / "rounds.csv").string());
+    rounds += counter.update();
+    total += t.rounds;
+    if (t.rounds == 0) total_known = false;
+  }
+  const std::string failed_text = failed ? " (" + std::to_string(failed) + " failed)" : "";
+  const std::string total_text = total_known ? "/" + std::to_string(total) : "";
+  std::printf("sweep %s: runs %zu/%zu done%s, rounds %llu%s\n", out.c_str(), done, tasks.size(),
+              failed_text.c_str(), static_cast<unsigned long long>(rounds), total_text.c_str());
+  return 0;
+}
+
+// --backend slurm: the folder, the two scripts, and their submission.
+int submit_sweep(const SweepOptions& o, const Prepared& p) {
+  const std::string problem = check_slurm_options(o.slurm);
+  if (!problem.empty()) {
+    std::fprintf(stderr, "pursuit sweep: %s\n", problem.c_str());
+    return 2;
+  }
+  const std::string out = fs::absolute(p.out).lexically_normal().string();
+  for (char c : out) {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      std::fprintf(stderr, "pursuit sweep: --out %s: Slurm's #SBATCH lines cannot hold a path with spaces\n",
+                   out.c_str());
+      return 2;
+    }
+  }
+  std::vector<std::size_t> array;
+  for (const PlannedTask& t : p.tasks) {
+    if (!o.resume || task_exit_code(out, t) != 0) array.push_back(t.task);
+  }
+  if (array.empty()) {
+    std::printf("all %zu runs of %s have results; nothing to resubmit (pursuit sweep --collect %s)\n",
+                p.tasks.size(), out.c_str(), out.c_str());
+    return 0;
+  }
+  const std::string job_name = "pursuit-" + p.spec.name;
+  const std::string exe = executable_dir() + "/pursuit";
+  const std::string array_text = array_spec(array, o.slurm.throttle);
+  const std::string array_script = sweep_array_script(o.slurm, out, job_name, array_text);
+  const std::string collect_script = sweep_collect_script(o.slurm, out, job_name, exe);
+  const fs::path array_path = fs::path(out) / "slurm" / "sweep.sbatch";
+  const fs::path collect_path = fs::path(out) / "slurm" / "collect.sbatch";
+  if (o.dry_run) {
+    std::printf("# %s\n%s\n# %s (submitted with --dependency=afterany:<the array job>)\n%s",
+                array_path.string().c_str(), array_script.c_str(), collect_path.string().c_str(),
+                collect_script.c_str());
+    return 0;
+  }
+  if (find_on_path("sbatch").empty()) {
+    std::fprintf(stderr,
+                 "pursuit sweep: sbatch: not found on PATH (--backend slurm submits with Slurm's sbatch; load "
+                 "the site's Slurm module, or --dry-run to print the script)\n");
+    return 2;
+  }
+  if (access(exe.c_str(), X_OK) != 0) {
+    std::fprintf(stderr, "pursuit sweep: %s: not an executable (build the pursuit target)\n", exe.c_str());
+    return 2;
+  }
+  if (const int rc = write_folder(o, p)) return rc;
+  std::error_code ec;
+  fs::create_directories(fs::path(out) / "slurm", ec);
+  for (const auto& [path, text] : {std::pair{array_path, array_script}, std::pair{collect_path, collect_script}}) {
+    std::ofstream f(path, std::ios::trunc);
+    f << text;
+    if (!f.flush()) {
+      std::fprintf(stderr, "pursuit sweep: %s: cannot write\n", path.string().c_str());
+      return 2;
+    }
+    fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add, ec);
+  }
+  std::string job, collect_job;
+  try {
+    job = submit_sbatch({array_path.string()});
+    collect_job = submit_sbatch({"--dependency=afterany:" + job, collect_path.string()});
+  } catch (const std::exception& e) {
+    const std::string note = job.empty() ? "" : " (array job " + job + " was submitted; scancel " + job + " drops it)";
+    std::fprintf(stderr, "pursuit sweep: %s%s\n", e.what(), note.c_str());
+    return 2;
+  }
+  {
+    std::ofstream jobs(fs::path(out) / "slurm" / "jobs.txt", std::ios::app);
+    jobs << job << " array " << array_text << "\n" << collect_job << " collect\n";
+  }
+  std::printf("pursuit sweep %s: %zu runs as Slurm array job %s, collected by job %s once it is over\n",
+              p.spec.name.c_str(), array.size(), job.c_str(), collect_job.c_str());
+  std::printf("  follow it:  squeue -j %s,%s   and   %s sweep --status %s\n", job.c_str(), collect_job.c_str(),
+              exe.c_str(), out.c_str());
+  std::printf("  results:    %s/aggregate.csv when job %s is done (or %s sweep --collect %s at any time)\n",
+              out.c_str(), collect_job.c_str(), exe.c_str(), out.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+
+// Where one planned run stands.
+struct RunSlot {
+  enum class State { kPending, kRunning, kDone, kSkipped };
+  State state = State::kPending;
+  std::size_t child = 0;
+  int exit_code = -1;  // -1: never ran (stopped first)
+  std::unique_ptr<RoundsCounter> counter;
+};
+
+int run_sweep(const SweepOptions& o) {
+  if (!o.collect.empty()) return collect_sweep(o.collect);
+  if (!o.status.empty()) return sweep_status(o.status);
+  if (o.file.empty()) {
+    std::fprintf(stderr, "pursuit sweep: FILE: a sweep file is needed (or --collect DIR, --status DIR)\n");
+    return 2;
+  }
+  if (o.backend != "slurm") {
+    for (const CLI::Option* f : o.slurm_flags) {
+      if (f->count() > 0) {
+        std::fprintf(stderr, "pursuit sweep: %s: only with --backend slurm\n", f->get_name().c_str());
+        return 2;
+      }
+    }
+  } else if (o.jobs_flag && o.jobs_flag->count() > 0) {
+    std::fprintf(stderr, "pursuit sweep: --jobs: the local backend's; with --backend slurm use --throttle\n");
+    return 2;
+  }
+  Prepared p;
+  if (const int rc = prepare(o, &p)) return rc;
+  if (o.backend == "slurm") return submit_sweep(o, p);
+  const SweepSpec& spec = p.spec;
+  const std::string& out = p.out;
+  const std::vector<SweepRun>& plan = p.plan;
+  const std::vector<uint64_t>& expected_rounds = p.expected_rounds;
+  const std::string exe = executable_dir() + "/pursuit";
   if (o.dry_run) {
     for (const SweepRun& r : plan) std::printf("%s\n", shell_line(r.argv).c_str());
     return 0;
@@ -160,17 +461,8 @@ int run_sweep(const SweepOptions& o) {
     std::fprintf(stderr, "pursuit sweep: %s: not an executable (build the pursuit target)\n", exe.c_str());
     return 2;
   }
+  if (const int rc = write_folder(o, p)) return rc;
   std::error_code ec;
-  fs::create_directories(fs::path(out) / "logs", ec);
-  if (ec) {
-    std::fprintf(stderr, "pursuit sweep: %s: %s\n", out.c_str(), ec.message().c_str());
-    return 2;
-  }
-  fs::copy_file(o.file, fs::path(out) / "sweep.toml", fs::copy_options::overwrite_existing, ec);
-  {
-    std::ofstream cmds(fs::path(out) / "commands.txt");
-    for (const SweepRun& r : plan) cmds << shell_line(r.argv) << '\n';
-  }
 
   const unsigned jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
   std::fprintf(stderr, "pursuit sweep %s: %zu conditions x %zu seeds = %zu runs (%s), %u at a time, into %s\n",
@@ -203,11 +495,13 @@ int run_sweep(const SweepOptions& o) {
       RunSlot& slot = slots[next];
       slot.counter = std::make_unique<RoundsCounter>((fs::path(r.dir) / "rounds.csv").string());
       if (o.resume && fs::is_regular_file(fs::path(r.dir) / "summary.json")) {
+        write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
         slot.exit_code = 0;
         rounds_at_start += slot.counter->update();
       } else {
         fs::remove(fs::path(r.dir) / "rounds.csv", ec);  // --fresh restarts it; do not count the old one
+        fs::remove(fs::path(out) / "exit" / std::to_string(next + 1), ec);
         try {
           slot.child = group.spawn(r.condition + "/seed-" + std::to_string(r.seed), r.argv, r.log);
           slot.state = RunSlot::State::kRunning;
@@ -218,6 +512,7 @@ int run_sweep(const SweepOptions& o) {
                        static_cast<unsigned long long>(r.seed), e.what());
           slot.state = RunSlot::State::kDone;
           slot.exit_code = 127;
+          write_exit_code(out, next + 1, slot.exit_code);
           ++failed;
         }
       }
@@ -231,6 +526,7 @@ int run_sweep(const SweepOptions& o) {
       if (s.state == RunSlot::State::kRunning && !group.child(s.child).running) {
         s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
+        write_exit_code(out, i + 1, s.exit_code);
         --running;
         ++finished_now;
         if (s.exit_code != 0) {
@@ -282,50 +578,37 @@ int run_sweep(const SweepOptions& o) {
   }
   group.clean_shm();
 
-  std::vector<RunOutcome> outcomes;
-  int read_errors = 0;
-  for (std::size_t i = 0; i < plan.size(); ++i) {
-    if (slots[i].state == RunSlot::State::kPending) continue;
-    outcomes.push_back(read_run(plan[i].dir, plan[i].condition, plan[i].seed, slots[i].exit_code));
-    if (slots[i].exit_code == 0 && !outcomes.back().error.empty()) {
-      ++read_errors;
-      std::fprintf(stderr, "pursuit sweep: %s\n", outcomes.back().error.c_str());
-    }
-  }
-  const std::vector<AggregateRow> rows = aggregate_checkpoints(outcomes);
-  const std::vector<CurvePoint> curves = capture_curves(outcomes);
-  try {
-    write_runs_csv((fs::path(out) / "runs.csv").string(), outcomes);
-    write_aggregate_csv((fs::path(out) / "aggregate.csv").string(), rows);
-    write_curves_csv((fs::path(out) / "curves.csv").string(), curves);
-  } catch (const SweepError& e) {
-    std::fprintf(stderr, "pursuit sweep: %s\n", e.what());
-    return 1;
-  }
-  const std::string plot_problem = plot_sweep(out, curves, rows, find_plots_dir(executable_dir()));
-  if (!plot_problem.empty()) std::fprintf(stderr, "pursuit sweep: plots: %s\n", plot_problem.c_str());
-
-  std::printf("%-40s %10s %5s  %-24s  %-24s\n", "condition", "checkpoint", "seeds", "eval capture rate [95% t]",
-              "train capture rate [95% t]");
-  for (const AggregateRow& r : rows) {
-    std::printf("%-40s %10llu %5zu  %-24s  %-24s\n", r.condition.c_str(), static_cast<unsigned long long>(r.checkpoint),
-                r.seeds, interval_text(r.eval).c_str(), interval_text(r.train).c_str());
-  }
+  std::vector<int> codes;
+  for (const RunSlot& slot : slots) codes.push_back(slot.state == RunSlot::State::kPending ? -1 : slot.exit_code);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%zu runs, %zu failed, %s; results in %s\n", outcomes.size(), failed, duration_text(elapsed).c_str(),
-              out.c_str());
-  return (failed > 0 || read_errors > 0 || stopped) ? 1 : 0;
+  const int rc = write_results(out, p.tasks, codes, failed, 0, elapsed);
+  return (rc != 0 || stopped) ? 1 : 0;
 }
 
 }  // namespace
 
 Command add_sweep_command(CLI::App& sub) {
   auto o = std::make_shared<SweepOptions>();
-  sub.add_option("FILE", o->file, "sweep file (TOML; format below)")->required();
-  sub.add_option("--jobs,-j", o->jobs, "runs at a time (default: the number of cores)");
+  sub.add_option("FILE", o->file, "sweep file (TOML; format below)");
+  o->jobs_flag = sub.add_option("--jobs,-j", o->jobs, "runs at a time, local backend (default: the number of cores)");
+  sub.add_option("--backend", o->backend, "where the runs run: local (this machine, J at a time) | slurm (an sbatch array job)")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  o->slurm_flags.push_back(sub.add_option("--partition", o->slurm.partition, "Slurm partition (default: the site's)"));
+  o->slurm_flags.push_back(sub.add_option("--account", o->slurm.account, "Slurm account (default: the user's)"));
+  o->slurm_flags.push_back(sub.add_option("--time", o->slurm.time, "Slurm time limit of each run (e.g. 30, 2:00:00)"));
+  o->slurm_flags.push_back(sub.add_option("--cpus-per-task", o->slurm.cpus_per_task, "Slurm CPUs of each run")
+                               ->check(CLI::PositiveNumber));
+  o->slurm_flags.push_back(sub.add_option("--throttle", o->slurm.throttle, "at most N runs at once (Slurm's %N)")
+                               ->check(CLI::PositiveNumber));
+  sub.add_option("--collect", o->collect,
+                 "DIR: write runs.csv, aggregate.csv, curves.csv and plots of a sweep folder from the runs that "
+                 "finished, naming failed and missing ones");
+  sub.add_option("--status", o->status, "DIR: one progress line of a sweep folder (runs done, rounds written)");
   sub.add_option("--out", o->out, "output folder (default: runs/sweep-<name>-<time>)");
-  sub.add_flag("--dry-run", o->dry_run, "check every condition's config and print the run commands, run nothing");
-  sub.add_flag("--resume", o->resume, "keep runs whose folder already holds summary.json (same --out)");
+  sub.add_flag("--dry-run", o->dry_run,
+               "check every condition's config and print the run commands (slurm: the sbatch scripts), run nothing");
+  sub.add_flag("--resume", o->resume,
+               "keep runs whose folder already holds summary.json (same --out); slurm: resubmit only the others");
   sub.footer(kSweepFormat);
   return [o] { return run_sweep(*o); };
 }

@@ -12,6 +12,7 @@ using Command = std::function<int()>;
 
 Command add_run_command(CLI::App& sub);
 Command add_sweep_command(CLI::App& sub);
+Command add_slurm_run_command(CLI::App& sub);
 Command add_bench_command(CLI::App& sub);
 Command add_ctl_command(CLI::App& sub);
 Command add_human_command(CLI::App& sub);

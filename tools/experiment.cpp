@@ -26,6 +26,7 @@
 #include "tools/launcher.hpp"
 #include "tools/local_state_source.hpp"
 #include "tools/results.hpp"
+#include "tools/slurm.hpp"
 #include "tools/web_view.hpp"
 #include "world/world_node.hpp"
 
@@ -374,6 +375,102 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         spdlog::error("{} exited with {}: see {}", c.name, c.exit_code, (out / (c.name + ".log")).string());
         result.exit_code = c.exit_code == 130 ? 130 : EXIT_FAILURE;
       }
+    }
+  }
+  result.wall_seconds = seconds_since(start);
+  return finish(options, result);
+}
+
+RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& options, const SlurmJobOptions& job) {
+  ExperimentConfig config = config_in;
+  config.launch.mode = "distributed";
+  const std::string server_tool = find_on_path("fast-discovery-server");
+  if (server_tool.empty()) {
+    throw ConfigError("fast-discovery-server: not found on PATH (Debian package fastdds-tools; the program "
+                      "`fastdds discovery` runs)");
+  }
+  const std::string srun = find_on_path("srun");
+  if (srun.empty()) throw ConfigError("srun: not found on PATH (pursuit slurm-run runs inside a Slurm job)");
+  const auto colon = job.server.rfind(':');
+  if (colon == std::string::npos) throw ConfigError("discovery server " + job.server + ": expected IP:PORT");
+  std::string text;
+  prepare_out_dir(config, options, &text);
+  const uint64_t id = experiment_id(text);
+  const fs::path out(options.out_dir);
+  const std::string cfg = fs::absolute(out / "config.toml").string();
+  const std::string out_abs = fs::absolute(out).string();
+  const std::string exe = executable_dir();
+  const std::string qtables = fs::absolute(config.launch.qtable_dir).string();
+  const auto start = Clock::now();
+
+  // World on task 0, which Slurm's block distribution places on the first node (this one, where
+  // the server runs); the robots wherever Slurm puts the other tasks.
+  std::vector<SlurmTask> tasks;
+  tasks.push_back({0, {exe + "/pursuit-world", "--config", cfg, "--out", out_abs, "--log", out_abs + "/world.log"}});
+  tasks.push_back({1, {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id), "--log",
+                       out_abs + "/escapee.log"}});
+  for (int i = 1; i <= config.world.chasers; ++i) {
+    std::vector<std::string> argv{exe + "/pursuit-chaser", "--id", std::to_string(i), "--config", cfg,
+                                  "--experiment", format_experiment_id(id), "--qtable-dir", qtables, "--log",
+                                  out_abs + "/chaser." + std::to_string(i) + ".log"};
+    if (config.launch.fresh) argv.push_back("--fresh");
+    tasks.push_back({i + 1, argv});
+  }
+  if (job.tasks < static_cast<int>(tasks.size())) {
+    throw ConfigError("the Slurm job has " + std::to_string(job.tasks) + " tasks; this experiment needs " +
+                      std::to_string(tasks.size()) + " (world, escapee, " + std::to_string(config.world.chasers) +
+                      " chasers): sbatch --ntasks=" + std::to_string(tasks.size()));
+  }
+  const fs::path prog = out / "tasks.conf";
+  write_file(prog, multi_prog_file(tasks));
+
+  stop_on_signals(nullptr);
+  RunResult result;
+  {
+    ProcessGroup group;
+    const std::size_t server = group.spawn(
+        "discovery",
+        {server_tool, "-i", "0", "-l", job.server.substr(0, colon), "-p", job.server.substr(colon + 1)},
+        (out / "discovery.log").string());
+    const std::size_t step = group.spawn(
+        "srun",
+        {srun, "--ntasks=" + std::to_string(tasks.size()), "--kill-on-bad-exit=0",
+         "--output=" + out_abs + "/task-%t.out", "--multi-prog", fs::absolute(prog).string()},
+        (out / "srun.log").string());
+    std::fprintf(stderr, "slurm job %s: discovery server %s, domain %d, experiment %s, %zu tasks\n",
+                 std::getenv("SLURM_JOB_ID") ? std::getenv("SLURM_JOB_ID") : "?", job.server.c_str(),
+                 config.bus.domain, format_experiment_id(id).c_str(), tasks.size());
+    Progress progress(options.progress, config.run.rounds);
+    RoundsTail tail(out / "rounds.csv");
+    bool signalled = false;
+    while (group.poll() && group.child(step).running) {
+      if (stop_signalled() && !signalled) {
+        // srun passes the signal to every task: the world ends the experiment, the robots save.
+        signalled = true;
+        spdlog::warn("stopping: the world flushes its results, the chasers save their Q-tables");
+        kill(group.child(step).pid, SIGTERM);
+      }
+      tail.update();
+      const double t = seconds_since(start);
+      progress.show(tail.train(), tail.captures(), t > 0 ? static_cast<double>(tail.cycles()) / t : 0.0, t);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // progress refresh period
+    }
+    progress.done();
+    const bool server_died = !group.child(server).running;
+    group.stop_all();  // the discovery server, once every task is over
+    group.clean_shm();
+    const Child& s = group.child(step);
+    result.processes.push_back(ProcessStat{"srun", s.max_rss_kb, s.exit_code});
+    if (server_died) {
+      spdlog::error("the discovery server exited early (code {}): see {}", group.child(server).exit_code,
+                    (out / "discovery.log").string());
+    }
+    if (s.exit_code != 0) {
+      spdlog::error("srun exited with {}: see {} and the task logs in {}", s.exit_code, (out / "srun.log").string(),
+                    out.string());
+      result.exit_code = s.exit_code == 130 ? 130 : EXIT_FAILURE;
+    } else if (server_died) {
+      result.exit_code = EXIT_FAILURE;
     }
   }
   result.wall_seconds = seconds_since(start);

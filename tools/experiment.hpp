@@ -41,6 +41,16 @@ struct RunResult {
 RunResult run_inprocess(const ExperimentConfig& config, const RunOptions& options);
 /// pursuit-world, pursuit-chaser xn and pursuit-escapee as child processes on config.bus.domain.
 RunResult run_distributed(const ExperimentConfig& config, const RunOptions& options);
+/// Where and how a Slurm job runs its experiment (pursuit slurm-run inside an allocation).
+struct SlurmJobOptions {
+  std::string server;  // IP:PORT of the discovery server this process starts on this (the first) node
+  int tasks = 0;       // tasks of the step: world, escapee, then the chasers
+};
+/// One distributed experiment as one Slurm job step: a Fast DDS discovery server
+/// (fast-discovery-server, what `fastdds discovery` runs) on this node, then `srun --multi-prog`
+/// with the world as task 0 (this node), the escapee as task 1 and chaser i as task i + 1, all
+/// discovering through the server. config.bus must already say discovery = server at job.server.
+RunResult run_slurm_job(const ExperimentConfig& config, const RunOptions& options, const SlurmJobOptions& job);
 /// Either, as config.launch.mode says.
 RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options);
 

@@ -3,6 +3,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -10,8 +11,12 @@
 
 #include <cerrno>
 #include <climits>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <random>
 #include <stdexcept>
 #include <thread>
 
@@ -70,6 +75,35 @@ std::set<std::string> shm_files_in_use() {
   }
   closedir(proc);
   return out;
+}
+
+int32_t lease_domain() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const char* env = std::getenv("PURSUIT_DOMAIN_LOCKS");
+  const fs::path dir = env && *env ? fs::path(env) : fs::temp_directory_path(ec) / "pursuit-domains";
+  fs::create_directories(dir, ec);
+  fs::permissions(dir, fs::perms::all | fs::perms::sticky_bit, ec);  // shared by every user's runs
+  std::random_device rd;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  bool opened_any = false;
+  while (std::chrono::steady_clock::now() < give_up) {
+    for (int attempt = 0; attempt < 400; ++attempt) {
+      const int domain = 1 + static_cast<int>(rd() % 200);
+      const std::string path = (dir / (std::to_string(domain) + ".lock")).string();
+      // Read-only: flock needs no write access, so another user's lock file serves as well.
+      const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      opened_any = true;
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return domain;  // fd never closed: held until exit
+      ::close(fd);
+    }
+    if (!opened_any) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // every domain held: poll again
+  }
+  const int domain = 1 + static_cast<int>(rd() % 200);
+  std::fprintf(stderr, "warning: no DDS domain lease under %s; using random domain %d\n", dir.c_str(), domain);
+  return domain;
 }
 
 std::string executable_dir() {

@@ -57,6 +57,12 @@ std::set<std::string> fastdds_shm_files();
 int remove_unused_shm_files(const std::set<std::string>& before);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
+/// A DDS domain id in [1, 200] that no other process on this machine holds: an exclusive flock on
+/// <dir>/<D>.lock (dir: $PURSUIT_DOMAIN_LOCKS, else <tmp>/pursuit-domains, the folder the tests'
+/// leases use too), held until this process exits (the kernel drops it even on a crash). Concurrent
+/// runs (a local sweep's J, Slurm array tasks sharing a node) so never share a domain. Falls back to
+/// a random id, with a warning on stderr, if the folder cannot be used or all are held for 10 s.
+int32_t lease_domain();
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
 

@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
     commands[sub] = make(*sub);
   };
   add("run", "run an experiment: world, chasers and escapee (distributed or in-process)", add_run_command);
-  add("sweep", "run a grid of experiments over config keys and seeds, J at a time", add_sweep_command);
+  add("sweep", "run a grid of experiments over config keys and seeds, J at a time or as a Slurm array", add_sweep_command);
+  add("slurm-run", "run one distributed experiment as one Slurm job (world on the first node, robots as tasks)",
+      add_slurm_run_command);
   add("bench", "measure decision cycles/s and memory against a bare Fast DDS baseline", add_bench_command);
   add("ctl", "control a running experiment: run|stop|pause|resume|save|strategy S|sleep MS", add_ctl_command);
   add("human", "steer the escapee with the arrow keys (escapee strategy human)", add_human_command);

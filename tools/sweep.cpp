@@ -40,7 +40,7 @@ bool safe_name_char(char c) {
 // A condition name becomes a folder and a CSV field: keep it to safe characters.
 void check_condition_name(const std::string& name, const std::string& origin, const std::string& key) {
   if (name.empty()) fail(origin, key, "must not be empty");
-  if (name == "." || name == ".." || name == "logs" || name == "plots") {
+  if (name == "." || name == ".." || name == "logs" || name == "plots" || name == "exit" || name == "slurm") {
     fail(origin, key, "\"" + name + "\" is reserved");
   }
   for (char c : name) {
@@ -438,6 +438,76 @@ std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_di
     }
   }
   return runs;
+}
+
+void write_plan_tsv(const std::string& path, const std::vector<SweepRun>& plan,
+                    const std::vector<uint64_t>& expected_rounds) {
+  std::ofstream out(path, std::ios::trunc);
+  if (!out) throw SweepError(path + ": cannot write");
+  out << "task\tcondition\tseed\trounds\tdir\tlog\n";
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    const uint64_t rounds = i < expected_rounds.size() ? expected_rounds[i] : 0;
+    out << i + 1 << '\t' << plan[i].condition << '\t' << plan[i].seed << '\t' << rounds << '\t' << plan[i].dir
+        << '\t' << plan[i].log << '\n';
+  }
+  if (!out.flush()) throw SweepError(path + ": cannot write");
+}
+
+std::vector<PlannedTask> read_plan_tsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw SweepError(path + ": cannot read (not a sweep folder? pursuit sweep writes plan.tsv)");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("task\tcondition\tseed", 0) != 0) {
+    throw SweepError(path + ":1: not a plan.tsv header");
+  }
+  std::vector<PlannedTask> out;
+  uint64_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::string cur;
+    for (char c : line) {
+      if (c == '\t') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    f.push_back(cur);
+    const std::string where = path + ":" + std::to_string(line_no);
+    if (f.size() != 6) throw SweepError(where + ": expected 6 tab-separated fields");
+    PlannedTask t;
+    try {
+      std::size_t used = 0;
+      t.task = std::stoull(f[0], &used);
+      if (used != f[0].size() || t.task != out.size() + 1) throw std::invalid_argument("task");
+      t.seed = std::stoull(f[2], &used);
+      if (used != f[2].size()) throw std::invalid_argument("seed");
+      t.rounds = std::stoull(f[3], &used);
+      if (used != f[3].size()) throw std::invalid_argument("rounds");
+    } catch (const std::exception&) {
+      throw SweepError(where + ": task, seed and rounds must be integers (tasks numbered 1, 2, ... in order)");
+    }
+    t.condition = f[1];
+    t.dir = f[4];
+    t.log = f[5];
+    out.push_back(std::move(t));
+  }
+  if (out.empty()) throw SweepError(path + ": no tasks");
+  return out;
+}
+
+int task_exit_code(const std::string& out_dir, const PlannedTask& t) {
+  std::ifstream in(fs::path(out_dir) / "exit" / std::to_string(t.task));
+  if (in) {
+    int code = -1;
+    if (in >> code) return code;
+    return 1;  // an exit file that does not hold a number: the task wrote it and then died
+  }
+  std::error_code ec;
+  return fs::is_regular_file(fs::path(t.dir) / "summary.json", ec) ? 0 : -1;
 }
 
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key) {

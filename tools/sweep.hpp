@@ -53,6 +53,25 @@ struct SweepRun {
 
 /// The runs of `spec` in order (condition-major, then seed), writing under `out_dir`.
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe);
+/// One row of a sweep folder's plan.tsv: what task `task` (1-based, = its line of commands.txt)
+/// is. Written with commands.txt, read by `pursuit sweep --collect` and the Slurm array script.
+struct PlannedTask {
+  std::size_t task = 0;
+  std::string condition;
+  uint64_t seed = 0;
+  uint64_t rounds = 0;  // training rounds it is expected to write (0: unknown)
+  std::string dir;
+  std::string log;
+};
+/// Writes plan.tsv (tab-separated, a header, then one row per run of `plan` in order).
+void write_plan_tsv(const std::string& path, const std::vector<SweepRun>& plan,
+                    const std::vector<uint64_t>& expected_rounds);
+/// Reads plan.tsv; throws SweepError naming the file and line.
+std::vector<PlannedTask> read_plan_tsv(const std::string& path);
+/// How task `t` of the sweep in `out_dir` ended: the code in out_dir/exit/<task> if there
+/// is one, else 0 if its folder holds summary.json (a local run), else -1 (not finished).
+int task_exit_code(const std::string& out_dir, const PlannedTask& t);
+
 /// The integer at `dotted_key` ("run.rounds") of TOML text, if the text parses and it is there.
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key);
 /// A command line as a shell would take it (words with special characters single-quoted).

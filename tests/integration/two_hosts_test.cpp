@@ -1,6 +1,7 @@
 // Chasers on another machine: the world in one network namespace, the robots in another, joined by
-// a veth pair (a real UDP network, no shared memory between them). With multicast discovery and
-// with initial peers (multicast blocked), the run's rounds.csv equals the in-process run's.
+// a veth pair (a real UDP network, no shared memory between them). With multicast discovery, with
+// initial peers and with a Fast DDS discovery server (`fastdds discovery` on the world's host; both
+// multicast blocked), the run's rounds.csv equals the in-process run's.
 // Needs root and iproute2 (CI runs as root); skipped otherwise.
 
 #include <sys/wait.h>
@@ -118,6 +119,21 @@ TEST_F(TwoHostsTest, InitialPeersWithoutMulticastEqualsInProcess) {
   const std::string expected = run_inprocess(common());
   ASSERT_GT(std::count(expected.begin(), expected.end(), '\n'), 3);
   EXPECT_EQ(run_two_hosts("peers", common() + peers), expected);
+}
+
+TEST_F(TwoHostsTest, DiscoveryServerWithoutMulticastEqualsInProcess) {
+  if (sh("command -v fastdds >/dev/null 2>&1") != 0) GTEST_SKIP() << "needs fastdds (Debian package fastdds-tools)";
+  // No multicast route: the only way the hosts learn of each other is the server on host a. Its
+  // port is private to the namespace, so tests side by side cannot collide on it.
+  const fs::path log = dir_ / "discovery.log";
+  ASSERT_EQ(sh("ip netns exec " + a_ + " fastdds discovery -i 0 -l " + ip_a_ + " -p 11811 > " + log.string() +
+               " 2>&1 &"),
+            0);
+  const std::string server = " --set bus.discovery=server --set bus.transport=udp --set bus.server=\\\"" + ip_a_ +
+                             ":11811\\\"";
+  const std::string expected = run_inprocess(common());
+  ASSERT_GT(std::count(expected.begin(), expected.end(), '\n'), 3);
+  EXPECT_EQ(run_two_hosts("server", common() + server), expected) << read(log);
 }
 
 }  // namespace

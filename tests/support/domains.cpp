@@ -29,7 +29,7 @@ std::vector<int>& held() {
 
 int lease_domain() {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "pursuit-test-domains";
+  const fs::path dir = fs::temp_directory_path() / "pursuit-domains";
   std::error_code ec;
   fs::create_directories(dir, ec);
   fs::permissions(dir, fs::perms::all | fs::perms::sticky_bit, ec);  // shared by every user's tests

@@ -1,0 +1,163 @@
+// The Slurm backend on a real Slurm: a single-node cluster from Debian's packages (munge,
+// slurmctld, slurmd; tests/support/slurm_cluster.hpp) in a temporary folder. A sweep submitted with
+// --backend slurm and collected by its dependent job gives the local backend's aggregate.csv, and
+// `pursuit slurm-run` (5 tasks, discovery through a Fast DDS server) the in-process rounds.csv.
+// Needs root and the packages (tools/setup installs them); skipped, saying which, otherwise.
+
+#include <unistd.h>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "tests/support/domains.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/shm_files.hpp"
+#include "tests/support/slurm_cluster.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using pursuit::testing::read_file;
+
+int sh(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+}
+
+class SlurmTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string why = pursuit::testing::SlurmCluster::unavailable();
+    if (!why.empty()) GTEST_SKIP() << why;
+    dir_ = fs::temp_directory_path() / ("pursuit-slurm-" + std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    const std::string err = cluster_.start(dir_ / "cluster", 8);
+    ASSERT_EQ(err, "");
+    started_ = true;
+    // pursuit's own sbatch calls, and the jobs' srun, find this cluster through SLURM_CONF.
+    setenv("SLURM_CONF", cluster_.conf().c_str(), 1);
+    ASSERT_TRUE(cluster_.wait_idle(std::chrono::seconds(45))) << cluster_.logs();
+  }
+  void TearDown() override {
+    if (!started_) return;
+    cluster_.stop();
+    unsetenv("SLURM_CONF");
+    // Nothing of the cluster is left running: no job step, no daemon with our config.
+    // (The pattern's bracket keeps pgrep's own shell, whose command line holds it, from matching.)
+    const std::string pattern = "[" + dir_.string().substr(0, 1) + "]" + dir_.string().substr(1);
+    EXPECT_NE(sh("pgrep -f '" + pattern + "' >/dev/null"), 0) << "processes of " << dir_ << " still run";
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::string bin(const std::string& name) const { return std::string(PURSUIT_BIN_DIR) + "/" + name; }
+
+  // The job ids a `pursuit ... --backend slurm` printed ("job 12", "array job 12", "by job 13").
+  static std::vector<std::string> job_ids(const std::string& text) {
+    std::vector<std::string> ids;
+    const std::regex re("job ([0-9]+)");
+    for (std::sregex_iterator it(text.begin(), text.end(), re), end; it != end; ++it) {
+      if (std::find(ids.begin(), ids.end(), (*it)[1].str()) == ids.end()) ids.push_back((*it)[1]);
+    }
+    return ids;
+  }
+
+  pursuit::testing::SlurmCluster cluster_;
+  fs::path dir_;
+  bool started_ = false;
+  int domain_ = pursuit::testing::lease_domain();
+};
+
+TEST_F(SlurmTest, SweepAsArrayJobCollectsTheLocalBackendsAggregate) {
+  const fs::path sweep = dir_ / "small.toml";
+  std::ofstream(sweep) << R"([sweep]
+name = "slurmtest"
+seeds = [1, 2]
+rounds = 50
+eval_rounds = 10
+set = ["run.checkpoints=\"25,50\"", "world.max_cycles=150"]
+[[condition]]
+name = "advanced"
+set = ["chaser.advanced=true"]
+[[condition]]
+name = "simple"
+set = ["chaser.advanced=false"]
+)";
+  const fs::path on_slurm = dir_ / "on-slurm", local = dir_ / "local";
+  int rc = 0;
+  const std::string submitted =
+      cluster_.run(bin("pursuit") + " sweep " + sweep.string() + " --backend slurm --throttle 3 --time 5 --out " +
+                       on_slurm.string(),
+                   &rc);
+  ASSERT_EQ(rc, 0) << submitted;
+  const std::vector<std::string> jobs = job_ids(submitted);
+  ASSERT_EQ(jobs.size(), 2u) << submitted;  // the array and its collector
+  EXPECT_NE(read_file(on_slurm / "slurm" / "sweep.sbatch").find("#SBATCH --array=1-4%3"), std::string::npos);
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.run("squeue") << cluster_.logs();
+
+  ASSERT_EQ(sh(bin("pursuit") + " sweep " + sweep.string() + " --jobs 2 --out " + local.string() +
+               " > /dev/null 2>&1"),
+            0);
+  const std::string expected = read_file(local / "aggregate.csv");
+  ASSERT_GE(std::count(expected.begin(), expected.end(), '\n'), 5) << expected;  // header + 2 x 2 checkpoints
+  // The dependent job wrote it, from the runs the array tasks made.
+  EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), expected) << read_file(on_slurm / "slurm" / ("collect-" + jobs[1] + ".out"));
+  EXPECT_TRUE(fs::exists(on_slurm / "curves.csv"));
+  for (int i = 1; i <= 4; ++i) EXPECT_EQ(read_file(on_slurm / "exit" / std::to_string(i)), "0\n") << i;
+
+  // A run lost (its results removed): --collect names it, --resume resubmits only it.
+  fs::remove(on_slurm / "simple" / "seed-2" / "summary.json");
+  fs::remove(on_slurm / "exit" / "4");
+  EXPECT_EQ(sh(bin("pursuit") + " sweep --collect " + on_slurm.string() + " > " + (dir_ / "collect.txt").string() +
+               " 2>&1"),
+            1);
+  EXPECT_NE(read_file(dir_ / "collect.txt").find("task 4 (simple seed 2) has not finished"), std::string::npos)
+      << read_file(dir_ / "collect.txt");
+  const std::string resubmitted = cluster_.run(bin("pursuit") + " sweep " + sweep.string() +
+                                                   " --backend slurm --resume --out " + on_slurm.string(),
+                                               &rc);
+  ASSERT_EQ(rc, 0) << resubmitted;
+  EXPECT_NE(read_file(on_slurm / "slurm" / "sweep.sbatch").find("#SBATCH --array=4\n"), std::string::npos);
+  ASSERT_TRUE(cluster_.wait_jobs_done(job_ids(resubmitted), std::chrono::seconds(60))) << cluster_.logs();
+  EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), expected);
+}
+
+TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
+  const std::string common = " --rounds 6 --seed 9 --eval-rounds 0 --set world.max_cycles=80 --fresh --no-progress "
+                             "--no-plot";
+  const fs::path inproc = dir_ / "inprocess", job = dir_ / "job";
+  ASSERT_EQ(sh(bin("pursuit") + " run --mode inprocess" + common + " --out " + inproc.string() + " --qtable-dir " +
+               (inproc / "q").string() + " > /dev/null 2>&1"),
+            0);
+  const std::string expected = read_file(inproc / "rounds.csv");
+  ASSERT_GE(std::count(expected.begin(), expected.end(), '\n'), 7);
+
+  int rc = 0;
+  const std::string submitted =
+      cluster_.run(bin("pursuit") + " slurm-run" + common + " --out " + job.string() + " --qtable-dir " +
+                       (job / "q").string() + " --domain " + std::to_string(domain_) + " --time 5",
+                   &rc);
+  ASSERT_EQ(rc, 0) << submitted;
+  const std::vector<std::string> jobs = job_ids(submitted);
+  ASSERT_EQ(jobs.size(), 1u) << submitted;
+  EXPECT_NE(read_file(job / "slurm-run.sbatch").find("#SBATCH --ntasks=5"), std::string::npos);
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.logs();
+  const std::string out = read_file(job / ("slurm-" + jobs[0] + ".out"));
+  EXPECT_EQ(read_file(job / "rounds.csv"), expected)
+      << out << read_file(job / "world.log") << read_file(job / "srun.log") << read_file(job / "discovery.log");
+  // Discovery went through the server: the config the tasks ran says so.
+  EXPECT_NE(read_file(job / "config.toml").find("discovery = \"server\""), std::string::npos);
+  for (const char* log : {"world.log", "escapee.log", "chaser.1.log", "chaser.2.log", "chaser.3.log"}) {
+    EXPECT_TRUE(fs::exists(job / log)) << log;
+  }
+}
+
+}  // namespace

@@ -1,0 +1,115 @@
+// pursuit sweep's backends from the command line, with no Slurm needed: bad backend flags are
+// one-line errors naming the culprit, --dry-run prints the Slurm scripts and writes nothing, and
+// --collect of a local sweep folder gives back the aggregate the sweep wrote. (The Slurm backend on
+// a real Slurm: slurm_test.cpp.)
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "tests/support/files.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using pursuit::testing::read_file;
+
+class SweepBackendTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pursuit-sweep-backend-" + std::to_string(getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    sweep_ = dir_ / "tiny.toml";
+    std::ofstream(sweep_) << "[sweep]\nname = \"tiny\"\nseeds = [1, 2]\nrounds = 12\neval_rounds = 4\n"
+                             "set = [\"run.checkpoints=\\\"6,12\\\"\", \"world.max_cycles=100\"]\n";
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  // Runs `pursuit ARGS` (with `env` before it); returns the exit code, stdout+stderr in *out.
+  int pursuit(const std::string& args, std::string* out, const std::string& env = "") {
+    const fs::path log = dir_ / "out.txt";
+    const int rc = std::system((env + " " + PURSUIT_BIN_DIR + "/pursuit " + args + " > " + log.string() + " 2>&1").c_str());
+    *out = read_file(log);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  }
+  fs::path dir_, sweep_;
+};
+
+TEST_F(SweepBackendTest, BadBackendFlagsNameTheCulprit) {
+  std::string out;
+  EXPECT_NE(pursuit("sweep " + sweep_.string() + " --backend foo", &out), 0);
+  EXPECT_NE(out.find("foo"), std::string::npos) << out;
+  EXPECT_NE(out.find("--backend"), std::string::npos) << out;
+
+  EXPECT_EQ(pursuit("sweep " + sweep_.string() + " --partition short", &out), 2);
+  EXPECT_NE(out.find("--partition: only with --backend slurm"), std::string::npos) << out;
+
+  EXPECT_EQ(pursuit("sweep " + sweep_.string() + " --backend slurm --time 1h --dry-run", &out), 2);
+  EXPECT_NE(out.find("--time 1h"), std::string::npos) << out;
+
+  // No Slurm client on PATH: said so, before anything is written.
+  const fs::path out_dir = dir_ / "never";
+  EXPECT_EQ(pursuit("sweep " + sweep_.string() + " --backend slurm --out " + out_dir.string(), &out, "PATH=/nonexistent"), 2);
+  EXPECT_NE(out.find("sbatch: not found on PATH"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir));
+  EXPECT_NE(pursuit("slurm-run --rounds 5 --out " + out_dir.string(), &out, "env -u SLURM_JOB_ID PATH=/nonexistent"), 0);
+  EXPECT_NE(out.find("sbatch: not found on PATH"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir));
+
+  EXPECT_NE(pursuit("slurm-run --mode inprocess --dry-run", &out), 0);
+  EXPECT_NE(out.find("--mode inprocess: pursuit slurm-run runs the distributed mode"), std::string::npos) << out;
+
+  EXPECT_EQ(pursuit("sweep --collect " + dir_.string(), &out), 2);
+  EXPECT_NE(out.find("plan.tsv: cannot read"), std::string::npos) << out;
+}
+
+TEST_F(SweepBackendTest, DryRunPrintsTheScriptsAndWritesNothing) {
+  std::string out;
+  const fs::path out_dir = dir_ / "sweep";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --backend slurm --dry-run --throttle 1 --partition short --out " +
+                        out_dir.string(),
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("#SBATCH --array=1-2%1\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("#SBATCH --partition=short\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("sweep --collect " + out_dir.string()), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir));
+
+  ASSERT_EQ(pursuit("slurm-run --dry-run --chasers 4 --out " + out_dir.string(), &out, "env -u SLURM_JOB_ID"), 0) << out;
+  EXPECT_NE(out.find("#SBATCH --ntasks=6\n"), std::string::npos) << out;  // world, escapee, 4 chasers
+  EXPECT_NE(out.find("slurm-run --config " + out_dir.string() + "/slurm-run.toml"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+TEST_F(SweepBackendTest, CollectOfALocalSweepGivesItsAggregate) {
+  std::string out;
+  const fs::path out_dir = dir_ / "sweep";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + out_dir.string(), &out), 0) << out;
+  const std::string aggregate = read_file(out_dir / "aggregate.csv");
+  ASSERT_NE(aggregate.find("\ndefault,12,2,"), std::string::npos) << aggregate;
+  EXPECT_EQ(read_file(out_dir / "exit" / "2"), "0\n");
+  fs::remove(out_dir / "aggregate.csv");
+  ASSERT_EQ(pursuit("sweep --collect " + out_dir.string(), &out), 0) << out;
+  EXPECT_EQ(read_file(out_dir / "aggregate.csv"), aggregate);
+  ASSERT_EQ(pursuit("sweep --status " + out_dir.string(), &out), 0) << out;
+  EXPECT_NE(out.find("runs 2/2 done, rounds 24/24"), std::string::npos) << out;
+
+  // A failed run (its exit code says so) is named with its log, and left out of the aggregate.
+  std::ofstream(out_dir / "exit" / "2") << "1\n";
+  EXPECT_EQ(pursuit("sweep --collect " + out_dir.string(), &out), 1);
+  EXPECT_NE(out.find("task 2 (default seed 2) failed (exit 1): see " + (out_dir / "logs" / "default-seed-2.log").string()),
+            std::string::npos)
+      << out;
+  EXPECT_NE(read_file(out_dir / "aggregate.csv").find("\ndefault,12,1,"), std::string::npos);
+}
+
+}  // namespace
