@@ -46,6 +46,19 @@ void stop_on_signals(bus::DdsBus* bus) {
 
 bool stop_signalled() { return g_signals > 0; }
 
+bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished, std::chrono::milliseconds grace) {
+  g_bus.store(nullptr);  // a signal no longer ends spin() at once: the predicate decides
+  std::optional<std::chrono::steady_clock::time_point> signalled_at;
+  bus.spin([&] {
+    if (finished()) return true;
+    if (!stop_signalled()) return false;
+    const auto now = std::chrono::steady_clock::now();
+    if (!signalled_at) signalled_at = now;
+    return now - *signalled_at >= grace;
+  });
+  return finished();
+}
+
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms) {
   std::optional<bus::Experiment> got;
   bus.subscribe(bus::Handler<bus::Experiment>([&](const bus::Experiment& e) {

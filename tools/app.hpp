@@ -4,7 +4,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -21,6 +23,12 @@ void setup_logging(const std::string& name, const std::string& log_file = "");
 void stop_on_signals(bus::DdsBus* bus);
 /// True once SIGINT or SIGTERM arrived.
 bool stop_signalled();
+/// A robot's main loop: spins `bus` until `finished()`. After SIGINT or SIGTERM it goes on for at
+/// most `grace`, so that a world signalled at the same moment (a Slurm job cancelled or out of
+/// time signals every task) can end the experiment and the robot save and say bye as at a normal
+/// end, instead of leaving the world to wait for its bye. Returns finished().
+bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished,
+                std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
 
 /// A joined experiment: its id, its canonical text and the parsed config.
 struct Joined {

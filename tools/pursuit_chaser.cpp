@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
                             agents::QTableStore(dir, fresh || config.launch.fresh));
     node.set_faults(config.faults);
     node.start();
-    dds.spin([&] { return node.finished(); });
+    tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;

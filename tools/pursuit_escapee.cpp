@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
     agents::EscapeeParams params = joined->config.escapee;
     agents::EscapeeNode node(dds, params, joined->id, joined->config.run.seed);
     node.start();
-    dds.spin([&] { return node.finished(); });
+    tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;

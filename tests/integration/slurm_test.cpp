@@ -16,6 +16,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <thread>
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
@@ -54,7 +55,9 @@ class SlurmTest : public ::testing::Test {
     // (The pattern's bracket keeps pgrep's own shell, whose command line holds it, from matching.)
     const std::string pattern = "[" + dir_.string().substr(0, 1) + "]" + dir_.string().substr(1);
     EXPECT_NE(sh("pgrep -f '" + pattern + "' >/dev/null"), 0) << "processes of " << dir_ << " still run";
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    for (int d : {domain_, domain2_}) {
+      for (const std::string& f : pursuit::testing::domain_shm_files(d)) fs::remove("/dev/shm/" + f);
+    }
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
@@ -74,6 +77,7 @@ class SlurmTest : public ::testing::Test {
   fs::path dir_;
   bool started_ = false;
   int domain_ = pursuit::testing::lease_domain();
+  int domain2_ = pursuit::testing::lease_domain();
 };
 
 TEST_F(SlurmTest, SweepAsArrayJobCollectsTheLocalBackendsAggregate) {
@@ -157,6 +161,38 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   EXPECT_NE(read_file(job / "config.toml").find("discovery = \"server\""), std::string::npos);
   for (const char* log : {"world.log", "escapee.log", "chaser.1.log", "chaser.2.log", "chaser.3.log"}) {
     EXPECT_TRUE(fs::exists(job / log)) << log;
+  }
+
+  // Cancelled mid-run (what a time limit does too: SIGTERM to every task, SIGKILL after KillWait,
+  // 30 s here): the world ends the experiment, the robots save and say bye, and the job is over
+  // long before SIGKILL would come.
+  const fs::path cancelled = dir_ / "cancelled";
+  const std::string long_run = cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 "
+                                                "--set world.max_cycles=80 --fresh --no-plot --out " +
+                                                    cancelled.string() + " --qtable-dir " +
+                                                    (cancelled / "q").string() + " --domain " +
+                                                    std::to_string(domain2_),
+                                                &rc);
+  ASSERT_EQ(rc, 0) << long_run;
+  const std::vector<std::string> long_job = job_ids(long_run);
+  ASSERT_EQ(long_job.size(), 1u) << long_run;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto rows = [&] {
+    const std::string csv = read_file(cancelled / "rounds.csv");
+    return std::count(csv.begin(), csv.end(), '\n');
+  };
+  while (rows() < 4 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
+  }
+  ASSERT_GE(rows(), 4) << cluster_.logs();  // header and 3 rounds: the robots are in the experiment
+  cluster_.run("scancel " + long_job[0]);
+  EXPECT_TRUE(cluster_.wait_jobs_done(long_job, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
+  const std::string summary = read_file(cancelled / "summary.json");
+  EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << read_file(cancelled / "world.log");
+  EXPECT_EQ(read_file(cancelled / "world.log").find("not every robot said bye"), std::string::npos)
+      << read_file(cancelled / "world.log");
+  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
+    EXPECT_TRUE(fs::exists(cancelled / "q" / table)) << table;
   }
 }
 

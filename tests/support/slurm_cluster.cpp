@@ -169,6 +169,7 @@ std::string SlurmCluster::start(const fs::path& dir, int cpus) {
       << "MpiDefault=none\nReturnToService=2\nSlurmdParameters=config_overrides\n"
       << "AccountingStorageType=accounting_storage/none\nJobCompType=jobcomp/none\n"
       << "SchedulerParameters=sched_interval=1\n"
+      << "KillWait=30\n"  // SIGTERM, then SIGKILL 30 s later: a job that ends sooner ended by itself
       << "NodeName=" << host << " NodeAddr=127.0.0.1 CPUs=" << cpus << " State=UNKNOWN\n"
       << "PartitionName=test Nodes=" << host << " Default=YES MaxTime=INFINITE State=UP\n";
   }
