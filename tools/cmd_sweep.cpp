@@ -37,7 +37,7 @@ Sweep file (TOML):
   name = "table2"              # names the default output folder runs/sweep-<name>-<time>
   config = "base.toml"         # base experiment file, relative to the sweep file, or profile:NAME
                                # (default: profile:paper, what pursuit run runs)
-  mode = "inprocess"           # or "distributed" (each run on its own random DDS domain)
+  mode = "inprocess"           # or "distributed" (each run on its own leased DDS domain)
   seeds = [1, 2, 3, 4, 5]      # every condition runs once per seed
   set = ["run.eval_rounds=100"]  # KEY=VALUE overrides common to every run, applied first
   rounds = 10000               # optional: pursuit run --rounds

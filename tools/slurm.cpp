@@ -73,7 +73,7 @@ std::string sweep_array_script(const SlurmOptions& o, const std::string& out_dir
                                const std::string& array) {
   std::ostringstream s;
   s << "#!/bin/bash\n"
-    << "# pursuit sweep " << job_name << " on Slurm: one array task per line of commands.txt.\n"
+    << "# Slurm job " << job_name << ": one array task per line of commands.txt (pursuit sweep).\n"
     << "#SBATCH --job-name=" << job_name << "\n"
     << "#SBATCH --array=" << array << "\n"
     << "#SBATCH --ntasks=1\n"
@@ -108,7 +108,7 @@ std::string sweep_collect_script(const SlurmOptions& o, const std::string& out_d
                                  const std::string& pursuit_exe) {
   std::ostringstream s;
   s << "#!/bin/bash\n"
-    << "# pursuit sweep " << job_name << ": runs.csv, aggregate.csv, curves.csv and the plots from the\n"
+    << "# Slurm job " << job_name << "-collect: runs.csv, aggregate.csv, curves.csv and the plots from the\n"
     << "# array's runs that finished (submitted with --dependency=afterany on the array job).\n"
     << "#SBATCH --job-name=" << job_name << "-collect\n"
     << "#SBATCH --ntasks=1\n"

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <string>
 #include <thread>
 
@@ -132,6 +133,40 @@ set = ["chaser.advanced=false"]
   EXPECT_NE(read_file(on_slurm / "slurm" / "sweep.sbatch").find("#SBATCH --array=4\n"), std::string::npos);
   ASSERT_TRUE(cluster_.wait_jobs_done(job_ids(resubmitted), std::chrono::seconds(60))) << cluster_.logs();
   EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), expected);
+}
+
+TEST_F(SlurmTest, DistributedSweepTasksSharingANodeLeaseTheirOwnDomains) {
+  // Two distributed runs at once on the one node: each leases its own DDS domain, so neither
+  // disturbs the other, and their results are the in-process ones.
+  auto write_sweep = [&](const std::string& mode) {
+    const fs::path p = dir_ / (mode + ".toml");
+    std::ofstream(p) << "[sweep]\nname = \"" << mode << "\"\nmode = \"" << mode << "\"\nseeds = [3, 4]\nrounds = 8\n"
+                     << "eval_rounds = 4\nset = [\"run.checkpoints=\\\"4,8\\\"\", \"world.max_cycles=80\"]\n";
+    return p;
+  };
+  const fs::path distributed = write_sweep("distributed"), inprocess = write_sweep("inprocess");
+  const fs::path on_slurm = dir_ / "on-slurm", local = dir_ / "local";
+  int rc = 0;
+  const std::string submitted = cluster_.run(
+      bin("pursuit") + " sweep " + distributed.string() + " --backend slurm --cpus-per-task 4 --out " + on_slurm.string(),
+      &rc);
+  ASSERT_EQ(rc, 0) << submitted;
+  const std::vector<std::string> jobs = job_ids(submitted);
+  ASSERT_EQ(jobs.size(), 2u) << submitted;
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.logs();
+  ASSERT_EQ(sh(bin("pursuit") + " sweep " + inprocess.string() + " --out " + local.string() + " > /dev/null 2>&1"), 0);
+  EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), read_file(local / "aggregate.csv"))
+      << read_file(on_slurm / "logs" / "default-seed-3.log");
+  // Both tasks ran on the node at the same time (8 CPUs, 4 each), each on its own domain.
+  std::set<std::string> domains;
+  const std::regex re("on domain ([0-9]+)");
+  for (const char* seed : {"seed-3", "seed-4"}) {
+    const std::string log = read_file(on_slurm / "default" / seed / "world.log");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(log, m, re)) << log;
+    domains.insert(m[1]);
+  }
+  EXPECT_EQ(domains.size(), 2u);
 }
 
 TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
