@@ -15,12 +15,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -51,6 +53,7 @@ class TwoHostsTest : public ::testing::Test {
         " link set " + va + " up; ip -n " + b_ + " link set " + vb + " up";
     if (sh("bash -c '" + script + "' >/dev/null 2>&1") != 0) GTEST_SKIP() << "cannot create network namespaces here";
     made_ = true;
+    shm_before_ = pursuit::tools::fastdds_shm_files();
     va_ = va;
     vb_ = vb;
     dir_ = fs::temp_directory_path() / ("pursuit-hosts-" + tag_);
@@ -63,6 +66,9 @@ class TwoHostsTest : public ::testing::Test {
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
     // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
     for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    // The discovery server is a participant of domain 0 with files of its own: those that appeared
+    // since SetUp and that no live process holds.
+    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_);
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
@@ -102,6 +108,8 @@ class TwoHostsTest : public ::testing::Test {
   std::string tag_, a_, b_, ip_a_, ip_b_, va_, vb_;
   fs::path dir_;
   bool made_ = false;
+  bool server_started_ = false;
+  std::set<std::string> shm_before_;
   int domain_ = pursuit::testing::lease_domain();
 };
 
@@ -126,6 +134,7 @@ TEST_F(TwoHostsTest, DiscoveryServerWithoutMulticastEqualsInProcess) {
   // No multicast route: the only way the hosts learn of each other is the server on host a. Its
   // port is private to the namespace, so tests side by side cannot collide on it.
   const fs::path log = dir_ / "discovery.log";
+  server_started_ = true;
   ASSERT_EQ(sh("ip netns exec " + a_ + " fastdds discovery -i 0 -l " + ip_a_ + " -p 11811 > " + log.string() +
                " 2>&1 &"),
             0);
