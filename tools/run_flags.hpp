@@ -39,7 +39,6 @@ struct RunFlags {
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
 };
 
-
 /// Registers every `pursuit run` flag on `sub`, into `f` (which must outlive the parse).
 void add_run_flags(CLI::App& sub, RunFlags& f);
 /// The effective config of the flags (file, then flags as overrides, then --set); throws
