@@ -83,6 +83,7 @@ RunOptions run_flags_options(const RunFlags& f, const ExperimentConfig& config) 
   check_out_dir(options.out_dir, config.launch.fresh);
   options.progress = !f.no_progress;
   options.plot = !f.no_plot;
+  options.record = f.record;
   if (f.view && f.view->count() > 0) {
     options.view = true;
     char* end = nullptr;
@@ -144,6 +145,9 @@ void add_run_flags(CLI::App& sub, RunFlags& fr) {
                          &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");
+  sub.add_option("--record", f->record,
+                 "rounds kept cycle by cycle in recording.sqlite for pursuit replay: eval (default: the "
+                 "evaluation rounds), all, none, every:K (training rounds K, 2K, ... and evaluation)");
   f->view = sub.add_option("--view", f->view_port,
                            "[PORT] also serve the web view of this run, in either mode (default port 8080 if free)")
                 ->expected(0, 1);

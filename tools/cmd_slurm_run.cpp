@@ -129,6 +129,7 @@ int submit(const SlurmRunFlags& f) {
   std::vector<std::string> line{executable_dir() + "/pursuit", "slurm-run", "--config", frozen, "--out", out};
   if (f.run.no_plot) line.push_back("--no-plot");
   line.push_back("--no-progress");
+  line.insert(line.end(), {"--record", f.run.record});
   if (f.run.domain >= 0) line.insert(line.end(), {"--domain", std::to_string(f.run.domain)});
   if (!f.server_ip.empty()) line.insert(line.end(), {"--server-ip", f.server_ip});
   if (f.server_port > 0) line.insert(line.end(), {"--server-port", std::to_string(f.server_port)});

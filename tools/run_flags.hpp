@@ -34,6 +34,7 @@ struct RunFlags {
   int64_t domain = -1;
   bool no_progress = false;
   bool no_plot = false;
+  std::string record = "eval";
   CLI::Option* view = nullptr;
   std::string view_port;
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
