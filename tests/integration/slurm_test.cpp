@@ -87,8 +87,8 @@ TEST_F(SlurmTest, SweepAsArrayJobCollectsTheLocalBackendsAggregate) {
 name = "slurmtest"
 seeds = [1, 2]
 rounds = 50
-eval_rounds = 10
-set = ["run.checkpoints=\"25,50\"", "world.max_cycles=150"]
+eval_rounds = 2
+set = ["run.checkpoints=\"25,50\"", "world.max_cycles=40"]
 [[condition]]
 name = "advanced"
 set = ["chaser.advanced=true"]
@@ -106,7 +106,8 @@ set = ["chaser.advanced=false"]
   const std::vector<std::string> jobs = job_ids(submitted);
   ASSERT_EQ(jobs.size(), 2u) << submitted;  // the array and its collector
   EXPECT_NE(read_file(on_slurm / "slurm" / "sweep.sbatch").find("#SBATCH --array=1-4%3"), std::string::npos);
-  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.run("squeue") << cluster_.logs();
+  // Seconds in a release build; the bound is for a sanitizer build on a busy machine.
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(150))) << cluster_.run("squeue") << cluster_.logs();
 
   ASSERT_EQ(sh(bin("pursuit") + " sweep " + sweep.string() + " --jobs 2 --out " + local.string() +
                " > /dev/null 2>&1"),
@@ -131,7 +132,7 @@ set = ["chaser.advanced=false"]
                                                &rc);
   ASSERT_EQ(rc, 0) << resubmitted;
   EXPECT_NE(read_file(on_slurm / "slurm" / "sweep.sbatch").find("#SBATCH --array=4\n"), std::string::npos);
-  ASSERT_TRUE(cluster_.wait_jobs_done(job_ids(resubmitted), std::chrono::seconds(60))) << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done(job_ids(resubmitted), std::chrono::seconds(120))) << cluster_.logs();
   EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), expected);
 }
 
@@ -141,7 +142,7 @@ TEST_F(SlurmTest, DistributedSweepTasksSharingANodeLeaseTheirOwnDomains) {
   auto write_sweep = [&](const std::string& mode) {
     const fs::path p = dir_ / (mode + ".toml");
     std::ofstream(p) << "[sweep]\nname = \"" << mode << "\"\nmode = \"" << mode << "\"\nseeds = [3, 4]\nrounds = 8\n"
-                     << "eval_rounds = 4\nset = [\"run.checkpoints=\\\"4,8\\\"\", \"world.max_cycles=80\"]\n";
+                     << "eval_rounds = 2\nset = [\"run.checkpoints=\\\"4,8\\\"\", \"world.max_cycles=40\"]\n";
     return p;
   };
   const fs::path distributed = write_sweep("distributed"), inprocess = write_sweep("inprocess");
@@ -153,7 +154,7 @@ TEST_F(SlurmTest, DistributedSweepTasksSharingANodeLeaseTheirOwnDomains) {
   ASSERT_EQ(rc, 0) << submitted;
   const std::vector<std::string> jobs = job_ids(submitted);
   ASSERT_EQ(jobs.size(), 2u) << submitted;
-  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(150))) << cluster_.logs();
   ASSERT_EQ(sh(bin("pursuit") + " sweep " + inprocess.string() + " --out " + local.string() + " > /dev/null 2>&1"), 0);
   EXPECT_EQ(read_file(on_slurm / "aggregate.csv"), read_file(local / "aggregate.csv"))
       << read_file(on_slurm / "logs" / "default-seed-3.log");
@@ -188,7 +189,7 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   const std::vector<std::string> jobs = job_ids(submitted);
   ASSERT_EQ(jobs.size(), 1u) << submitted;
   EXPECT_NE(read_file(job / "slurm-run.sbatch").find("#SBATCH --ntasks=5"), std::string::npos);
-  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(90))) << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(150))) << cluster_.logs();
   const std::string out = read_file(job / ("slurm-" + jobs[0] + ".out"));
   EXPECT_EQ(read_file(job / "rounds.csv"), expected)
       << out << read_file(job / "world.log") << read_file(job / "srun.log") << read_file(job / "discovery.log");

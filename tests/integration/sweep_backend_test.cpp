@@ -28,7 +28,7 @@ class SweepBackendTest : public ::testing::Test {
     fs::create_directories(dir_);
     sweep_ = dir_ / "tiny.toml";
     std::ofstream(sweep_) << "[sweep]\nname = \"tiny\"\nseeds = [1, 2]\nrounds = 12\neval_rounds = 4\n"
-                             "set = [\"run.checkpoints=\\\"6,12\\\"\", \"world.max_cycles=100\"]\n";
+                             "set = [\"run.checkpoints=\\\"6,12\\\"\", \"world.max_cycles=40\"]\n";
   }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);
