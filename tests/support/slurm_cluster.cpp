@@ -83,15 +83,31 @@ std::string tail_of(const fs::path& p) {
 
 }  // namespace
 
-std::set<pid_t> slurmstepd_pids() {
+std::set<pid_t> slurmstepd_pids_of(const fs::path& dir) {
   std::set<pid_t> out;
+  const std::string prefix = fs::absolute(dir).string() + "/";
   if (DIR* d = opendir("/proc")) {
     while (dirent* e = readdir(d)) {
       if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
-      std::ifstream comm(std::string("/proc/") + e->d_name + "/comm");
+      const std::string proc = std::string("/proc/") + e->d_name;
+      std::ifstream comm(proc + "/comm");
       std::string name;
       std::getline(comm, name);
-      if (name == "slurmstepd") out.insert(static_cast<pid_t>(std::atoi(e->d_name)));
+      if (name != "slurmstepd") continue;
+      // Ours if it has a file of our folder open (slurmstepd keeps the cluster's slurmd.log open):
+      // other clusters' steps, such as a test beside this one, are left alone.
+      bool ours = false;
+      if (DIR* fds = opendir((proc + "/fd").c_str())) {
+        while (dirent* f = readdir(fds)) {
+          char target[4096];
+          const ssize_t n = readlink((proc + "/fd/" + f->d_name).c_str(), target, sizeof target - 1);
+          if (n <= 0) continue;
+          target[n] = '\0';
+          if (std::string(target).rfind(prefix, 0) == 0) ours = true;
+        }
+        closedir(fds);
+      }
+      if (ours) out.insert(static_cast<pid_t>(std::atoi(e->d_name)));
     }
     closedir(d);
   }
@@ -141,7 +157,6 @@ std::string SlurmCluster::start(const fs::path& dir, int cpus) {
   fs::create_directories(dir_ / "ctld", ec);
   fs::create_directories(dir_ / "d", ec);
   if (ec) return dir_.string() + ": " + ec.message();
-  steps_before_ = slurmstepd_pids();
   // Its own munge key: the machine's /etc/munge is left alone.
   {
     std::random_device rd;
@@ -244,9 +259,7 @@ void SlurmCluster::stop() {
   }
   daemons_.clear();
   // Job steps of this cluster that outlived their slurmd (a test that failed midway).
-  for (pid_t p : slurmstepd_pids()) {
-    if (!steps_before_.count(p)) kill(p, SIGKILL);
-  }
+  for (pid_t p : slurmstepd_pids_of(dir_)) kill(p, SIGKILL);
 }
 
 std::string SlurmCluster::logs() const {

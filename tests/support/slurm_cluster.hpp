@@ -46,10 +46,9 @@ class SlurmCluster {
   std::filesystem::path dir_;
   std::filesystem::path conf_;
   std::vector<pid_t> daemons_;  // munged, slurmctld, slurmd
-  std::set<pid_t> steps_before_;
 };
 
-/// The pids of the slurmstepd processes now running.
-std::set<pid_t> slurmstepd_pids();
+/// The pids of the running slurmstepd processes of the cluster whose folder is `dir`.
+std::set<pid_t> slurmstepd_pids_of(const std::filesystem::path& dir);
 
 }  // namespace pursuit::testing
