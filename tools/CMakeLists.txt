@@ -21,7 +21,7 @@ target_link_libraries(pursuit-escapee PRIVATE pursuit_app CLI11::CLI11)
 pursuit_strict(pursuit-escapee)
 
 file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp ${CMAKE_CURRENT_SOURCE_DIR}/slurm.cpp)
 # Recordings (recording.sqlite): Debian's libsqlite3.
 find_package(SQLite3 REQUIRED)
 add_library(pursuit_recording STATIC recording.cpp)

@@ -6,9 +6,6 @@
 #include <spdlog/spdlog.h>
 
 #include <atomic>
-#include <chrono>
-#include <memory>
-#include <optional>
 #include <csignal>
 #include <ctime>
 #include <cstdlib>
@@ -62,18 +59,17 @@ void stop_on_signals(bus::DdsBus* bus) {
 
 bool stop_signalled() { return g_signals > 0; }
 
-std::function<bool()> done_or_stop_grace(std::function<bool()> done, int grace_ms) {
-  auto since = std::make_shared<std::optional<std::chrono::steady_clock::time_point>>();
-  return [done = std::move(done), since, grace_ms] {
-    if (done()) return true;
+bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished, std::chrono::milliseconds grace) {
+  g_bus.store(nullptr);  // a signal no longer ends spin() at once: the predicate decides
+  std::optional<std::chrono::steady_clock::time_point> signalled_at;
+  bus.spin([&] {
+    if (finished()) return true;
     if (!stop_signalled()) return false;
     const auto now = std::chrono::steady_clock::now();
-    if (!*since) {
-      *since = now;
-      spdlog::info("stop signal: waiting up to {} ms for the world to end the experiment", grace_ms);
-    }
-    return now - **since >= std::chrono::milliseconds(grace_ms);
-  };
+    if (!signalled_at) signalled_at = now;
+    return now - *signalled_at >= grace;
+  });
+  return finished();
 }
 
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms) {

@@ -43,8 +43,7 @@ int main(int argc, char** argv) {
                             agents::QTableStore(dir, fresh || config.launch.fresh));
     node.set_faults(config.faults);
     node.start();
-    tools::stop_on_signals(nullptr);  // from now on a signal starts the grace, it does not end the spin
-    dds.spin(tools::done_or_stop_grace([&] { return node.finished(); }));
+    tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
       return EXIT_FAILURE;
@@ -59,7 +58,7 @@ int main(int argc, char** argv) {
       spdlog::warn("stopped by signal; Q-table saved");
       return 130;
     }
-    return tools::stop_signalled() ? 130 : EXIT_SUCCESS;
+    return EXIT_SUCCESS;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;

@@ -1,6 +1,7 @@
 // Chasers on another machine: the world in one network namespace, the robots in another, joined by
-// a veth pair (a real UDP network, no shared memory between them). With multicast discovery and
-// with initial peers (multicast blocked), the run's rounds.csv equals the in-process run's.
+// a veth pair (a real UDP network, no shared memory between them). With multicast discovery, with
+// initial peers and with a Fast DDS discovery server (`fastdds discovery` on the world's host; both
+// multicast blocked), the run's rounds.csv equals the in-process run's.
 // Needs root and iproute2 (CI runs as root); skipped otherwise.
 
 #include <sys/wait.h>
@@ -14,12 +15,14 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "tests/support/domains.hpp"
 #include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -50,6 +53,7 @@ class TwoHostsTest : public ::testing::Test {
         " link set " + va + " up; ip -n " + b_ + " link set " + vb + " up";
     if (sh("bash -c '" + script + "' >/dev/null 2>&1") != 0) GTEST_SKIP() << "cannot create network namespaces here";
     made_ = true;
+    shm_before_ = pursuit::tools::fastdds_shm_files();
     va_ = va;
     vb_ = vb;
     dir_ = fs::temp_directory_path() / ("pursuit-hosts-" + tag_);
@@ -62,6 +66,9 @@ class TwoHostsTest : public ::testing::Test {
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
     // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
     for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    // The discovery server is a participant of domain 0 with files of its own: those that appeared
+    // since SetUp and that no live process holds.
+    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_);
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
@@ -101,6 +108,8 @@ class TwoHostsTest : public ::testing::Test {
   std::string tag_, a_, b_, ip_a_, ip_b_, va_, vb_;
   fs::path dir_;
   bool made_ = false;
+  bool server_started_ = false;
+  std::set<std::string> shm_before_;
   int domain_ = pursuit::testing::lease_domain();
 };
 
@@ -118,6 +127,22 @@ TEST_F(TwoHostsTest, InitialPeersWithoutMulticastEqualsInProcess) {
   const std::string expected = run_inprocess(common());
   ASSERT_GT(std::count(expected.begin(), expected.end(), '\n'), 3);
   EXPECT_EQ(run_two_hosts("peers", common() + peers), expected);
+}
+
+TEST_F(TwoHostsTest, DiscoveryServerWithoutMulticastEqualsInProcess) {
+  if (sh("command -v fastdds >/dev/null 2>&1") != 0) GTEST_SKIP() << "needs fastdds (Debian package fastdds-tools)";
+  // No multicast route: the only way the hosts learn of each other is the server on host a. Its
+  // port is private to the namespace, so tests side by side cannot collide on it.
+  const fs::path log = dir_ / "discovery.log";
+  server_started_ = true;
+  ASSERT_EQ(sh("ip netns exec " + a_ + " fastdds discovery -i 0 -l " + ip_a_ + " -p 11811 > " + log.string() +
+               " 2>&1 &"),
+            0);
+  const std::string server = " --set bus.discovery=server --set bus.transport=udp --set bus.server=\\\"" + ip_a_ +
+                             ":11811\\\"";
+  const std::string expected = run_inprocess(common());
+  ASSERT_GT(std::count(expected.begin(), expected.end(), '\n'), 3);
+  EXPECT_EQ(run_two_hosts("server", common() + server), expected) << read(log);
 }
 
 }  // namespace
