@@ -252,7 +252,7 @@ int write_results(const std::string& out, const std::vector<PlannedTask>& tasks,
     std::fprintf(stderr, "pursuit sweep: %s\n", e.what());
     return 1;
   }
-  const std::string plot_problem = plot_sweep(out, curves, rows, find_plots_dir(executable_dir()));
+  const std::string plot_problem = plot_sweep(out, curves, rows, find_plots_dir(executable_dir()), outcomes);
   if (!plot_problem.empty()) std::fprintf(stderr, "pursuit sweep: plots: %s\n", plot_problem.c_str());
 
   std::printf("%-40s %10s %5s  %-24s  %-24s\n", "condition", "checkpoint", "seeds", "eval capture rate [95% t]",

@@ -849,7 +849,8 @@ std::string gp_quote(const std::string& s) {
 }  // namespace
 
 std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir) {
+                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
+                       const std::vector<RunOutcome>& runs) {
   if (plots_dir.empty()) return "tools/plots not found (set PURSUIT_PLOTS_DIR)";
   const fs::path pdir = fs::path(out_dir) / "plots";
   std::error_code ec;
@@ -868,6 +869,28 @@ std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>
       }
       dat << p.round << ' ' << format_number(p.rate.mean) << ' ' << band_value(p.rate.lo, p.rate.mean) << ' '
           << band_value(p.rate.hi, p.rate.mean) << ' ' << p.rate.n << '\n';
+    }
+  }
+  // Each seed's curve, at the same rounds as the means: one block per condition (in the order of
+  // `names`), its seeds separated by a blank line so gnuplot draws each as its own line.
+  bool have_seeds = false;
+  if (!runs.empty() && !names.empty()) {
+    uint64_t max_rounds = 0;
+    for (const RunOutcome& r : runs) max_rounds = std::max<uint64_t>(max_rounds, r.train_captured.size());
+    const uint32_t step = default_curve_step(max_rounds);
+    std::ofstream dat = open_out((pdir / "seeds.dat").string());
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      if (c > 0) dat << "\n\n";
+      dat << "# " << names[c] << "\n# round rate (one line per seed)\n";
+      bool any = false;
+      for (const RunOutcome& r : runs) {
+        if (r.condition != names[c] || r.exit_code != 0 || !r.error.empty()) continue;
+        if (any) dat << "\n";
+        for (const CurvePoint& p : capture_curves({r}, 100, step)) dat << p.round << ' ' << format_number(p.rate.mean) << '\n';
+        any = true;
+      }
+      if (!any) dat << "0 NaN\n";  // keeps the block, so the indices stay the conditions'
+      have_seeds = have_seeds || any;
     }
   }
   std::vector<std::string> cp_names;
@@ -895,7 +918,8 @@ std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>
   if (!names.empty()) {
     const std::string vars = "datafile=" + gp_quote((pdir / "curves.dat").string()) +
                              "; outfile=" + gp_quote((fs::path(out_dir) / "capture_rate.png").string()) +
-                             "; names=" + gp_quote(join(names));
+                             "; names=" + gp_quote(join(names)) +
+                             (have_seeds ? "; seedsfile=" + gp_quote((pdir / "seeds.dat").string()) : std::string());
     if (run_gnuplot((fs::path(plots_dir) / "sweep_curves.gp").string(), vars) != 0) {
       problems += "gnuplot failed on sweep_curves.gp; ";
     }

@@ -167,10 +167,12 @@ void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow
 /// curves.csv.
 void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points);
 
-/// Draws OUT/capture_rate.png (curves with bands) and OUT/checkpoints.png (eval rate per checkpoint)
-/// with the gnuplot scripts in `plots_dir`; returns "" or why it could not.
+/// Draws OUT/capture_rate.png (curves with bands, and with `runs` each seed's curve thin beneath
+/// its condition's mean) and OUT/checkpoints.png (eval rate per checkpoint) with the gnuplot
+/// scripts in `plots_dir`; returns "" or why it could not.
 std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir);
+                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
+                       const std::vector<RunOutcome>& runs = {});
 /// Where tools/plots/*.gp are: $PURSUIT_PLOTS_DIR, else the first tools/plots found walking up
 /// from `start` (build folders live inside the source tree); "" if none.
 std::string find_plots_dir(const std::string& start);

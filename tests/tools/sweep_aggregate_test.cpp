@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/support/files.hpp"
 #include "tools/sweep.hpp"
 
 namespace pursuit::tools {
@@ -274,8 +275,14 @@ TEST_F(SweepFolderTest, PlotsAreDrawnWithTheCommittedScripts) {
   runs.push_back(read_run(make_run("a", 1, {{100, 50, 60}}, "0101").string(), "a", 1, 0));
   runs.push_back(read_run(make_run("a", 2, {{100, 70, 80}}, "0111").string(), "a", 2, 0));
   runs.push_back(read_run(make_run("b", 1, {{100, 10, 20}}, "0001").string(), "b", 1, 0));
-  EXPECT_EQ(plot_sweep(root_.string(), capture_curves(runs), aggregate_checkpoints(runs), plots), "");
+  EXPECT_EQ(plot_sweep(root_.string(), capture_curves(runs), aggregate_checkpoints(runs), plots, runs), "");
   EXPECT_GT(fs::file_size(root_ / "capture_rate.png"), 1000u);
+  // Each seed's curve beneath the means: condition a has two seeds (two lines), b one.
+  const std::string seeds = pursuit::testing::read_file(root_ / "plots" / "seeds.dat");
+  EXPECT_NE(seeds.find("# a\n"), std::string::npos) << seeds;
+  EXPECT_NE(seeds.find("\n\n\n# b\n"), std::string::npos) << "blocks per condition: " << seeds;
+  const std::string a = seeds.substr(0, seeds.find("# b"));
+  EXPECT_NE(a.find("\n\n"), std::string::npos) << "two seeds of a, two lines: " << a;
   EXPECT_GT(fs::file_size(root_ / "checkpoints.png"), 1000u);
 }
 

@@ -316,6 +316,38 @@ class WebBrowserTest(unittest.TestCase):
                 self.assertGreaterEqual(hits, 5, "frame %d: robot %d is not where the recording has it" % (k, robot))
 
 
+class ExportTest(unittest.TestCase):
+    """pursuit replay --export round.mp4: Debian's ffmpeg encodes the frames (ffprobe counts them)."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="pursuit-mp4-")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_mp4_export_has_one_frame_per_recorded_cycle(self):
+        if not os.path.exists("/usr/bin/ffprobe"):
+            self.skipTest("no ffmpeg (tools/setup installs it)")
+        out = os.path.join(self.dir, "rec")
+        r = subprocess.run([BIN + "/pursuit", "run", "--mode", "inprocess", "--rounds", "1", "--seed", "5", "--eval-rounds",
+                            "0", "--out", out, "--qtable-dir", out + "-q", "--no-progress", "--no-plot", "--record", "all",
+                            "--set", "world.max_cycles=120"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                           timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cycles = sqlite3.connect(os.path.join(out, "recording.sqlite")).execute("SELECT cycles FROM rounds").fetchone()[0]
+        mp4 = os.path.join(self.dir, "round.mp4")
+        r = subprocess.run([BIN + "/pursuit", "replay", out, "--export", mp4], capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        probe = json.loads(subprocess.run(["/usr/bin/ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                                           "-show_entries", "stream=nb_read_frames,width,height,codec_name", "-of", "json",
+                                           mp4], capture_output=True, text=True, timeout=60).stdout)
+        s = probe["streams"][0]
+        self.assertEqual(s["codec_name"], "h264")
+        self.assertEqual(int(s["nb_read_frames"]), cycles + 1)
+        self.assertEqual(s["width"] % 2, 0)
+        self.assertEqual(s["height"] % 2, 0)
+
+
 def main():
     global BIN
     BIN = sys.argv[1]
@@ -333,8 +365,12 @@ def main():
         print("SKIP: no /usr/bin/chromedriver (tools/setup installs chromium-driver)")
         return 77
     suite = unittest.TestSuite()
-    for n in names or camel:
-        suite.addTest(WebBrowserTest(camel.get(n, n)))
+    if names == ["ExportTest.Mp4ExportHasOneFramePerRecordedCycle"]:
+        suite.addTest(ExportTest("test_mp4_export_has_one_frame_per_recorded_cycle"))
+        names = []
+    else:
+        for n in names or camel:
+            suite.addTest(WebBrowserTest(camel.get(n, n)))
     result = unittest.TextTestRunner(verbosity=2).run(suite)
     return 0 if result.wasSuccessful() else 1
 

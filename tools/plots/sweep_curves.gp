@@ -1,6 +1,7 @@
 # Capture rate against training rounds, one curve per condition with its 95% band across seeds.
 # Called by `pursuit sweep` as: gnuplot -e "datafile='curves.dat'; outfile='x.png'; names='a b'" sweep_curves.gp
-# curves.dat holds one block per condition (in the order of `names`): round mean lo hi seeds.
+# curves.dat holds one block per condition (in the order of `names`): round mean lo hi seeds;
+# seedsfile (optional) each seed's curve, drawn thin beneath the means.
 if (!exists("datafile")) datafile = 'curves.dat'
 if (!exists("outfile")) outfile = 'capture_rate.png'
 if (!exists("names")) names = 'curve'
@@ -20,5 +21,12 @@ set grid
 set key outside below center horizontal
 set datafile missing ''
 n = words(names)
-plot for [i=1:n] datafile index (i-1) using 1:3:4 with filledcurves fs transparent solid 0.18 noborder lc i notitle, \
-     for [i=1:n] datafile index (i-1) using 1:2 with lines lw 2 lc i title word(names, i)
+# With seedsfile (seeds.dat: one block per condition, one line per seed): each seed thin, beneath.
+if (exists("seedsfile")) {
+  plot for [i=1:n] seedsfile index (i-1) using 1:2 with lines lw 0.6 lc i dt 3 notitle, \
+       for [i=1:n] datafile index (i-1) using 1:3:4 with filledcurves fs transparent solid 0.18 noborder lc i notitle, \
+       for [i=1:n] datafile index (i-1) using 1:2 with lines lw 2 lc i title word(names, i)
+} else {
+  plot for [i=1:n] datafile index (i-1) using 1:3:4 with filledcurves fs transparent solid 0.18 noborder lc i notitle, \
+       for [i=1:n] datafile index (i-1) using 1:2 with lines lw 2 lc i title word(names, i)
+}
