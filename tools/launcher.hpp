@@ -38,8 +38,8 @@ class ProcessGroup {
   /// SIGTERM to all running children, SIGKILL to those still running after `grace`.
   void stop_all(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
   /// Removes the Fast DDS files in /dev/shm that appeared since this group was made and that no
-  /// live process holds open (so a concurrent run's files are never touched). Returns the count.
-  int clean_shm();
+  /// live process holds open (remove_unused_shm_files with `domain`). Returns the count.
+  int clean_shm(int domain = -1);
 
   const std::vector<Child>& children() const { return children_; }
   const Child& child(std::size_t i) const { return children_[i]; }
@@ -52,9 +52,14 @@ class ProcessGroup {
 /// The Fast DDS files now in /dev/shm (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
 std::set<std::string> fastdds_shm_files();
 /// Removes the Fast DDS files in /dev/shm that are not in `before` and that no live process holds
-/// open. Returns the count. A process that joined a domain calls it after its participant is gone:
-/// writing to peers' ports re-creates their files after they left.
-int remove_unused_shm_files(const std::set<std::string>& before);
+/// open: the port files of `domain` (its port range; -1: none) at once, any other only once it is
+/// kShmQuietSeconds old. A process of another run that is starting right now creates its files a
+/// moment before it maps them; they are young, and not ours, so they are left alone. Returns the
+/// count. A process that joined a domain calls it after its participant is gone: writing to peers'
+/// ports re-creates their files after they left.
+int remove_unused_shm_files(const std::set<std::string>& before, int domain = -1);
+/// Age under which a file of another domain (or a segment) is never removed.
+constexpr int kShmQuietSeconds = 5;
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
 /// A DDS domain id in [1, 200] that no other process on this machine holds: an exclusive flock on
