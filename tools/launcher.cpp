@@ -6,16 +6,15 @@
 #include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
-#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -199,38 +198,32 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
 
 int ProcessGroup::clean_shm(int domain) { return remove_unused_shm_files(shm_before_, domain); }
 
-namespace {
-
-// The port of a Fast DDS port file (fastrtps_port<P>, sem.fastrtps_port<P>_mutex, ...), or -1.
-long port_of(const std::string& name) {
-  for (const char* prefix : {"fastrtps_port", "sem.fastrtps_port"}) {
-    const std::string p = prefix;
-    if (name.rfind(p, 0) == 0) return std::strtol(name.c_str() + p.size(), nullptr, 10);
+std::set<std::string> unused_shm_files(const std::set<std::string>& before) {
+  std::set<std::string> unused;
+  const std::set<std::string> in_use = shm_files_in_use();
+  for (const std::string& f : fastdds_shm_files()) {
+    if (!before.count(f) && !in_use.count(f)) unused.insert(f);
   }
-  return -1;
+  return unused;
 }
 
-}  // namespace
-
-int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
+int remove_still_unused(const std::set<std::string>& candidates) {
+  if (candidates.empty()) return 0;
   const std::set<std::string> in_use = shm_files_in_use();
-  const long lo = domain >= 0 ? 7400 + 250L * domain : -1;
-  const long hi = domain >= 0 ? lo + 250 : -1;
-  const time_t now = time(nullptr);
   int removed = 0;
-  for (const std::string& f : fastdds_shm_files()) {
-    if (before.count(f) || in_use.count(f)) continue;
-    const std::string path = "/dev/shm/" + f;
-    const long port = port_of(f);
-    const bool ours = port >= lo && port < hi;
-    if (!ours) {
-      struct stat st {};
-      if (stat(path.c_str(), &st) != 0) continue;
-      if (now - st.st_mtime < kShmQuietSeconds) continue;  // maybe a starting process's, not yet mapped
-    }
-    if (unlink(path.c_str()) == 0) removed++;
+  for (const std::string& f : candidates) {
+    if (in_use.count(f)) continue;
+    if (unlink(("/dev/shm/" + f).c_str()) == 0) removed++;
   }
   return removed;
+}
+
+int remove_unused_shm_files(const std::set<std::string>& before, int /*domain*/) {
+  const std::set<std::string> unused = unused_shm_files(before);
+  if (unused.empty()) return 0;
+  // A starting process maps its new files within moments of making them: look again.
+  std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
+  return remove_still_unused(unused);
 }
 
 }  // namespace pursuit::tools

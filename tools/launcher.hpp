@@ -52,14 +52,19 @@ class ProcessGroup {
 /// The Fast DDS files now in /dev/shm (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
 std::set<std::string> fastdds_shm_files();
 /// Removes the Fast DDS files in /dev/shm that are not in `before` and that no live process holds
-/// open: the port files of `domain` (its port range; -1: none) at once, any other only once it is
-/// kShmQuietSeconds old. A process of another run that is starting right now creates its files a
-/// moment before it maps them; they are young, and not ours, so they are left alone. Returns the
-/// count. A process that joined a domain calls it after its participant is gone: writing to peers'
-/// ports re-creates their files after they left.
+/// open, looking twice, kShmSettleMs apart: a process of another run that is starting right now
+/// creates its files a moment before it maps them, and a file unused at the first look but used at
+/// the second is left alone. (Removing such a file cut a starting robot off its shared-memory port,
+/// and it never joined.) `domain` is kept for callers that know theirs. Returns the count. A
+/// process that joined a domain calls it after its participant is gone: writing to peers' ports
+/// re-creates their files after they left.
 int remove_unused_shm_files(const std::set<std::string>& before, int domain = -1);
-/// Age under which a file of another domain (or a segment) is never removed.
-constexpr int kShmQuietSeconds = 5;
+/// Time between the two looks of remove_unused_shm_files.
+constexpr int kShmSettleMs = 250;
+/// Its two looks: the files not in `before` that no live process holds now ...
+std::set<std::string> unused_shm_files(const std::set<std::string>& before);
+/// ... and, later, the removal of those of `candidates` that still nobody holds. Returns the count.
+int remove_still_unused(const std::set<std::string>& candidates);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
 /// A DDS domain id in [1, 200] that no other process on this machine holds: an exclusive flock on
