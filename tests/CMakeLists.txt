@@ -4,7 +4,7 @@ include(GoogleTest)
 file(GLOB PURSUIT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(pursuit_test_support STATIC ${PURSUIT_TEST_SUPPORT})
 target_include_directories(pursuit_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_test_support PUBLIC pursuit_bus GTest::gtest)
+target_link_libraries(pursuit_test_support PUBLIC pursuit_bus pursuit_app GTest::gtest)
 
 # pursuit_add_tests(<name> <libs...>): one GoogleTest binary from the calling folder's *_test.cpp.
 function(pursuit_add_tests name)

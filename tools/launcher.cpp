@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <thread>
@@ -78,17 +79,19 @@ std::set<std::string> shm_files_in_use() {
   return out;
 }
 
-int32_t lease_domain() {
+std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
   namespace fs = std::filesystem;
+  static std::mutex mutex;  // std::random_device and the attempts, for threads of one process
+  std::lock_guard<std::mutex> lock(mutex);
   std::error_code ec;
   const char* env = std::getenv("PURSUIT_DOMAIN_LOCKS");
   const fs::path dir = env && *env ? fs::path(env) : fs::temp_directory_path(ec) / "pursuit-domains";
   fs::create_directories(dir, ec);
   fs::permissions(dir, fs::perms::all | fs::perms::sticky_bit, ec);  // shared by every user's runs
   std::random_device rd;
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  const auto give_up = std::chrono::steady_clock::now() + timeout;
   bool opened_any = false;
-  while (std::chrono::steady_clock::now() < give_up) {
+  do {
     for (int attempt = 0; attempt < 400; ++attempt) {
       const int domain = 1 + static_cast<int>(rd() % 200);
       const std::string path = (dir / (std::to_string(domain) + ".lock")).string();
@@ -96,14 +99,21 @@ int32_t lease_domain() {
       const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
       if (fd < 0) continue;
       opened_any = true;
+      // Per open file description: a second lease of the same domain in this process fails too.
       if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return domain;  // fd never closed: held until exit
       ::close(fd);
     }
-    if (!opened_any) break;
+    if (!opened_any) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));  // every domain held: poll again
-  }
+  } while (std::chrono::steady_clock::now() < give_up);
+  return std::nullopt;
+}
+
+int32_t lease_domain() {
+  if (const std::optional<int32_t> d = try_lease_domain(std::chrono::seconds(10))) return *d;
+  std::random_device rd;
   const int domain = 1 + static_cast<int>(rd() % 200);
-  std::fprintf(stderr, "warning: no DDS domain lease under %s; using random domain %d\n", dir.c_str(), domain);
+  std::fprintf(stderr, "warning: no DDS domain lease (see $PURSUIT_DOMAIN_LOCKS); using random domain %d\n", domain);
   return domain;
 }
 
@@ -196,7 +206,7 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   wait_all(std::chrono::milliseconds(2000));
 }
 
-int ProcessGroup::clean_shm(int domain) { return remove_unused_shm_files(shm_before_, domain); }
+int ProcessGroup::clean_shm() { return remove_unused_shm_files(shm_before_); }
 
 std::set<std::string> unused_shm_files(const std::set<std::string>& before) {
   std::set<std::string> unused;
@@ -218,7 +228,7 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   return removed;
 }
 
-int remove_unused_shm_files(const std::set<std::string>& before, int /*domain*/) {
+int remove_unused_shm_files(const std::set<std::string>& before) {
   const std::set<std::string> unused = unused_shm_files(before);
   if (unused.empty()) return 0;
   // A starting process maps its new files within moments of making them: look again.

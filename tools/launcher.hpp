@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,8 +39,8 @@ class ProcessGroup {
   /// SIGTERM to all running children, SIGKILL to those still running after `grace`.
   void stop_all(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
   /// Removes the Fast DDS files in /dev/shm that appeared since this group was made and that no
-  /// live process holds open (remove_unused_shm_files with `domain`). Returns the count.
-  int clean_shm(int domain = -1);
+  /// live process holds open (remove_unused_shm_files). Returns the count.
+  int clean_shm();
 
   const std::vector<Child>& children() const { return children_; }
   const Child& child(std::size_t i) const { return children_[i]; }
@@ -55,10 +56,10 @@ std::set<std::string> fastdds_shm_files();
 /// open, looking twice, kShmSettleMs apart: a process of another run that is starting right now
 /// creates its files a moment before it maps them, and a file unused at the first look but used at
 /// the second is left alone. (Removing such a file cut a starting robot off its shared-memory port,
-/// and it never joined.) `domain` is kept for callers that know theirs. Returns the count. A
+/// and it never joined.) Returns the count. A
 /// process that joined a domain calls it after its participant is gone: writing to peers' ports
 /// re-creates their files after they left.
-int remove_unused_shm_files(const std::set<std::string>& before, int domain = -1);
+int remove_unused_shm_files(const std::set<std::string>& before);
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
 /// Its two looks: the files not in `before` that no live process holds now ...
@@ -73,6 +74,9 @@ std::set<std::string> shm_files_in_use();
 /// runs (a local sweep's J, Slurm array tasks sharing a node) so never share a domain. Falls back to
 /// a random id, with a warning on stderr, if the folder cannot be used or all are held for 10 s.
 int32_t lease_domain();
+/// The lease alone: a held domain, or std::nullopt if the folder cannot be used or every domain
+/// stayed held for `timeout`. Each call in a process leases another domain. Thread-safe.
+std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout);
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
 
