@@ -474,7 +474,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       spdlog::warn("some robot processes did not exit; stopping them");
       group.stop_all();
     }
-    const int removed = group.clean_shm(config.bus.domain);
+    const int removed = group.clean_shm();
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
     for (const Child& c : group.children()) {
       result.processes.push_back(ProcessStat{c.name, c.max_rss_kb, c.exit_code});

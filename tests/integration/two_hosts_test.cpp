@@ -68,7 +68,7 @@ class TwoHostsTest : public ::testing::Test {
     for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
     // The discovery server is a participant of domain 0 with files of its own: those that appeared
     // since SetUp and that no live process holds.
-    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_, 0);  // the server's domain 0 ports
+    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_);
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
