@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "bus/messages.hpp"
+#include "tools/recorded_round.hpp"
 #include "world/world_node.hpp"
 
 namespace pursuit::tools {
@@ -139,16 +140,6 @@ struct RecordedRound {
   int32_t captor = 0;
   uint32_t cycles = 0;
   std::vector<RecordedCycle> frames;  // cycle 0 .. the final observation
-};
-
-/// A round's outline, for the replay's round list.
-struct RecordedRoundInfo {
-  uint32_t round = 0;
-  uint32_t training_round = 0;
-  bool evaluation = false;
-  bool captured = false;
-  int32_t captor = 0;
-  uint32_t cycles = 0;
 };
 
 /// Reads a recording. Throws std::runtime_error naming the file for a missing, foreign or damaged one.

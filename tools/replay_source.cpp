@@ -110,9 +110,7 @@ ViewSnapshot ReplaySource::snapshot() const {
   v.network.cycles_per_second = playing ? speed_ * kReplayCyclesPerSecond : 0.0;
   ReplayInfo info;
   info.path = path_;
-  for (const RecordedRoundInfo& r : recording_.rounds()) {
-    info.rounds.push_back(ReplayRound{r.round, r.training_round, r.evaluation, r.captured, r.captor, r.cycles});
-  }
+  info.rounds = recording_.rounds();
   info.round = round_.round;
   info.frame = frame;
   info.frames = round_.frames.size();

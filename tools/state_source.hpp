@@ -20,6 +20,7 @@
 #include "bus/bus.hpp"
 #include "bus/messages.hpp"
 #include "bus/params.hpp"
+#include "tools/recorded_round.hpp"
 
 namespace pursuit::tools {
 
@@ -67,20 +68,10 @@ struct NetworkStats {
   double mean_latency_us = 0.0;    // over the cycles counted
 };
 
-/// One round of a recording, for the replay's round list.
-struct ReplayRound {
-  uint32_t round = 0;
-  uint32_t training_round = 0;
-  bool evaluation = false;
-  bool captured = false;
-  int32_t captor = 0;
-  uint32_t cycles = 0;
-};
-
 /// Where a replay stands.
 struct ReplayInfo {
   std::string path;  // the recording
-  std::vector<ReplayRound> rounds;
+  std::vector<RecordedRoundInfo> rounds;
   uint32_t round = 0;      // shown now
   std::size_t frame = 0;   // index of the shown cycle in the round
   std::size_t frames = 0;  // cycles recorded in the round (its final observation included)

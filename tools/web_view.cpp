@@ -150,7 +150,7 @@ std::string state_json(const ViewSnapshot& v) {
   if (v.replay) {
     const ReplayInfo& r = *v.replay;
     json rounds = json::array();
-    for (const ReplayRound& x : r.rounds) {
+    for (const RecordedRoundInfo& x : r.rounds) {
       rounds.push_back({{"round", x.round}, {"training_round", x.training_round}, {"evaluation", x.evaluation},
                         {"captured", x.captured}, {"captor", x.captor}, {"cycles", x.cycles}});
     }
