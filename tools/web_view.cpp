@@ -192,21 +192,36 @@ std::string scene_json(const ViewSnapshot& v) {
   return j.dump() + "\n";
 }
 
+namespace {
+
+// The front of every command body: a JSON object with a string "command". Its word in `*word`
+// and the object in `*j`; false with `*why` (naming `example` and the `kinds` it may be).
+bool read_command(const std::string& body, const char* example, const char* kinds, json* j, std::string* word,
+                  std::string* why) {
+  *j = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (j->is_discarded() || !j->is_object()) {
+    *why = std::string("expected a JSON object such as {\"command\": \"") + example + "\"}";
+    return false;
+  }
+  const auto cmd = j->find("command");
+  if (cmd == j->end() || !cmd->is_string()) {
+    *why = std::string("\"command\": expected one of ") + kinds;
+    return false;
+  }
+  *word = cmd->get<std::string>();
+  return true;
+}
+
+}  // namespace
+
 bool parse_control_request(const std::string& body, bus::Control* out, std::string* why) {
-  const json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) {
-    *why = "expected a JSON object such as {\"command\": \"pause\"}";
-    return false;
-  }
-  const auto cmd = j.find("command");
-  if (cmd == j.end() || !cmd->is_string()) {
-    *why = "\"command\": expected one of run, stop, pause, resume, step, save, strategy, sleep";
-    return false;
-  }
-  const std::string w = cmd->get<std::string>();
+  const char* kinds = "run, stop, pause, resume, step, save, strategy, sleep";
+  json j;
+  std::string w;
+  if (!read_command(body, "pause", kinds, &j, &w, why)) return false;
   bus::Control c;
   if (!bus::parse_command(w, &c.command)) {
-    *why = "\"command\" " + w.substr(0, 40) + ": expected one of run, stop, pause, resume, step, save, strategy, sleep";
+    *why = "\"command\" " + w.substr(0, 40) + ": expected one of " + kinds;
     return false;
   }
   if (c.command == bus::Command::kEscapeeStrategy) {
@@ -251,18 +266,10 @@ bool parse_human_request(const std::string& body, bus::HumanInput* out, std::str
 }
 
 bool parse_replay_request(const std::string& body, ReplayCommand* out, std::string* why) {
-  const json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
   const char* kinds = "play, pause, step, back, seek, round, speed, next_capture";
-  if (j.is_discarded() || !j.is_object()) {
-    *why = "expected a JSON object such as {\"command\": \"play\"}";
-    return false;
-  }
-  const auto cmd = j.find("command");
-  if (cmd == j.end() || !cmd->is_string()) {
-    *why = std::string("\"command\": expected one of ") + kinds;
-    return false;
-  }
-  const std::string w = cmd->get<std::string>();
+  json j;
+  std::string w;
+  if (!read_command(body, "play", kinds, &j, &w, why)) return false;
   ReplayCommand c;
   const auto whole = [&](const char* key, uint32_t* v) {
     const auto it = j.find(key);
