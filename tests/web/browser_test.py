@@ -42,6 +42,16 @@ def wait_for(cond, timeout, what):
         time.sleep(0.05)  # polling interval, not ordering
 
 
+def settled(read, timeout, what):
+    """Waits until two reads 200 ms apart agree (a paused cycle has stopped moving); returns it."""
+    def agree():
+        a = read()
+        time.sleep(0.2)  # the interval between the two reads, polled by wait_for
+        b = read()
+        return b if a == b else None
+    return wait_for(agree, timeout, what)
+
+
 def get_json(port, path):
     with urllib.request.urlopen("http://127.0.0.1:%d%s" % (port, path), timeout=5) as r:
         return json.loads(r.read())
@@ -167,8 +177,10 @@ class WebBrowserTest(unittest.TestCase):
         # Pause from the page: confirmed by the world, and the cycle holds.
         self.click('button[data-command="pause"]')
         wait_for(lambda: self.text("run-state") == "paused", 10, "the badge to say paused")
-        held = wait_for(lambda: (lambda a, b: b if a["cycle"] == b["cycle"] and a["round"] == b["round"] else None)(
-            get_json(port, "/api/state"), (time.sleep(0.2), get_json(port, "/api/state"))[1]), 10, "the cycle to hold")
+        def round_cycle():
+            s = get_json(port, "/api/state")
+            return {"round": s["round"], "cycle": s["cycle"]}
+        held = settled(round_cycle, 10, "the cycle to hold")
         self.expect_drawn_as_state(port)
         self.driver.save_screenshot("browser_inprocess_paused.png")
 
@@ -263,8 +275,10 @@ class WebBrowserTest(unittest.TestCase):
         wait_for(lambda: frame() > 55, 10, "Play to advance")
         self.click("#replay-pause")
         a = frame()
-        b = wait_for(lambda: (lambda x, y: y if x == y else None)(frame(), (time.sleep(0.2), frame())[1]), 5, "Pause to hold")
+        b = settled(frame, 5, "Pause to hold")
         self.assertGreaterEqual(b, a)
+        self.assertFalse(get_json(port, "/api/state")["replay"]["playing"], "Pause stops the playhead")
+        self.assertEqual(frame(), b, "a paused replay holds its frame")
         # The next capture: the final frame of the first captured round from here.
         captured = [r for r in rounds if r[1]]
         if captured:
