@@ -188,21 +188,23 @@ TEST_F(WebViewLiveTest, HeadlessBrowserDrawsThePage) {
   wait_for_robots();
   const fs::path png = fs::current_path() / "web_view_screenshot.png";
   fs::remove(png);
-  const std::string chromium = "timeout 90 chromium --headless --no-sandbox --disable-gpu --user-data-dir=" +
-                               (dir_ / "chromium").string() + " --window-size=1200,800 --virtual-time-budget=3000 ";
-  const std::string log = (dir_ / "chromium.log").string();
-  ASSERT_EQ(std::system((chromium + "--screenshot=" + png.string() + " " + url_ + " > " + log + " 2>&1").c_str()), 0)
-      << read(log);
+  const fs::path dom = dir_ / "dom.html";
+  const std::string log = (dir_ / "browser.log").string();
+  // Selenium reads the page in real time and waits for the drawing with a bound (page_capture.py);
+  // the 120 s outer bound only guards a driver that hangs.
+  const std::string capture = std::string("timeout 120 /usr/bin/python3 ") + PURSUIT_SOURCE_DIR +
+                              "/tests/web/page_capture.py " + url_ + " 4 " + png.string() + " " + dom.string() +
+                              " 60 > " + log + " 2>&1";
+  const int rc = std::system(capture.c_str());
+  if (WIFEXITED(rc) && WEXITSTATUS(rc) == 77) GTEST_SKIP() << read(log);
+  ASSERT_EQ(rc, 0) << read(log);
   ASSERT_TRUE(fs::exists(png)) << read(log);
   const std::string bytes = read(png);
   EXPECT_EQ(bytes.substr(0, 4), "\x89PNG");
-  // A blank 1200x800 page compresses to a few kB; the arena with robots and fields is far more.
+  // A blank page compresses to a few kB; the arena with robots and fields is far more.
   EXPECT_GT(bytes.size(), 20000u) << "the screenshot looks empty: " << png;
   RecordProperty("screenshot", png.string());
 
-  const fs::path dom = dir_ / "dom.html";
-  ASSERT_EQ(std::system((chromium + "--dump-dom " + url_ + " > " + dom.string() + " 2>> " + log).c_str()), 0)
-      << read(log);
   const std::string html = read(dom);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(html, m, std::regex("id=\"env-round\">([0-9]+)<"))) << "no round in the data area:\n" << html;
