@@ -106,6 +106,17 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
 ChaserNode::~ChaserNode() {
   if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
   if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
+  if (!started_) return;
+  // Handlers hold `this`: replace them with no-ops (the Bus has no unsubscribe), so a bus that
+  // outlives the node (a chaser restarted in one process, in tests) never calls a dead one.
+  bus_.subscribe(id_, bus::Handler<bus::Observation>([](const bus::Observation&) {}));
+  for (int i = 0; i < mate_count_; ++i) {
+    bus_.subscribe(mates_[i].id, bus::Handler<bus::TeamReport>([](const bus::TeamReport&) {}));
+  }
+  bus_.subscribe(bus::Handler<bus::RoundResult>([](const bus::RoundResult&) {}));
+  bus_.subscribe(bus::Handler<bus::Control>([](const bus::Control&) {}));
+  bus_.on_lost([](const bus::Lost&) {});
+  bus_.on_liveliness([](const bus::Liveliness&) {});
 }
 
 ChaserNode::Mate* ChaserNode::mate(int32_t id) {
@@ -158,6 +169,8 @@ void ChaserNode::start() {
       [this](const bus::Control& m) { guarded(*log_, "control", [&] { on_control(m); }); }));
   bus_.on_lost(bus::Handler<bus::Lost>(
       [this](const bus::Lost& m) { guarded(*log_, "loss", [&] { on_lost(m); }); }));
+  bus_.on_liveliness(bus::Handler<bus::Liveliness>(
+      [this](const bus::Liveliness& m) { guarded(*log_, "liveliness", [&] { on_liveliness(m); }); }));
   poll_ready();
 }
 
@@ -380,11 +393,32 @@ void ChaserNode::on_lost(const bus::Lost& lost) {
   }
 }
 
+void ChaserNode::on_liveliness(const bus::Liveliness& change) {
+  if (finished_) return;
+  if (change.topic == bus::Topic::kObservation && change.robot_id == id_) {
+    if (change.alive) return;
+    // The world crashed or froze: keep what was learned and end, instead of waiting for ever.
+    world_lost_ = true;
+    const std::string saved = save();
+    error_ = "the world was lost (no liveliness on " + bus::topic_name(bus::Topic::kObservation, id_) +
+             " within bus.liveliness_ms): " + (saved.empty() ? "Q-table saved" : "and the save failed: " + saved);
+    finished_ = true;
+    log_->error("{}", error_);
+    return;
+  }
+  if (change.topic != bus::Topic::kReport) return;
+  Mate* m = mate(change.robot_id);
+  if (m == nullptr || m->gone == !change.alive) return;
+  m->gone = !change.alive;
+  log_->info("teammate {} {}", change.robot_id, m->gone ? "lost: not waited for" : "is back");
+  if (m->gone) try_pass_barrier(false);
+}
+
 void ChaserNode::try_pass_barrier(bool force) {
   if (!waiting_) return;
   if (!force) {
     for (int i = 0; i < mate_count_; ++i) {
-      if (!mates_[i].current.present && !mates_[i].lost) return;
+      if (!mates_[i].current.present && !mates_[i].lost && !mates_[i].gone) return;
     }
   }
   waiting_ = false;

@@ -58,6 +58,9 @@ class ChaserNode {
   bool finished() const { return finished_; }
   /// "" while healthy; else why the node stopped (or, for a failed save, why it failed).
   const std::string& error() const { return error_; }
+  /// True if the node finished because the world was lost (its observation writer's liveliness
+  /// ran out); the table was saved first. error() says so in one line.
+  bool world_lost() const { return world_lost_; }
   /// True once kReady was published.
   bool ready() const { return ready_; }
 
@@ -95,6 +98,7 @@ class ChaserNode {
     Held current;       // report of the cycle being decided
     Held ahead;         // a report of a later cycle that came before our own observation
     bool lost = false;  // the current cycle's report was dropped or delayed by fault injection
+    bool gone = false;  // its report writer lost liveliness (crashed or frozen): not waited for
     uint32_t lost_ahead_round = 0;  // a later cycle's loss notice (round 0 = none)
     uint32_t lost_ahead_cycle = 0;
   };
@@ -103,6 +107,7 @@ class ChaserNode {
   void on_observation(const bus::Observation& obs);
   void on_report(int32_t topic_id, const bus::TeamReport& report);
   void on_lost(const bus::Lost& lost);
+  void on_liveliness(const bus::Liveliness& change);
   void on_round(const bus::RoundResult& result);
   void on_control(const bus::Control& control);
   bool accept(const bus::Observation& obs);
@@ -139,6 +144,7 @@ class ChaserNode {
   bool started_ = false;
   bool ready_ = false;
   bool finished_ = false;
+  bool world_lost_ = false;
   bus::TimerId poll_timer_ = 0;
   bus::TimerId deadline_timer_ = 0;
 

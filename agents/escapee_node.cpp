@@ -69,6 +69,13 @@ EscapeeNode::EscapeeNode(bus::Bus& bus, const EscapeeParams& params, uint64_t ex
 
 EscapeeNode::~EscapeeNode() {
   if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+  if (!started_) return;
+  // Handlers hold `this`: replace them with no-ops (the Bus has no unsubscribe).
+  bus_.subscribe(bus::kEscapeeId, bus::Handler<bus::Observation>([](const bus::Observation&) {}));
+  bus_.subscribe(bus::Handler<bus::RoundResult>([](const bus::RoundResult&) {}));
+  bus_.subscribe(bus::Handler<bus::Control>([](const bus::Control&) {}));
+  bus_.subscribe(bus::Handler<bus::HumanInput>([](const bus::HumanInput&) {}));
+  bus_.on_liveliness([](const bus::Liveliness&) {});
 }
 
 void EscapeeNode::start() {
@@ -104,6 +111,14 @@ void EscapeeNode::start() {
     } catch (const std::exception& e) {
       log_->error("human input handler: {}", e.what());
     }
+  }));
+  bus_.on_liveliness(bus::Handler<bus::Liveliness>([this](const bus::Liveliness& m) {
+    // The world crashed or froze: end with a clear line instead of waiting for ever.
+    if (finished_ || m.alive || m.topic != bus::Topic::kObservation || m.robot_id != bus::kEscapeeId) return;
+    error_ = "the world was lost (no liveliness on " + bus::topic_name(bus::Topic::kObservation, bus::kEscapeeId) +
+             " within bus.liveliness_ms)";
+    finished_ = true;
+    log_->error("{}", error_);
   }));
   poll_ready();
 }

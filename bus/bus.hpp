@@ -37,6 +37,16 @@ struct Lost {
   LossKind kind = LossKind::kDropped;
 };
 
+/// Told to a reader when the writers of a per-robot topic it reads (obs, report, action) lose or
+/// regain their liveliness: over DDS, the liveliness QoS of bus.liveliness_ms, so a crashed or
+/// frozen process is noticed within that lease; LocalBus robots live as long as the process, so
+/// only tests raise it there (LocalNetwork::set_writer_alive).
+struct Liveliness {
+  Topic topic = Topic::kAction;
+  int32_t robot_id = 0;  // the per-robot topic's id (kWorldId never: obs/<id> is the robot's own)
+  bool alive = false;    // true: a writer of the topic is alive (again); false: none is
+};
+
 /// One participant's view of the message bus.
 class Bus {
  public:
@@ -68,6 +78,8 @@ class Bus {
   virtual void subscribe(Handler<HumanInput> handler) = 0;
   /// Called when fault injection drops or delays a sample on a topic this participant reads.
   virtual void on_lost(Handler<Lost> handler) = 0;
+  /// Called when the writers of a per-robot topic this participant reads lose or regain liveliness.
+  virtual void on_liveliness(Handler<Liveliness> handler) = 0;
 
   /// Remote readers matched to this participant's writer on `topic` (per-robot topics: for
   /// `robot_id`). The start-up hand-shake waits on this so that no first sample is lost.

@@ -125,6 +125,19 @@ int LocalNetwork::subscribers(Topic topic, int32_t key, const LocalBus* except) 
   return n;
 }
 
+void LocalNetwork::set_writer_alive(Topic topic, int32_t robot_id, bool alive) {
+  const int slot = robot_slot(robot_id);
+  if (slot < 0) return;
+  for (const auto& e : endpoints_) {
+    const bool reads = (topic == Topic::kObservation && e->observation_[slot]) ||
+                       (topic == Topic::kReport && e->report_[slot]) ||
+                       (topic == Topic::kAction && e->action_[slot]);
+    if (!reads || !e->liveliness_) continue;
+    const Handler<Liveliness> handler = e->liveliness_;  // a copy: the handler may replace itself
+    handler(Liveliness{topic, robot_id, alive});
+  }
+}
+
 #define PURSUIT_RING(Type, member) \
   template <>                      \
   Ring<Type>& ring<Type>(LocalNetwork::Queues & q) { return q.member; }

@@ -39,6 +39,10 @@ class LocalNetwork {
   /// When true, a timer waits for the real time it is due (so a person can watch); default false.
   void set_real_time(bool on) { real_time_ = on; }
 
+  /// Tells every endpoint reading the per-robot `topic` of `robot_id` that its writer lost (or
+  /// regained) liveliness, as DdsBus does when a process dies or freezes. For tests: in one process
+  /// nothing dies on its own.
+  void set_writer_alive(Topic topic, int32_t robot_id, bool alive);
   /// Samples delivered so far (all endpoints), for benchmarks and tests.
   uint64_t delivered() const { return delivered_; }
 
@@ -99,6 +103,7 @@ class LocalBus final : public Bus, private FaultSink {
   void subscribe(Handler<Control> handler) override;
   void subscribe(Handler<HumanInput> handler) override;
   void on_lost(Handler<Lost> handler) override { lost_ = std::move(handler); }
+  void on_liveliness(Handler<Liveliness> handler) override { liveliness_ = std::move(handler); }
 
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;
@@ -128,6 +133,7 @@ class LocalBus final : public Bus, private FaultSink {
   Counters counters_;
   ReceiveFaults faults_;
   Handler<Lost> lost_;
+  Handler<Liveliness> liveliness_;
 
   Handler<Experiment> experiment_;
   Handler<RobotStatus> status_;

@@ -77,15 +77,24 @@ class RoundsTail {
         header_ = false;
         continue;
       }
-      // round,phase,captured,cycles,...
-      const auto c1 = line.find(',');
-      const auto c2 = line.find(',', c1 + 1);
-      const auto c3 = line.find(',', c2 + 1);
-      if (c1 == std::string::npos || c2 == std::string::npos || c3 == std::string::npos) continue;
-      cycles_ += std::strtoull(line.c_str() + c3 + 1, nullptr, 10);
-      if (line.compare(c1 + 1, c2 - c1 - 1, "train") != 0) continue;
+      // round,phase,captured,cycles,captor,training_round,eval_index,stopped,degraded,...
+      std::size_t at[9];
+      std::size_t from = 0;
+      bool short_line = false;
+      for (std::size_t& c : at) {
+        c = line.find(',', from);
+        if (c == std::string::npos) {
+          short_line = true;
+          break;
+        }
+        from = c + 1;
+      }
+      if (short_line) continue;
+      cycles_ += std::strtoull(line.c_str() + at[2] + 1, nullptr, 10);
+      if (line.compare(at[0] + 1, at[1] - at[0] - 1, "train") != 0) continue;
+      if (line[at[7] + 1] == '1') continue;  // degraded: played again, not a training round done
       train_++;
-      captures_ += line[c2 + 1] == '1' ? 1 : 0;
+      captures_ += line[at[1] + 1] == '1' ? 1 : 0;
     }
   }
   uint64_t train() const { return train_; }

@@ -72,7 +72,7 @@ std::string rounds_csv_header(int chasers) {
   // Only what is the same in every mode: samples the world rejects (injected duplicates, stale
   // delayed samples) arrive at times that depend on the transport, so their count per round is in
   // summary.json, not here.
-  std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,actions_missing,"
+  std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,degraded,actions_missing,"
                   "state_hash";
   auto robot = [&](int id) {
     const std::string s = std::to_string(id);
@@ -85,9 +85,9 @@ std::string rounds_csv_header(int chasers) {
 
 std::string rounds_csv_row(const world::RoundRecord& r) {
   char head[256];
-  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%u,%016llx", r.round,
+  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%d,%u,%016llx", r.round,
                 r.evaluation ? "eval" : "train", r.captured ? 1 : 0, r.cycles, r.captor, r.training_round,
-                r.eval_index, r.stopped ? 1 : 0, r.actions_missing,
+                r.eval_index, r.stopped ? 1 : 0, r.degraded ? 1 : 0, r.actions_missing,
                 static_cast<unsigned long long>(r.state_hash));
   std::string row = head;
   for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
@@ -206,10 +206,17 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
                    {"world_deadline_expiries", s.deadline_expiries},
                    {"deadline_expiries", expiries},
                    {"controls_ignored", s.controls_ignored},
+                   {"degraded_rounds", s.degraded_rounds},
                    {"rejected_by_world", rejects},
                    {"faults", {{"dropped", dropped}, {"delayed", delayed}, {"duplicated", duplicated}}},
                    {"links", links}};
   j["robots"] = robots;
+  nlohmann::json losses = nlohmann::json::array();
+  for (const world::RobotLoss& l : s.losses) {
+    losses.push_back({{"id", l.id}, {"round", l.round}, {"cycle", l.cycle}, {"lost_at_s", l.lost_at_s},
+                      {"back_at_s", l.back_at_s >= 0 ? nlohmann::json(l.back_at_s) : nlohmann::json(nullptr)}});
+  }
+  j["robots_lost"] = losses;
   j["cycles"] = s.cycles;
   j["wall_seconds"] = wall_seconds;
   j["cycles_per_second"] = wall_seconds > 0 ? static_cast<double>(s.cycles) / wall_seconds : 0.0;
@@ -218,6 +225,9 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   const uint64_t expired = j["counters"]["deadline_expiries"].get<uint64_t>();
   if (config.escapee.strategy == "human") {
     j["reproducible"] = "no: a human steered the escapee (the rounds follow the keys and their timing)";
+  } else if (!s.losses.empty()) {
+    j["reproducible"] = "no: " + std::to_string(s.losses.size()) +
+                        " robot(s) lost during the run (see robots_lost); degraded rounds were played again";
   } else if (!s.deterministic) {
     j["reproducible"] = "no: " + std::to_string(expired) +
                         " action deadline(s) expired (a slow, stopped or lost process), so the rounds depended on timing";

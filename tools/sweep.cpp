@@ -601,10 +601,11 @@ std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std
   std::string line;
   if (!std::getline(in, line)) throw SweepError(origin + ": empty (no header)");
   const std::vector<std::string> header = split_csv_line(line);
-  int phase = -1, captured = -1;
+  int phase = -1, captured = -1, degraded = -1;
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "phase") phase = static_cast<int>(i);
     if (header[i] == "captured") captured = static_cast<int>(i);
+    if (header[i] == "degraded") degraded = static_cast<int>(i);  // absent before the column existed
   }
   if (phase < 0 || captured < 0) throw SweepError(origin + ": header lacks the phase or captured column");
   std::vector<uint8_t> out;
@@ -619,6 +620,7 @@ std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std
       throw SweepError(origin + ":" + std::to_string(line_no) + ": too few columns");
     }
     if (f[phase] != "train") continue;
+    if (degraded >= 0 && static_cast<int>(f.size()) > degraded && f[degraded] == "1") continue;  // played again
     if (f[captured] != "0" && f[captured] != "1") {
       throw SweepError(origin + ":" + std::to_string(line_no) + ": captured must be 0 or 1, not \"" +
                        f[captured] + "\"");
@@ -961,11 +963,15 @@ uint64_t RoundsCounter::update() {
       header_seen_ = true;
       for (std::size_t i = 0; i < f.size(); ++i) {
         if (f[i] == "phase") phase_column_ = static_cast<int>(i);
+        if (f[i] == "degraded") degraded_column_ = static_cast<int>(i);
       }
       continue;
     }
     if (line.empty()) continue;
-    if (phase_column_ < 0 || (static_cast<int>(f.size()) > phase_column_ && f[phase_column_] == "train")) {
+    const bool degraded = degraded_column_ >= 0 && static_cast<int>(f.size()) > degraded_column_ &&
+                          f[degraded_column_] == "1";  // played again: not a training round done
+    if (!degraded &&
+        (phase_column_ < 0 || (static_cast<int>(f.size()) > phase_column_ && f[phase_column_] == "train"))) {
       ++train_rows_;
     }
   }

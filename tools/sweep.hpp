@@ -190,6 +190,7 @@ class RoundsCounter {
   uint64_t offset_ = 0;
   std::string partial_;
   int phase_column_ = -1;
+  int degraded_column_ = -1;
   bool header_seen_ = false;
   uint64_t train_rows_ = 0;
 };

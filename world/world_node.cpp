@@ -47,6 +47,9 @@ std::string WorldRunParams::check() const {
   if (!parse_escapee_strategy(escapee_strategy, &s)) {
     return "run.escapee_strategy = \"" + escapee_strategy + "\": expected back, random or human";
   }
+  if (on_robot_lost != "degrade" && on_robot_lost != "stop" && on_robot_lost != "ignore") {
+    return "run.on_robot_lost = \"" + on_robot_lost + "\": expected degrade, stop or ignore";
+  }
   if (ready_timeout_ms == 0) return "run.ready_timeout_ms must be > 0";
   if (action_deadline_ms == 0) return "run.action_deadline_ms must be > 0";
   // Checkpoints: positive integers, strictly increasing, separated by commas (spaces allowed).
@@ -136,6 +139,8 @@ WorldNode::~WorldNode() {
   if (timeout_timer_ != 0) bus_.cancel_timer(timeout_timer_);
   if (deadline_timer_ != 0) bus_.cancel_timer(deadline_timer_);
   if (sleep_timer_ != 0) bus_.cancel_timer(sleep_timer_);
+  if (rejoin_poll_timer_ != 0) bus_.cancel_timer(rejoin_poll_timer_);
+  if (rejoin_timer_ != 0) bus_.cancel_timer(rejoin_timer_);
   // Handlers hold `this` too: replace them with no-ops (the Bus has no unsubscribe).
   if (!subscribed_) return;
   bus_.subscribe(bus::Handler<bus::RobotStatus>([](const bus::RobotStatus&) {}));
@@ -144,6 +149,7 @@ WorldNode::~WorldNode() {
     bus_.subscribe(id_of(slot), bus::Handler<bus::Action>([](const bus::Action&) {}));
   }
   bus_.on_lost([](const bus::Lost&) {});
+  bus_.on_liveliness([](const bus::Liveliness&) {});
 }
 
 void WorldNode::start() {
@@ -177,7 +183,9 @@ void WorldNode::start() {
     bus_.subscribe(id, bus::Handler<bus::Action>([this, id](const bus::Action& a) { on_action(id, a); }));
   }
   bus_.on_lost([this](const bus::Lost& lost) { on_lost(lost); });
+  bus_.on_liveliness([this](const bus::Liveliness& change) { on_liveliness(change); });
   subscribed_ = true;
+  started_at_ = bus_.now();
 
   bus_.publish(bus::Experiment{experiment_id_, config_text_});
   phase_ = Phase::kHandshake;
@@ -307,6 +315,7 @@ void WorldNode::publish_observations() {
         faults_any_ ? bus::decide_fault(run_.faults, bus::Topic::kObservation, bus::kWorldId,
                                         obs_.robot_id, round_, state_.cycle)
                     : bus::FaultDecision{};
+    if (dead_ & (1u << slot)) continue;  // lost: nobody is there to answer
     if (d.drop || d.delay_cycles > 0) {
       summary_.observations_lost++;
     } else {
@@ -364,12 +373,13 @@ void WorldNode::advance() {
   summary_.actions_missing += static_cast<uint64_t>(popcount(stopped));
   step(params_, state_, moves_);
   summary_.cycles++;
-  if (!state_.round_over && stop_requested_) {
-    // A stop ends the round here: the robots get a final observation and a last result.
+  if (!state_.round_over && (stop_requested_ || record_.degraded)) {
+    // A stop, or a lost robot, ends the round here: the robots get a final observation and a last
+    // result.
     state_.round_over = true;
     state_.captured = false;
     state_.captor = 0;
-    record_.stopped = true;
+    record_.stopped = stop_requested_;
   }
   publish_state();
   if (state_.round_over) {
@@ -410,11 +420,37 @@ void WorldNode::go_on() {
     }
     return;
   }
+  if (!between_rounds_ && record_.degraded) {
+    cut_round_degraded();
+    return;
+  }
+  if (between_rounds_ && dead_ != 0) {
+    // Hold until every lost robot is back (bounded): a round without one is not the experiment.
+    if (rejoin_timer_ == 0) {
+      log_->warn("waiting up to {} ms for {} lost robot(s) to come back", run_.rejoin_timeout_ms,
+                 popcount(dead_));
+      rejoin_timer_ = bus_.set_timer(static_cast<bus::Nanos>(run_.rejoin_timeout_ms) * bus::kMillis,
+                                     [this] {
+                                       rejoin_timer_ = 0;
+                                       rejoin_timeout();
+                                     });
+    }
+    if (rejoin_poll_timer_ == 0) poll_rejoin();
+    return;
+  }
   if (between_rounds_) {
     begin_round();
   } else {
     publish_observations();
   }
+}
+
+void WorldNode::cut_round_degraded() {
+  state_.round_over = true;
+  state_.captured = false;
+  state_.captor = 0;
+  publish_state();
+  publish_observations();
 }
 
 void WorldNode::end_round() {
@@ -426,7 +462,12 @@ void WorldNode::end_round() {
       static_cast<uint32_t>(bus_.counters().rejected_total() - rejects_at_round_start_);
 
   bool checkpoint_done = false;
-  if (!evaluation_) {
+  if (record_.degraded) {
+    // Played again: the same training round (or evaluation index) comes next, and this one counts
+    // in no statistic.
+    summary_.degraded_rounds++;
+    evaluation_next_ = evaluation_ && !stop_requested_;
+  } else if (!evaluation_) {
     training_done_++;
     train_stats_.record(record_.captured, record_.cycles);
     recent_[recent_count_ % kTrainWindow] = record_.captured;
@@ -491,6 +532,7 @@ void WorldNode::end_round() {
     goodbye();
     return;
   }
+  if (record_.degraded) log_->warn("round {} degraded: a robot was lost; it is played again", round_);
   between_rounds_ = true;
   wait_or_go();
 }
@@ -529,7 +571,7 @@ void WorldNode::publish_last_marker() {
 
 void WorldNode::goodbye() {
   phase_ = Phase::kGoodbye;
-  if (bye_ == all_robots_mask()) {
+  if ((bye_ | dead_) == all_robots_mask()) {
     finish();
     return;
   }
@@ -575,7 +617,8 @@ void WorldNode::fail(const std::string& message) {
 
 void WorldNode::finish() {
   if (phase_ == Phase::kFinished) return;
-  for (bus::TimerId* t : {&poll_timer_, &timeout_timer_, &deadline_timer_, &sleep_timer_}) {
+  for (bus::TimerId* t : {&poll_timer_, &timeout_timer_, &deadline_timer_, &sleep_timer_, &rejoin_poll_timer_,
+                          &rejoin_timer_}) {
     if (*t != 0) bus_.cancel_timer(*t);
     *t = 0;
   }
@@ -587,7 +630,7 @@ void WorldNode::finish() {
     summary_.rejects[r] = counters.rejected(static_cast<bus::Reject>(r));
   }
   summary_.links = counters.links();
-  bool deterministic = summary_.deadline_expiries == 0;
+  bool deterministic = summary_.deadline_expiries == 0 && summary_.losses.empty();
   for (const RobotReport& r : summary_.robots) deterministic = deterministic && r.deadline_expiries == 0;
   summary_.deterministic = deterministic;
   log_->info("run over: {} training rounds, capture rate {:.3f}{}", summary_.training_rounds,
@@ -631,6 +674,10 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
     case bus::StatusKind::kReady:
       ready_ |= bit;
       report.ready = true;
+      if (dead_ & bit) {
+        revived_ |= bit;  // a restarted process; back once its observation reader matched
+        if (phase_ == Phase::kHandshake) dead_ &= ~bit;
+      }
       if (phase_ == Phase::kHandshake && handshake_complete()) end_handshake();
       break;
     case bus::StatusKind::kBye:
@@ -643,7 +690,7 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
       report.bye = status;
       report.deadline_expiries = status.deadline_expiries;
       report.links.assign(status.links.begin(), status.links.begin() + status.link_count);
-      if (phase_ == Phase::kGoodbye && bye_ == all_robots_mask()) finish();
+      if (phase_ == Phase::kGoodbye && (bye_ | dead_) == all_robots_mask()) finish();
       break;
     case bus::StatusKind::kSaving:
     case bus::StatusKind::kSaved:
@@ -708,6 +755,118 @@ void WorldNode::on_lost(const bus::Lost& lost) {
   if (slot < 0) return;
   lost_ |= 1u << slot;
   maybe_advance();
+}
+
+void WorldNode::on_liveliness(const bus::Liveliness& change) {
+  if (change.topic != bus::Topic::kAction) return;
+  const int slot = slot_of(change.robot_id, params_.chasers);
+  if (slot < 0 || phase_ == Phase::kIdle || phase_ == Phase::kFinished) return;
+  const uint32_t bit = 1u << slot;
+  if (change.alive) {
+    if (!(dead_ & bit) || (revived_ & bit)) return;
+    revived_ |= bit;
+    log_->info("{}: its action writer is alive again", robot_name(change.robot_id));
+    return;
+  }
+  if (phase_ == Phase::kGoodbye) {
+    // Gone after the last round (a bye lost with it, or none): no bye will come.
+    dead_ |= bit;
+    if ((bye_ | dead_) == all_robots_mask()) finish();
+    return;
+  }
+  robot_lost(slot);
+}
+
+void WorldNode::robot_lost(int slot) {
+  const uint32_t bit = 1u << slot;
+  if (dead_ & bit) return;
+  const int32_t id = id_of(slot);
+  RobotLoss loss;
+  loss.id = id;
+  loss.round = round_;
+  loss.cycle = state_.cycle;
+  loss.lost_at_s = static_cast<double>(bus_.now() - started_at_) / 1e9;
+  summary_.losses.push_back(loss);
+  if (run_.on_robot_lost == "ignore") {
+    log_->warn("{} lost at round {} cycle {} (run.on_robot_lost = ignore: waiting out deadlines)",
+               robot_name(id), round_, state_.cycle);
+    return;
+  }
+  log_->warn("{} lost at round {} cycle {}: no liveliness within the lease", robot_name(id), round_,
+             state_.cycle);
+  dead_ |= bit;
+  revived_ &= ~bit;
+  ready_ &= ~bit;
+  if (run_.on_robot_lost == "stop" && !stop_requested_) {
+    stop_requested_ = true;
+    if (summary_.error.empty()) {
+      summary_.error = robot_name(id) + " lost at round " + std::to_string(round_) +
+                       " (run.on_robot_lost = stop)";
+    }
+  }
+  switch (phase_) {
+    case Phase::kCycle:
+      record_.degraded = true;
+      lost_ |= bit;
+      maybe_advance();
+      break;
+    case Phase::kFinalAnswers:
+      lost_ |= bit;  // the round is decided; only its answer is missing
+      maybe_advance();
+      break;
+    case Phase::kBetween:
+      if (!between_rounds_) record_.degraded = true;  // go_on() cuts the round
+      if (stop_requested_ && !paused_ && sleep_timer_ == 0) go_on();
+      break;
+    default:
+      break;  // hand-shake: it is simply not ready
+  }
+}
+
+void WorldNode::poll_rejoin() {
+  rejoin_poll_timer_ = 0;
+  if (phase_ != Phase::kBetween || !between_rounds_) return;
+  for (int slot = 0; slot < params_.robot_count(); ++slot) {
+    const uint32_t bit = 1u << slot;
+    if (!(dead_ & bit) || !(revived_ & bit)) continue;
+    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1) continue;
+    dead_ &= ~bit;
+    revived_ &= ~bit;
+    ready_ |= bit;
+    for (auto it = summary_.losses.rbegin(); it != summary_.losses.rend(); ++it) {
+      if (it->id == id_of(slot) && it->back_at_s < 0) {
+        it->back_at_s = static_cast<double>(bus_.now() - started_at_) / 1e9;
+        log_->info("{} is back after {:.1f} s", robot_name(it->id), it->back_at_s - it->lost_at_s);
+        break;
+      }
+    }
+  }
+  if (dead_ == 0) {
+    if (rejoin_timer_ != 0) bus_.cancel_timer(rejoin_timer_);
+    rejoin_timer_ = 0;
+    go_on();
+    return;
+  }
+  rejoin_poll_timer_ = bus_.set_timer(kReadyPoll, [this] { poll_rejoin(); });
+}
+
+void WorldNode::rejoin_timeout() {
+  if (phase_ != Phase::kBetween || dead_ == 0) return;
+  std::string who;
+  for (int slot = 0; slot < params_.robot_count(); ++slot) {
+    if (!(dead_ & (1u << slot))) continue;
+    if (!who.empty()) who += ", ";
+    who += robot_name(id_of(slot));
+  }
+  const std::string message = who + " lost and not back within " + std::to_string(run_.rejoin_timeout_ms) +
+                              " ms (run.rejoin_timeout_ms): stopped, results kept";
+  log_->error("{}", message);
+  if (summary_.error.empty()) summary_.error = message;
+  if (rejoin_poll_timer_ != 0) bus_.cancel_timer(rejoin_poll_timer_);
+  rejoin_poll_timer_ = 0;
+  stop_requested_ = true;
+  paused_ = false;
+  go_on();
 }
 
 void WorldNode::request_stop() {

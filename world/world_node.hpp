@@ -34,6 +34,8 @@ struct WorldRunParams {
   uint32_t ready_timeout_ms = 30000;  // hand-shake bound; also bounds the wait for byes
   uint32_t action_deadline_ms = 2000;
   uint32_t sleep_ms = 0;  // pacing between cycles so a person can watch; 0 = as fast as possible
+  std::string on_robot_lost = "degrade";   // degrade | stop | ignore: what a lost robot does
+  uint32_t rejoin_timeout_ms = 60000;      // degrade: how long the run waits for a lost robot
   std::string escapee_strategy = "back";  // back | random | human; set from [escapee] strategy
   bus::FaultParams faults;  // [faults]; not visited here (the config parser reads that section)
 
@@ -52,6 +54,12 @@ struct WorldRunParams {
       "how long the world waits for a cycle's actions before counting missing ones as stop", 1u,
       3'600'000u);
     v("sleep_ms", sleep_ms, "pause between cycles, ms (0 = as fast as possible)", 0u, 60'000u);
+    v("on_robot_lost", on_robot_lost,
+      "a robot that dies or freezes (bus.liveliness_ms): degrade (end its round as degraded, wait "
+      "for it, go on) | stop (end the run, results kept) | ignore (wait out action deadlines)");
+    v("rejoin_timeout_ms", rejoin_timeout_ms,
+      "on_robot_lost = degrade: how long the run waits for a lost robot before it stops", 1u,
+      86'400'000u);
   }
   /// "" if fine, else a one-line message naming the key.
   std::string check() const;
@@ -73,11 +81,21 @@ struct RoundRecord {
   uint32_t cycles = 0;
   int32_t captor = 0;
   bool stopped = false;  // cut short by a stop command
+  bool degraded = false; // cut short because a robot was lost: left out of every capture statistic
   int robot_count = 0;
   std::array<bus::RobotPose, bus::kMaxRobots> start{};  // start poses, slot order
   uint32_t actions_missing = 0;    // (robot, cycle) pairs run as stop: deadline or known loss
   uint32_t samples_rejected = 0;   // samples the world rejected during this round
   uint64_t state_hash = 0;         // state hash at the round's end
+};
+
+/// A robot the world lost (its liveliness ran out) during the run.
+struct RobotLoss {
+  int32_t id = 0;
+  uint32_t round = 0;       // wire round it was lost in
+  uint32_t cycle = 0;
+  double lost_at_s = 0.0;   // seconds since the world started, on the bus clock
+  double back_at_s = -1.0;  // when it was back; -1 if never
 };
 
 /// Capture rates at one checkpoint.
@@ -118,6 +136,8 @@ struct WorldSummary {
   uint64_t actions_missing = 0;
   uint64_t observations_lost = 0;  // observations the world knew fault injection would drop/delay
   uint32_t controls_ignored = 0;   // controls of another experiment, or bad ones
+  uint32_t degraded_rounds = 0;    // rounds cut short by a lost robot (played again, not counted)
+  std::vector<RobotLoss> losses;   // every robot lost, in order
   bool stopped = false;            // ended by a stop command
   bool deterministic = true;       // no deadline expired anywhere (world and every robot)
   std::string error;
@@ -197,6 +217,11 @@ class WorldNode {
   void on_action(int32_t topic_id, const bus::Action& action);
   void on_control(const bus::Control& control);
   void on_lost(const bus::Lost& lost);
+  void on_liveliness(const bus::Liveliness& change);
+  void robot_lost(int slot);
+  void poll_rejoin();
+  void rejoin_timeout();
+  void cut_round_degraded();
 
   bool handshake_complete() const;
   void poll_ready();
@@ -267,6 +292,13 @@ class WorldNode {
   uint64_t wait_token_ = 0;
   bus::TimerId deadline_timer_ = 0;
   bus::TimerId sleep_timer_ = 0;
+
+  // Robots lost (liveliness) and not back yet; the rejoin wait.
+  uint32_t dead_ = 0;
+  uint32_t revived_ = 0;  // lost robots whose writer is alive again or that said ready again
+  bus::TimerId rejoin_poll_timer_ = 0;
+  bus::TimerId rejoin_timer_ = 0;
+  bus::Nanos started_at_ = 0;
 
   // Hand-shake and bye.
   uint32_t ready_ = 0;

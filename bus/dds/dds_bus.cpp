@@ -43,6 +43,10 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 // spin() wakes at least this often, to see request_stop() (a signal handler can only set a flag).
 constexpr Nanos kStopPoll = 10 * kMillis;
+// How often spin() reads the liveliness status of the per-robot readers.
+constexpr Nanos kLivelinessPoll = 20 * kMillis;
+// Liveliness is announced this many times per lease, so a few lost announcements are no death.
+constexpr uint32_t kAnnouncementsPerLease = 8;
 
 // The wire type, its type support and topic kind of each plain message.
 template <class T>
@@ -157,6 +161,7 @@ struct Endpoint {
   fdds::DataReader* reader = nullptr;
   std::unique_ptr<fdds::DataReaderListener> listener;  // dispatch = listener only
   std::atomic<bool> pending{false};                     // set by the listener, cleared by spin
+  int alive = -1;  // liveliness of the topic's writers as last told: -1 not yet, 0 none, 1 some
 };
 
 }  // namespace
@@ -228,6 +233,9 @@ struct DdsBus::Impl final : FaultSink {
   void lost(const Lost& l) override {
     if (lost_handler) lost_handler(l);
   }
+  void poll_liveliness();
+  template <class Qos>
+  void set_liveliness(Topic kind, Qos& qos, bool writer) const;
 
   void wake() {
     {
@@ -244,6 +252,8 @@ struct DdsBus::Impl final : FaultSink {
   ReceiveFaults faults;
   Counters counters;
   Handler<Lost> lost_handler;
+  Handler<Liveliness> liveliness_handler;
+  Nanos next_liveliness_poll = 0;
   std::shared_ptr<spdlog::logger> log;
   uint64_t delivered = 0;
 
@@ -430,6 +440,7 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   fdds::DataWriterQos qos;
   publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
+  set_liveliness(ep.kind, qos, true);
   ep.writer = publisher->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
 }
@@ -454,6 +465,7 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   fdds::DataReaderQos qos;
   subscriber->get_datareader_qos_from_profile(profile_of(ep.kind, opt) + "_reader", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
+  set_liveliness(ep.kind, qos, false);
   if (opt.dispatch == "listener") {
     ep.listener = std::make_unique<Listener>(this, &ep);
     ep.reader = subscriber->create_datareader(ep.topic, qos, ep.listener.get(),
@@ -469,6 +481,39 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
     conditions.emplace_back(&cond, &ep);
   } else {
     ep.pending.store(true);  // samples may have come before the listener could see them
+  }
+}
+
+// A crashed or frozen process stops asserting the AUTOMATIC liveliness of its writers (Fast DDS
+// asserts it from the process's own threads), so its readers see the writer go not-alive once the
+// lease runs out, long before the participant lease would drop it. Only per-robot topics: they are
+// the ones a barrier waits on.
+template <class Qos>
+void DdsBus::Impl::set_liveliness(Topic kind, Qos& qos, bool writer) const {
+  if (!per_robot(kind) || opt.liveliness_ms == 0) return;
+  const Nanos lease = static_cast<Nanos>(opt.liveliness_ms) * kMillis;
+  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  qos.liveliness().lease_duration = to_duration(lease);
+  if (writer) qos.liveliness().announcement_period = to_duration(lease / kAnnouncementsPerLease);
+}
+
+void DdsBus::Impl::poll_liveliness() {
+  const Nanos now = steady_ns();
+  if (now < next_liveliness_poll) return;
+  next_liveliness_poll = now + kLivelinessPoll;
+  if (!liveliness_handler || opt.liveliness_ms == 0) return;
+  for (auto& [key, ep] : endpoints) {
+    if (ep->reader == nullptr || !per_robot(ep->kind)) continue;
+    fdds::LivelinessChangedStatus status;
+    if (ep->reader->get_liveliness_changed_status(status) != ReturnCode_t::RETCODE_OK) continue;
+    const int alive = status.alive_count > 0 ? 1 : 0;
+    if (alive == ep->alive) continue;
+    const bool known = ep->alive >= 0;
+    ep->alive = alive;
+    if (!known && alive == 0) continue;  // never had a writer: nothing was lost
+    // A copy: the handler may replace itself.
+    const Handler<Liveliness> handler = liveliness_handler;
+    handler(Liveliness{ep->kind, ep->robot_id, alive == 1});
   }
 }
 
@@ -597,6 +642,7 @@ void DdsBus::subscribe(Handler<RoundResult> h) { impl_->subscribe(0, std::move(h
 void DdsBus::subscribe(Handler<Control> h) { impl_->subscribe(0, std::move(h)); }
 void DdsBus::subscribe(Handler<HumanInput> h) { impl_->subscribe(0, std::move(h)); }
 void DdsBus::on_lost(Handler<Lost> h) { impl_->lost_handler = std::move(h); }
+void DdsBus::on_liveliness(Handler<Liveliness> h) { impl_->liveliness_handler = std::move(h); }
 
 int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
   Endpoint& ep = impl_->endpoint_of(topic, per_robot(topic) ? robot_id : 0);
@@ -629,6 +675,8 @@ bool DdsBus::spin(const std::function<bool()>& done) {
   Impl& im = *impl_;
   while (true) {
     if (stop_requested()) return false;
+    if (done()) return true;
+    im.poll_liveliness();
     if (done()) return true;
     if (im.fire_one_due_timer()) continue;
     const Nanos until_timer = im.next_timer_due() - steady_ns();

@@ -47,6 +47,7 @@ class DdsBus final : public Bus {
   void subscribe(Handler<Control> handler) override;
   void subscribe(Handler<HumanInput> handler) override;
   void on_lost(Handler<Lost> handler) override;
+  void on_liveliness(Handler<Liveliness> handler) override;
 
   /// Readers of other participants matched to our writer on the topic (creates the writer).
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;

@@ -67,6 +67,10 @@ std::string DdsOptions::check() const {
     const std::string bad = bad_item(server, ';', true);
     if (!bad.empty()) return "bus.server: '" + bad + "' is not IPv4:PORT";
   }
+  if (liveliness_ms != 0 && liveliness_ms < 50) {
+    return "bus.liveliness_ms (" + std::to_string(liveliness_ms) +
+           ") must be 0 (not watched) or at least 50: a shorter lease mistakes scheduling delays for deaths";
+  }
   if (peers_range < 1 || peers_range > 120) return "bus.peers_range must be in [1, 120]";
   if (participant_id < -1 || participant_id > 119) return "participant id must be -1 (auto) or 0..119";
   return "";

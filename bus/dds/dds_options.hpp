@@ -19,6 +19,7 @@ struct DdsOptions {
   std::string server;                 // discovery = server: "IP:PORT[;IP:PORT]" of `fastdds discovery`
   std::string qos_file;               // QoS XML; empty = bus/qos/pursuit_qos.xml of the source tree
   std::string dispatch = "waitset";   // how spin() learns of data: waitset | listener
+  uint32_t liveliness_ms = 800;       // lease of the per-robot writers' liveliness; 0 = not watched
 
   // Per process, set by the main from its flags (not part of the shared [bus] section).
   int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
@@ -37,6 +38,8 @@ struct DdsOptions {
     v("server", server, "discovery = server: IP:PORT of a `fastdds discovery` server");
     v("qos_file", qos_file, "QoS profiles XML; empty = the build's bus/qos/pursuit_qos.xml");
     v("dispatch", dispatch, "how spin() learns of data: waitset | listener");
+    v("liveliness_ms", liveliness_ms,
+      "a robot or world silent this long (crashed, frozen) is reported lost; 0 = never", 0u, 600'000u);
   }
   /// "" if the options are consistent, else a one-line message naming the key.
   std::string check() const;

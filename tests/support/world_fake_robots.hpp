@@ -80,6 +80,7 @@ class TapBus final : public bus::Bus {
   void subscribe(bus::Handler<bus::Control> h) override { inner_.subscribe(std::move(h)); }
   void subscribe(bus::Handler<bus::HumanInput> h) override { inner_.subscribe(std::move(h)); }
   void on_lost(bus::Handler<bus::Lost> h) override { inner_.on_lost(std::move(h)); }
+  void on_liveliness(bus::Handler<bus::Liveliness> h) override { inner_.on_liveliness(std::move(h)); }
   int matched_readers(bus::Topic topic, int32_t id) const override {
     return inner_.matched_readers(topic, id);
   }

@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -32,17 +33,28 @@ std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 std::vector<std::string> rows_of(const std::string& csv, const std::string& phase) {
   std::istringstream in(csv);
   std::string line;
-  std::getline(in, line);  // header
+  std::getline(in, line);  // header: the columns are found by name
+  std::vector<std::string> names;
+  {
+    std::stringstream cut(line);
+    std::string cell;
+    while (std::getline(cut, cell, ',')) names.push_back(cell);
+  }
+  const auto column = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? std::size_t{0} : static_cast<std::size_t>(it - names.begin());
+  };
+  const std::size_t phase_at = column("phase"), hash_at = column("state_hash");
   std::vector<std::string> rows;
   while (std::getline(in, line)) {
     std::vector<std::string> cells;
     std::stringstream cut(line);
     std::string cell;
     while (std::getline(cut, cell, ',')) cells.push_back(cell);
-    if (cells.size() < 10 || cells[1] != phase) continue;
+    if (cells.size() != names.size() || cells[phase_at] != phase) continue;
     std::string row;
     for (std::size_t i = 1; i < cells.size(); ++i) {
-      if (i == 9) continue;  // state_hash
+      if (i == hash_at) continue;
       row += cells[i] + ",";
     }
     rows.push_back(row);

@@ -647,3 +647,155 @@ TEST_F(WorldNodeTest, RunParamsCheckNamesTheKey) {
 
 }  // namespace
 }  // namespace pursuit::world
+
+namespace pursuit::world {
+namespace {
+
+// A chaser that "dies" (stops answering) at round 2, cycle 1, and whose death the bus then reports,
+// as DdsBus does when its liveliness lease runs out.
+class RobotLostTest : public ::testing::Test, public WorldRig {
+ protected:
+  void SetUp() override {
+    run.rounds = 3;
+    build();
+    robot(2).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+      if (o.round == 2 && o.cycle == 1) dead = true;
+      if (dead) return;
+      r.answer(o);
+    };
+    start();
+    ASSERT_TRUE(net.run([this] { return dead; }));
+    net.set_writer_alive(bus::Topic::kAction, 2, false);
+  }
+  // Runs until the world holds between rounds for the lost robot (nothing left but its timers).
+  void run_until_held() {
+    ASSERT_TRUE(net.run([this] { return sink.rounds.size() == 2; }));
+    net.run_for(200 * bus::kMillis);
+  }
+  bool dead = false;
+};
+
+TEST_F(RobotLostTest, TheRoundIsCutDegradedTheRunWaitsAndThePlayedAgainRoundCounts) {
+  ASSERT_NO_FATAL_FAILURE(run_until_held());
+  ASSERT_EQ(sink.rounds.size(), 2u);
+  const RoundRecord cut = sink.rounds[1];
+  EXPECT_TRUE(cut.degraded);
+  EXPECT_FALSE(cut.stopped);
+  EXPECT_FALSE(cut.captured);
+  EXPECT_EQ(cut.training_round, 2u);
+  EXPECT_LE(cut.cycles, 2u) << "the round is cut at the loss, not played to max_cycles";
+  // Held: no new round begins while chaser 2 is lost.
+  const std::size_t observations = robot(1).observations.size();
+  net.run_for(5000 * bus::kMillis);
+  EXPECT_EQ(robot(1).observations.size(), observations);
+  EXPECT_FALSE(world->finished());
+
+  // Back (a frozen process resumes): the run goes on and plays training round 2 again.
+  dead = false;
+  net.set_writer_alive(bus::Topic::kAction, 2, true);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  const WorldSummary& s = world->summary();
+  ASSERT_EQ(sink.rounds.size(), 4u);
+  EXPECT_EQ(sink.rounds[2].training_round, 2u);
+  EXPECT_FALSE(sink.rounds[2].degraded);
+  EXPECT_EQ(sink.rounds[3].training_round, 3u);
+  for (int k = 0; k < cut.robot_count; ++k) {
+    EXPECT_EQ(sink.rounds[2].start[k].pose.x, cut.start[k].pose.x) << "the replay starts where the cut round did";
+  }
+  EXPECT_EQ(s.training_rounds, 3u);
+  EXPECT_EQ(s.degraded_rounds, 1u);
+  ASSERT_EQ(s.losses.size(), 1u);
+  EXPECT_EQ(s.losses[0].id, 2);
+  EXPECT_EQ(s.losses[0].round, 2u);
+  EXPECT_GE(s.losses[0].back_at_s, s.losses[0].lost_at_s);
+  EXPECT_FALSE(s.deterministic);
+}
+
+TEST_F(RobotLostTest, ARestartedRobotIsBackOnItsReady) {
+  ASSERT_NO_FATAL_FAILURE(run_until_held());
+  dead = false;
+  bus::RobotStatus ready;
+  ready.experiment_id = kExperiment;
+  ready.robot_id = 2;
+  ready.kind = bus::StatusKind::kReady;
+  robot(2).bus().publish(ready);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_EQ(world->summary().training_rounds, 3u);
+  EXPECT_EQ(sink.rounds.size(), 4u);
+}
+
+TEST_F(RobotLostTest, ARobotThatNeverComesBackStopsTheRunWithResultsKept) {
+  ASSERT_NO_FATAL_FAILURE(run_until_held());
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary& s = world->summary();
+  EXPECT_NE(world->error().find("chaser 2 lost and not back within 60000 ms"), std::string::npos) << world->error();
+  EXPECT_TRUE(s.stopped);
+  EXPECT_EQ(s.training_rounds, 1u);
+  EXPECT_EQ(sink.finished_calls, 1);
+  // The byes: the lost robot is not waited for.
+  EXPECT_LT(net.now(), (60000 + 1000) * bus::kMillis + 200 * bus::kMillis);
+  ASSERT_FALSE(results.empty());
+  EXPECT_TRUE(results.back().last);
+}
+
+class RobotLostPolicyTest : public ::testing::Test, public WorldRig {};
+
+TEST_F(RobotLostPolicyTest, StopEndsTheRunAtTheLossNamingTheRobot) {
+  run.rounds = 3;
+  run.on_robot_lost = "stop";
+  build();
+  bool dead = false;
+  robot(2).script = [&](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 2 && o.cycle == 1) dead = true;
+    if (!dead) r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(net.run([&] { return dead; }));
+  net.set_writer_alive(bus::Topic::kAction, 2, false);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_NE(world->error().find("chaser 2 lost at round 2"), std::string::npos) << world->error();
+  ASSERT_EQ(sink.rounds.size(), 2u);
+  EXPECT_TRUE(sink.rounds[1].degraded);
+  EXPECT_TRUE(sink.rounds[1].stopped);
+  EXPECT_EQ(world->summary().training_rounds, 1u);
+}
+
+TEST_F(RobotLostPolicyTest, IgnoreWaitsOutTheDeadlinesAsBefore) {
+  run.rounds = 2;
+  run.on_robot_lost = "ignore";
+  build();
+  bool dead = false;
+  robot(2).script = [&](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 2 && o.cycle == 1) dead = true;
+    if (!dead) r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(net.run([&] { return dead; }));
+  net.set_writer_alive(bus::Topic::kAction, 2, false);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().degraded_rounds, 0u);
+  EXPECT_EQ(world->summary().losses.size(), 1u);
+  EXPECT_GT(world->summary().deadline_expiries, 0u);
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+}
+
+TEST_F(RobotLostPolicyTest, BadPolicyIsNamed) {
+  run.on_robot_lost = "retry";
+  EXPECT_NE(run.check().find("run.on_robot_lost = \"retry\""), std::string::npos) << run.check();
+}
+
+TEST_F(RobotLostPolicyTest, ALossBeforeAnyRoundOrAfterTheByesChangesNothing) {
+  build();
+  start();
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary before = world->summary();
+  net.set_writer_alive(bus::Topic::kAction, 1, false);  // the robots exit after their byes
+  EXPECT_TRUE(world->finished());
+  EXPECT_EQ(world->summary().losses.size(), before.losses.size());
+  EXPECT_TRUE(world->summary().deterministic);
+}
+
+}  // namespace
+}  // namespace pursuit::world
