@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -293,6 +294,9 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
   const std::string err = check_folder(shape);
   if (!err.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
+  // A save cut short by a crash leaves its temporary file (the table itself is whole: saves rename
+  // over it). Nothing else writes this robot's file, so the leftover is garbage.
+  if (exists(qtable_temp_path(path))) std::remove(qtable_temp_path(path).c_str());
   if (!exists(path)) {
     start_new();
     return "";

@@ -23,12 +23,16 @@ struct LaunchParams {
   std::string mode = "distributed";  // distributed | inprocess
   std::string qtable_dir = "qtables";
   bool fresh = false;
+  uint32_t restarts = 3;  // distributed: times pursuit run restarts a robot process that crashed
 
   template <class V>
   void visit(V& v) {
     v("mode", mode, "distributed (one process per robot over DDS) | inprocess (LocalBus)");
     v("qtable_dir", qtable_dir, "folder of the chasers' Q-table files");
     v("fresh", fresh, "start new Q-tables (old files are kept as backups)");
+    v("restarts", restarts,
+      "distributed: how many times pursuit run restarts each robot process that crashed (it rejoins "
+      "with its last saved Q-table)", 0u, 1000u);
   }
   std::string check() const;
 };

@@ -18,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -435,16 +436,39 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         {exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir, "--record",
          record_policy(options.record).text()},
         (out / "world.log").string());
-    group.spawn("escapee",
-                {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id)},
-                (out / "escapee.log").string());
+    // The robots, restarted when they crash (run.restarts times each).
+    struct Robot {
+      std::string name;
+      std::vector<std::string> argv;
+      std::size_t index = 0;
+      uint32_t restarts = 0;
+    };
+    std::vector<Robot> robots;
+    robots.push_back({"escapee", {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id)}});
     for (int i = 1; i <= config.world.chasers; ++i) {
       std::vector<std::string> argv{exe + "/pursuit-chaser", "--id", std::to_string(i), "--config", cfg,
                                     "--experiment", format_experiment_id(id), "--qtable-dir",
                                     config.launch.qtable_dir};
       if (config.launch.fresh) argv.push_back("--fresh");
-      group.spawn("chaser." + std::to_string(i), argv, (out / ("chaser." + std::to_string(i) + ".log")).string());
+      robots.push_back({"chaser." + std::to_string(i), argv});
     }
+    for (Robot& r : robots) r.index = group.spawn(r.name, r.argv, (out / (r.name + ".log")).string());
+    std::set<std::size_t> replaced;  // children a restart took over from
+    const auto restart_crashed = [&] {
+      for (Robot& r : robots) {
+        const Child& c = group.child(r.index);
+        if (c.running || c.exit_code == 0 || c.exit_code == 130) continue;
+        if (r.restarts >= config.launch.restarts) continue;
+        r.restarts++;
+        // It rejoins with its last saved table: never --fresh again, that would discard it.
+        r.argv.erase(std::remove(r.argv.begin(), r.argv.end(), std::string("--fresh")), r.argv.end());
+        spdlog::warn("{} exited with {}{}: restarting it ({} of run.restarts = {})", r.name, c.exit_code,
+                     c.exit_code > 128 ? " (signal " + std::to_string(c.exit_code - 128) + ")" : std::string(),
+                     r.restarts, config.launch.restarts);
+        replaced.insert(r.index);
+        r.index = group.spawn(r.name, r.argv, (out / (r.name + ".log")).string());
+      }
+    };
 
     // The domain is random: say it, and how to watch the run, before anything else.
     const std::string view_line = exe + "/pursuit view --domain " + std::to_string(config.bus.domain);
@@ -466,6 +490,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     while (group.poll()) {
       if (!view_announced) view_announced = announce_view(view_log);
       if (!group.child(world).running) break;
+      if (!signalled && !stop_signalled()) restart_crashed();
       if (stop_signalled() && !signalled) {
         // Only the world is told: it ends the experiment, and the robots save and say bye.
         signalled = true;
@@ -485,7 +510,13 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     }
     const int removed = group.clean_shm();
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
-    for (const Child& c : group.children()) {
+    for (std::size_t k = 0; k < group.children().size(); ++k) {
+      const Child& c = group.children()[k];
+      if (replaced.count(k)) {
+        // Crashed and restarted: the run went on (the world's summary lists the loss).
+        result.processes.push_back(ProcessStat{c.name + " (crashed, restarted)", c.max_rss_kb, c.exit_code});
+        continue;
+      }
       result.processes.push_back(ProcessStat{c.name, c.max_rss_kb, c.exit_code});
       if (c.name == "view") {
         // Watching is not the experiment: a view that failed does not fail the run.

@@ -45,7 +45,7 @@ using eprosima::fastrtps::types::ReturnCode_t;
 constexpr Nanos kStopPoll = 10 * kMillis;
 // How often spin() reads the liveliness status of the per-robot readers.
 constexpr Nanos kLivelinessPoll = 20 * kMillis;
-// Liveliness is announced this many times per lease, so a few lost announcements are no death.
+// A participant announces itself this many times per lease, so a few lost announcements are no death.
 constexpr uint32_t kAnnouncementsPerLease = 8;
 
 // The wire type, its type support and topic kind of each plain message.
@@ -161,7 +161,7 @@ struct Endpoint {
   fdds::DataReader* reader = nullptr;
   std::unique_ptr<fdds::DataReaderListener> listener;  // dispatch = listener only
   std::atomic<bool> pending{false};                     // set by the listener, cleared by spin
-  int alive = -1;  // liveliness of the topic's writers as last told: -1 not yet, 0 none, 1 some
+  int32_t alive = -1;  // alive writers of the topic at the last liveliness poll (-1: not looked yet)
 };
 
 }  // namespace
@@ -306,6 +306,16 @@ void DdsBus::Impl::start() {
   if (opt.transport != "shm") pqos.transport().user_transports.push_back(udp);
 
   auto& builtin = pqos.wire_protocol().builtin;
+  if (opt.liveliness_ms != 0) {
+    // The participant lease is what notices a dead or frozen peer (poll_liveliness). Writer
+    // liveliness QoS does not, in Fast DDS 2.9.1: any live participant's AUTOMATIC or
+    // MANUAL_BY_PARTICIPANT assertions keep every remote writer of that kind alive
+    // (eProsima/Fast-DDS#4373, fixed after 2.9), and MANUAL_BY_TOPIC would need writes a paused
+    // world does not make.
+    const Nanos lease = static_cast<Nanos>(opt.liveliness_ms) * kMillis;
+    builtin.discovery_config.leaseDuration = to_duration(lease);
+    builtin.discovery_config.leaseDuration_announcementperiod = to_duration(lease / kAnnouncementsPerLease);
+  }
   if (opt.discovery == "peers") {
     std::stringstream list(opt.peers);
     std::string item;
@@ -484,14 +494,16 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   }
 }
 
-// A crashed or frozen process stops asserting the AUTOMATIC liveliness of its writers (Fast DDS
-// asserts it from the process's own threads), so its readers see the writer go not-alive once the
-// lease runs out, long before the participant lease would drop it. Only per-robot topics: they are
-// the ones a barrier waits on.
+// A crashed or frozen process stops announcing its participant; once its lease (bus.liveliness_ms,
+// set in start()) runs out, every peer removes it, and each reader of its writers sees the count of
+// alive writers drop. A drop is a loss even if another writer is alive: a robot restarted at once
+// has its new writer matched before the old one's lease ran out.
+// Readers count a remote writer as alive only if it offers a finite liveliness lease, so the
+// per-robot writers offer one: twice the participant lease, which is what notices a death.
 template <class Qos>
 void DdsBus::Impl::set_liveliness(Topic kind, Qos& qos, bool writer) const {
   if (!per_robot(kind) || opt.liveliness_ms == 0) return;
-  const Nanos lease = static_cast<Nanos>(opt.liveliness_ms) * kMillis;
+  const Nanos lease = 2 * static_cast<Nanos>(opt.liveliness_ms) * kMillis;
   qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   qos.liveliness().lease_duration = to_duration(lease);
   if (writer) qos.liveliness().announcement_period = to_duration(lease / kAnnouncementsPerLease);
@@ -506,14 +518,24 @@ void DdsBus::Impl::poll_liveliness() {
     if (ep->reader == nullptr || !per_robot(ep->kind)) continue;
     fdds::LivelinessChangedStatus status;
     if (ep->reader->get_liveliness_changed_status(status) != ReturnCode_t::RETCODE_OK) continue;
-    const int alive = status.alive_count > 0 ? 1 : 0;
-    if (alive == ep->alive) continue;
-    const bool known = ep->alive >= 0;
-    ep->alive = alive;
-    if (!known && alive == 0) continue;  // never had a writer: nothing was lost
-    // A copy: the handler may replace itself.
-    const Handler<Liveliness> handler = liveliness_handler;
-    handler(Liveliness{ep->kind, ep->robot_id, alive == 1});
+    const int32_t before = ep->alive;
+    ep->alive = status.alive_count;
+    if (before != status.alive_count || status.not_alive_count_change != 0) {
+      log->debug("liveliness of {}: alive {} -> {}, not alive {} ({:+d})", topic_name(ep->kind, ep->robot_id), before,
+                status.alive_count, status.not_alive_count, status.not_alive_count_change);
+    }
+    if (before < 0) continue;  // the first look: nothing changed yet
+    const bool dropped = status.alive_count < before || status.not_alive_count_change > 0;
+    const bool alive_again = status.alive_count > 0 && (dropped || before == 0);
+    // Copies: a handler may replace itself.
+    if (dropped) {
+      const Handler<Liveliness> handler = liveliness_handler;
+      handler(Liveliness{ep->kind, ep->robot_id, false});
+    }
+    if (alive_again && liveliness_handler) {
+      const Handler<Liveliness> handler = liveliness_handler;
+      handler(Liveliness{ep->kind, ep->robot_id, true});
+    }
   }
 }
 

@@ -1,0 +1,294 @@
+// A robot of a distributed `pursuit run` dies or freezes, or the world dies (issue 11, "Failures"):
+// the loss is noticed within the participant lease (bus.liveliness_ms), the world cuts the round as
+// degraded and waits, `pursuit run` restarts a crashed robot, which rejoins with its saved table,
+// and the run completes with every training round played; a dead world makes every robot save and
+// exit with one clear line. Each case runs in its own process group, on its own leased domain, and
+// leaves no process and no Fast DDS file of its domain behind.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/domains.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/shm_files.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
+
+// The pid of the live process whose command line holds every one of `parts`, or -1.
+pid_t find_process(const std::vector<std::string>& parts) {
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmdline = read(entry.path() / "cmdline");
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    bool all = !cmdline.empty();
+    for (const std::string& p : parts) all = all && cmdline.find(p) != std::string::npos;
+    if (all) return static_cast<pid_t>(std::stol(name));
+  }
+  return -1;
+}
+
+// Polls `cond` every 50 ms until it holds or `limit` passes.
+bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds limit) {
+  const auto until = Clock::now() + limit;
+  while (!cond()) {
+    if (Clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling interval, not ordering
+  }
+  return true;
+}
+
+// Seconds since midnight of a log line's "[HH:MM:SS.mmm]" stamp (spdlog's pattern here), or -1.
+double stamp_of(const std::string& line) {
+  std::smatch m;
+  if (!std::regex_search(line, m, std::regex(R"(\[(\d\d):(\d\d):(\d\d)\.(\d\d\d)\])"))) return -1;
+  return std::stoi(m[1]) * 3600.0 + std::stoi(m[2]) * 60.0 + std::stoi(m[3]) + std::stoi(m[4]) / 1000.0;
+}
+
+double now_of_day() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  const double frac =
+      std::chrono::duration<double>(now.time_since_epoch()).count() - static_cast<double>(t);
+  return tm.tm_hour * 3600.0 + tm.tm_min * 60.0 + tm.tm_sec + frac;
+}
+
+// The first line of `text` that holds `what`.
+std::string line_with(const std::string& text, const std::string& what) {
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find(what) != std::string::npos) return line;
+  }
+  return "";
+}
+
+// rounds.csv: (training rows not degraded, degraded rows).
+std::pair<int, int> count_rows(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream cut(line);
+    std::string c;
+    while (std::getline(cut, c, ',')) names.push_back(c);
+  }
+  const auto col = [&](const char* n) { return std::find(names.begin(), names.end(), n) - names.begin(); };
+  const auto phase = col("phase"), degraded = col("degraded");
+  int train = 0, cut_short = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream cut(line);
+    std::string c;
+    while (std::getline(cut, c, ',')) f.push_back(c);
+    if (f.size() != names.size()) continue;
+    if (f[degraded] == "1") {
+      cut_short++;
+    } else if (f[phase] == "train") {
+      train++;
+    }
+  }
+  return {train, cut_short};
+}
+
+enum class Victim { kKillChaser, kFreezeChaser, kKillWorld };
+
+struct LossCase {
+  const char* name;
+  Victim victim;
+};
+
+class RobotLossTest : public ::testing::TestWithParam<LossCase> {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pursuit-loss-" + std::to_string(::getpid()) + "-" + GetParam().name);
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    domain_ = pursuit::testing::lease_domain();
+    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+    out_ = (dir_ / "run").string();
+  }
+  void TearDown() override {
+    if (pid_ > 0) {
+      kill(-pid_, SIGCONT);
+      kill(-pid_, SIGKILL);
+      int status = 0;
+      waitpid(pid_, &status, 0);
+    }
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  void start(int rounds) {
+    const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
+    const std::string q = (dir_ / "q").string();
+    log_ = (dir_ / "pursuit.out").string();
+    const std::string domain = std::to_string(domain_);
+    const std::string rounds_text = std::to_string(rounds);
+    pid_ = fork();
+    ASSERT_GE(pid_, 0);
+    if (pid_ == 0) {
+      setpgid(0, 0);
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      // Paced (2 ms a cycle), so that the loss lands inside a round on any machine.
+      execl(exe.c_str(), exe.c_str(), "run", "--rounds", rounds_text.c_str(), "--seed", "6", "--eval-rounds", "0",
+            "--out", out_.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
+            "--no-plot", "--record", "none", "--set", "world.max_cycles=60", "--set", "run.sleep_ms=2",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    setpgid(pid_, pid_);
+  }
+
+  // Waits (bounded) for pursuit run to exit; returns its exit code, or -1 after killing the group.
+  int wait_exit(std::chrono::seconds limit) {
+    int status = 0;
+    const bool done = wait_until([&] { return waitpid(pid_, &status, WNOHANG) == pid_; }, limit);
+    if (!done) {
+      kill(-pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+      pid_ = -1;
+      return -1;
+    }
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  int rows() const {
+    const std::string csv = read(fs::path(out_) / "rounds.csv");
+    return static_cast<int>(std::count(csv.begin(), csv.end(), '\n'));
+  }
+
+  void expect_clean() {
+    EXPECT_NE(kill(-saved_group_, 0), 0) << "processes of the run are still alive";
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+      EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
+    }
+  }
+
+  fs::path dir_;
+  std::string out_;
+  std::string log_;
+  int domain_ = 0;
+  std::set<std::string> shm_before_;
+  pid_t pid_ = -1;
+  pid_t saved_group_ = -1;
+};
+
+TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
+  const LossCase how = GetParam();
+  constexpr int kRounds = 40;
+  ASSERT_NO_FATAL_FAILURE(start(kRounds));
+  saved_group_ = pid_;
+  ASSERT_TRUE(wait_until([&] { return rows() >= 4; }, std::chrono::seconds(90))) << read(log_);
+  const std::vector<std::string> who =
+      how.victim == Victim::kKillWorld
+          ? std::vector<std::string>{"pursuit-world", out_ + "/config.toml"}
+          : std::vector<std::string>{"pursuit-chaser", "--id 2 ", out_ + "/config.toml"};
+  const pid_t victim = find_process(who);
+  ASSERT_GT(victim, 0) << "no process " << who[0] << " of this run";
+  const double hit_at = now_of_day();
+  if (how.victim == Victim::kFreezeChaser) {
+    ASSERT_EQ(kill(victim, SIGSTOP), 0);
+    // Frozen until the world has noticed, then thawed: it must be taken back.
+    const bool noticed = wait_until([&] { return read(fs::path(out_) / "world.log").find("chaser 2 lost") !=
+                                                 std::string::npos; },
+                                    std::chrono::seconds(20));
+    kill(victim, SIGCONT);
+    ASSERT_TRUE(noticed) << "a frozen chaser was not noticed within 20 s\n" << read(fs::path(out_) / "world.log");
+  } else {
+    ASSERT_EQ(kill(victim, SIGKILL), 0);
+  }
+  const int rc = wait_exit(std::chrono::seconds(180));
+  ASSERT_NE(rc, -1) << "pursuit run did not end within 180 s\n" << read(log_);
+  const std::string world_log = read(fs::path(out_) / "world.log");
+
+  if (how.victim == Victim::kKillWorld) {
+    EXPECT_EQ(rc, 1) << read(log_);
+    EXPECT_NE(read(log_).find("world exited with 137"), std::string::npos) << read(log_);
+    for (const std::string robot : {"chaser.1", "chaser.2", "chaser.3", "escapee"}) {
+      const std::string line = line_with(read(fs::path(out_) / (robot + ".log")), "the world was lost");
+      ASSERT_FALSE(line.empty()) << robot << " did not say the world was lost\n"
+                                 << read(fs::path(out_) / (robot + ".log"));
+      const double latency = stamp_of(line) - hit_at;
+      RecordProperty(robot + "_noticed_after_s", std::to_string(latency));
+      EXPECT_LT(latency, 3.0) << robot << ": the world's death took " << latency << " s to notice";
+      if (robot != "escapee") {
+        EXPECT_NE(line.find("Q-table saved"), std::string::npos) << line;
+      }
+    }
+    for (int id = 1; id <= 3; ++id) {
+      EXPECT_TRUE(fs::exists(dir_ / "q" / ("chaser-" + std::to_string(id) + ".qtable"))) << id;
+    }
+    expect_clean();
+    return;
+  }
+
+  EXPECT_EQ(rc, 0) << read(log_) << "\n" << world_log;
+  const std::string lost = line_with(world_log, "chaser 2 lost at round");
+  ASSERT_FALSE(lost.empty()) << world_log;
+  const double latency = stamp_of(lost) - hit_at;
+  RecordProperty("noticed_after_s", std::to_string(latency));
+  // The lease is 0.8 s (the participant lease it replaces was 4 s); the bound leaves room for a
+  // loaded machine without letting the old lease pass.
+  EXPECT_LT(latency, 3.0) << "the loss took " << latency << " s to notice";
+  EXPECT_NE(world_log.find("chaser 2 is back"), std::string::npos) << world_log;
+  if (how.victim == Victim::kKillChaser) {
+    EXPECT_NE(read(log_).find("chaser.2 exited with 137 (signal 9): restarting it"), std::string::npos)
+        << read(log_);
+    // The restarted chaser joined again (its log is appended to) and went on to the bye.
+    const std::string chaser_log = read(fs::path(out_) / "chaser.2.log");
+    const auto first = chaser_log.find("joined experiment");
+    ASSERT_NE(first, std::string::npos) << chaser_log;
+    EXPECT_NE(chaser_log.find("joined experiment", first + 1), std::string::npos) << chaser_log;
+    EXPECT_NE(chaser_log.find("bye after"), std::string::npos) << chaser_log;
+  }
+
+  const nlohmann::json s = nlohmann::json::parse(read(fs::path(out_) / "summary.json"));
+  ASSERT_GE(s["robots_lost"].size(), 1u) << s.dump(2);
+  EXPECT_EQ(s["robots_lost"][0]["id"], 2);
+  EXPECT_FALSE(s["robots_lost"][0]["back_at_s"].is_null()) << s.dump(2);
+  EXPECT_FALSE(s["deterministic"].get<bool>());
+  EXPECT_NE(s["reproducible"].get<std::string>().find("lost"), std::string::npos) << s["reproducible"];
+  EXPECT_EQ(s["rounds"].get<int>(), kRounds) << "every training round is played, the cut one again";
+  const auto [train, degraded] = count_rows(read(fs::path(out_) / "rounds.csv"));
+  EXPECT_EQ(train, kRounds);
+  EXPECT_GE(degraded, 1);
+  EXPECT_EQ(s["counters"]["degraded_rounds"].get<int>(), degraded);
+  expect_clean();
+}
+
+INSTANTIATE_TEST_SUITE_P(Failures, RobotLossTest,
+                         ::testing::Values(LossCase{"kill_chaser", Victim::kKillChaser},
+                                           LossCase{"freeze_chaser", Victim::kFreezeChaser},
+                                           LossCase{"kill_world", Victim::kKillWorld}),
+                         [](const ::testing::TestParamInfo<LossCase>& i) { return std::string(i.param.name); });
+
+}  // namespace
