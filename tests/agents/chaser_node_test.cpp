@@ -302,6 +302,55 @@ TEST_F(ChaserNodeTest, EvaluationRoundsLeaveTheTableAlone) {
   EXPECT_EQ(node.table().rounds_trained(), 0u);
 }
 
+TEST_F(ChaserNodeTest, ALostTeammateIsNotWaitedForAndIsAgainOnceBack) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  const bus::Nanos t0 = s_.network().now();
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send(ChaserScenario::report(2, 1, 0));  // teammate 3 died: its report never comes
+  s_.settle();
+  EXPECT_TRUE(s_.actions.empty());
+  s_.network().set_writer_alive(bus::Topic::kReport, 3, false);
+  s_.settle();
+  ASSERT_EQ(s_.actions.size(), 1u) << "the barrier goes on at the loss, not at the deadline";
+  EXPECT_LT(s_.network().now() - t0, 200 * bus::kMillis);
+  EXPECT_EQ(node.deadline_expiries(), 0u);
+  // Back: its reports are waited for again.
+  s_.network().set_writer_alive(bus::Topic::kReport, 3, true);
+  s_.send(ChaserScenario::observation(1, 1));
+  s_.send(ChaserScenario::report(2, 1, 1));
+  s_.settle();
+  EXPECT_EQ(s_.actions.size(), 1u) << "a teammate that is back is waited for";
+  ASSERT_TRUE(s_.run_until_actions(2));
+  EXPECT_EQ(node.deadline_expiries(), 1u);
+}
+
+TEST_F(ChaserNodeTest, ALostWorldEndsTheNodeWithItsTableSaved) {
+  const std::string dir = temp_dir();
+  ChaserNode node = make(dir);
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send_reports(1, 0);
+  ASSERT_TRUE(s_.run_until_actions(1));
+  EXPECT_FALSE(fs::exists(qtable_path(dir, 1)));
+  s_.network().set_writer_alive(bus::Topic::kObservation, 1, false);
+  EXPECT_TRUE(node.finished());
+  EXPECT_TRUE(node.world_lost());
+  EXPECT_NE(node.error().find("the world was lost"), std::string::npos) << node.error();
+  EXPECT_NE(node.error().find("Q-table saved"), std::string::npos) << node.error();
+  EXPECT_TRUE(fs::exists(qtable_path(dir, 1)));
+  EXPECT_FALSE(fs::exists(qtable_temp_path(qtable_path(dir, 1))));
+}
+
+TEST_F(ChaserNodeTest, AStaleTempFileOfACrashedSaveIsRemovedAtStart) {
+  const std::string dir = temp_dir();
+  const std::string temp = qtable_temp_path(qtable_path(dir, 1));
+  std::ofstream(temp) << "half a table";
+  ChaserNode node = make(dir);
+  ASSERT_TRUE(start(node));
+  EXPECT_FALSE(fs::exists(temp));
+}
+
 TEST_F(ChaserNodeTest, SavesOnTheWorldsSaveAndSaysByeAfterTheLastRound) {
   const std::string dir = temp_dir();
   ChaserNode node = make(dir);
