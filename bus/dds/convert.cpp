@@ -428,6 +428,14 @@ std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out) {
   return c.verdict();
 }
 
+namespace {
+// Per thread: Fast DDS deserializes a taken sample on the thread that takes it.
+thread_local uint64_t t_malformed_samples = 0;
+}  // namespace
+
+uint64_t malformed_samples() { return t_malformed_samples; }
+void detail::count_malformed_sample() { ++t_malformed_samples; }
+
 int32_t claimed_sender(const wire::Experiment&) { return kWorldId; }
 int32_t claimed_sender(const wire::RobotStatus& in) { return in.robot_id(); }
 int32_t claimed_sender(const wire::Observation&) { return kWorldId; }

@@ -5,12 +5,16 @@
 // is rejected with a reason and never delivered. Pure functions, testable without a participant.
 // Only bus/dds and its tests include this header (it pulls in generated code).
 
+#include <fastcdr/exceptions/Exception.h>
+
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "bus/counters.hpp"
 #include "bus/messages.hpp"
 #include "pursuit.h"
+#include "pursuitPubSubTypes.h"
 
 namespace pursuit::bus {
 
@@ -36,6 +40,47 @@ std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out);
 std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out);
 std::optional<Reject> from_wire(const wire::Control& in, Control* out);
 std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out);
+
+/// Samples that CheckedType could not deserialize on this thread so far. Fast DDS 2.9 ignores what
+/// deserialize returns and hands the half-filled sample to take_next_sample's caller as valid, so
+/// the bus compares this count around each take and drops the sample when it grew.
+uint64_t malformed_samples();
+
+namespace detail {
+void count_malformed_sample();
+}
+
+/// The generated type support `PubSub` (wire::XPubSubType), as registered with Fast DDS, with a
+/// deserialize that never throws. The generated one catches only NotEnoughMemoryException, but Fast
+/// CDR throws BadParamException for a bad encapsulation header or a boolean octet other than 0 and
+/// 1: one such sample from anyone on the domain escaped take_next_sample and ended the process
+/// (found by tests/fuzz/wire_fuzz.cpp). Any failure is counted in malformed_samples().
+template <class PubSub>
+class CheckedType final : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
+    try {
+      ok = PubSub::deserialize(payload, data);
+    } catch (const eprosima::fastcdr::exception::Exception&) {
+      ok = false;
+    }
+    if (!ok) detail::count_malformed_sample();
+    return ok;
+  }
+};
+
+/// from_wire as a reader of a topic calls it: with the topic's robot id for per-robot types.
+template <class W, class T>
+std::optional<Reject> convert_in(const W& in, int32_t topic_id, T* out) {
+  if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
+                std::is_same_v<T, Action>) {
+    return from_wire(in, topic_id, out);
+  } else {
+    (void)topic_id;
+    return from_wire(in, out);
+  }
+}
 
 /// The sender a received sample is counted against (its link), before it is trusted: the topic's
 /// robot for per-robot topics, the claimed id for status and control, else world or tool.

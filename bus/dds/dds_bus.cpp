@@ -104,17 +104,6 @@ struct WireOf<HumanInput> {
 
 bool per_robot(Topic t) { return t == Topic::kObservation || t == Topic::kReport || t == Topic::kAction; }
 
-template <class W, class T>
-std::optional<Reject> convert_in(const W& in, int32_t topic_id, T* out) {
-  if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
-                std::is_same_v<T, Action>) {
-    return from_wire(in, topic_id, out);
-  } else {
-    (void)topic_id;
-    return from_wire(in, out);
-  }
-}
-
 // The QoS profile (without _writer/_reader) of a topic kind.
 std::string profile_of(Topic t, const DdsOptions& o) {
   if (per_robot(t)) return "per_cycle_" + o.profile;
@@ -348,15 +337,15 @@ void DdsBus::Impl::start() {
       throw std::runtime_error("Fast DDS refused type " + type.get_type_name());
     }
   };
-  reg(new wire::ExperimentPubSubType());
-  reg(new wire::RobotStatusPubSubType());
-  reg(new wire::ObservationPubSubType());
-  reg(new wire::TeamReportPubSubType());
-  reg(new wire::ActionPubSubType());
-  reg(new wire::WorldStatePubSubType());
-  reg(new wire::RoundResultPubSubType());
-  reg(new wire::ControlPubSubType());
-  reg(new wire::HumanInputPubSubType());
+  reg(new CheckedType<wire::ExperimentPubSubType>());
+  reg(new CheckedType<wire::RobotStatusPubSubType>());
+  reg(new CheckedType<wire::ObservationPubSubType>());
+  reg(new CheckedType<wire::TeamReportPubSubType>());
+  reg(new CheckedType<wire::ActionPubSubType>());
+  reg(new CheckedType<wire::WorldStatePubSubType>());
+  reg(new CheckedType<wire::RoundResultPubSubType>());
+  reg(new CheckedType<wire::ControlPubSubType>());
+  reg(new CheckedType<wire::HumanInputPubSubType>());
   waitset.attach_condition(never);
   log->debug("participant {} on domain {} ({}, {}, data-sharing {}, {} discovery, {} dispatch)",
              opt.self_id, opt.domain, opt.profile, opt.transport, opt.data_sharing ? "on" : "off",
@@ -500,8 +489,16 @@ void DdsBus::Impl::subscribe(int32_t id, Handler<T> handler) {
 template <class T>
 void DdsBus::Impl::drain(Typed<T>& ep) {
   fdds::SampleInfo info;
+  uint64_t malformed = malformed_samples();
   while (ep.reader->take_next_sample(&ep.in, &info) == ReturnCode_t::RETCODE_OK) {
     if (!info.valid_data) continue;  // a dispose or unregister notice, not a sample
+    if (malformed_samples() != malformed) {
+      // It did not deserialize (CheckedType): `ep.in` is half old, half new. A value outside what
+      // CDR allows (a bad encapsulation, a boolean octet of 2) is out of range.
+      malformed = malformed_samples();
+      counters.reject(ep.kind, claimed_sender(ep.in), Reject::kOutOfRange);
+      continue;
+    }
     T msg;
     if (const std::optional<Reject> reason = convert_in(ep.in, ep.robot_id, &msg)) {
       counters.reject(ep.kind, claimed_sender(ep.in), *reason);
