@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -204,14 +205,18 @@ std::string load_qtable(const std::string& path, const QTableShape& expected, QT
     bytes.insert(bytes.end(), chunk, chunk + r);
   }
   ::close(fd);
+  return decode_qtable(bytes.data(), bytes.size(), path, expected, table, info);
+}
 
+std::string decode_qtable(const unsigned char* data, std::size_t size, const std::string& path,
+                          const QTableShape& expected, QTable* table, QTableFileInfo* info) {
   const std::string where = path + ": ";
-  if (bytes.empty()) return where + "empty Q-table file";
-  if (bytes.size() < kQTableHeaderBytes) {
-    return where + "truncated Q-table header (" + std::to_string(bytes.size()) + " bytes, need " +
+  if (size == 0) return where + "empty Q-table file";
+  if (size < kQTableHeaderBytes) {
+    return where + "truncated Q-table header (" + std::to_string(size) + " bytes, need " +
            std::to_string(kQTableHeaderBytes) + ")";
   }
-  const unsigned char* h = bytes.data();
+  const unsigned char* h = data;
   if (std::memcmp(h, kMagic, 8) != 0) return where + "not a Q-table file (bad magic)";
   QTableFileInfo head;
   head.version = get_u32(h + 8);
@@ -227,13 +232,19 @@ std::string load_qtable(const std::string& path, const QTableShape& expected, QT
            ", this build reads " + std::to_string(kQTableFormatVersion);
   }
   const uint64_t cells = static_cast<uint64_t>(head.action_count) * head.state_count;
+  // 2^31 x 2^30 cells of 8 bytes wrap to 0: such a header "matched" a 48-byte file, and the load
+  // then tried to allocate 2^61 doubles (tests/fuzz/corpus/qtable/crash-size-overflow).
+  if (cells > (std::numeric_limits<uint64_t>::max() - kQTableHeaderBytes) / 8) {
+    return where + "Q-table header claims " + std::to_string(head.state_count) + " x " +
+           std::to_string(head.action_count) + " values, more than any file holds";
+  }
   const uint64_t want = kQTableHeaderBytes + cells * 8;
-  if (bytes.size() != want) {
-    return where + (bytes.size() < want ? "truncated Q-table (" : "Q-table has trailing bytes (") +
-           std::to_string(bytes.size()) + " bytes, header says " + std::to_string(want) + ")";
+  if (size != want) {
+    return where + (size < want ? "truncated Q-table (" : "Q-table has trailing bytes (") +
+           std::to_string(size) + " bytes, header says " + std::to_string(want) + ")";
   }
   uint64_t sum = fnv1a(kFnvOffset, h, 40);
-  sum = fnv1a(sum, h + kQTableHeaderBytes, bytes.size() - kQTableHeaderBytes);
+  sum = fnv1a(sum, h + kQTableHeaderBytes, size - kQTableHeaderBytes);
   if (sum != head.checksum) {
     return where + "Q-table checksum mismatch (file corrupted: " + hex(sum) +
            " != " + hex(head.checksum) + ")";

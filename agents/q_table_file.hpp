@@ -52,6 +52,10 @@ std::string save_qtable(const std::string& path, const QTable& table, uint64_t s
 /// read.
 std::string load_qtable(const std::string& path, const QTableShape& expected, QTable* table,
                         QTableFileInfo* info = nullptr);
+/// load_qtable's checks on a file's bytes already read (`path` only names it in errors): the same
+/// result and messages, without touching the file system (the Q-table fuzz target calls it).
+std::string decode_qtable(const unsigned char* data, std::size_t size, const std::string& path,
+                          const QTableShape& expected, QTable* table, QTableFileInfo* info = nullptr);
 /// Renames `path` to the first free `<path>.bak-<n>` (n = 1, 2, ...): old tables are never deleted.
 /// "" on success (`*backup` = the new name), else a one-line error.
 std::string backup_qtable(const std::string& path, std::string* backup);

@@ -239,6 +239,29 @@ TEST_F(QTableFileTest, NonFiniteValueWithAValidChecksumIsAnError) {
   expect_load_error(shape_, "(state 7, action 2) is not finite");
 }
 
+TEST_F(QTableFileTest, HeaderWhoseSizeWrapsAroundIsAnError) {
+  // 2^30 states x 2^31 actions x 8 bytes is 2^64, which wrapped to an empty body: the 48-byte
+  // header alone "matched" (with its checksum right), and the load tried to allocate 2^61 values.
+  std::vector<unsigned char> h(kQTableHeaderBytes, 0);
+  std::memcpy(h.data(), "PURSUITQ", 8);
+  auto put = [&](std::size_t at, uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) h[at + i] = static_cast<unsigned char>(v >> (8 * i));
+  };
+  put(8, kQTableFormatVersion, 4);
+  put(12, 1u << 31, 4);
+  put(16, 1u << 30, 4);
+  put(24, kSignature, 8);
+  uint64_t sum = 0xcbf29ce484222325ULL;  // FNV-1a 64 of bytes 0..39 (there is no body)
+  for (std::size_t i = 0; i < 40; ++i) sum = (sum ^ h[i]) * 0x100000001b3ULL;
+  put(40, sum, 8);
+  QTable out(1, 1);
+  const std::string err = decode_qtable(h.data(), h.size(), "huge.qtable",
+                                        QTableShape{kSignature, 1u << 31, 1u << 30}, &out);
+  EXPECT_EQ(err, "huge.qtable: Q-table header claims 1073741824 x 2147483648 values, more than any "
+                 "file holds");
+  EXPECT_EQ(out.states(), 1u);
+}
+
 TEST_F(QTableFileTest, FifoIsRefusedWithoutBlocking) {
   fs::remove(path_);
   ASSERT_EQ(::mkfifo(path_.c_str(), 0644), 0);
