@@ -156,6 +156,16 @@ std::vector<SweepCondition> grid_conditions(const toml::table& grid, const std::
   for (Axis& a : axes) {
     if (label_uses[a.label] > 1) a.label = a.key;
   }
+  // Checked before the product is built: ten keys of ten values are 10^10 conditions, which once
+  // hung the parser until memory ran out (tests/fuzz/corpus/sweep/timeout-grid-product).
+  uint64_t product = 1;
+  for (const Axis& a : axes) {
+    product *= a.values.size();
+    if (product > kMaxSweepRuns) {
+      fail(origin, "grid", "its value counts multiply to more than " + std::to_string(kMaxSweepRuns) +
+                               " conditions (the most runs a sweep plans)");
+    }
+  }
   std::vector<SweepCondition> out{SweepCondition{}};
   for (const Axis& a : axes) {  // first key varies slowest
     std::vector<SweepCondition> next;
@@ -376,6 +386,11 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
     spec.conditions = grid_conditions(*t, origin);
   } else {
     spec.conditions.push_back(SweepCondition{"default", {}});
+  }
+  if (spec.conditions.size() * spec.seeds.size() > kMaxSweepRuns) {
+    fail(origin, "sweep.seeds", std::to_string(spec.conditions.size()) + " conditions x " +
+                                    std::to_string(spec.seeds.size()) + " seeds make more than " +
+                                    std::to_string(kMaxSweepRuns) + " runs");
   }
   std::set<std::string> names;
   for (std::size_t i = 0; i < spec.conditions.size(); ++i) {

@@ -36,6 +36,10 @@ struct SweepSpec {
   std::vector<SweepCondition> conditions;  // from [[condition]] or the product of [grid]
 };
 
+/// The most runs (conditions x seeds) one sweep file may ask for: a grid's product grows fast, and
+/// beyond this a typo, not a study, is the likely cause. parse_sweep refuses more.
+constexpr uint64_t kMaxSweepRuns = 10000;
+
 /// Parses sweep TOML text; `origin` names it in errors, `base_dir` resolves sweep.config.
 SweepSpec parse_sweep(const std::string& text, const std::string& origin, const std::string& base_dir);
 /// Reads and parses a sweep file.

@@ -173,6 +173,26 @@ TEST(SweepParserTest, BadFilesGiveOneLineErrorsNamingTheKey) {
   }
 }
 
+TEST(SweepParserTest, TooManyRunsAreRefusedBeforeTheGridIsBuilt) {
+  // Eight keys of ten values: 10^8 conditions once took the parser until memory ran out.
+  std::string grid = "[sweep]\nseeds = [1]\n[grid]\n";
+  for (char k = 'a'; k <= 'h'; ++k) {
+    grid += std::string("\"world.") + k + "\" = [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n";
+  }
+  const std::string e = error_of(grid);
+  EXPECT_NE(e.find("bad.toml: grid: its value counts multiply to more than 10000"), std::string::npos) << e;
+  // 100 conditions x 101 seeds.
+  std::string seeds = "[sweep]\nseeds = [0";
+  for (int s = 1; s <= 100; ++s) seeds += ", " + std::to_string(s);
+  seeds += "]\n[grid]\n\"world.a\" = [0";
+  for (int v = 1; v < 10; ++v) seeds += ", " + std::to_string(v);
+  seeds += "]\n\"world.b\" = [0";
+  for (int v = 1; v < 10; ++v) seeds += ", " + std::to_string(v);
+  seeds += "]\n";
+  EXPECT_NE(error_of(seeds).find("sweep.seeds: 100 conditions x 101 seeds make more than 10000 runs"),
+            std::string::npos) << error_of(seeds);
+}
+
 TEST(SweepParserTest, MissingFilesAreNamed) {
   try {
     load_sweep("/nonexistent/sweep.toml");
