@@ -8,6 +8,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(PURSUIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(PURSUIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The libFuzzer targets (tests/fuzz, clang only): builds just the libraries they need, no executables.
+option(PURSUIT_FUZZ "Build the libFuzzer targets instead of the programs and GoogleTest suite" OFF)
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
@@ -21,6 +23,16 @@ find_package(nlohmann_json REQUIRED)
 add_compile_options(-ffp-contract=off)
 if(PURSUIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(PURSUIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PURSUIT_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Coverage for libFuzzer everywhere; only the fuzz targets link its main (tests/fuzz).
+  # UBSan does not recover, so undefined behaviour is a crash the fuzzer reports.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -38,7 +50,10 @@ add_subdirectory(world)
 add_subdirectory(agents)
 add_subdirectory(tools)
 
-if(PURSUIT_BUILD_TESTS)
+if(PURSUIT_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+elseif(PURSUIT_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)

@@ -11,6 +11,11 @@ target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit
                       PRIVATE tomlplusplus::tomlplusplus)
 pursuit_strict(pursuit_config)
 
+# The fuzz build (PURSUIT_FUZZ) needs only the config library (tests/fuzz compiles sweep.cpp itself).
+if(PURSUIT_FUZZ)
+  return()
+endif()
+
 add_library(pursuit_app STATIC app.cpp launcher.cpp)
 target_include_directories(pursuit_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog CLI11::CLI11)

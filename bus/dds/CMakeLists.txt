@@ -14,6 +14,9 @@ pursuit_strict(pursuit_bus_dds)
 target_sources(pursuit_bus_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/asan_options.cpp)
 
 # The bare Fast DDS baseline: the system's message pattern with no computation (pursuit bench).
+if(PURSUIT_FUZZ)
+  return()  # the fuzz build has no programs
+endif()
 add_executable(pursuit-dds-baseline baseline_main.cpp asan_options.cpp)
 target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_idl fastrtps fastcdr)
 target_compile_definitions(pursuit-dds-baseline PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")

@@ -1,0 +1,112 @@
+// Fuzz target: one received DDS sample of any wire type. Input: byte 0 picks the type (mod 9),
+// byte 1 is the robot id of the per-robot topic it arrives on (signed), the rest is the serialized
+// payload as Fast DDS hands it to the type (4-byte encapsulation, then CDR). The sample is
+// deserialized by the same type the bus registers, then converted with from_wire. An accepted
+// sample must hold only finite numbers and survive to_wire -> from_wire unchanged.
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+#include "bus/dds/convert.hpp"
+#include "pursuitPubSubTypes.h"
+#include "tests/fuzz/fuzz_check.hpp"
+
+namespace pursuit::bus {
+namespace {
+
+using fuzz::require;
+
+bool finite(const Pose& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.heading); }
+bool finite(const Trace& t) {
+  return std::isfinite(t.reward) && std::isfinite(t.estimate_x) && std::isfinite(t.estimate_y) &&
+         std::isfinite(t.mate_x) && std::isfinite(t.mate_y);
+}
+
+bool finite(const Experiment&) { return true; }
+bool finite(const RobotStatus& m) {
+  return std::isfinite(m.forecast_mean) && std::isfinite(m.forecast_rms) &&
+         std::isfinite(m.forecast_max) && std::isfinite(m.forecast_gap_rms);
+}
+bool finite(const Observation& m) {
+  bool ok = finite(m.pose) && std::isfinite(m.speed) && std::isfinite(m.wall_distance) &&
+            std::isfinite(m.wall_angle) && std::isfinite(m.wall_ahead);
+  for (const Percept& p : m.percepts) ok = ok && std::isfinite(p.distance) && std::isfinite(p.angle);
+  return ok;
+}
+bool finite(const TeamReport& m) {
+  return finite(m.pose) && std::isfinite(m.speed) && std::isfinite(m.escapee_distance) &&
+         std::isfinite(m.escapee_angle);
+}
+bool finite(const Action& m) { return std::isfinite(m.turn) && finite(m.trace); }
+bool finite(const WorldState& m) {
+  bool ok = true;
+  for (const RobotPose& r : m.robots) ok = ok && finite(r.pose);
+  for (const Trace& t : m.traces) ok = ok && finite(t);
+  return ok;
+}
+bool finite(const RoundResult&) { return true; }
+bool finite(const Control&) { return true; }
+bool finite(const HumanInput&) { return true; }
+
+template <class T, class W>
+void send(const T& msg, W* out) {
+  if constexpr (std::is_same_v<T, Experiment>) {
+    require(to_wire(msg, out).empty(), "an accepted Experiment does not fit the wire");
+  } else {
+    to_wire(msg, out);
+  }
+}
+
+template <class PubSub, class W, class T>
+void one_sample(const uint8_t* data, std::size_t size, int32_t topic_id) {
+  CheckedType<PubSub> type;  // what the bus registers
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(size));
+  if (size > 0) std::memcpy(payload.data, data, size);
+  payload.length = static_cast<uint32_t>(size);
+  W in;
+  if (!type.deserialize(&payload, &in)) return;  // Fast DDS drops a sample that does not decode
+  T msg;
+  if (convert_in(in, topic_id, &msg)) return;  // rejected and counted: fine
+  require(finite(msg), "an accepted sample holds a non-finite number");
+
+  // What we send of what we accepted is accepted again and means the same.
+  W once;
+  send(msg, &once);
+  T again;
+  require(!convert_in(once, topic_id, &again), "to_wire of an accepted sample is rejected");
+  W twice;
+  send(again, &twice);
+  require(once == twice, "to_wire -> from_wire changes an accepted sample");
+
+  // And it travels: serialized and deserialized by the type, it is the same sample.
+  eprosima::fastrtps::rtps::SerializedPayload_t out(type.m_typeSize);
+  require(type.serialize(&once, &out), "an accepted sample does not serialize");
+  W back;
+  require(type.deserialize(&out, &back), "a serialized accepted sample does not deserialize");
+  require(back == once, "serialize -> deserialize changes an accepted sample");
+}
+
+}  // namespace
+}  // namespace pursuit::bus
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
+  using namespace pursuit::bus;
+  namespace w = pursuit::wire;
+  if (size < 2) return 0;
+  const int32_t topic_id = static_cast<int8_t>(data[1]);
+  const uint8_t* payload = data + 2;
+  const std::size_t n = size - 2;
+  switch (data[0] % 9) {
+    case 0: one_sample<w::ExperimentPubSubType, w::Experiment, Experiment>(payload, n, topic_id); break;
+    case 1: one_sample<w::RobotStatusPubSubType, w::RobotStatus, RobotStatus>(payload, n, topic_id); break;
+    case 2: one_sample<w::ObservationPubSubType, w::Observation, Observation>(payload, n, topic_id); break;
+    case 3: one_sample<w::TeamReportPubSubType, w::TeamReport, TeamReport>(payload, n, topic_id); break;
+    case 4: one_sample<w::ActionPubSubType, w::Action, Action>(payload, n, topic_id); break;
+    case 5: one_sample<w::WorldStatePubSubType, w::WorldState, WorldState>(payload, n, topic_id); break;
+    case 6: one_sample<w::RoundResultPubSubType, w::RoundResult, RoundResult>(payload, n, topic_id); break;
+    case 7: one_sample<w::ControlPubSubType, w::Control, Control>(payload, n, topic_id); break;
+    case 8: one_sample<w::HumanInputPubSubType, w::HumanInput, HumanInput>(payload, n, topic_id); break;
+  }
+  return 0;
+}
