@@ -41,9 +41,8 @@ std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out);
 std::optional<Reject> from_wire(const wire::Control& in, Control* out);
 std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out);
 
-/// Samples that CheckedType could not deserialize on this thread so far. Fast DDS 2.9 ignores what
-/// deserialize returns and hands the half-filled sample to take_next_sample's caller as valid, so
-/// the bus compares this count around each take and drops the sample when it grew.
+/// Samples that CheckedType could not deserialize on this thread so far. Fast DDS 2.9 skips such a
+/// sample inside take_next_sample and says nothing, so the bus counts them by this number.
 uint64_t malformed_samples();
 
 namespace detail {

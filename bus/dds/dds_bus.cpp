@@ -489,16 +489,22 @@ void DdsBus::Impl::subscribe(int32_t id, Handler<T> handler) {
 template <class T>
 void DdsBus::Impl::drain(Typed<T>& ep) {
   fdds::SampleInfo info;
-  uint64_t malformed = malformed_samples();
-  while (ep.reader->take_next_sample(&ep.in, &info) == ReturnCode_t::RETCODE_OK) {
-    if (!info.valid_data) continue;  // a dispose or unregister notice, not a sample
-    if (malformed_samples() != malformed) {
-      // It did not deserialize (CheckedType): `ep.in` is half old, half new. A value outside what
-      // CDR allows (a bad encapsulation, a boolean octet of 2) is out of range.
-      malformed = malformed_samples();
-      counters.reject(ep.kind, claimed_sender(ep.in), Reject::kOutOfRange);
-      continue;
+  // Fast DDS skips a sample that does not deserialize (CheckedType) and takes the next one in the
+  // same call, without a word: count the skipped ones. A value outside what CDR allows (a bad
+  // encapsulation, a boolean octet of 2) is out of range; nothing in its bytes can be trusted, so
+  // it is counted against the sender its topic implies.
+  uint64_t seen = malformed_samples();
+  auto count_undecodable = [&] {
+    for (; seen != malformed_samples(); ++seen) {
+      const int32_t sender = ep.kind == Topic::kReport || ep.kind == Topic::kAction
+                                 ? ep.robot_id
+                                 : claimed_sender(typename WireOf<T>::Type{});
+      counters.reject(ep.kind, sender, Reject::kOutOfRange);
     }
+  };
+  while (ep.reader->take_next_sample(&ep.in, &info) == ReturnCode_t::RETCODE_OK) {
+    count_undecodable();
+    if (!info.valid_data) continue;  // a dispose or unregister notice, not a sample
     T msg;
     if (const std::optional<Reject> reason = convert_in(ep.in, ep.robot_id, &msg)) {
       counters.reject(ep.kind, claimed_sender(ep.in), *reason);
@@ -511,6 +517,7 @@ void DdsBus::Impl::drain(Typed<T>& ep) {
       handle(ep.robot_id, msg);
     }
   }
+  count_undecodable();
 }
 
 template <class T>

@@ -24,6 +24,7 @@ namespace {
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::rtps::SerializedPayload_t;
 using eprosima::fastrtps::types::ReturnCode_t;
+using namespace testing;
 
 // A type under RoundResult's name whose samples are raw payload bytes (a std::string).
 class RawRoundResultType final : public fdds::TopicDataType {
@@ -90,20 +91,39 @@ TEST(MalformedSampleTest, UndecodableSamplesAreCountedAndNeverDelivered) {
   };
   chaser.spin([&] { return matched() || chaser.now() > end; });
   ASSERT_TRUE(matched());
+  // The writer has matched the reader; give the reader the same time to match the writer.
+  const Nanos settled = chaser.now() + 500 * kMillis;
+  chaser.spin([&] { return chaser.now() > settled; });
 
+  // Good samples of rounds 1, 2, 3 between bad ones (Fast DDS skips a bad one within the take
+  // that returns the next good one): each bad one is counted, no good one is lost.
   RoundResult good = sample_round();
-  std::string bad_bool = serialized(good);
-  bad_bool[4 + 8 + 4] = 2;  // after the encapsulation, experiment id and round: `captured`
-  std::string bad_header = serialized(good);
-  bad_header[1] = 0x0b;  // no such encapsulation kind
-  for (std::string* bytes : {&bad_bool, &bad_header}) ASSERT_TRUE(writer->write(bytes));
-  std::string good_bytes = serialized(good);
-  ASSERT_TRUE(writer->write(&good_bytes));
+  std::vector<std::string> bytes;
+  for (uint32_t round = 1; round <= 3; ++round) {
+    good.round = round;
+    bytes.push_back(serialized(good));
+    if (round == 1) {
+      bytes.push_back(serialized(good));
+      bytes.back()[4 + 8 + 4] = 2;  // after the encapsulation, experiment id and round: `captured`
+    } else if (round == 2) {
+      bytes.push_back(serialized(good));
+      bytes.back()[1] = 0x0b;  // no such encapsulation kind
+    } else {
+      bytes.push_back(serialized(good));
+      bytes.back()[4 + 8 + 4] = 7;  // a bad one last: no good one follows in its take
+    }
+  }
+  for (std::string& b : bytes) ASSERT_TRUE(writer->write(&b));
 
-  chaser.spin([&] { return !got.empty() || chaser.now() > end; });
-  ASSERT_EQ(got.size(), 1u);
-  EXPECT_EQ(diff(got[0], good), "");
-  EXPECT_EQ(chaser.counters().rejected(Reject::kOutOfRange), 2u);
+  chaser.spin([&] {
+    return (got.size() >= 3 && chaser.counters().rejected_total() >= 3) || chaser.now() > end;
+  });
+  std::string rounds;
+  for (const RoundResult& r : got) rounds += std::to_string(r.round) + " ";
+  ASSERT_EQ(got.size(), 3u) << "rounds " << rounds << "; rejected " << chaser.counters().rejected_total();
+  EXPECT_EQ(diff(got[2], good), "");
+  EXPECT_EQ(chaser.counters().rejected(Reject::kOutOfRange), 3u);
+  EXPECT_EQ(chaser.counters().rejected_total(), 3u);
 
   publisher->delete_datawriter(writer);
   rogue->delete_publisher(publisher);
