@@ -510,6 +510,25 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     }
     const int removed = group.clean_shm();
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
+    const Child& w = group.child(world);
+    if (w.exit_code != 0 && !fs::exists(out / "summary.json")) {
+      // A world that was killed wrote no summary: rebuild what rounds.csv holds, marked stopped.
+      std::ifstream in(out / "rounds.csv", std::ios::binary);
+      std::stringstream csv;
+      csv << in.rdbuf();
+      world::WorldSummary s = summary_from_rounds(csv.str(), id);
+      s.stopped = true;
+      s.deterministic = false;
+      s.error = "the world exited with " + std::to_string(w.exit_code) +
+                (w.exit_code > 128 ? " (signal " + std::to_string(w.exit_code - 128) + ")" : std::string()) +
+                ": summary.json rebuilt by pursuit run from rounds.csv (" + std::to_string(s.training_rounds) +
+                " training rounds; no checkpoints)";
+      try {
+        write_json_atomically(out / "summary.json", summary_json(s, config, text, seconds_since(start)));
+      } catch (const std::exception& e) {
+        spdlog::error("{}", e.what());
+      }
+    }
     for (std::size_t k = 0; k < group.children().size(); ++k) {
       const Child& c = group.children()[k];
       if (replaced.count(k)) {

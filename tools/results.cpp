@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -239,6 +240,47 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   j["stopped"] = s.stopped;
   if (!s.error.empty()) j["error"] = s.error;
   return j;
+}
+
+world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id) {
+  world::WorldSummary s;
+  s.experiment_id = experiment_id;
+  std::istringstream in(csv_text);
+  std::string line;
+  if (!std::getline(in, line)) return s;
+  const auto cells = [](const std::string& text) {
+    std::vector<std::string> out;
+    std::stringstream cut(text);
+    std::string c;
+    while (std::getline(cut, c, ',')) out.push_back(c);
+    return out;
+  };
+  const std::vector<std::string> names = cells(line);
+  const auto col = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  const int phase = col("phase"), captured = col("captured"), cycles = col("cycles"), degraded = col("degraded");
+  if (phase < 0 || captured < 0 || cycles < 0) return s;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = cells(line);
+    if (f.size() != names.size()) continue;  // the line the world was writing when it died
+    s.cycles += std::strtoull(f[cycles].c_str(), nullptr, 10);
+    if (degraded >= 0 && f[degraded] == "1") {
+      s.degraded_rounds++;
+      continue;
+    }
+    const bool caught = f[captured] == "1";
+    if (f[phase] == "train") {
+      s.training_rounds++;
+      s.training_captures += caught ? 1 : 0;
+    } else {
+      s.eval_rounds++;
+      s.eval_captures += caught ? 1 : 0;
+    }
+  }
+  s.capture_rate = s.training_rounds == 0 ? 0.0 : static_cast<double>(s.training_captures) / s.training_rounds;
+  return s;
 }
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {

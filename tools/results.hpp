@@ -58,6 +58,10 @@ std::string rounds_csv_row(const world::RoundRecord& r);
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
                             const std::string& text, double wall_seconds);
 /// Writes JSON to `path` atomically (temp file, fsync, rename).
+/// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`; columns found
+/// by name, a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No
+/// checkpoints and no robot reports: those lived in the world.
+world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id);
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
 /// A readable summary table of a summary.json.
 std::string format_summary(const nlohmann::json& summary);

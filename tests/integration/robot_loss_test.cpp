@@ -247,6 +247,14 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
     for (int id = 1; id <= 3; ++id) {
       EXPECT_TRUE(fs::exists(dir_ / "q" / ("chaser-" + std::to_string(id) + ".qtable"))) << id;
     }
+    // The killed world wrote no summary: pursuit run rebuilt it from rounds.csv, marked stopped.
+    const nlohmann::json s = nlohmann::json::parse(read(fs::path(out_) / "summary.json"));
+    EXPECT_TRUE(s["stopped"].get<bool>()) << s.dump(2);
+    EXPECT_NE(s["error"].get<std::string>().find("the world exited with 137 (signal 9)"), std::string::npos)
+        << s.dump(2);
+    const auto [train, degraded] = count_rows(read(fs::path(out_) / "rounds.csv"));
+    EXPECT_EQ(s["rounds"].get<int>(), train);
+    EXPECT_EQ(degraded, 0);
     expect_clean();
     return;
   }
