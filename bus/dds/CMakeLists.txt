@@ -3,6 +3,7 @@
 # public headers (DdsBus hides them behind a pimpl, convert.hpp is included by tests only).
 add_library(pursuit_bus_dds STATIC
   dds_options.cpp
+  security_options.cpp
   convert.cpp
   dds_bus.cpp)
 target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
@@ -16,5 +17,6 @@ target_sources(pursuit_bus_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/asan_option
 # The bare Fast DDS baseline: the system's message pattern with no computation (pursuit bench).
 add_executable(pursuit-dds-baseline baseline_main.cpp asan_options.cpp)
 target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_idl fastrtps fastcdr)
+target_include_directories(pursuit-dds-baseline PRIVATE ${PROJECT_SOURCE_DIR})  # dds_options.hpp includes bus/dds/
 target_compile_definitions(pursuit-dds-baseline PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
 pursuit_strict(pursuit-dds-baseline)

@@ -267,6 +267,31 @@ struct DdsBus::Impl final : FaultSink {
 
 // ---- set-up and tear-down ----
 
+namespace {
+
+// DDS-Security through the builtin plugins, with this process's identity; the folder is checked
+// first, so a missing or garbled file is named instead of a refused participant.
+void secure(fdds::DomainParticipantQos& pqos, const DdsOptions& opt) {
+  const std::string identity =
+      opt.security.identity.empty() ? security_identity(opt.self_id) : opt.security.identity;
+  const std::string bad = check_security_files(opt.security.dir, identity);
+  if (!bad.empty()) throw std::runtime_error(bad);
+  const SecurityFiles f = security_files(opt.security.dir, identity);
+  auto& props = pqos.properties().properties();
+  auto set = [&props](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + f.ca);
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + f.certificate);
+  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + f.private_key);
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + f.ca);
+  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + f.governance);
+  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + f.permissions);
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+}  // namespace
+
 void DdsBus::Impl::start() {
   const std::string bad = opt.check();
   if (!bad.empty()) throw std::runtime_error(bad);
@@ -318,13 +343,19 @@ void DdsBus::Impl::start() {
     builtin.discovery_config.discoveryServer_client_syncperiod = to_duration(100 * kMillis);
   }
 
+  if (opt.security.enabled()) secure(pqos, opt);
+
   // No participant listener: with the default mask it would swallow on_data_available (2.9 trap).
   participant = factory->create_participant(static_cast<fdds::DomainId_t>(opt.domain), pqos, nullptr,
                                             fdds::StatusMask::none());
   if (participant == nullptr) {
     throw std::runtime_error("Fast DDS refused a participant on domain " + std::to_string(opt.domain) +
                              " (participant id " + std::to_string(opt.participant_id) +
-                             ", transport " + opt.transport + ")");
+                             ", transport " + opt.transport +
+                             (opt.security.enabled() ? ", security " + opt.security.dir +
+                                                           ": a certificate, key or signature does not verify"
+                                                     : std::string()) +
+                             ")");
   }
   publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -358,9 +389,9 @@ void DdsBus::Impl::start() {
   reg(new wire::ControlPubSubType());
   reg(new wire::HumanInputPubSubType());
   waitset.attach_condition(never);
-  log->debug("participant {} on domain {} ({}, {}, data-sharing {}, {} discovery, {} dispatch)",
+  log->debug("participant {} on domain {} ({}, {}, data-sharing {}, {} discovery, {} dispatch, security {})",
              opt.self_id, opt.domain, opt.profile, opt.transport, opt.data_sharing ? "on" : "off",
-             opt.discovery, opt.dispatch);
+             opt.discovery, opt.dispatch, opt.security.enabled() ? opt.security.dir : "off");
 }
 
 void DdsBus::Impl::teardown() {

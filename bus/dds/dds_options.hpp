@@ -1,9 +1,11 @@
 #pragma once
 // How a DdsBus joins the system: domain, QoS profile, transport, discovery. It is the [bus] section
-// of an experiment file (bus/params.hpp convention), plus two per-process fields the mains set.
+// of an experiment file (bus/params.hpp convention), plus the per-process fields the mains set.
 
 #include <cstdint>
 #include <string>
+
+#include "bus/dds/security_options.hpp"
 
 namespace pursuit::bus {
 
@@ -23,6 +25,7 @@ struct DdsOptions {
   // Per process, set by the main from its flags (not part of the shared [bus] section).
   int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
   int32_t participant_id = -1;  // Fast DDS participant id (fixes its ports); -1 = first free
+  SecurityOptions security;     // the [security] section and this process's identity; dir "" = off
 
   /// The [bus] keys (bus/params.hpp convention).
   template <class V>
