@@ -101,13 +101,22 @@ void JoinFlags::add(CLI::App& app, bool domain_required) {
   app.add_option("--experiment", experiment, "experiment id to join (0 = the first one seen)");
   app.add_option("--config", config_path, "experiment file, for the [bus] section before joining");
   app.add_option("--set", sets, "KEY=VALUE override of the [bus] section before joining");
+  add_security_flag(app, &security_dir);
 }
 
 bus::DdsOptions JoinFlags::options(int32_t self) const {
-  bus::DdsOptions o = load_config(config_path, sets).bus;
+  const ExperimentConfig config = load_config(config_path, sets);
+  bus::DdsOptions o = config.bus;
   if (domain >= 0) o.domain = domain;
   o.self_id = self;
+  o.security = config.security;
+  if (!security_dir.empty()) o.security.dir = security_dir;
   return o;
+}
+
+void add_security_flag(CLI::App& app, std::string* dir) {
+  app.add_option("--security", *dir,
+                 "DDS-Security folder of `pursuit security init` (overrides security.dir; default: off)");
 }
 
 std::optional<Joined> join_or_fail(bus::DdsBus& bus, const JoinFlags& flags, int* exit_code) {

@@ -48,12 +48,17 @@ struct JoinFlags {
   std::string config_path;
   std::vector<std::string> sets;
   uint32_t join_timeout_ms = 60000;
+  std::string security_dir;  // "": security.dir of --config
 
-  /// Registers --domain (required if `domain_required`), --experiment, --config, --set.
+  /// Registers --domain (required if `domain_required`), --experiment, --config, --set, --security.
   void add(CLI::App& app, bool domain_required);
-  /// The DdsBus options for participant `self`: [bus] of --config and --set, then --domain.
+  /// The DdsBus options for participant `self`: [bus] and [security] of --config and --set, then
+  /// --domain and --security.
   bus::DdsOptions options(int32_t self) const;
 };
+
+/// Registers --security DIR (the DDS-Security folder, bus/dds/security_options.hpp) into `dir`.
+void add_security_flag(CLI::App& app, std::string* dir);
 
 /// Joins the experiment named by `flags` on `bus`; on failure logs why and sets `*exit_code`
 /// (130 if a signal interrupted the wait, else EXIT_FAILURE).

@@ -69,6 +69,7 @@ ExperimentConfig run_flags_config(const RunFlags& f) {
   for (const std::string& s : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(s);
   sets.insert(sets.end(), f.sets.begin(), f.sets.end());
   ExperimentConfig config = load_config(f.config_path, sets);
+  if (!f.security.empty()) config.security.dir = f.security;
   if (config.escapee.strategy == "human" && config.run.sleep_ms == 0) {
     // A person steers at keyboard speed; an unpaced world would run past their input.
     config.run.sleep_ms = 50;
@@ -151,6 +152,9 @@ void add_run_flags(CLI::App& sub, RunFlags& fr) {
   sub.add_option("--record", f->record,
                  "rounds kept cycle by cycle in recording.sqlite for pursuit replay: eval (default: the "
                  "evaluation rounds), all, none, every:K (training rounds K, 2K, ... and evaluation)");
+  sub.add_option("--security", f->security,
+                 "DDS-Security folder of `pursuit security init`: every process signs in with its own "
+                 "identity (security.dir; default: off)");
   f->view = sub.add_option("--view", f->view_port,
                            "[PORT] also serve the web view of this run, in either mode (default port 8080 if free)")
                 ->expected(0, 1);

@@ -491,7 +491,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   Overrides applied;
   for (const std::string& o : overrides) apply_override(root, o, &applied);
 
-  static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run"};
+  static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run", "security"};
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
     if (!kSections.count(key)) {
@@ -518,6 +518,9 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   read_section(root, "run", c.launch, origin, &seen, applied);
   check_unknown(root.get_as<toml::table>("run"), "run", seen, origin);
   read_faults(root, c.faults, origin, applied);
+  seen.clear();
+  read_section(root, "security", c.security, origin, &seen, applied);
+  check_unknown(root.get_as<toml::table>("security"), "security", seen, origin);
 
   check_params(c.world, origin);
   check_params(c.chaser, origin);
@@ -525,6 +528,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   check_params(c.bus, origin);
   check_params(c.run, origin);
   check_params(c.launch, origin);
+  check_params(c.security, origin);
   c.run.faults = c.faults;
   c.run.escapee_strategy = c.escapee.strategy;  // one key, escapee.strategy, sets the initial strategy
   // Facts of the world some readings of the chaser need (not keys of [chaser]).
@@ -617,6 +621,7 @@ std::string describe_keys() {
   describe_section(out, "faults", seed);
   RuleParams rule{c.faults.report};
   describe_section(out, "faults.<obs|report|action|state>", rule);
+  describe_section(out, "security", c.security);
   out << "  faults.links.\"<kind>:<from>-><to>\".<loss|delay_cycles|delay|duplicate>  per-link override\n";
   return out.str();
 }

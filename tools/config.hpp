@@ -1,5 +1,6 @@
 #pragma once
-// The experiment file (TOML): sections [world], [chaser], [escapee], [bus], [faults], [run]. Every
+// The experiment file (TOML): sections [world], [chaser], [escapee], [bus], [faults], [run] and
+// [security]. Every
 // value has a default; `--set KEY=VALUE` overrides any key; a bad file or value is one line that
 // names the key. The effective config is written back as canonical TOML: that text is what the
 // world publishes on pursuit/experiment, and its hash is the experiment id.
@@ -42,6 +43,9 @@ struct ExperimentConfig {
   bus::FaultParams faults;
   world::WorldRunParams run;
   LaunchParams launch;
+  /// [security]: per process (each machine keeps its folder where it likes), so it is read like
+  /// any section but left out of the canonical text and of the experiment id.
+  bus::SecurityOptions security;
 };
 
 /// A config error: its message is one line naming the file, key or flag.

@@ -202,11 +202,40 @@ void announce_tables(const ExperimentConfig& config) {
                rounds.c_str(), trained.size(), trained.size() == 1 ? "" : "s", config.launch.qtable_dir.c_str());
 }
 
+// Every identity a secured run signs in with must have its files (a robot started with a broken
+// folder would only fail after the others waited for it). In-process there is no DDS to secure.
+void check_security(const ExperimentConfig& config, const RunOptions& options) {
+  if (!config.security.enabled()) return;
+  if (config.launch.mode == "inprocess") {
+    std::fprintf(stderr, "note: --security applies to DDS; an in-process run has none\n");
+    return;
+  }
+  std::vector<int32_t> ids{bus::kWorldId, bus::kEscapeeId};
+  for (int i = 1; i <= config.world.chasers; ++i) ids.push_back(i);
+  if (options.view) ids.push_back(bus::kFirstToolId);
+  for (int32_t id : ids) {
+    const std::string bad = bus::check_security_files(config.security.dir, bus::security_identity(id));
+    if (!bad.empty()) throw ConfigError(bad);
+  }
+}
+
+// The --security flag every child of a secured run gets, with an absolute folder (children may
+// run elsewhere, and Fast DDS wants file:///abs/path).
+std::vector<std::string> security_args(const ExperimentConfig& config) {
+  if (!config.security.enabled()) return {};
+  return {"--security", fs::absolute(config.security.dir).lexically_normal().string()};
+}
+
+void append(std::vector<std::string>* argv, const std::vector<std::string>& more) {
+  argv->insert(argv->end(), more.begin(), more.end());
+}
+
 // Everything a run can know to be wrong before it starts, checked before any output is opened or
 // any robot runs: the config fits one experiment sample, and every chaser's Q-table folder and file
 // (throws ConfigError naming the culprit).
 void preflight(const ExperimentConfig& config, const RunOptions& options) {
   check_config_size(config, "the effective config");
+  check_security(config, options);
   record_policy(options.record);
   std::error_code ec;
   if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec)) {
@@ -421,19 +450,21 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   RunResult result;
   {
     ProcessGroup group;
-    const std::size_t world = group.spawn(
-        "world",
-        {exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir, "--record",
-         record_policy(options.record).text()},
-        (out / "world.log").string());
-    group.spawn("escapee",
-                {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id)},
-                (out / "escapee.log").string());
+    const std::vector<std::string> secured = security_args(config);
+    std::vector<std::string> world_argv{exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir,
+                                        "--record", record_policy(options.record).text()};
+    append(&world_argv, secured);
+    const std::size_t world = group.spawn("world", world_argv, (out / "world.log").string());
+    std::vector<std::string> escapee_argv{exe + "/pursuit-escapee", "--config", cfg, "--experiment",
+                                          format_experiment_id(id)};
+    append(&escapee_argv, secured);
+    group.spawn("escapee", escapee_argv, (out / "escapee.log").string());
     for (int i = 1; i <= config.world.chasers; ++i) {
       std::vector<std::string> argv{exe + "/pursuit-chaser", "--id", std::to_string(i), "--config", cfg,
                                     "--experiment", format_experiment_id(id), "--qtable-dir",
                                     config.launch.qtable_dir};
       if (config.launch.fresh) argv.push_back("--fresh");
+      append(&argv, secured);
       group.spawn("chaser." + std::to_string(i), argv, (out / ("chaser." + std::to_string(i) + ".log")).string());
     }
 
@@ -448,6 +479,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
                                          "--experiment", format_experiment_id(id), "--port",
                                          std::to_string(options.view_port), "--until-end"};
       if (options.open_view) view_argv.push_back("--open");
+      append(&view_argv, secured);
       group.spawn("view", view_argv, view_log.string());
     }
 
@@ -529,6 +561,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     if (config.launch.fresh) argv.push_back("--fresh");
     tasks.push_back({i + 1, argv});
   }
+  for (SlurmTask& task : tasks) append(&task.argv, security_args(config));
   if (job.tasks < static_cast<int>(tasks.size())) {
     throw ConfigError("the Slurm job has " + std::to_string(job.tasks) + " tasks; this experiment needs " +
                       std::to_string(tasks.size()) + " (world, escapee, " + std::to_string(config.world.chasers) +

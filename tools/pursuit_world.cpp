@@ -23,12 +23,14 @@ int main(int argc, char** argv) {
   std::string out = ".";
   std::string log_file;
   std::string record = "eval";
+  std::string security_dir;
   app.add_option("--config", config_path, "experiment file (TOML); default: every default");
   app.add_option("--set", sets, "KEY=VALUE override of any config key");
   app.add_option("--domain", domain, "DDS domain id (overrides bus.domain)");
   app.add_option("--out", out, "folder for rounds.csv and summary.json");
   app.add_option("--log", log_file, "also log to this file");
   app.add_option("--record", record, "rounds kept in --out/recording.sqlite: eval (default), all, none, every:K");
+  tools::add_security_flag(app, &security_dir);
   CLI11_PARSE(app, argc, argv);
   tools::setup_logging("world", log_file);
   try {
@@ -42,6 +44,8 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out);
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
+    options.security = config.security;
+    if (!security_dir.empty()) options.security.dir = security_dir;
     bus::DdsBus dds(options);
     // A signal does not stop the bus: it asks the node to end the experiment cleanly (results
     // flushed, robots told to save), and the loop goes on until the node has finished.

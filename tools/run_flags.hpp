@@ -38,6 +38,7 @@ struct RunFlags {
   bool open = false;  // with --view: open the page with xdg-open
   CLI::Option* view = nullptr;
   std::string view_port;
+  std::string security;  // DDS-Security folder for every process; "": security.dir of the config
   std::vector<std::pair<CLI::Option*, const int64_t*>> counts;  // flags that must not be negative
 };
 
