@@ -11,7 +11,7 @@ target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit
                       PRIVATE tomlplusplus::tomlplusplus)
 pursuit_strict(pursuit_config)
 
-add_library(pursuit_app STATIC app.cpp launcher.cpp)
+add_library(pursuit_app STATIC app.cpp launcher.cpp security_init.cpp)
 target_include_directories(pursuit_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog CLI11::CLI11)
 pursuit_strict(pursuit_app)

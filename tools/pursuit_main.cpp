@@ -67,6 +67,8 @@ int main(int argc, char** argv) {
   add("view", "watch and steer a running experiment: a web page on 127.0.0.1 (--tty: in the terminal)", add_view_command);
   add("replay", "replay a run's recording in the web page (play, step, scrub), or --export it as a GIF", add_replay_command);
   add("config", "print the effective config, or every key with its default", add_config_command);
+  add("security", "init DIR: the DDS-Security folder (CA, governance, certificates, permissions)",
+      add_security_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
