@@ -4,7 +4,12 @@
 //                --seconds pass;
 //   --mode idle  subscribes and publishes like echo, prints "ready" at once, runs until a signal;
 //   --mode ping  sends --count actions on pursuit/action/2 and waits for each answer on
-//                pursuit/action/3 (an echo probe answers), then prints round trips/s as JSON.
+//                pursuit/action/3 (an echo probe answers), then prints round trips/s as JSON;
+//   --mode intrude  the hostile participant of the security tests: reads every --read KIND[:ID]
+//                and writes every --write KIND[:ID] (a sample each 20 ms), prints "ready" once set
+//                up, and at SIGTERM or after --seconds prints JSON: samples received, the most
+//                remote readers any of its writers matched, and the endpoints DDS refused it.
+// --security DIR [--identity NAME] signs it in with an identity of `pursuit security init`.
 // The mark: per-robot samples of robot 2 come back as robot 3; shared samples whose marker field
 // (experiment id, robot id, round, sequence) is even come back with it + 1. Odd ones are answers,
 // never answered again, so two echo probes cannot loop.
@@ -12,12 +17,16 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include "bus/dds/dds_bus.hpp"
 
@@ -36,6 +45,8 @@ struct Args {
   std::string mode = "echo";
   int count = 1000;
   double seconds = 30.0;
+  std::vector<std::string> reads;   // intrude: KIND[:ID]
+  std::vector<std::string> writes;  // intrude: KIND[:ID]
 };
 
 Args parse(int argc, char** argv) {
@@ -55,6 +66,10 @@ Args parse(int argc, char** argv) {
     else if (k == "--mode") a.mode = v;
     else if (k == "--count") a.count = std::stoi(v);
     else if (k == "--seconds") a.seconds = std::stod(v);
+    else if (k == "--security") a.bus.security.dir = v;
+    else if (k == "--identity") a.bus.security.identity = v;
+    else if (k == "--read") a.reads.push_back(v);
+    else if (k == "--write") a.writes.push_back(v);
     else throw std::invalid_argument("unknown flag " + k);
   }
   return a;
@@ -198,6 +213,107 @@ int run_ping(DdsBus& bus, const Args& a) {
   return 0;
 }
 
+// "report:1" -> (report, 1); "round" -> (round, 0).
+std::pair<Topic, int32_t> parse_endpoint(const std::string& text) {
+  const std::size_t colon = text.find(':');
+  Topic kind{};
+  if (!parse_topic_kind(text.substr(0, colon), &kind)) throw std::invalid_argument("unknown topic kind in " + text);
+  return {kind, colon == std::string::npos ? 0 : std::stoi(text.substr(colon + 1))};
+}
+
+// The experiment id of every forged sample, so the intruder does not count its own (its readers
+// match its writers).
+constexpr uint64_t kForgedExperiment = 0x5eed5eed5eed5eedULL;
+
+template <class T>
+constexpr bool kPerRobot = std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> || std::is_same_v<T, Action>;
+
+// One sample claiming to be robot `id` (the world for shared topics), as an intruder would send it.
+template <class T>
+void publish_forged(DdsBus& bus, int32_t id, uint32_t cycle) {
+  T m;
+  m.experiment_id = kForgedExperiment;
+  if constexpr (kPerRobot<T> || std::is_same_v<T, RobotStatus>) m.robot_id = id;
+  if constexpr (kPerRobot<T>) m.cycle = cycle;
+  if constexpr (std::is_same_v<T, Control>) m.command = Command::kStop;
+  bus.publish(m);
+}
+
+template <class T>
+void count_into(DdsBus& bus, int32_t id, uint64_t* received) {
+  auto h = Handler<T>([received](const T& m) {
+    if (m.experiment_id != kForgedExperiment) ++*received;
+  });
+  if constexpr (kPerRobot<T>) {
+    bus.subscribe(id, h);
+  } else {
+    (void)id;
+    bus.subscribe(h);
+  }
+}
+
+// Calls f(T{}) with the plain message type T of a topic kind.
+template <class F>
+void with_type(Topic kind, F&& f) {
+  switch (kind) {
+    case Topic::kExperiment: return f(Experiment{});
+    case Topic::kStatus: return f(RobotStatus{});
+    case Topic::kObservation: return f(Observation{});
+    case Topic::kReport: return f(TeamReport{});
+    case Topic::kAction: return f(Action{});
+    case Topic::kState: return f(WorldState{});
+    case Topic::kRound: return f(RoundResult{});
+    case Topic::kControl: return f(Control{});
+    case Topic::kHuman: return f(HumanInput{});
+  }
+}
+
+int run_intrude(DdsBus& bus, const Args& a) {
+  uint64_t received = 0;
+  std::vector<std::string> refused;
+  for (const std::string& r : a.reads) {
+    const auto [kind, id] = parse_endpoint(r);
+    try {
+      with_type(kind, [&, id = id](auto m) { count_into<decltype(m)>(bus, id, &received); });
+    } catch (const std::runtime_error&) {
+      refused.push_back("read " + r);  // access control: Fast DDS refused the reader
+    }
+  }
+  std::vector<std::pair<Topic, int32_t>> writers;
+  for (const std::string& w : a.writes) {
+    const auto endpoint = parse_endpoint(w);
+    try {
+      bus.matched_readers(endpoint.first, endpoint.second);  // creates the writer
+      writers.push_back(endpoint);
+    } catch (const std::runtime_error&) {
+      refused.push_back("write " + w);
+    }
+  }
+  std::printf("ready %d\n", static_cast<int>(getpid()));
+  std::fflush(stdout);
+  int matched = 0;
+  uint32_t cycle = 0;
+  Nanos next_send = 0;
+  const Nanos end = bus.now() + static_cast<Nanos>(a.seconds * 1e9);
+  bus.spin([&] {
+    if (bus.now() >= next_send) {
+      ++cycle;
+      for (const auto& [kind, id] : writers) {
+        matched = std::max(matched, bus.matched_readers(kind, id));
+        with_type(kind, [&, id = id](auto m) { publish_forged<decltype(m)>(bus, id, cycle); });
+      }
+      next_send = bus.now() + 20 * kMillis;
+    }
+    return bus.now() > end;
+  });
+  std::string list;
+  for (const std::string& r : refused) list += (list.empty() ? "\"" : ",\"") + r + "\"";
+  std::printf("{\"received\":%llu,\"matched\":%d,\"written\":%u,\"refused\":[%s]}\n",
+              static_cast<unsigned long long>(received), matched, writers.empty() ? 0 : cycle, list.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -209,7 +325,10 @@ int main(int argc, char** argv) {
     sa.sa_handler = on_signal;
     sigaction(SIGTERM, &sa, nullptr);
     sigaction(SIGINT, &sa, nullptr);
-    const int rc = a.mode == "ping" ? run_ping(bus, a) : a.mode == "idle" ? run_idle(bus, a) : run_echo(bus, a);
+    const int rc = a.mode == "ping"      ? run_ping(bus, a)
+                   : a.mode == "idle"    ? run_idle(bus, a)
+                   : a.mode == "intrude" ? run_intrude(bus, a)
+                                         : run_echo(bus, a);
     g_bus.store(nullptr);
     return rc;
   } catch (const std::exception& e) {

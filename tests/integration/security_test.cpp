@@ -1,0 +1,247 @@
+// DDS-Security (issue 11): a run secured by `pursuit security init` completes and equals the
+// in-process run, while on its domain an uncertified participant neither reads nor writes it and a
+// certified chaser 2 cannot write chaser 1's topics; a broken folder stops a run before it starts.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tests/dds/process.hpp"
+#include "tests/support/domains.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+using pursuit::bus::testing::Child;
+
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
+std::string bin(const std::string& name) { return std::string(PURSUIT_BIN_DIR) + "/" + name; }
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs argv to its end, bounded by `timeout_ms` (then killed, and the test fails).
+Outcome run_bounded(const std::vector<std::string>& argv, const fs::path& log, int timeout_ms) {
+  int status = -1;
+  {
+    Child child(argv, log.string());
+    status = child.wait_exit(timeout_ms);
+    if (status == -1) ADD_FAILURE() << argv[0] << " " << argv[1] << " did not end within " << timeout_ms << " ms";
+  }
+  Outcome o;
+  o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  o.output = read(log);
+  return o;
+}
+
+// An intruding pursuit-dds-probe: started, ready, and asked for its findings by SIGTERM.
+class Intruder {
+ public:
+  Intruder(int domain, const std::vector<std::string>& extra) {
+    std::vector<std::string> argv{bin("pursuit-dds-probe"), "--mode", "intrude", "--domain", std::to_string(domain),
+                                  "--seconds", "120"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    child_ = std::make_unique<Child>(argv);
+  }
+  /// True once the probe has set up its endpoints.
+  bool ready() { return !line_starting("ready", 20000).empty(); }
+  /// Stops it and returns what it saw: {"received", "matched", "written", "refused"}.
+  nlohmann::json findings() {
+    kill(child_->pid(), SIGTERM);
+    const std::string line = line_starting("{", 10000);
+    child_->wait_exit(5000);
+    return nlohmann::json::parse(line.empty() ? "null" : line);
+  }
+
+ private:
+  // The next line of its stdout that starts with `prefix`, within `timeout_ms`; Fast DDS logs its
+  // refusals to stdout too, and those lines are skipped.
+  std::string line_starting(const std::string& prefix, int timeout_ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+    while (std::chrono::steady_clock::now() < end) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+      const std::string line = child_->read_line(static_cast<int>(std::max<long>(1, left.count())));
+      if (line.rfind(prefix, 0) == 0) return line;
+    }
+    return "";
+  }
+
+  std::unique_ptr<Child> child_;
+};
+
+// Only the files of `domain` among `files`.
+std::set<std::string> of_domain_only(const std::set<std::string>& files, int domain) {
+  const std::set<std::string> of_domain = pursuit::testing::domain_shm_files(domain);
+  std::set<std::string> out;
+  for (const std::string& f : files) {
+    if (of_domain.count(f)) out.insert(f);
+  }
+  return out;
+}
+
+bool refused(const nlohmann::json& findings, const std::string& what) {
+  for (const auto& r : findings["refused"]) {
+    if (r.get<std::string>() == what) return true;
+  }
+  return false;
+}
+
+class SecurityTest : public ::testing::Test {
+ protected:
+  // One folder for every test: making keys takes a few seconds.
+  static void SetUpTestSuite() {
+    std::random_device rd;
+    root_ = fs::temp_directory_path() / ("pursuit-security-" + std::to_string(::getpid()) + "-" + std::to_string(rd()));
+    fs::create_directories(root_);
+    init_ = run_bounded({bin("pursuit"), "security", "init", (root_ / "sec").string(), "--robots", "2", "--days", "2"},
+                        root_ / "init.out", 60000);
+  }
+  static void TearDownTestSuite() { fs::remove_all(root_); }
+
+  void SetUp() override {
+    ASSERT_EQ(init_.exit_code, 0) << init_.output;
+    dir_ = root_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(dir_);
+  }
+
+  // `pursuit run` of a short experiment in `mode` into dir_/<name>; `extra` adds flags.
+  Outcome pursuit_run(const std::string& name, const std::string& mode, int domain,
+                      const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv{bin("pursuit"), "run", "--mode", mode, "--out", (dir_ / name).string(),
+                                  "--qtable-dir", (dir_ / name / "q").string(), "--domain", std::to_string(domain),
+                                  "--no-progress", "--no-plot", "--chasers", "2", "--rounds", "3", "--seed", "21",
+                                  "--eval-rounds", "0", "--record", "none", "--set", "world.max_cycles=60"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return run_bounded(argv, dir_ / (name + ".out"), 120000);
+  }
+
+  fs::path sec() const { return root_ / "sec"; }
+
+  static fs::path root_;
+  static Outcome init_;
+  fs::path dir_;
+};
+
+fs::path SecurityTest::root_;
+Outcome SecurityTest::init_;
+
+TEST_F(SecurityTest, InitMakesTheFolderOfEveryIdentity) {
+  for (const char* f : {"ca.pem", "governance.p7s", "ca/ca.key"}) EXPECT_TRUE(fs::exists(sec() / f)) << f;
+  for (const char* id : {"world", "escapee", "chaser1", "chaser2", "tool"}) {
+    EXPECT_TRUE(fs::exists(sec() / "permissions" / (std::string(id) + ".p7s"))) << id;
+    EXPECT_TRUE(fs::exists(sec() / "identities" / (std::string(id) + ".pem"))) << id;
+    EXPECT_TRUE(fs::exists(sec() / "identities" / (std::string(id) + ".key"))) << id;
+  }
+  EXPECT_FALSE(fs::exists(sec() / "identities" / "chaser3.pem")) << "--robots 2";
+  // A second init over it is refused: it would replace the keys other machines hold.
+  const Outcome again = run_bounded({bin("pursuit"), "security", "init", sec().string()}, dir_ / "again.out", 20000);
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.output.find("already holds a security folder"), std::string::npos) << again.output;
+}
+
+TEST_F(SecurityTest, CertifiedChaserTwoCannotWriteChaserOnesTopics) {
+  const int domain = pursuit::testing::lease_domain();
+  Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--seconds", "0", "--write",
+                            "report:1", "--write", "action:1", "--write", "report:2", "--write", "action:2", "--read",
+                            "obs:1", "--read", "obs:2", "--read", "report:1"});
+  ASSERT_TRUE(chaser2.ready());
+  const nlohmann::json f = chaser2.findings();
+  ASSERT_TRUE(f.is_object());
+  EXPECT_TRUE(refused(f, "write report:1")) << f;
+  EXPECT_TRUE(refused(f, "write action:1")) << f;
+  EXPECT_TRUE(refused(f, "read obs:1")) << f << ": chaser 1's observations are not chaser 2's to read";
+  EXPECT_EQ(f["refused"].size(), 3u) << f << ": its own topics and its teammate's reports are allowed";
+}
+
+TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
+  const int domain = pursuit::testing::lease_domain();
+  const auto shm_before = pursuit::testing::domain_shm_files(domain);
+  const auto shm_all_before = pursuit::tools::fastdds_shm_files();
+  ASSERT_EQ(pursuit_run("inprocess", "inprocess", domain).exit_code, 0);
+
+  // On the run's domain before it starts: a participant with no certificate that reads and forges
+  // every kind of sample, and chaser 2's identity trying to speak for chaser 1.
+  Intruder stranger(domain, {"--read", "experiment", "--read", "status", "--read", "obs:1", "--read", "report:1",
+                             "--read", "action:1", "--read", "state", "--read", "round", "--read", "control",
+                             "--write", "experiment", "--write", "obs:1", "--write", "report:1", "--write",
+                             "action:1", "--write", "round", "--write", "control", "--write", "status"});
+  Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--write", "report:1", "--write",
+                            "action:1", "--read", "round"});
+  ASSERT_TRUE(stranger.ready());
+  ASSERT_TRUE(chaser2.ready());
+
+  const Outcome secured = pursuit_run("secured", "distributed", domain, {"--security", sec().string()});
+  const nlohmann::json s = stranger.findings();
+  const nlohmann::json c = chaser2.findings();
+  // The probes outlived the run and kept announcing themselves to its participants' shared-memory
+  // ports, which re-creates those files; what the probes made is theirs to clear, as the launcher
+  // does for its children.
+  pursuit::tools::remove_still_unused(of_domain_only(pursuit::tools::unused_shm_files(shm_all_before), domain));
+  ASSERT_EQ(secured.exit_code, 0) << secured.output;
+
+  const std::string a = read(dir_ / "inprocess" / "rounds.csv");
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 3) << "the run must have rounds";
+  EXPECT_EQ(a, read(dir_ / "secured" / "rounds.csv")) << "a secured run gives the same rounds (see " << dir_ << ")";
+  const nlohmann::json summary = nlohmann::json::parse(read(dir_ / "secured" / "summary.json"));
+  EXPECT_TRUE(summary["deterministic"].get<bool>()) << summary.dump();
+
+  ASSERT_TRUE(s.is_object());
+  EXPECT_EQ(s["received"], 0) << s << ": the uncertified participant read the secured run";
+  EXPECT_EQ(s["matched"], 0) << s << ": a secured reader matched the uncertified writer";
+  EXPECT_GT(s["written"].get<int>(), 10) << s;
+  ASSERT_TRUE(c.is_object());
+  EXPECT_TRUE(refused(c, "write report:1")) << c;
+  EXPECT_TRUE(refused(c, "write action:1")) << c;
+  EXPECT_GE(c["received"].get<int>(), 1) << c << ": a certified chaser 2 reads the round results";
+  for (const std::string& f : pursuit::testing::domain_shm_files(domain)) {
+    EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
+  }
+}
+
+TEST_F(SecurityTest, BrokenFolderIsNamedBeforeAnythingStarts) {
+  const fs::path broken = dir_ / "broken";
+  fs::copy(sec(), broken, fs::copy_options::recursive);
+  fs::remove(broken / "identities" / "chaser2.key");
+  const int domain = pursuit::testing::lease_domain();
+  Outcome o = pursuit_run("missing", "distributed", domain, {"--security", broken.string()});
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.output.find((broken / "identities" / "chaser2.key").string() + ": missing"), std::string::npos)
+      << o.output;
+  EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  EXPECT_FALSE(fs::exists(dir_ / "missing")) << "nothing may start";
+
+  std::ofstream(broken / "governance.p7s", std::ios::trunc) << "garbled\n";
+  o = pursuit_run("garbled", "distributed", domain, {"--security", broken.string()});
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.output.find((broken / "governance.p7s").string() + ": not the S/MIME signed governance"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  EXPECT_FALSE(fs::exists(dir_ / "garbled"));
+
+  // A robot started by hand says the same, before it joins.
+  const Outcome robot = run_bounded({bin("pursuit-chaser"), "--id", "1", "--domain", std::to_string(domain),
+                                     "--security", (dir_ / "nowhere").string(), "--join-timeout-ms", "1000"},
+                                    dir_ / "robot.out", 20000);
+  EXPECT_NE(robot.exit_code, 0);
+  EXPECT_NE(robot.output.find((dir_ / "nowhere").string() + " is not a folder"), std::string::npos) << robot.output;
+}
+
+}  // namespace
