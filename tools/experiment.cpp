@@ -471,19 +471,24 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       std::vector<std::string> argv;
       std::size_t index = 0;
       uint32_t restarts = 0;
+      std::optional<Clock::time_point> crashed_at;
     };
+    // A restart waits until the peers dropped the dead participant (its lease, twice): a new one
+    // that came up beside it, on the same participant id and ports, was seen never to join.
+    const auto restart_delay = std::chrono::milliseconds(
+        config.bus.liveliness_ms == 0 ? 10000 : 2 * static_cast<int64_t>(config.bus.liveliness_ms));
     std::vector<Robot> robots;
     std::vector<std::string> escapee_argv{exe + "/pursuit-escapee", "--config", cfg, "--experiment",
                                           format_experiment_id(id)};
     append(&escapee_argv, secured);
-    robots.push_back({"escapee", escapee_argv});
+    robots.push_back({"escapee", escapee_argv, 0, 0, std::nullopt});
     for (int i = 1; i <= config.world.chasers; ++i) {
       std::vector<std::string> argv{exe + "/pursuit-chaser", "--id", std::to_string(i), "--config", cfg,
                                     "--experiment", format_experiment_id(id), "--qtable-dir",
                                     config.launch.qtable_dir};
       if (config.launch.fresh) argv.push_back("--fresh");
       append(&argv, secured);
-      robots.push_back({"chaser." + std::to_string(i), argv});
+      robots.push_back({"chaser." + std::to_string(i), argv, 0, 0, std::nullopt});
     }
     for (Robot& r : robots) r.index = group.spawn(r.name, r.argv, (out / (r.name + ".log")).string());
     std::set<std::size_t> replaced;  // children a restart took over from
@@ -492,6 +497,9 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         const Child& c = group.child(r.index);
         if (c.running || c.exit_code == 0 || c.exit_code == 130) continue;
         if (r.restarts >= config.launch.restarts) continue;
+        if (!r.crashed_at) r.crashed_at = Clock::now();
+        if (Clock::now() - *r.crashed_at < restart_delay) continue;
+        r.crashed_at.reset();
         r.restarts++;
         // It rejoins with its last saved table: never --fresh again, that would discard it.
         r.argv.erase(std::remove(r.argv.begin(), r.argv.end(), std::string("--fresh")), r.argv.end());
