@@ -740,20 +740,27 @@ TEST_F(RobotLostTest, ARobotThatNeverComesBackStopsTheRunWithResultsKept) {
   EXPECT_TRUE(results.back().last);
 }
 
-class RobotLostPolicyTest : public ::testing::Test, public WorldRig {};
+class RobotLostPolicyTest : public ::testing::Test, public WorldRig {
+ protected:
+  // Builds the rig for `rounds` under `policy`; chaser 2 goes silent at round 2, cycle 1, and the
+  // bus then reports it lost.
+  void lose_chaser_two(uint32_t rounds, const char* policy) {
+    run.rounds = rounds;
+    run.on_robot_lost = policy;
+    build();
+    robot(2).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+      if (o.round == 2 && o.cycle == 1) dead = true;
+      if (!dead) r.answer(o);
+    };
+    start();
+    ASSERT_TRUE(net.run([this] { return dead; }));
+    net.set_writer_alive(bus::Topic::kAction, 2, false);
+  }
+  bool dead = false;
+};
 
 TEST_F(RobotLostPolicyTest, StopEndsTheRunAtTheLossNamingTheRobot) {
-  run.rounds = 3;
-  run.on_robot_lost = "stop";
-  build();
-  bool dead = false;
-  robot(2).script = [&](ScriptedRobot& r, const bus::Observation& o) {
-    if (o.round == 2 && o.cycle == 1) dead = true;
-    if (!dead) r.answer(o);
-  };
-  start();
-  ASSERT_TRUE(net.run([&] { return dead; }));
-  net.set_writer_alive(bus::Topic::kAction, 2, false);
+  ASSERT_NO_FATAL_FAILURE(lose_chaser_two(3, "stop"));
   ASSERT_TRUE(run_to_end());
   EXPECT_NE(world->error().find("chaser 2 lost at round 2"), std::string::npos) << world->error();
   ASSERT_EQ(sink.rounds.size(), 2u);
@@ -763,17 +770,7 @@ TEST_F(RobotLostPolicyTest, StopEndsTheRunAtTheLossNamingTheRobot) {
 }
 
 TEST_F(RobotLostPolicyTest, IgnoreWaitsOutTheDeadlinesAsBefore) {
-  run.rounds = 2;
-  run.on_robot_lost = "ignore";
-  build();
-  bool dead = false;
-  robot(2).script = [&](ScriptedRobot& r, const bus::Observation& o) {
-    if (o.round == 2 && o.cycle == 1) dead = true;
-    if (!dead) r.answer(o);
-  };
-  start();
-  ASSERT_TRUE(net.run([&] { return dead; }));
-  net.set_writer_alive(bus::Topic::kAction, 2, false);
+  ASSERT_NO_FATAL_FAILURE(lose_chaser_two(2, "ignore"));
   ASSERT_TRUE(run_to_end());
   EXPECT_EQ(world->summary().degraded_rounds, 0u);
   EXPECT_EQ(world->summary().losses.size(), 1u);
