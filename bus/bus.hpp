@@ -4,6 +4,7 @@
 // bus/dds/dds_bus.hpp). Node code never sees threads: a bus calls every handler and timer of a node
 // on one thread, inside that node's run loop (LocalNetwork::run or DdsBus::spin).
 
+#include <array>
 #include <cstdint>
 #include <functional>
 
@@ -47,6 +48,29 @@ struct Liveliness {
   bool alive = false;    // true: a writer of the topic is alive (again); false: none is
 };
 
+/// Who wrote a received sample, opaque to nodes: over DDS the writer's GUID (the sample's
+/// publication handle), in LocalBus the publishing endpoint and topic. The first 12 bytes name the
+/// participant (one per process), the last 4 the writer in it. All zero: unknown.
+struct Origin {
+  std::array<uint8_t, 16> bytes{};
+  bool known() const {
+    for (uint8_t b : bytes) {
+      if (b != 0) return true;
+    }
+    return false;
+  }
+  /// True if both are known and written by the same participant (any of its writers).
+  bool same_participant(const Origin& other) const {
+    if (!known() || !other.known()) return false;
+    for (int i = 0; i < 12; ++i) {
+      if (bytes[i] != other.bytes[i]) return false;
+    }
+    return true;
+  }
+  bool operator==(const Origin& other) const { return bytes == other.bytes; }
+  bool operator!=(const Origin& other) const { return bytes != other.bytes; }
+};
+
 /// One participant's view of the message bus.
 class Bus {
  public:
@@ -80,6 +104,10 @@ class Bus {
   virtual void on_lost(Handler<Lost> handler) = 0;
   /// Called when the writers of a per-robot topic this participant reads lose or regain liveliness.
   virtual void on_liveliness(Handler<Liveliness> handler) = 0;
+
+  /// The writer of the sample whose handler is running now (unknown outside a handler), so that a
+  /// node can accept a sample only from the participant it trusts for that topic.
+  virtual Origin origin() const = 0;
 
   /// Remote readers matched to this participant's writer on `topic` (per-robot topics: for
   /// `robot_id`). The start-up hand-shake waits on this so that no first sample is lost.

@@ -49,6 +49,7 @@ class Ring {
 struct Tag {
   Topic topic = Topic::kExperiment;
   int32_t key = 0;  // robot id of per-robot topics
+  Origin origin;    // the publishing endpoint and topic
 };
 
 int64_t wall_ns() {
@@ -100,6 +101,7 @@ LocalNetwork::~LocalNetwork() = default;
 
 LocalBus& LocalNetwork::attach(int32_t self) {
   endpoints_.push_back(std::make_unique<LocalBus>(*this, self));
+  endpoints_.back()->index_ = static_cast<uint32_t>(endpoints_.size());
   return *endpoints_.back();
 }
 
@@ -155,11 +157,11 @@ PURSUIT_RING(HumanInput, human)
 #undef PURSUIT_RING
 
 template <class T>
-void LocalNetwork::enqueue(Topic topic, int32_t key, const T& msg) {
+void LocalNetwork::enqueue(Topic topic, int32_t key, const T& msg, const Origin& origin) {
   // A sample nobody reads costs nothing (WorldState without a viewer, for instance).
   if (subscribers(topic, key, nullptr) == 0) return;
   ring<T>(*queues_).push(msg);
-  queues_->order.push(Tag{topic, key});
+  queues_->order.push(Tag{topic, key, origin});
 }
 
 bool LocalNetwork::deliver_one() {
@@ -174,7 +176,7 @@ bool LocalNetwork::deliver_one() {
     case Topic::kExperiment: {
       const Experiment& m = q.experiment.front();
       for (std::size_t i = 0; i < n; ++i) {
-        if (endpoints_[i]->experiment_) endpoints_[i]->experiment_(m);
+        if (endpoints_[i]->experiment_) endpoints_[i]->call(endpoints_[i]->experiment_, m, tag.origin);
       }
       q.experiment.pop();
       break;
@@ -182,7 +184,7 @@ bool LocalNetwork::deliver_one() {
     case Topic::kStatus: {
       const RobotStatus& m = q.status.front();
       for (std::size_t i = 0; i < n; ++i) {
-        if (endpoints_[i]->status_) endpoints_[i]->status_(m);
+        if (endpoints_[i]->status_) endpoints_[i]->call(endpoints_[i]->status_, m, tag.origin);
       }
       q.status.pop();
       break;
@@ -192,7 +194,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.observation_[slot]) {
-          e.receive(m, e.observation_[slot]);
+          e.receive(m, e.observation_[slot], tag.origin);
         }
       }
       q.observation.pop();
@@ -203,7 +205,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.report_[slot]) {
-          e.receive(m, e.report_[slot]);
+          e.receive(m, e.report_[slot], tag.origin);
         }
       }
       q.report.pop();
@@ -214,7 +216,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.action_[slot]) {
-          e.receive(m, e.action_[slot]);
+          e.receive(m, e.action_[slot], tag.origin);
         }
       }
       q.action.pop();
@@ -225,7 +227,7 @@ bool LocalNetwork::deliver_one() {
       for (std::size_t i = 0; i < n; ++i) {
         LocalBus& e = *endpoints_[i];
         if (e.state_) {
-          e.receive(m, e.state_);
+          e.receive(m, e.state_, tag.origin);
         }
       }
       q.state.pop();
@@ -234,7 +236,7 @@ bool LocalNetwork::deliver_one() {
     case Topic::kRound: {
       const RoundResult& m = q.round.front();
       for (std::size_t i = 0; i < n; ++i) {
-        if (endpoints_[i]->round_) endpoints_[i]->round_(m);
+        if (endpoints_[i]->round_) endpoints_[i]->call(endpoints_[i]->round_, m, tag.origin);
       }
       q.round.pop();
       break;
@@ -242,7 +244,7 @@ bool LocalNetwork::deliver_one() {
     case Topic::kControl: {
       const Control& m = q.control.front();
       for (std::size_t i = 0; i < n; ++i) {
-        if (endpoints_[i]->control_) endpoints_[i]->control_(m);
+        if (endpoints_[i]->control_) endpoints_[i]->call(endpoints_[i]->control_, m, tag.origin);
       }
       q.control.pop();
       break;
@@ -250,7 +252,7 @@ bool LocalNetwork::deliver_one() {
     case Topic::kHuman: {
       const HumanInput& m = q.human.front();
       for (std::size_t i = 0; i < n; ++i) {
-        if (endpoints_[i]->human_) endpoints_[i]->human_(m);
+        if (endpoints_[i]->human_) endpoints_[i]->call(endpoints_[i]->human_, m, tag.origin);
       }
       q.human.pop();
       break;
@@ -319,17 +321,35 @@ void LocalNetwork::run_for(Nanos duration) {
 
 LocalBus::LocalBus(LocalNetwork& network, int32_t self) : network_(network), self_(self), faults_(self) {}
 
-void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg); }
-void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg); }
-void LocalBus::publish(const Observation& msg) {
-  network_.enqueue(Topic::kObservation, msg.robot_id, msg);
+Origin LocalBus::writer(Topic topic, int32_t key) const {
+  // The endpoint stands for a participant, (topic, key) for its writer.
+  Origin o;
+  for (int i = 0; i < 4; ++i) o.bytes[i] = static_cast<uint8_t>(index_ >> (8 * i));
+  o.bytes[12] = static_cast<uint8_t>(topic);
+  o.bytes[13] = static_cast<uint8_t>(key);
+  o.bytes[15] = 1;  // never all zero
+  return o;
 }
-void LocalBus::publish(const TeamReport& msg) { network_.enqueue(Topic::kReport, msg.robot_id, msg); }
-void LocalBus::publish(const Action& msg) { network_.enqueue(Topic::kAction, msg.robot_id, msg); }
-void LocalBus::publish(const WorldState& msg) { network_.enqueue(Topic::kState, 0, msg); }
-void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound, 0, msg); }
-void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg); }
-void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg); }
+
+template <class T>
+void LocalBus::call(const Handler<T>& handler, const T& msg, const Origin& origin) {
+  const Origin before = current_;
+  current_ = origin;
+  handler(msg);
+  current_ = before;
+}
+
+void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg, writer(Topic::kExperiment, 0)); }
+void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg, writer(Topic::kStatus, 0)); }
+void LocalBus::publish(const Observation& msg) {
+  network_.enqueue(Topic::kObservation, msg.robot_id, msg, writer(Topic::kObservation, msg.robot_id));
+}
+void LocalBus::publish(const TeamReport& msg) { network_.enqueue(Topic::kReport, msg.robot_id, msg, writer(Topic::kReport, msg.robot_id)); }
+void LocalBus::publish(const Action& msg) { network_.enqueue(Topic::kAction, msg.robot_id, msg, writer(Topic::kAction, msg.robot_id)); }
+void LocalBus::publish(const WorldState& msg) { network_.enqueue(Topic::kState, 0, msg, writer(Topic::kState, 0)); }
+void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound, 0, msg, writer(Topic::kRound, 0)); }
+void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg, writer(Topic::kControl, 0)); }
+void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg, writer(Topic::kHuman, 0)); }
 
 void LocalBus::subscribe(Handler<Experiment> h) { experiment_ = std::move(h); }
 void LocalBus::subscribe(Handler<RobotStatus> h) { status_ = std::move(h); }
@@ -362,25 +382,25 @@ TimerId LocalBus::set_timer(Nanos after, std::function<void()> fire) {
 void LocalBus::cancel_timer(TimerId id) { network_.cancel_timer(id); }
 
 template <class T>
-void LocalBus::receive(const T& msg, const Handler<T>& handler) {
+void LocalBus::receive(const T& msg, const Handler<T>& handler, const Origin& origin) {
   if (faults_.active()) {
-    faults_.receive(msg, counters_, *this);
+    faults_.receive(msg, counters_, *this, origin);
   } else {
-    handler(msg);
+    call(handler, msg, origin);
   }
 }
 
 void LocalBus::deliver(const Observation& m) {
-  if (const int slot = robot_slot(m.robot_id); slot >= 0 && observation_[slot]) observation_[slot](m);
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && observation_[slot]) call(observation_[slot], m, from_);
 }
 void LocalBus::deliver(const TeamReport& m) {
-  if (const int slot = robot_slot(m.robot_id); slot >= 0 && report_[slot]) report_[slot](m);
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && report_[slot]) call(report_[slot], m, from_);
 }
 void LocalBus::deliver(const Action& m) {
-  if (const int slot = robot_slot(m.robot_id); slot >= 0 && action_[slot]) action_[slot](m);
+  if (const int slot = robot_slot(m.robot_id); slot >= 0 && action_[slot]) call(action_[slot], m, from_);
 }
 void LocalBus::deliver(const WorldState& m) {
-  if (state_) state_(m);
+  if (state_) call(state_, m, from_);
 }
 void LocalBus::lost(const Lost& l) {
   if (lost_) lost_(l);

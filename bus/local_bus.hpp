@@ -58,7 +58,7 @@ class LocalNetwork {
   };
 
   template <class T>
-  void enqueue(Topic topic, int32_t key, const T& msg);
+  void enqueue(Topic topic, int32_t key, const T& msg, const Origin& origin);
   bool deliver_one();
   bool fire_next_timer(Nanos limit);
   TimerId add_timer(Nanos after, std::function<void()> fire);
@@ -105,6 +105,10 @@ class LocalBus final : public Bus, private FaultSink {
   void on_lost(Handler<Lost> handler) override { lost_ = std::move(handler); }
   void on_liveliness(Handler<Liveliness> handler) override { liveliness_ = std::move(handler); }
 
+  Origin origin() const override { return current_; }
+  /// The origin receivers see for this endpoint's samples on (topic, key) (for tests that tell a
+  /// node who its world is).
+  Origin writer(Topic topic, int32_t key = 0) const;
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;
 
@@ -120,7 +124,11 @@ class LocalBus final : public Bus, private FaultSink {
   using PerRobot = std::array<Handler<T>, kMaxRobots + 1>;
 
   template <class T>
-  void receive(const T& msg, const Handler<T>& handler);
+  void receive(const T& msg, const Handler<T>& handler, const Origin& origin);
+  /// Calls `handler` with origin() telling `origin`.
+  template <class T>
+  void call(const Handler<T>& handler, const T& msg, const Origin& origin);
+  void from(const Origin& origin) override { from_ = origin; }
   // FaultSink: what survives fault injection goes to this endpoint's handlers.
   void deliver(const Observation& msg) override;
   void deliver(const TeamReport& msg) override;
@@ -130,6 +138,9 @@ class LocalBus final : public Bus, private FaultSink {
 
   LocalNetwork& network_;
   int32_t self_;
+  uint32_t index_ = 0;  // 1-based attach order: the participant part of its origins
+  Origin current_;      // of the sample being delivered
+  Origin from_;         // of the sample fault injection delivers next
   Counters counters_;
   ReceiveFaults faults_;
   Handler<Lost> lost_;

@@ -14,29 +14,41 @@ int ReceiveFaults::held() const {
          lines_->state.size();
 }
 
-void ReceiveFaults::receive(const Observation& msg, Counters& counters, FaultSink& sink) {
-  if (!active_) return sink.deliver(msg);
-  apply(Topic::kObservation, kWorldId, msg, lines_->observation, counters, sink);
+void ReceiveFaults::receive(const Observation& msg, Counters& counters, FaultSink& sink, const Origin& origin) {
+  if (!active_) {
+    sink.from(origin);
+    return sink.deliver(msg);
+  }
+  apply(Topic::kObservation, kWorldId, msg, origin, lines_->observation, counters, sink);
 }
 
-void ReceiveFaults::receive(const TeamReport& msg, Counters& counters, FaultSink& sink) {
-  if (!active_) return sink.deliver(msg);
-  apply(Topic::kReport, msg.robot_id, msg, lines_->report, counters, sink);
+void ReceiveFaults::receive(const TeamReport& msg, Counters& counters, FaultSink& sink, const Origin& origin) {
+  if (!active_) {
+    sink.from(origin);
+    return sink.deliver(msg);
+  }
+  apply(Topic::kReport, msg.robot_id, msg, origin, lines_->report, counters, sink);
 }
 
-void ReceiveFaults::receive(const Action& msg, Counters& counters, FaultSink& sink) {
-  if (!active_) return sink.deliver(msg);
-  apply(Topic::kAction, msg.robot_id, msg, lines_->action, counters, sink);
+void ReceiveFaults::receive(const Action& msg, Counters& counters, FaultSink& sink, const Origin& origin) {
+  if (!active_) {
+    sink.from(origin);
+    return sink.deliver(msg);
+  }
+  apply(Topic::kAction, msg.robot_id, msg, origin, lines_->action, counters, sink);
 }
 
-void ReceiveFaults::receive(const WorldState& msg, Counters& counters, FaultSink& sink) {
-  if (!active_) return sink.deliver(msg);
-  apply(Topic::kState, kWorldId, msg, lines_->state, counters, sink);
+void ReceiveFaults::receive(const WorldState& msg, Counters& counters, FaultSink& sink, const Origin& origin) {
+  if (!active_) {
+    sink.from(origin);
+    return sink.deliver(msg);
+  }
+  apply(Topic::kState, kWorldId, msg, origin, lines_->state, counters, sink);
 }
 
 template <class T, class Line>
-void ReceiveFaults::apply(Topic topic, int32_t sender, const T& msg, Line& line, Counters& counters,
-                          FaultSink& sink) {
+void ReceiveFaults::apply(Topic topic, int32_t sender, const T& msg, const Origin& origin, Line& line,
+                          Counters& counters, FaultSink& sink) {
   release_due(msg.round, msg.cycle, sink);
   const FaultDecision d = decide_fault(faults_, topic, sender, self_, msg.round, msg.cycle);
   if (d.drop) {
@@ -45,7 +57,7 @@ void ReceiveFaults::apply(Topic topic, int32_t sender, const T& msg, Line& line,
     return;
   }
   if (d.delay_cycles > 0) {
-    if (line.hold(msg, sender, msg.round, msg.cycle, d.delay_cycles)) {
+    if (line.hold(msg, sender, msg.round, msg.cycle, d.delay_cycles, origin)) {
       counters.delayed(topic, sender);
       sink.lost(Lost{topic, sender, msg.round, msg.cycle, LossKind::kDelayed});
     } else {
@@ -54,9 +66,11 @@ void ReceiveFaults::apply(Topic topic, int32_t sender, const T& msg, Line& line,
     }
     return;
   }
+  sink.from(origin);
   sink.deliver(msg);
   if (d.duplicate) {
     counters.duplicated(topic, sender);
+    sink.from(origin);
     sink.deliver(msg);
   }
 }
@@ -64,7 +78,10 @@ void ReceiveFaults::apply(Topic topic, int32_t sender, const T& msg, Line& line,
 void ReceiveFaults::release_due(uint32_t round, uint32_t cycle, FaultSink& sink) {
   if (held() == 0) return;
   // Due samples go out in topic order, before the sample that released them (as in LocalBus).
-  auto deliver = [&sink](const auto& m, int32_t) { sink.deliver(m); };
+  auto deliver = [&sink](const auto& m, int32_t, const Origin& origin) {
+    sink.from(origin);
+    sink.deliver(m);
+  };
   lines_->observation.release_due(round, cycle, deliver);
   lines_->report.release_due(round, cycle, deliver);
   lines_->action.release_due(round, cycle, deliver);

@@ -15,6 +15,8 @@ namespace pursuit::bus {
 class FaultSink {
  public:
   virtual ~FaultSink() = default;
+  /// Told just before each deliver(): who wrote the sample (a held one keeps its own writer).
+  virtual void from(const Origin& /*origin*/) {}
   virtual void deliver(const Observation& msg) = 0;
   virtual void deliver(const TeamReport& msg) = 0;
   virtual void deliver(const Action& msg) = 0;
@@ -33,11 +35,12 @@ class ReceiveFaults {
   /// True if any fault can happen: otherwise receive() is a plain delivery.
   bool active() const { return active_; }
 
-  /// Applies the faults to one received, validated sample and delivers what survives to `sink`.
-  void receive(const Observation& msg, Counters& counters, FaultSink& sink);
-  void receive(const TeamReport& msg, Counters& counters, FaultSink& sink);
-  void receive(const Action& msg, Counters& counters, FaultSink& sink);
-  void receive(const WorldState& msg, Counters& counters, FaultSink& sink);
+  /// Applies the faults to one received, validated sample written by `origin` and delivers what
+  /// survives to `sink`.
+  void receive(const Observation& msg, Counters& counters, FaultSink& sink, const Origin& origin = {});
+  void receive(const TeamReport& msg, Counters& counters, FaultSink& sink, const Origin& origin = {});
+  void receive(const Action& msg, Counters& counters, FaultSink& sink, const Origin& origin = {});
+  void receive(const WorldState& msg, Counters& counters, FaultSink& sink, const Origin& origin = {});
 
   /// Samples held back, all topics.
   int held() const;
@@ -50,8 +53,8 @@ class ReceiveFaults {
     DelayLine<WorldState, 16> state;
   };
   template <class T, class Line>
-  void apply(Topic topic, int32_t sender, const T& msg, Line& line, Counters& counters,
-             FaultSink& sink);
+  void apply(Topic topic, int32_t sender, const T& msg, const Origin& origin, Line& line,
+             Counters& counters, FaultSink& sink);
   void release_due(uint32_t round, uint32_t cycle, FaultSink& sink);
 
   int32_t self_;

@@ -213,12 +213,13 @@ struct DdsBus::Impl final : FaultSink {
   template <class T>
   void drain(Typed<T>& ep);
   template <class T>
-  void handle(int32_t id, const T& msg);
+  void handle(int32_t id, const T& msg, const Origin& origin);
 
-  void deliver(const Observation& m) override { handle(m.robot_id, m); }
-  void deliver(const TeamReport& m) override { handle(m.robot_id, m); }
-  void deliver(const Action& m) override { handle(m.robot_id, m); }
-  void deliver(const WorldState& m) override { handle(0, m); }
+  void from(const Origin& origin) override { from_ = origin; }
+  void deliver(const Observation& m) override { handle(m.robot_id, m, from_); }
+  void deliver(const TeamReport& m) override { handle(m.robot_id, m, from_); }
+  void deliver(const Action& m) override { handle(m.robot_id, m, from_); }
+  void deliver(const WorldState& m) override { handle(0, m, from_); }
   void lost(const Lost& l) override {
     if (lost_handler) lost_handler(l);
   }
@@ -249,6 +250,8 @@ struct DdsBus::Impl final : FaultSink {
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
+  Origin current;  // the writer of the sample being handled (Bus::origin)
+  Origin from_;    // the writer of the sample fault injection hands on next
   std::map<std::pair<int, int32_t>, std::unique_ptr<Endpoint>> endpoints;  // by (kind, robot id)
 
   fdds::WaitSet waitset;
@@ -579,16 +582,16 @@ void DdsBus::Impl::drain(Typed<T>& ep) {
     }
     if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
                   std::is_same_v<T, Action> || std::is_same_v<T, WorldState>) {
-      faults.receive(msg, counters, *this);
+      faults.receive(msg, counters, *this, origin);
     } else {
-      handle(ep.robot_id, msg);
+      handle(ep.robot_id, msg, origin);
     }
   }
   count_undecodable();
 }
 
 template <class T>
-void DdsBus::Impl::handle(int32_t id, const T& msg) {
+void DdsBus::Impl::handle(int32_t id, const T& msg, const Origin& origin) {
   auto it = endpoints.find({static_cast<int>(WireOf<T>::kTopic), per_robot(WireOf<T>::kTopic) ? id : 0});
   if (it == endpoints.end()) return;
   // A copy: the handler may subscribe again, replacing the function that is running.
@@ -621,6 +624,9 @@ Nanos DdsBus::Impl::next_timer_due() const {
 void DdsBus::Impl::wait_and_drain(Nanos timeout) {
   if (opt.dispatch == "listener") {
     {
+    // The writer's GUID: the nodes trust a topic's samples only from the participant they know.
+    Origin origin;
+    for (std::size_t i = 0; i < origin.bytes.size(); ++i) origin.bytes[i] = info.publication_handle.value[i];
       std::unique_lock<std::mutex> lock(wake_mutex);
       wake_cv.wait_for(lock, std::chrono::nanoseconds(timeout), [this] { return woken; });
       woken = false;
@@ -639,7 +645,9 @@ void DdsBus::Impl::wait_and_drain(Nanos timeout) {
   }
 }
 
+  current = origin;
 }  // namespace pursuit::bus
+  current = Origin{};
 
 namespace pursuit::bus {
 
@@ -713,4 +721,5 @@ bool DdsBus::spin(const std::function<bool()>& done) {
 uint64_t DdsBus::delivered() const { return impl_->delivered; }
 const DdsOptions& DdsBus::options() const { return impl_->opt; }
 
+Origin DdsBus::origin() const { return impl_->current; }
 }  // namespace pursuit::bus

@@ -49,6 +49,8 @@ class DdsBus final : public Bus {
   void on_lost(Handler<Lost> handler) override;
   void on_liveliness(Handler<Liveliness> handler) override;
 
+  /// The writer GUID (SampleInfo::publication_handle) of the sample being handled.
+  Origin origin() const override;
   /// Readers of other participants matched to our writer on the topic (creates the writer).
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;

@@ -159,6 +159,31 @@ TEST(DdsBusTest, RequestStopEndsSpin) {
   EXPECT_LT(bus.now() - start, 2000 * kMillis);
 }
 
+TEST(DdsBusTest, OriginNamesTheWritingParticipant) {
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  DdsBus rogue(options(domain, kWorldId));  // claims the same id
+  DdsBus chaser(options(domain, 2));
+  std::vector<Origin> rounds;
+  std::vector<Origin> controls;
+  chaser.subscribe([&](const RoundResult&) { rounds.push_back(chaser.origin()); });
+  chaser.subscribe([&](const Control&) { controls.push_back(chaser.origin()); });
+  ASSERT_TRUE(spin_until(world, [&] {
+    return world.matched_readers(Topic::kRound) >= 1 && world.matched_readers(Topic::kControl) >= 1 &&
+           rogue.matched_readers(Topic::kRound) >= 1;
+  }));
+  world.publish(RoundResult{});
+  world.publish(Control{});
+  ASSERT_TRUE(spin_until(chaser, [&] { return rounds.size() == 1 && controls.size() == 1; }));
+  rogue.publish(RoundResult{});
+  ASSERT_TRUE(spin_until(chaser, [&] { return rounds.size() == 2; }));
+  EXPECT_TRUE(rounds[0].known());
+  EXPECT_NE(rounds[0], controls[0]);                  // two writers...
+  EXPECT_TRUE(rounds[0].same_participant(controls[0]));  // ...of one participant
+  EXPECT_FALSE(rounds[1].same_participant(rounds[0]));   // and another participant's
+  EXPECT_FALSE(chaser.origin().known());                 // outside a handler
+}
+
 TEST(DdsBusTest, MatchedReadersCountsOnlyOtherParticipants) {
   const int domain = random_domain();
   DdsBus ctl(options(domain, kFirstToolId));

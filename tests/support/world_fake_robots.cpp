@@ -56,9 +56,13 @@ void TapBus::subscribe(int32_t id, bus::Handler<bus::Action> h) {
   inner_.subscribe(id, std::move(h));
 }
 
-void TapBus::inject(int32_t topic_id, const bus::Action& action) {
+void TapBus::inject(int32_t topic_id, const bus::Action& action, const bus::Origin& origin) {
   auto it = action_handlers_.find(topic_id);
-  if (it != action_handlers_.end() && it->second) it->second(action);
+  if (it == action_handlers_.end() || !it->second) return;
+  injecting_ = true;
+  injected_ = origin;
+  it->second(action);
+  injecting_ = false;
 }
 
 }  // namespace pursuit::world::testing

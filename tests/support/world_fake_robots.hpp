@@ -53,8 +53,15 @@ class TapBus final : public bus::Bus {
  public:
   explicit TapBus(bus::Bus& inner) : inner_(inner) {}
 
-  /// Delivers `action` to the handler subscribed for pursuit/action/<topic_id>.
-  void inject(int32_t topic_id, const bus::Action& action);
+  /// A writer of no endpoint of the network: a rogue participant's.
+  static bus::Origin rogue() {
+    bus::Origin o;
+    o.bytes.fill(0xEE);
+    return o;
+  }
+  /// Delivers `action` to the handler subscribed for pursuit/action/<topic_id>, as written by
+  /// `origin` (by default a rogue participant's writer).
+  void inject(int32_t topic_id, const bus::Action& action, const bus::Origin& origin = rogue());
 
   int32_t self() const override { return inner_.self(); }
   void publish(const bus::Experiment& m) override { inner_.publish(m); }
@@ -81,6 +88,7 @@ class TapBus final : public bus::Bus {
   void subscribe(bus::Handler<bus::HumanInput> h) override { inner_.subscribe(std::move(h)); }
   void on_lost(bus::Handler<bus::Lost> h) override { inner_.on_lost(std::move(h)); }
   void on_liveliness(bus::Handler<bus::Liveliness> h) override { inner_.on_liveliness(std::move(h)); }
+  bus::Origin origin() const override { return injecting_ ? injected_ : inner_.origin(); }
   int matched_readers(bus::Topic topic, int32_t id) const override {
     return inner_.matched_readers(topic, id);
   }
@@ -95,6 +103,8 @@ class TapBus final : public bus::Bus {
  private:
   bus::Bus& inner_;
   std::map<int32_t, bus::Handler<bus::Action>> action_handlers_;
+  bool injecting_ = false;
+  bus::Origin injected_;
 };
 
 }  // namespace pursuit::world::testing
