@@ -1,5 +1,6 @@
 #include "agents/chaser_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 #include <utility>
@@ -7,12 +8,20 @@
 #include <spdlog/spdlog.h>
 
 #include "bus/geometry.hpp"
+#include "bus/sample_checks.hpp"
 
 namespace pursuit::agents {
 namespace {
 
 // Polls for matched readers at start-up this often.
 constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
+// How far past the latest round it knows of an observation may be. The world plays rounds one
+// after another, so only a robot that slept through that many rounds could see such a jump; a
+// sample beyond it is a lie that, adopted, would make every real observation look stale for good.
+constexpr uint64_t kRoundWindow = 1000;
+// How many cycles ahead of its own observation a teammate's report may be held: a fast teammate is
+// at most a cycle or two ahead; one further on would push the real reports out as stale.
+constexpr uint64_t kAheadCycles = 8;
 
 std::shared_ptr<spdlog::logger> chaser_logger(int32_t id) {
   const std::string name = "chaser." + std::to_string(id);
@@ -25,30 +34,7 @@ uint64_t key(uint32_t round, uint32_t cycle) {
   return (static_cast<uint64_t>(round) << 32) | cycle;
 }
 
-bool finite(double v) { return std::isfinite(v); }
-bool finite(const bus::Pose& p) { return finite(p.x) && finite(p.y) && finite(p.heading); }
-
-// The reason an observation's content is unusable, if it is.
-bool content_reject(const bus::Observation& obs, bus::Reject* why) {
-  if (obs.round == 0 || obs.percept_count > bus::kMaxPercepts ||
-      static_cast<uint8_t>(obs.wall_contact) > static_cast<uint8_t>(bus::Contact::kFreed) ||
-      static_cast<uint8_t>(obs.teammate_contact) > static_cast<uint8_t>(bus::Contact::kFreed)) {
-    *why = bus::Reject::kOutOfRange;
-    return true;
-  }
-  if (!finite(obs.pose) || !finite(obs.speed) || !finite(obs.wall_distance) ||
-      !finite(obs.wall_angle) || !finite(obs.wall_ahead)) {
-    *why = bus::Reject::kNotFinite;
-    return true;
-  }
-  for (int i = 0; i < obs.percept_count; ++i) {
-    if (!finite(obs.percepts[i].distance) || !finite(obs.percepts[i].angle)) {
-      *why = bus::Reject::kNotFinite;
-      return true;
-    }
-  }
-  return false;
-}
+bus::ArenaBounds arena_of(const ChaserParams& p) { return bus::ArenaBounds{p.arena_width, p.arena_height}; }
 
 // This chaser's own sighting of the escapee, if any.
 const bus::Percept* own_sighting(const bus::Observation& obs) {
@@ -221,7 +207,15 @@ bool ChaserNode::accept(const bus::Observation& obs) {
   } else if (obs.robot_id != id_) {
     why = bus::Reject::kWrongSender;
     bad = true;
-  } else if (content_reject(obs, &why)) {
+  } else if (const auto content = bus::check_content(obs, arena_of(params_))) {
+    why = *content;
+    bad = true;
+  } else if (!from_world()) {
+    why = bus::Reject::kWrongWriter;  // someone else writing on our observation topic
+    bad = true;
+  } else if (obs.round > std::max<uint64_t>(have_obs_ ? obs_.round : 0, latest_round_) + kRoundWindow &&
+             (have_obs_ || latest_round_ != 0)) {
+    why = bus::Reject::kFarFuture;
     bad = true;
   } else if (obs.round < finished_round_ || (obs.round == finished_round_ && !obs.round_over)) {
     why = bus::Reject::kStaleRound;  // that round has ended (possibly told by its RoundResult)
@@ -245,8 +239,18 @@ bool ChaserNode::accept(const bus::Observation& obs) {
       }
     }
   }
-  if (bad) bus_.counters().reject(bus::Topic::kObservation, bus::kWorldId, why);
-  return !bad;
+  if (bad) {
+    bus_.counters().reject(bus::Topic::kObservation, bus::kWorldId, why);
+    return false;
+  }
+  if (!world_.known()) world_ = bus_.origin();  // in one process nobody joined: the first observation's writer is the world
+  return true;
+}
+
+bool ChaserNode::from_world() const {
+  // Until the world is known (a node not started by joining an Experiment sample, in one process),
+  // the first writer of a world's sample is taken as the world.
+  return !world_.known() || bus_.origin().same_participant(world_);
 }
 
 void ChaserNode::on_observation(const bus::Observation& obs) {
@@ -333,11 +337,8 @@ void ChaserNode::on_report(int32_t topic_id, const bus::TeamReport& r) {
   } else if (m == nullptr || r.robot_id != topic_id) {  // a rogue writer on another's topic
     why = bus::Reject::kWrongSender;
     bad = true;
-  } else if (r.round == 0) {
-    bad = true;
-  } else if (!finite(r.pose) || !finite(r.speed) ||
-             (r.escapee_seen && (!finite(r.escapee_distance) || !finite(r.escapee_angle)))) {
-    why = bus::Reject::kNotFinite;
+  } else if (const auto content = bus::check_content(r, arena_of(params_))) {
+    why = *content;
     bad = true;
   }
   if (bad) {
@@ -358,6 +359,14 @@ void ChaserNode::on_report(int32_t topic_id, const bus::TeamReport& r) {
     return;
   }
   if (!have_obs_ || k > now) {
+    // Held for a cycle this chaser is about to observe; never for one far on (it would stay).
+    const uint64_t base = have_obs_ ? now : key(std::max<uint32_t>(latest_round_, 1), 0);
+    const bool near = r.round == (base >> 32) ? r.cycle <= (base & 0xffffffffu) + kAheadCycles
+                                              : r.round == (base >> 32) + 1 && r.cycle < kAheadCycles;
+    if (!near) {
+      bus_.counters().reject(bus::Topic::kReport, r.robot_id, bus::Reject::kFarFuture);
+      return;
+    }
     if (m->ahead.present) {
       const uint64_t held = key(m->ahead.report.round, m->ahead.report.cycle);
       if (held == k) {
@@ -505,6 +514,13 @@ void ChaserNode::on_round(const bus::RoundResult& result) {
     bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongExperiment);
     return;
   }
+  if (!from_world()) {
+    // Only the world ends rounds: one forged last result would make the whole team say bye.
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongWriter);
+    return;
+  }
+  if (!world_.known()) world_ = bus_.origin();
+  latest_round_ = std::max(latest_round_, result.round);
   // The round's final observation may have been lost: end the round from its result instead.
   if (round_open_ && result.round == round_) {
     if (waiting_) try_pass_barrier(true);
@@ -518,12 +534,17 @@ void ChaserNode::on_round(const bus::RoundResult& result) {
 
 void ChaserNode::on_control(const bus::Control& control) {
   if (finished_) return;
-  if (control.experiment_id != 0 && control.experiment_id != experiment_id_) {
+  if (control.experiment_id != experiment_id_) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
     return;
   }
   // Robots obey the world, which relays what concerns them; ctl and viewers talk to the world.
   if (control.sender != bus::kWorldId) return;
+  if (!from_world()) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongWriter);
+    return;
+  }
+  if (!world_.known()) world_ = bus_.origin();
   if (control.command == bus::Command::kSave) {
     save();
   } else if (control.command == bus::Command::kStop) {

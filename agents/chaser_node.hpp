@@ -51,6 +51,10 @@ class ChaserNode {
     faults_ = faults;
     faulty_ = faults_.any();
   }
+  /// The participant that published the Experiment this chaser joined: its observations, round
+  /// results and controls are accepted from that participant only. Unset (in one process), the
+  /// writer of the first accepted observation is taken as the world. Set before start().
+  void set_world(const bus::Origin& world) { world_ = world; }
   /// Saves the Q-table now (kSaving, atomic write, kSaved). "" or the one-line error.
   std::string save();
 
@@ -111,6 +115,7 @@ class ChaserNode {
   void on_round(const bus::RoundResult& result);
   void on_control(const bus::Control& control);
   bool accept(const bus::Observation& obs);
+  bool from_world() const;
   void enter_cycle(const bus::Observation& obs);
   void try_pass_barrier(bool force);
   void on_deadline();
@@ -145,6 +150,8 @@ class ChaserNode {
   bool ready_ = false;
   bool finished_ = false;
   bool world_lost_ = false;
+  bus::Origin world_;         // the world's participant (see set_world)
+  uint32_t latest_round_ = 0;  // the latest round the world's results told of
   bus::TimerId poll_timer_ = 0;
   bus::TimerId deadline_timer_ = 0;
 

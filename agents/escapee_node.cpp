@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "bus/sample_checks.hpp"
+
 namespace pursuit::agents {
 
 namespace {
@@ -14,39 +16,6 @@ std::shared_ptr<spdlog::logger> escapee_logger() {
   return spdlog::default_logger()->clone("escapee");
 }
 
-bool finite(double v) { return std::isfinite(v); }
-
-// True (with the reason) when an observation's content is unusable.
-bool content_reject(const bus::Observation& obs, bus::Reject* why) {
-  if (obs.round == 0) {
-    *why = bus::Reject::kOutOfRange;
-    return true;
-  }
-  if (!finite(obs.pose.x) || !finite(obs.pose.y) || !finite(obs.pose.heading) ||
-      !finite(obs.speed) || !finite(obs.wall_distance) || !finite(obs.wall_angle) ||
-      !finite(obs.wall_ahead)) {
-    *why = bus::Reject::kNotFinite;
-    return true;
-  }
-  if (obs.percept_count > bus::kMaxPercepts ||
-      obs.escapee_strategy > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
-    *why = bus::Reject::kOutOfRange;
-    return true;
-  }
-  for (int i = 0; i < obs.percept_count; ++i) {
-    const bus::Percept& p = obs.percepts[i];
-    if (!finite(p.distance) || !finite(p.angle)) {
-      *why = bus::Reject::kNotFinite;
-      return true;
-    }
-    if (static_cast<uint8_t>(p.role) > static_cast<uint8_t>(bus::Role::kEscapee) ||
-        (p.fields & ~(bus::kFarField | bus::kNearField)) != 0) {
-      *why = bus::Reject::kOutOfRange;
-      return true;
-    }
-  }
-  return false;
-}
 
 }  // namespace
 
@@ -151,8 +120,10 @@ bool EscapeeNode::accept(const bus::Observation& obs) {
   };
   if (obs.experiment_id != experiment_id_) return reject(bus::Reject::kWrongExperiment);
   if (obs.robot_id != bus::kEscapeeId) return reject(bus::Reject::kWrongSender);
-  bus::Reject why{};
-  if (content_reject(obs, &why)) return reject(why);
+  if (const auto why = bus::check_content(obs, bus::ArenaBounds{params_.arena_width, params_.arena_height})) {
+    return reject(*why);
+  }
+  if (!from_world()) return reject(bus::Reject::kWrongWriter);
   if (answered_any_) {
     if (obs.round < last_round_) return reject(bus::Reject::kStaleRound);
     if (obs.round == last_round_) {
@@ -166,8 +137,11 @@ bool EscapeeNode::accept(const bus::Observation& obs) {
       if (obs.cycle == last_cycle_ && !obs.round_over) return reject(bus::Reject::kDuplicate);
     }
   }
+  if (!world_.known()) world_ = bus_.origin();  // in one process: the first observation's writer
   return true;
 }
+
+bool EscapeeNode::from_world() const { return !world_.known() || bus_.origin().same_participant(world_); }
 
 EscapeeStrategy& EscapeeNode::strategy_for(bus::EscapeeStrategy kind, const bus::Observation& obs) {
   const uint32_t round = obs.round;
@@ -222,6 +196,12 @@ void EscapeeNode::on_round(const bus::RoundResult& result) {
     bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kOutOfRange);
     return;
   }
+  if (!from_world()) {
+    // Only the world ends rounds: a forged last result would make the escapee say bye.
+    bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongWriter);
+    return;
+  }
+  if (!world_.known()) world_ = bus_.origin();
   if (result.round < last_result_round_) {
     bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kStaleRound);
     return;
@@ -237,7 +217,7 @@ void EscapeeNode::on_round(const bus::RoundResult& result) {
 }
 
 void EscapeeNode::on_control(const bus::Control& control) {
-  if (control.experiment_id != 0 && control.experiment_id != experiment_id_) {
+  if (control.experiment_id != experiment_id_) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
     return;
   }

@@ -34,6 +34,10 @@ class EscapeeNode {
   void start();
   /// True after the bye was sent (last round over, or a stop command).
   bool finished() const { return finished_; }
+  /// The participant that published the Experiment this escapee joined: observations, round
+  /// results and controls are accepted from it only. Unset (in one process), the writer of the
+  /// first accepted observation is taken as the world. Set before start().
+  void set_world(const bus::Origin& world) { world_ = world; }
   /// "" while healthy; else why the node cannot run.
   const std::string& error() const { return error_; }
   /// True once kReady was published.
@@ -54,6 +58,7 @@ class EscapeeNode {
   void on_human(const bus::HumanInput& input);
   /// Rejects (and counts) an observation that is invalid, stale or a duplicate.
   bool accept(const bus::Observation& obs);
+  bool from_world() const;
   EscapeeStrategy& strategy_for(bus::EscapeeStrategy kind, const bus::Observation& obs);
   void say_bye();
 
@@ -78,6 +83,7 @@ class EscapeeNode {
   uint32_t last_cycle_ = 0;
   bool last_over_ = false;
   uint32_t last_result_round_ = 0;
+  bus::Origin world_;  // the world's participant (see set_world)
   uint64_t actions_sent_ = 0;
   uint32_t rounds_done_ = 0;
 };

@@ -22,6 +22,11 @@ struct EscapeeParams {
   double human_turn = 0.5;            // HumanControl: steering turn for up+left / up+right
   uint32_t ready_poll_ms = 20;        // EscapeeNode: poll period of the start-up hand-shake
 
+  // Not keys: the arena, copied from [world] by the config parser, so that observations whose
+  // pose lies outside it are rejected.
+  double arena_width = 600.0;   // world.arena_width
+  double arena_height = 600.0;  // world.arena_height
+
   /// Lists every key for the config parser (see bus/params.hpp).
   template <class V>
   void visit(V& v) {

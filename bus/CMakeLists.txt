@@ -4,7 +4,8 @@ add_library(pursuit_bus STATIC
   counters.cpp
   faults.cpp
   local_bus.cpp
-  receive_faults.cpp)
+  receive_faults.cpp
+  sample_checks.cpp)
 target_include_directories(pursuit_bus PUBLIC ${PROJECT_SOURCE_DIR})
 pursuit_strict(pursuit_bus)
 

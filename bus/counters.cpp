@@ -7,8 +7,22 @@ namespace pursuit::bus {
 namespace {
 constexpr std::array<const char*, kRejectCount> kRejectNames = {
     "wrong_experiment", "wrong_sender", "stale_round", "stale_cycle",  "future_cycle",
-    "duplicate",        "not_finite",   "out_of_range", "oversized", "late"};
+    "duplicate",        "not_finite",   "out_of_range", "oversized", "late",
+    "wrong_writer",     "far_future"};
 }  // namespace
+
+bool hostile(Reject reason) {
+  return reason != Reject::kStaleRound && reason != Reject::kStaleCycle && reason != Reject::kDuplicate &&
+         reason != Reject::kLate;
+}
+
+uint64_t Counters::hostile_total() const {
+  uint64_t n = 0;
+  for (int r = 0; r < kRejectCount; ++r) {
+    if (hostile(static_cast<Reject>(r))) n += by_reason_[r];
+  }
+  return n;
+}
 
 const char* reject_name(Reject reason) { return kRejectNames[static_cast<int>(reason)]; }
 

@@ -22,8 +22,13 @@ enum class Reject : uint8_t {
   kOutOfRange,           // enum value, count or magnitude out of range
   kOversized,            // text or count over the bound
   kLate,                 // arrived after its deadline had passed
+  kWrongWriter,          // not written by the participant trusted for it (the world, the robot that said ready)
+  kFarFuture,            // a round or cycle beyond what the receiver can be at: never waited for or adopted
 };
-constexpr int kRejectCount = 10;
+constexpr int kRejectCount = 12;
+/// True for a reason no honest participant of the experiment causes, injected faults included
+/// (they cause only stale, duplicate and late samples): one such reject makes a run not reproducible.
+bool hostile(Reject reason);
 /// A reason's name as it appears in summary.json ("wrong_experiment", ...).
 const char* reject_name(Reject reason);
 
@@ -40,6 +45,8 @@ class Counters {
 
   uint64_t rejected(Reject reason) const { return by_reason_[static_cast<int>(reason)]; }
   uint64_t rejected_total() const;
+  /// Rejects whose reason is hostile().
+  uint64_t hostile_total() const;
   uint32_t deadline_expiries() const { return deadline_expiries_; }
   /// The links with any non-zero count, in a fixed order (topic, then sender slot).
   std::vector<LinkCounters> links() const;

@@ -265,7 +265,7 @@ const char* escapee_strategy_name(EscapeeStrategy strategy);
 
 /// pursuit/control: ctl and viewer -> world (which relays to robots what concerns them).
 struct Control {
-  uint64_t experiment_id = 0;  // 0 = whatever experiment is running on the domain
+  uint64_t experiment_id = 0;  // must be the experiment's: 0 matches none (pursuit ctl learns the id first)
   int32_t sender = 0;
   uint32_t sequence = 0;
   Command command = Command::kRun;

@@ -531,6 +531,8 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   c.chaser.own_speed = c.world.chaser_speed;
   c.chaser.arena_width = c.world.arena_width;
   c.chaser.arena_height = c.world.arena_height;
+  c.escapee.arena_width = c.world.arena_width;
+  c.escapee.arena_height = c.world.arena_height;
   if (c.chaser.exploration_schedule == "run") {
     c.chaser.temperature_rounds = c.run.rounds;
     c.chaser.epsilon_rounds = c.run.rounds;

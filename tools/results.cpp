@@ -207,6 +207,7 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
                    {"deadline_expiries", expiries},
                    {"controls_ignored", s.controls_ignored},
                    {"degraded_rounds", s.degraded_rounds},
+                   {"hostile_rejects", s.hostile_rejects},
                    {"rejected_by_world", rejects},
                    {"faults", {{"dropped", dropped}, {"delayed", delayed}, {"duplicated", duplicated}}},
                    {"links", links}};
@@ -228,6 +229,10 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   } else if (!s.losses.empty()) {
     j["reproducible"] = "no: " + std::to_string(s.losses.size()) +
                         " robot(s) lost during the run (see robots_lost); degraded rounds were played again";
+  } else if (s.hostile_rejects > 0) {
+    j["reproducible"] = "no: " + std::to_string(s.hostile_rejects) +
+                        " sample(s) no honest participant sends were rejected (a rogue or broken participant; "
+                        "see rejected_by_world and links)";
   } else if (!s.deterministic) {
     j["reproducible"] = "no: " + std::to_string(expired) +
                         " action deadline(s) expired (a slow, stopped or lost process), so the rounds depended on timing";

@@ -630,7 +630,14 @@ void WorldNode::finish() {
     summary_.rejects[r] = counters.rejected(static_cast<bus::Reject>(r));
   }
   summary_.links = counters.links();
-  bool deterministic = summary_.deadline_expiries == 0 && summary_.losses.empty();
+  // A sample of a rogue or broken participant was seen: whatever it did or did not change, this
+  // run is no evidence that its config and seed give its results.
+  summary_.hostile_rejects = counters.hostile_total();
+  for (const RobotReport& r : summary_.robots) {
+    for (const bus::LinkCounters& l : r.links) summary_.hostile_rejects += l.rejected;
+  }
+  bool deterministic =
+      summary_.deadline_expiries == 0 && summary_.losses.empty() && summary_.hostile_rejects == 0;
   for (const RobotReport& r : summary_.robots) deterministic = deterministic && r.deadline_expiries == 0;
   summary_.deterministic = deterministic;
   log_->info("run over: {} training rounds, capture rate {:.3f}{}", summary_.training_rounds,
@@ -667,9 +674,21 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
     bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kOversized);
     return;
   }
+  const uint32_t bit = 1u << slot;
+  const bus::Origin from = bus_.origin();
+  if (!ready_from_[slot].known() || (dead_ & bit)) {
+    if (status.kind == bus::StatusKind::kReady) ready_from_[slot] = from;
+  } else if (!from.same_participant(ready_from_[slot])) {
+    // Another participant speaks as this live robot: a rogue, or the robot restarted before its
+    // old lease ran out (then robot_lost() takes it over).
+    if (status.kind == bus::StatusKind::kReady) ready_claim_[slot] = from;
+    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kWrongWriter);
+    log_->warn("{}: a second participant said {} as it; ignored while the first is alive",
+               robot_name(sender), status.kind == bus::StatusKind::kReady ? "ready" : "its status");
+    return;
+  }
   RobotReport& report = summary_.robots[slot];
   report.rounds_trained = status.rounds_trained;
-  const uint32_t bit = 1u << slot;
   switch (status.kind) {
     case bus::StatusKind::kReady:
       ready_ |= bit;
@@ -736,6 +755,11 @@ void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
     counters.reject(topic, topic_id, late ? bus::Reject::kLate : bus::Reject::kStaleCycle);
     return;
   }
+  if (!bus_.origin().same_participant(ready_from_[slot])) {
+    // Not the process that said ready as this robot: a rogue answering first must not steer it.
+    counters.reject(topic, topic_id, bus::Reject::kWrongWriter);
+    return;
+  }
   if (received_ & bit) {
     counters.reject(topic, topic_id, bus::Reject::kDuplicate);
     return;
@@ -797,6 +821,11 @@ void WorldNode::robot_lost(int slot) {
   dead_ |= bit;
   revived_ &= ~bit;
   ready_ &= ~bit;
+  if (ready_claim_[slot].known()) {
+    // The process that said ready while this one was alive is its restart: trust it from now on.
+    ready_from_[slot] = ready_claim_[slot];
+    ready_claim_[slot] = bus::Origin{};
+  }
   if (run_.on_robot_lost == "stop" && !stop_requested_) {
     stop_requested_ = true;
     if (summary_.error.empty()) {
@@ -880,7 +909,9 @@ void WorldNode::request_stop() {
 void WorldNode::on_control(const bus::Control& c) {
   if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
   if (c.sender == bus::kWorldId) return;  // our own relay coming back
-  if (c.experiment_id != 0 && c.experiment_id != experiment_id_) {
+  // Id 0 matches nothing: one control must never stop every experiment on the domain
+  // (`pursuit ctl` without --experiment learns the id first).
+  if (c.experiment_id != experiment_id_) {
     bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kWrongExperiment);
     summary_.controls_ignored++;
     return;

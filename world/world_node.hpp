@@ -139,7 +139,8 @@ struct WorldSummary {
   uint32_t degraded_rounds = 0;    // rounds cut short by a lost robot (played again, not counted)
   std::vector<RobotLoss> losses;   // every robot lost, in order
   bool stopped = false;            // ended by a stop command
-  bool deterministic = true;       // no deadline expired anywhere (world and every robot)
+  uint64_t hostile_rejects = 0;    // samples no honest participant sends (bus::hostile), world and robots
+  bool deterministic = true;       // no deadline expired, no hostile sample, anywhere (world and every robot)
   std::string error;
 };
 
@@ -302,6 +303,11 @@ class WorldNode {
 
   // Hand-shake and bye.
   uint32_t ready_ = 0;
+  // Per slot: the participant whose ready the world took as that robot's: its actions are accepted
+  // from that participant only. A second participant saying ready as a live robot is remembered
+  // and taken over only once the first is lost (a robot restarted before its old lease ran out).
+  std::array<bus::Origin, bus::kMaxRobots> ready_from_{};
+  std::array<bus::Origin, bus::kMaxRobots> ready_claim_{};
   uint32_t bye_ = 0;
   bus::TimerId poll_timer_ = 0;
   bus::TimerId timeout_timer_ = 0;

@@ -356,6 +356,7 @@ TEST_F(ChaserNodeTest, SavesOnTheWorldsSaveAndSaysByeAfterTheLastRound) {
   ChaserNode node = make(dir);
   ASSERT_TRUE(start(node));
   bus::Control save;
+  save.experiment_id = kExperiment;
   save.sender = 1000;  // a ctl tool: robots listen to the world only
   save.command = bus::Command::kSave;
   s_.world().publish(save);
@@ -414,6 +415,7 @@ TEST_F(ChaserNodeTest, ByeCarriesTheCounters) {
   foreign.experiment_id = 3;
   s_.send(foreign);
   bus::Control stop;
+  stop.experiment_id = kExperiment;
   stop.sender = bus::kWorldId;
   stop.command = bus::Command::kStop;
   s_.world().publish(stop);
@@ -496,6 +498,118 @@ TEST_F(ChaserNodeTest, SameSeedSameActions) {
   };
   EXPECT_EQ(run(1), run(1));
   EXPECT_NE(run(1), run(2));
+}
+
+
+// ---- samples of a rogue participant (issue 11) ----
+
+TEST_F(ChaserNodeTest, ARoundResultOrControlNotFromItsWorldIsRejected) {
+  ChaserNode node = make();
+  node.set_world(s_.world().writer(bus::Topic::kExperiment));
+  ASSERT_TRUE(start(node));
+  bus::LocalBus& rogue = s_.network().attach(bus::kWorldId);  // claims to be the world
+  bus::RoundResult last;
+  last.experiment_id = kExperiment;
+  last.round = 1;
+  last.last = true;
+  rogue.publish(last);
+  bus::Control stop;
+  stop.experiment_id = kExperiment;
+  stop.sender = bus::kWorldId;
+  stop.command = bus::Command::kStop;
+  rogue.publish(stop);
+  s_.settle();
+  EXPECT_FALSE(node.finished()) << "a forged result or stop made the chaser say bye";
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kWrongWriter), 2u);
+  // The real world's are obeyed.
+  s_.world().publish(stop);
+  s_.settle();
+  EXPECT_TRUE(node.finished());
+}
+
+TEST_F(ChaserNodeTest, AControlWithExperimentIdZeroIsRejected) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  bus::Control stop;
+  stop.experiment_id = 0;  // used to mean "any experiment"
+  stop.sender = bus::kWorldId;
+  stop.command = bus::Command::kStop;
+  s_.world().publish(stop);
+  s_.settle();
+  EXPECT_FALSE(node.finished());
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kWrongExperiment), 1u);
+}
+
+TEST_F(ChaserNodeTest, AnObservationNotFromItsWorldIsRejected) {
+  ChaserNode node = make();
+  node.set_world(s_.world().writer(bus::Topic::kExperiment));
+  ASSERT_TRUE(start(node));
+  bus::LocalBus& rogue = s_.network().attach(bus::kWorldId);
+  rogue.publish(ChaserScenario::observation(1, 0));
+  s_.settle();
+  EXPECT_TRUE(s_.actions.empty());
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kWrongWriter), 1u);
+}
+
+TEST_F(ChaserNodeTest, AnObservationForAFarRoundIsRejectedNotAdopted) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send_reports(1, 0);
+  ASSERT_TRUE(s_.run_until_actions(1));
+  s_.send(ChaserScenario::observation(4'000'000'000u, 0));
+  s_.settle();
+  EXPECT_EQ(s_.actions.size(), 1u);
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kFarFuture), 1u);
+  // The real next cycle is still taken.
+  s_.send(ChaserScenario::observation(1, 1));
+  s_.send_reports(1, 1);
+  ASSERT_TRUE(s_.run_until_actions(2));
+  EXPECT_EQ(s_.actions[1].cycle, 1u);
+}
+
+TEST_F(ChaserNodeTest, AReportForAFarCycleDoesNotPushOutTheRealOnes) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send_reports(1, 0);
+  ASSERT_TRUE(s_.run_until_actions(1));
+  s_.send(ChaserScenario::report(2, 1, 4'000'000'000u));
+  s_.settle();
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kFarFuture), 1u);
+  const bus::Nanos t0 = s_.network().now();
+  s_.send_reports(1, 1);
+  s_.send(ChaserScenario::observation(1, 1));
+  ASSERT_TRUE(s_.run_until_actions(2));
+  EXPECT_EQ(s_.network().now(), t0) << "the real report was lost behind the far one";
+  EXPECT_EQ(node.deadline_expiries(), 0u);
+}
+
+TEST_F(ChaserNodeTest, AReportWithAPoseOutsideTheArenaIsRejected) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send(ChaserScenario::report(2, 1, 0, 5e10, 5e10));  // finite, and far outside the 600 x 600 arena
+  s_.send(ChaserScenario::report(3, 1, 0));
+  s_.settle();
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kOutOfRange), 1u);
+  s_.settle(1000 * bus::kMillis);  // chaser 2's report never came: the deadline
+  ASSERT_EQ(s_.actions.size(), 1u);
+  for (uint32_t c = 1; c < 4; ++c) {
+    s_.send(ChaserScenario::observation(1, c));
+    s_.send_reports(1, c);
+    ASSERT_TRUE(s_.run_until_actions(1 + c));
+  }
+  EXPECT_LT(node.forecast_errors().max, 1000.0) << "the lie reached the teammate forecast";
+}
+
+TEST_F(ChaserNodeTest, AnObservationOutsideTheArenaIsRejected) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0, 100.0, 1e9, 300.0));
+  s_.settle();
+  EXPECT_TRUE(s_.actions.empty());
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kOutOfRange), 1u);
 }
 
 }  // namespace

@@ -541,7 +541,7 @@ TEST_F(WorldNodeTest, StrategySwitchAppliesFromTheNextCycle) {
   robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
     if (o.round == 1 && o.cycle == 2) {
       bus::Control c;
-      c.experiment_id = 0;  // whatever experiment runs
+      c.experiment_id = kExperiment;
       c.sender = bus::kFirstToolId;
       c.command = Command::kEscapeeStrategy;
       c.strategy = bus::EscapeeStrategy::kRandom;
@@ -795,6 +795,74 @@ TEST_F(RobotLostPolicyTest, ALossBeforeAnyRoundOrAfterTheByesChangesNothing) {
   EXPECT_TRUE(world->finished());
   EXPECT_EQ(world->summary().losses.size(), before.losses.size());
   EXPECT_TRUE(world->summary().deterministic);
+}
+
+
+// ---- samples of a rogue participant (issue 11) ----
+
+TEST_F(WorldNodeTest, AControlWithExperimentIdZeroStopsNothing) {
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 1) {
+      control(Command::kPause, 0);  // id 0 once meant "whatever experiment runs"
+      control(Command::kStop, 0);
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  const WorldSummary& s = world->summary();
+  EXPECT_FALSE(s.stopped);
+  EXPECT_EQ(s.training_rounds, 2u);
+  EXPECT_EQ(tap->counters().rejected(Reject::kWrongExperiment), 2u);
+  EXPECT_EQ(s.controls_ignored, 2u);
+  EXPECT_FALSE(s.deterministic) << "a rejected sample must make the run say it is not reproducible";
+}
+
+// The rounds an honest run of the rig plays, for comparison.
+std::vector<uint64_t> honest_hashes() {
+  WorldRig honest;
+  honest.start();
+  EXPECT_TRUE(honest.run_to_end());
+  std::vector<uint64_t> hashes;
+  for (const RoundRecord& r : honest.sink.rounds) hashes.push_back(r.state_hash);
+  return hashes;
+}
+
+TEST_F(WorldNodeTest, ARogueAnsweringARobotsObservationFirstDoesNotSteerIt) {
+  build();
+  robot(1).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (!o.round_over) tap->inject(1, action_for(o, Move::kForward));  // before the real answer
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  std::vector<uint64_t> hashes;
+  for (const RoundRecord& r : sink.rounds) hashes.push_back(r.state_hash);
+  EXPECT_EQ(hashes, honest_hashes()) << "the rogue's moves were taken for chaser 1's";
+  EXPECT_EQ(tap->counters().rejected(Reject::kWrongWriter), world->summary().cycles);  // one a cycle
+  EXPECT_EQ(tap->counters().rejected(Reject::kDuplicate), 0u) << "the real actions were taken as duplicates";
+  EXPECT_FALSE(world->summary().deterministic);
+  EXPECT_GT(world->summary().hostile_rejects, 0u);
+}
+
+TEST_F(WorldNodeTest, ASecondParticipantSayingReadyAsALiveRobotIsNotTrusted) {
+  build();
+  bus::LocalBus& rogue = net.attach(1);
+  robot(1).script = [&](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 0) {
+      bus::RobotStatus ready;
+      ready.experiment_id = kExperiment;
+      ready.robot_id = 1;
+      ready.kind = bus::StatusKind::kReady;
+      rogue.publish(ready);
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(tap->counters().rejected(Reject::kWrongWriter), 1u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u) << "chaser 1's own actions were refused after the rogue's ready";
 }
 
 }  // namespace
