@@ -5,6 +5,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <ctime>
@@ -23,6 +24,9 @@ volatile std::sig_atomic_t g_first_signal_s = 0;  // CLOCK_MONOTONIC seconds of 
 // process group reach every process, and `pursuit run` passes the stop on to the world as well.
 // Those within 2 s of the first are the same stop; a signal after that means the user insists.
 constexpr long kSameStopSeconds = 2;
+
+// How long a joiner listens for other experiments after the first one it saw.
+constexpr bus::Nanos kJoinSettle = 300 * bus::kMillis;
 
 extern "C" void on_stop_signal(int) {
   timespec now{};
@@ -74,19 +78,53 @@ bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished, std::ch
 
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms) {
   std::optional<bus::Experiment> got;
+  bus::Origin world;
+  std::vector<uint64_t> ids;              // every experiment seen on the domain
+  std::vector<bus::Origin> publishers;    // every participant that published `got`'s id
   bus.subscribe(bus::Handler<bus::Experiment>([&](const bus::Experiment& e) {
-    if (!got && (want == 0 || e.experiment_id == want)) got = e;
+    const bus::Origin from = bus.origin();
+    if (std::find(ids.begin(), ids.end(), e.experiment_id) == ids.end()) ids.push_back(e.experiment_id);
+    if (want != 0 && e.experiment_id != want) return;
+    if (!got) {
+      got = e;
+      world = from;
+    }
+    if (e.experiment_id != got->experiment_id) return;
+    const bool known = std::any_of(publishers.begin(), publishers.end(),
+                                   [&](const bus::Origin& o) { return o.same_participant(from); });
+    if (!known) publishers.push_back(from);
   }));
   bool timed_out = false;
-  const bus::TimerId timer =
+  bus::TimerId timer =
       bus.set_timer(static_cast<bus::Nanos>(timeout_ms) * bus::kMillis, [&] { timed_out = true; });
   bus.spin([&] { return got.has_value() || timed_out; });
   bus.cancel_timer(timer);
+  if (got) {
+    // Transient-local samples of the other writers on the domain arrive within a few ms of the
+    // first (discovery is already done): listen that long for another experiment or a second
+    // publisher of this one, so that the choice is never the luck of which came first.
+    bool settled = false;
+    timer = bus.set_timer(kJoinSettle, [&] { settled = true; });
+    bus.spin([&] { return settled; });
+    bus.cancel_timer(timer);
+  }
   bus.subscribe(bus::Handler<bus::Experiment>(nullptr));
   if (!got) return std::nullopt;
+  if (want == 0 && ids.size() > 1) {
+    std::string list;
+    for (uint64_t id : ids) list += (list.empty() ? "" : ", ") + format_experiment_id(id);
+    throw ConfigError("domain " + std::to_string(bus.options().domain) + " has " + std::to_string(ids.size()) +
+                      " experiments (" + list + "): give --experiment ID");
+  }
+  if (publishers.size() > 1) {
+    throw ConfigError("experiment " + format_experiment_id(got->experiment_id) + " is published by " +
+                      std::to_string(publishers.size()) +
+                      " participants, so one is not its world: refusing to guess (secure the domain)");
+  }
   Joined j;
   j.id = got->experiment_id;
   j.text = got->config_text;
+  j.world = world;
   j.config = parse_config(j.text, "experiment " + format_experiment_id(j.id));
   if (experiment_id(j.text) != j.id) {
     throw ConfigError("experiment " + format_experiment_id(j.id) +
@@ -98,7 +136,7 @@ std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t 
 void JoinFlags::add(CLI::App& app, bool domain_required) {
   auto* d = app.add_option("--domain", domain, "DDS domain id (default: bus.domain of --config)");
   if (domain_required) d->required();
-  app.add_option("--experiment", experiment, "experiment id to join (0 = the first one seen)");
+  app.add_option("--experiment", experiment, "experiment id to join (0 = the only one on the domain)");
   app.add_option("--config", config_path, "experiment file, for the [bus] section before joining");
   app.add_option("--set", sets, "KEY=VALUE override of the [bus] section before joining");
 }

@@ -35,10 +35,14 @@ struct Joined {
   uint64_t id = 0;
   std::string text;
   ExperimentConfig config;
+  bus::Origin world;  // the participant that published it: the one the robots take as its world
 };
 
-/// Waits (spinning `bus`) for the pursuit/experiment sample with id `want` (0 = the first seen),
-/// at most `timeout_ms`. Returns nothing on timeout or stop; throws ConfigError on a bad text.
+/// Waits (spinning `bus`) for the pursuit/experiment sample with id `want` (0 = the only one on the
+/// domain), at most `timeout_ms`, then listens a little longer for others. Returns nothing on
+/// timeout or stop; throws ConfigError on a bad text, when `want` is 0 and several experiments are
+/// on the domain, or when the experiment is published by more than one participant (one of them
+/// is not its world: a fake sample must not capture a joiner).
 std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t timeout_ms);
 
 /// The flags every process that joins a running experiment shares (robots, ctl, human, view).

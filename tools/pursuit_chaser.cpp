@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     agents::ChaserNode node(dds, id, config.chaser, config.world.chasers, joined->id, config.run.seed,
                             agents::QTableStore(dir, fresh || config.launch.fresh));
     node.set_faults(config.faults);
+    node.set_world(joined->world);
     node.start();
     tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     dds.set_faults(joined->config.faults);
     agents::EscapeeParams params = joined->config.escapee;
     agents::EscapeeNode node(dds, params, joined->id, joined->config.run.seed);
+    node.set_world(joined->world);
     node.start();
     tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
