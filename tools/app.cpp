@@ -125,6 +125,7 @@ std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t 
   j.id = got->experiment_id;
   j.text = got->config_text;
   j.world = world;
+  bus.set_experiment(j.id);  // every endpoint made from now on talks to this experiment only
   j.config = parse_config(j.text, "experiment " + format_experiment_id(j.id));
   if (experiment_id(j.text) != j.id) {
     throw ConfigError("experiment " + format_experiment_id(j.id) +

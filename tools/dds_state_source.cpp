@@ -30,6 +30,7 @@ DdsStateSource::DdsStateSource(const bus::DdsOptions& options, uint64_t want)
       bad_experiment_ = why;
       return;
     }
+    bus_.set_experiment(e.experiment_id);  // its state, rounds and controls: they live in its partition
     board_.join(*scene);
     spdlog::info("watching experiment {}", format_experiment_id(e.experiment_id));
   }));

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
     bus::DdsBus dds(options);
+    dds.set_experiment(id);  // another experiment on the domain never matches ours
     // A signal does not stop the bus: it asks the node to end the experiment cleanly (results
     // flushed, robots told to save), and the loop goes on until the node has finished.
     tools::stop_on_signals(nullptr);

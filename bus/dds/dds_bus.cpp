@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -203,6 +204,9 @@ struct DdsBus::Impl final : FaultSink {
   template <class T>
   void make_writer(Typed<T>& ep);
   void make_writer_of(Topic kind, Endpoint& ep);
+  fdds::Publisher* publisher_for(Topic kind);
+  fdds::Subscriber* subscriber_for(Topic kind);
+  void set_partition(const std::string& name);
   template <class T>
   void make_reader(Typed<T>& ep);
 
@@ -246,12 +250,15 @@ struct DdsBus::Impl final : FaultSink {
   Nanos next_liveliness_poll = 0;
   std::shared_ptr<spdlog::logger> log;
   uint64_t delivered = 0;
-
-  fdds::DomainParticipant* participant = nullptr;
-  fdds::Publisher* publisher = nullptr;
-  fdds::Subscriber* subscriber = nullptr;
   Origin current;  // the writer of the sample being handled (Bus::origin)
   Origin from_;    // the writer of the sample fault injection hands on next
+
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;    // every topic but pursuit/experiment: in the experiment's partition
+  fdds::Subscriber* subscriber = nullptr;
+  fdds::Publisher* shared_publisher = nullptr;  // pursuit/experiment: the default partition, seen by every joiner
+  fdds::Subscriber* shared_subscriber = nullptr;
+  std::string partition;  // set_experiment's; empty: the default partition
   std::map<std::pair<int, int32_t>, std::unique_ptr<Endpoint>> endpoints;  // by (kind, robot id)
 
   fdds::WaitSet waitset;
@@ -443,7 +450,7 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
   set_liveliness(ep.kind, qos, true);
-  ep.writer = publisher->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
+  ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
 }
 
@@ -470,10 +477,10 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   set_liveliness(ep.kind, qos, false);
   if (opt.dispatch == "listener") {
     ep.listener = std::make_unique<Listener>(this, &ep);
-    ep.reader = subscriber->create_datareader(ep.topic, qos, ep.listener.get(),
-                                              fdds::StatusMask::data_available());
+    ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, ep.listener.get(),
+                                                           fdds::StatusMask::data_available());
   } else {
-    ep.reader = subscriber->create_datareader(ep.topic, qos, nullptr, fdds::StatusMask::none());
+    ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, nullptr, fdds::StatusMask::none());
   }
   if (ep.reader == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + ep.topic->get_name());
   if (opt.dispatch != "listener") {
@@ -484,6 +491,43 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   } else {
     ep.pending.store(true);  // samples may have come before the listener could see them
   }
+}
+
+// ---- partitions ----
+
+// pursuit/experiment stays in the default partition, so a joiner (and any tool) finds every
+// experiment on the domain before it knows which one is its own.
+fdds::Publisher* DdsBus::Impl::publisher_for(Topic kind) {
+  if (kind != Topic::kExperiment) return publisher;
+  if (shared_publisher == nullptr) {
+    shared_publisher = participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    if (shared_publisher == nullptr) throw std::runtime_error("Fast DDS refused a publisher for pursuit/experiment");
+  }
+  return shared_publisher;
+}
+
+fdds::Subscriber* DdsBus::Impl::subscriber_for(Topic kind) {
+  if (kind != Topic::kExperiment) return subscriber;
+  if (shared_subscriber == nullptr) {
+    shared_subscriber = participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (shared_subscriber == nullptr) throw std::runtime_error("Fast DDS refused a subscriber for pursuit/experiment");
+  }
+  return shared_subscriber;
+}
+
+void DdsBus::Impl::set_partition(const std::string& name) {
+  if (name == partition) return;
+  fdds::PublisherQos pq = publisher->get_qos();
+  pq.partition().clear();
+  pq.partition().push_back(name.c_str());
+  fdds::SubscriberQos sq = subscriber->get_qos();
+  sq.partition().clear();
+  sq.partition().push_back(name.c_str());
+  if (publisher->set_qos(pq) != ReturnCode_t::RETCODE_OK || subscriber->set_qos(sq) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("Fast DDS refused partition " + name);
+  }
+  partition = name;
+  log->debug("partition {}", name);
 }
 
 // A crashed or frozen process stops announcing its participant; once its lease (bus.liveliness_ms,
@@ -580,6 +624,9 @@ void DdsBus::Impl::drain(Typed<T>& ep) {
       counters.reject(ep.kind, claimed_sender(ep.in), *reason);
       continue;
     }
+    // The writer's GUID: the nodes trust a topic's samples only from the participant they know.
+    Origin origin;
+    for (std::size_t i = 0; i < origin.bytes.size(); ++i) origin.bytes[i] = info.publication_handle.value[i];
     if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
                   std::is_same_v<T, Action> || std::is_same_v<T, WorldState>) {
       faults.receive(msg, counters, *this, origin);
@@ -598,7 +645,9 @@ void DdsBus::Impl::handle(int32_t id, const T& msg, const Origin& origin) {
   const Handler<T> handler = static_cast<Typed<T>&>(*it->second).handler;
   if (!handler) return;
   delivered++;
+  current = origin;
   handler(msg);
+  current = Origin{};
 }
 
 // ---- spin and timers ----
@@ -624,9 +673,6 @@ Nanos DdsBus::Impl::next_timer_due() const {
 void DdsBus::Impl::wait_and_drain(Nanos timeout) {
   if (opt.dispatch == "listener") {
     {
-    // The writer's GUID: the nodes trust a topic's samples only from the participant they know.
-    Origin origin;
-    for (std::size_t i = 0; i < origin.bytes.size(); ++i) origin.bytes[i] = info.publication_handle.value[i];
       std::unique_lock<std::mutex> lock(wake_mutex);
       wake_cv.wait_for(lock, std::chrono::nanoseconds(timeout), [this] { return woken; });
       woken = false;
@@ -645,9 +691,7 @@ void DdsBus::Impl::wait_and_drain(Nanos timeout) {
   }
 }
 
-  current = origin;
 }  // namespace pursuit::bus
-  current = Origin{};
 
 namespace pursuit::bus {
 
@@ -677,6 +721,7 @@ void DdsBus::subscribe(Handler<Control> h) { impl_->subscribe(0, std::move(h)); 
 void DdsBus::subscribe(Handler<HumanInput> h) { impl_->subscribe(0, std::move(h)); }
 void DdsBus::on_lost(Handler<Lost> h) { impl_->lost_handler = std::move(h); }
 void DdsBus::on_liveliness(Handler<Liveliness> h) { impl_->liveliness_handler = std::move(h); }
+Origin DdsBus::origin() const { return impl_->current; }
 
 int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
   Endpoint& ep = impl_->endpoint_of(topic, per_robot(topic) ? robot_id : 0);
@@ -688,6 +733,12 @@ int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
 }
 
 void DdsBus::set_faults(const FaultParams& faults) { impl_->faults.set(faults); }
+
+void DdsBus::set_experiment(uint64_t experiment_id) {
+  char name[32];
+  std::snprintf(name, sizeof name, "pursuit.%016llx", static_cast<unsigned long long>(experiment_id));
+  impl_->set_partition(name);
+}
 
 Nanos DdsBus::now() const { return steady_ns(); }
 
@@ -721,5 +772,4 @@ bool DdsBus::spin(const std::function<bool()>& done) {
 uint64_t DdsBus::delivered() const { return impl_->delivered; }
 const DdsOptions& DdsBus::options() const { return impl_->opt; }
 
-Origin DdsBus::origin() const { return impl_->current; }
 }  // namespace pursuit::bus

@@ -54,6 +54,11 @@ class DdsBus final : public Bus {
   /// Readers of other participants matched to our writer on the topic (creates the writer).
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;
+  /// Puts every topic but pursuit/experiment into the DDS partition of experiment `experiment_id`,
+  /// so that experiments sharing a domain never match each other's endpoints: no sample, heartbeat
+  /// or acknowledgement of one reaches the other. Endpoints made before move with it. Throws
+  /// std::runtime_error if Fast DDS refuses. Until called: the default partition (tests, tools).
+  void set_experiment(uint64_t experiment_id);
 
   /// Steady clock, ns.
   Nanos now() const override;

@@ -184,6 +184,39 @@ TEST(DdsBusTest, OriginNamesTheWritingParticipant) {
   EXPECT_FALSE(chaser.origin().known());                 // outside a handler
 }
 
+TEST(DdsBusTest, ExperimentsInTheirPartitionsNeverMatchButAllSeeTheExperimentTopic) {
+  const int domain = random_domain();
+  DdsBus world_a(options(domain, kWorldId));
+  DdsBus world_b(options(domain, kWorldId));
+  DdsBus chaser_a(options(domain, 1));
+  DdsBus tool(options(domain, kFirstToolId));  // not in any experiment yet
+  world_a.set_experiment(0xa);
+  world_b.set_experiment(0xb);
+  chaser_a.set_experiment(0xa);
+  std::vector<uint64_t> seen;
+  tool.subscribe([&](const Experiment& e) { seen.push_back(e.experiment_id); });
+  std::vector<uint64_t> got;
+  chaser_a.subscribe(1, [&](const Observation& m) { got.push_back(m.experiment_id); });
+  ASSERT_TRUE(spin_until(world_a, [&] { return world_a.matched_readers(Topic::kObservation, 1) >= 1; }));
+  ASSERT_TRUE(spin_until(tool, [&] {
+    return world_a.matched_readers(Topic::kExperiment) >= 1 && world_b.matched_readers(Topic::kExperiment) >= 1;
+  }));
+  EXPECT_EQ(world_b.matched_readers(Topic::kObservation, 1), 0) << "experiment b matched a's reader";
+  world_a.publish(Experiment{0xa, "a"});
+  world_b.publish(Experiment{0xb, "b"});
+  ASSERT_TRUE(spin_until(tool, [&] { return seen.size() == 2; }));
+  Observation b = sample_observation();
+  b.experiment_id = 0xb;
+  b.robot_id = 1;
+  world_b.publish(b);
+  Observation a = sample_observation();
+  a.experiment_id = 0xa;
+  a.robot_id = 1;
+  world_a.publish(a);
+  ASSERT_TRUE(spin_until(chaser_a, [&] { return !got.empty(); }));
+  EXPECT_EQ(got, std::vector<uint64_t>{0xa});
+}
+
 TEST(DdsBusTest, MatchedReadersCountsOnlyOtherParticipants) {
   const int domain = random_domain();
   DdsBus ctl(options(domain, kFirstToolId));

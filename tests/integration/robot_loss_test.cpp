@@ -28,11 +28,11 @@
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/polling.hpp"
 #include "tests/support/shm_files.hpp"
 
 namespace {
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
@@ -50,15 +50,7 @@ pid_t find_process(const std::vector<std::string>& parts) {
   return -1;
 }
 
-// Polls `cond` every 50 ms until it holds or `limit` passes.
-bool wait_until(const std::function<bool()>& cond, std::chrono::milliseconds limit) {
-  const auto until = Clock::now() + limit;
-  while (!cond()) {
-    if (Clock::now() > until) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling interval, not ordering
-  }
-  return true;
-}
+using pursuit::testing::wait_until;
 
 // Seconds since midnight of a log line's "[HH:MM:SS.mmm]" stamp (spdlog's pattern here), or -1.
 double stamp_of(const std::string& line) {

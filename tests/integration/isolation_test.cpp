@@ -1,0 +1,199 @@
+// Two experiments on one DDS domain (issue 11, "Experiments are isolated"): a user who gives both
+// runs the same --domain must be safe. Each run lives in the DDS partition of its experiment id,
+// so the two never match each other's endpoints: both complete, each rounds.csv equals its own
+// in-process run, and `pursuit ctl stop --experiment X` stops X only (without --experiment, ctl
+// refuses to guess). Each run is its own process group on the leased domain; none is left behind,
+// and no Fast DDS file of the domain either.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <regex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "tests/support/domains.hpp"
+#include "tests/support/files.hpp"
+#include "tests/support/polling.hpp"
+#include "tests/support/shm_files.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
+
+using pursuit::testing::wait_until;
+
+// One `pursuit run` in its own process group, output in `dir`/NAME.out.
+struct SharedRun {
+  std::string name;
+  fs::path out;
+  fs::path log;
+  pid_t pid = -1;
+  int rc = -1;
+
+  int rows() const {
+    const std::string csv = read(out / "rounds.csv");
+    return static_cast<int>(std::count(csv.begin(), csv.end(), '\n'));
+  }
+  // The experiment id pursuit run prints at start ("" until then).
+  std::string experiment() const {
+    std::smatch m;
+    const std::string text = read(log);
+    return std::regex_search(text, m, std::regex("experiment (0x[0-9a-f]{16})")) ? m[1].str() : "";
+  }
+  bool alive() const { return pid > 0 && kill(pid, 0) == 0 && rc < 0; }
+  // True once it exited (rc set).
+  bool reap() {
+    if (rc >= 0) return true;
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) != pid) return false;
+    rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return true;
+  }
+};
+
+class IsolationTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("pursuit-isolation-" + std::to_string(::getpid()) + "-" +
+                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    domain_ = pursuit::testing::lease_domain();
+    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+  }
+  void TearDown() override {
+    for (SharedRun& r : runs_) {
+      if (r.pid > 0 && r.rc < 0) {
+        kill(-r.pid, SIGKILL);
+        int status = 0;
+        waitpid(r.pid, &status, 0);
+      }
+    }
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  std::string exe() const { return std::string(PURSUIT_BIN_DIR) + "/pursuit"; }
+
+  // Starts a distributed `pursuit run` of `seed` on the shared domain with `args` after the common ones.
+  SharedRun& start(const std::string& name, int seed, const std::vector<std::string>& args) {
+    runs_.push_back(SharedRun{name, dir_ / name, dir_ / (name + ".out")});
+    SharedRun& r = runs_.back();
+    std::vector<std::string> argv{exe(), "run", "--mode", "distributed", "--seed", std::to_string(seed),
+                                  "--domain", std::to_string(domain_), "--out", r.out.string(), "--qtable-dir",
+                                  (dir_ / (name + "-q")).string(), "--no-progress", "--no-plot", "--record", "none"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    r.pid = fork();
+    if (r.pid == 0) {
+      setpgid(0, 0);
+      const int fd = ::open(r.log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      std::vector<char*> c;
+      for (std::string& a : argv) c.push_back(a.data());
+      c.push_back(nullptr);
+      execv(c[0], c.data());
+      _exit(127);
+    }
+    setpgid(r.pid, r.pid);
+    return r;
+  }
+
+  // `pursuit` with `args`; its exit code, output in *out.
+  int pursuit(const std::string& args, std::string* out) {
+    const fs::path file = dir_ / "cmd.out";
+    const std::string cmd = exe() + " " + args + " > " + file.string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    *out = read(file);
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  }
+
+  void expect_no_files_left() {
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+      EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
+    }
+  }
+
+  fs::path dir_;
+  int domain_ = 0;
+  std::set<std::string> shm_before_;
+  std::vector<SharedRun> runs_;
+};
+
+TEST_F(IsolationTest, TwoRunsOnOneDomainBothCompleteAndEachEqualsItsInProcessRun) {
+  runs_.reserve(2);
+  const std::vector<std::string> args{"--rounds", "4", "--eval-rounds", "0", "--set", "world.max_cycles=80"};
+  SharedRun& a = start("a", 31, args);
+  SharedRun& b = start("b", 32, args);
+  ASSERT_TRUE(wait_until([&] { return a.reap() && b.reap(); }, std::chrono::seconds(240)))
+      << read(a.log) << read(b.log);
+  ASSERT_EQ(a.rc, 0) << read(a.log);
+  ASSERT_EQ(b.rc, 0) << read(b.log);
+  for (const auto& [run, seed] : {std::pair<SharedRun*, int>{&a, 31}, std::pair<SharedRun*, int>{&b, 32}}) {
+    const fs::path alone = dir_ / (run->name + "-inprocess");
+    std::string out;
+    ASSERT_EQ(pursuit("run --mode inprocess --seed " + std::to_string(seed) + " --out " + alone.string() +
+                          " --qtable-dir " + (dir_ / (run->name + "-iq")).string() +
+                          " --no-progress --no-plot --record none --rounds 4 --eval-rounds 0 --set world.max_cycles=80",
+                      &out),
+              0)
+        << out;
+    EXPECT_EQ(read(run->out / "rounds.csv"), read(alone / "rounds.csv"))
+        << run->name << ": the run on a shared domain differs from the same seed alone (see " << dir_ << ")";
+    const nlohmann::json s = nlohmann::json::parse(read(run->out / "summary.json"));
+    EXPECT_TRUE(s["deterministic"].get<bool>()) << run->name << ": " << s.dump();
+  }
+  expect_no_files_left();
+}
+
+TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
+  runs_.reserve(2);
+  // Paced, so that both are still running when the stops come.
+  const std::vector<std::string> args{"--rounds", "2000", "--eval-rounds", "0", "--set", "world.max_cycles=60",
+                                      "--set", "run.sleep_ms=2"};
+  SharedRun& a = start("a", 41, args);
+  SharedRun& b = start("b", 42, args);
+  ASSERT_TRUE(wait_until([&] { return a.rows() >= 3 && b.rows() >= 3; }, std::chrono::seconds(120)))
+      << read(a.log) << read(b.log);
+  const std::string id_a = a.experiment();
+  const std::string id_b = b.experiment();
+  ASSERT_FALSE(id_a.empty()) << read(a.log);
+  ASSERT_NE(id_a, id_b);
+  const std::string domain = " --domain " + std::to_string(domain_);
+
+  std::string out;
+  EXPECT_NE(pursuit("ctl stop" + domain + " --timeout-ms 10000", &out), 0) << out;
+  EXPECT_NE(out.find("2 experiments"), std::string::npos) << out;
+  EXPECT_TRUE(a.alive() && b.alive()) << "a ctl without --experiment stopped a run";
+
+  ASSERT_EQ(pursuit("ctl stop" + domain + " --experiment " + id_a + " --timeout-ms 20000", &out), 0) << out;
+  ASSERT_TRUE(wait_until([&] { return a.reap(); }, std::chrono::seconds(60))) << read(a.log);
+  EXPECT_EQ(a.rc, 0) << read(a.log);
+  const int b_rows = b.rows();
+  ASSERT_TRUE(wait_until([&] { return b.rows() > b_rows + 2; }, std::chrono::seconds(60)))
+      << "b stopped or stalled when a was stopped\n" << read(b.log);
+  EXPECT_FALSE(b.reap());
+
+  ASSERT_EQ(pursuit("ctl stop" + domain + " --experiment " + id_b + " --timeout-ms 20000", &out), 0) << out;
+  ASSERT_TRUE(wait_until([&] { return b.reap(); }, std::chrono::seconds(60))) << read(b.log);
+  for (SharedRun* r : {&a, &b}) {
+    const nlohmann::json s = nlohmann::json::parse(read(r->out / "summary.json"));
+    EXPECT_TRUE(s["stopped"].get<bool>()) << r->name << ": " << s.dump();
+    EXPECT_LT(r->rows(), 2000) << r->name;
+  }
+  expect_no_files_left();
+}
+
+}  // namespace
