@@ -236,7 +236,7 @@ void EscapeeNode::on_control(const bus::Control& control) {
 }
 
 void EscapeeNode::on_human(const bus::HumanInput& input) {
-  if (input.experiment_id != 0 && input.experiment_id != experiment_id_) {
+  if (input.experiment_id != experiment_id_) {  // 0 matches none: pursuit human and the view join first
     bus_.counters().reject(bus::Topic::kHuman, bus::kFirstToolId, bus::Reject::kWrongExperiment);
     return;
   }

@@ -188,7 +188,13 @@ int run_human(const HumanFlags& f) {
   if (!term.active()) throw ConfigError("pursuit human: needs a terminal on standard input");
   bus::DdsBus dds(f.where.options(kHumanId));
   stop_on_signals(&dds);
-  const uint64_t experiment = parse_experiment_id(f.where.experiment);
+  // Joining puts the keys into the experiment's partition, where its escapee reads them.
+  const auto joined = join_experiment(dds, parse_experiment_id(f.where.experiment), 10000);
+  if (!joined) {
+    spdlog::error("no experiment on domain {} within 10 s", f.where.domain);
+    return EXIT_FAILURE;
+  }
+  const uint64_t experiment = joined->id;
   std::fprintf(stderr, "arrow keys steer the escapee (set its strategy with: pursuit ctl strategy human); q quits\n");
   // A terminal reports presses (with auto-repeat), not releases: a key counts as held for hold_ms.
   std::array<bus::Nanos, 4> last{-1, -1, -1, -1};

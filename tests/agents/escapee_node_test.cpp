@@ -198,8 +198,12 @@ TEST_F(EscapeeNodeTest, HumanInputGoesStaleAfterTheTimeout) {
   EscapeeNode node(escapee_bus_, params_, kExperiment, kSeed);
   start(node);
   bus::HumanInput keys;
-  keys.experiment_id = 0;  // "whatever experiment runs": accepted
+  keys.experiment_id = 0;  // matches no experiment: rejected
   keys.sequence = 1;
+  keys.keys = bus::kKeyUp;
+  tool_.publish(keys);
+  keys.experiment_id = kExperiment;
+  keys.sequence = 2;
   keys.keys = bus::kKeyDown;
   tool_.publish(keys);
   std::vector<bus::Move> moves;
@@ -209,6 +213,7 @@ TEST_F(EscapeeNodeTest, HumanInputGoesStaleAfterTheTimeout) {
   }
   EXPECT_EQ(moves, (std::vector<bus::Move>{bus::Move::kBackward, bus::Move::kBackward,
                                            bus::Move::kStop, bus::Move::kStop}));
+  EXPECT_EQ(escapee_bus_.counters().rejected(bus::Reject::kWrongExperiment), 1u);
 }
 
 TEST_F(EscapeeNodeTest, AnswersTheFinalObservationWithStop) {
