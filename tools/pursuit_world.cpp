@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
     options.security = config.security;
     if (!security_dir.empty()) options.security.dir = security_dir;
     bus::DdsBus dds(options);
+    dds.set_experiment(id);  // another experiment on the domain never matches ours
     // A signal does not stop the bus: it asks the node to end the experiment cleanly (results
     // flushed, robots told to save), and the loop goes on until the node has finished.
     tools::stop_on_signals(nullptr);

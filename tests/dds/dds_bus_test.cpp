@@ -159,6 +159,64 @@ TEST(DdsBusTest, RequestStopEndsSpin) {
   EXPECT_LT(bus.now() - start, 2000 * kMillis);
 }
 
+TEST(DdsBusTest, OriginNamesTheWritingParticipant) {
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  DdsBus rogue(options(domain, kWorldId));  // claims the same id
+  DdsBus chaser(options(domain, 2));
+  std::vector<Origin> rounds;
+  std::vector<Origin> controls;
+  chaser.subscribe([&](const RoundResult&) { rounds.push_back(chaser.origin()); });
+  chaser.subscribe([&](const Control&) { controls.push_back(chaser.origin()); });
+  ASSERT_TRUE(spin_until(world, [&] {
+    return world.matched_readers(Topic::kRound) >= 1 && world.matched_readers(Topic::kControl) >= 1 &&
+           rogue.matched_readers(Topic::kRound) >= 1;
+  }));
+  world.publish(RoundResult{});
+  world.publish(Control{});
+  ASSERT_TRUE(spin_until(chaser, [&] { return rounds.size() == 1 && controls.size() == 1; }));
+  rogue.publish(RoundResult{});
+  ASSERT_TRUE(spin_until(chaser, [&] { return rounds.size() == 2; }));
+  EXPECT_TRUE(rounds[0].known());
+  EXPECT_NE(rounds[0], controls[0]);                  // two writers...
+  EXPECT_TRUE(rounds[0].same_participant(controls[0]));  // ...of one participant
+  EXPECT_FALSE(rounds[1].same_participant(rounds[0]));   // and another participant's
+  EXPECT_FALSE(chaser.origin().known());                 // outside a handler
+}
+
+TEST(DdsBusTest, ExperimentsInTheirPartitionsNeverMatchButAllSeeTheExperimentTopic) {
+  const int domain = random_domain();
+  DdsBus world_a(options(domain, kWorldId));
+  DdsBus world_b(options(domain, kWorldId));
+  DdsBus chaser_a(options(domain, 1));
+  DdsBus tool(options(domain, kFirstToolId));  // not in any experiment yet
+  world_a.set_experiment(0xa);
+  world_b.set_experiment(0xb);
+  chaser_a.set_experiment(0xa);
+  std::vector<uint64_t> seen;
+  tool.subscribe([&](const Experiment& e) { seen.push_back(e.experiment_id); });
+  std::vector<uint64_t> got;
+  chaser_a.subscribe(1, [&](const Observation& m) { got.push_back(m.experiment_id); });
+  ASSERT_TRUE(spin_until(world_a, [&] { return world_a.matched_readers(Topic::kObservation, 1) >= 1; }));
+  ASSERT_TRUE(spin_until(tool, [&] {
+    return world_a.matched_readers(Topic::kExperiment) >= 1 && world_b.matched_readers(Topic::kExperiment) >= 1;
+  }));
+  EXPECT_EQ(world_b.matched_readers(Topic::kObservation, 1), 0) << "experiment b matched a's reader";
+  world_a.publish(Experiment{0xa, "a"});
+  world_b.publish(Experiment{0xb, "b"});
+  ASSERT_TRUE(spin_until(tool, [&] { return seen.size() == 2; }));
+  Observation b = sample_observation();
+  b.experiment_id = 0xb;
+  b.robot_id = 1;
+  world_b.publish(b);
+  Observation a = sample_observation();
+  a.experiment_id = 0xa;
+  a.robot_id = 1;
+  world_a.publish(a);
+  ASSERT_TRUE(spin_until(chaser_a, [&] { return !got.empty(); }));
+  EXPECT_EQ(got, std::vector<uint64_t>{0xa});
+}
+
 TEST(DdsBusTest, MatchedReadersCountsOnlyOtherParticipants) {
   const int domain = random_domain();
   DdsBus ctl(options(domain, kFirstToolId));
