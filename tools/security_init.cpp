@@ -22,6 +22,9 @@ namespace fs = std::filesystem;
 // Every domain a run may use (DdsOptions::check: 0..232).
 constexpr const char* kDomains = "<domains><id_range><min>0</min><max>232</max></id_range></domains>";
 
+// The DDS partitions of experiments (DdsBus::set_experiment: "pursuit." + the experiment id).
+constexpr const char* kExperimentPartitions = "<partitions><partition>pursuit.*</partition></partitions>";
+
 std::string topics_xml(const std::vector<std::string>& topics) {
   std::string out = "<topics>";
   for (const std::string& t : topics) out += "<topic>" + t + "</topic>";
@@ -173,8 +176,13 @@ std::string permissions_xml(const std::string& identity, int chasers, const std:
     << "</not_after></validity>\n"
        "      <allow_rule>\n"
        "        " << kDomains << "\n";
-  if (!g.publish.empty()) x << "        <publish>" << topics_xml(g.publish) << "</publish>\n";
-  if (!g.subscribe.empty()) x << "        <subscribe>" << topics_xml(g.subscribe) << "</subscribe>\n";
+  // Each grant twice: in the default partition (pursuit/experiment lives there, seen by every
+  // joiner) and in the experiments' partitions (pursuit.<experiment id>, every other topic). A rule
+  // without <partitions> allows the default partition only.
+  for (const char* partitions : {"", kExperimentPartitions}) {
+    if (!g.publish.empty()) x << "        <publish>" << topics_xml(g.publish) << partitions << "</publish>\n";
+    if (!g.subscribe.empty()) x << "        <subscribe>" << topics_xml(g.subscribe) << partitions << "</subscribe>\n";
+  }
   x << "      </allow_rule>\n"
        "      <default>DENY</default>\n"
        "    </grant>\n"

@@ -561,10 +561,6 @@ void DdsBus::Impl::set_partition(const std::string& name) {
   log->debug("partition {}", name);
 }
 
-// A crashed or frozen process stops announcing its participant; once its lease (bus.liveliness_ms,
-// set in start()) runs out, every peer removes it, and each reader of its writers sees the count of
-// alive writers drop. A drop is a loss even if another writer is alive: a robot restarted at once
-// has its new writer matched before the old one's lease ran out.
 // Readers count a remote writer as alive only if it offers a finite liveliness lease, so the
 // per-robot writers offer one: twice the participant lease, which is what notices a death.
 template <class Qos>
@@ -576,6 +572,10 @@ void DdsBus::Impl::set_liveliness(Topic kind, Qos& qos, bool writer) const {
   if (writer) qos.liveliness().announcement_period = to_duration(lease / kAnnouncementsPerLease);
 }
 
+// A crashed or frozen process stops announcing its participant; once its lease (bus.liveliness_ms,
+// set in start()) runs out, every peer removes it, and each reader of its writers sees the count of
+// alive writers drop. A drop is a loss even if another writer is alive: a robot restarted at once
+// has its new writer matched before the old one's lease ran out.
 void DdsBus::Impl::poll_liveliness() {
   const Nanos now = steady_ns();
   if (now < next_liveliness_poll) return;
