@@ -12,8 +12,11 @@ constexpr std::array<const char*, kRejectCount> kRejectNames = {
 }  // namespace
 
 bool hostile(Reject reason) {
+  // A future cycle (one step ahead, kFutureCycle; not kFarFuture) is timing: honest distributed runs
+  // under injected faults showed one now and then (1 of 5 runs of ModesTest's faulty run), and it
+  // is dropped without changing anything.
   return reason != Reject::kStaleRound && reason != Reject::kStaleCycle && reason != Reject::kDuplicate &&
-         reason != Reject::kLate;
+         reason != Reject::kLate && reason != Reject::kFutureCycle;
 }
 
 uint64_t Counters::hostile_total() const {
@@ -48,10 +51,12 @@ LinkCounters& Counters::link(Topic topic, int32_t sender) {
 void Counters::reject(Topic topic, int32_t sender, Reject reason) {
   by_reason_[static_cast<int>(reason)]++;
   LinkCounters& c = link(topic, sender);
-  if (reason == Reject::kStaleRound || reason == Reject::kStaleCycle || reason == Reject::kDuplicate) {
-    c.stale++;
-  } else {
+  // A link's `rejected` is what no honest participant sends (the world sums the robots' ones as
+  // hostile); timing rejects count as stale.
+  if (hostile(reason)) {
     c.rejected++;
+  } else {
+    c.stale++;
   }
 }
 

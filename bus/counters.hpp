@@ -26,8 +26,9 @@ enum class Reject : uint8_t {
   kFarFuture,            // a round or cycle beyond what the receiver can be at: never waited for or adopted
 };
 constexpr int kRejectCount = 12;
-/// True for a reason no honest participant of the experiment causes, injected faults included
-/// (they cause only stale, duplicate and late samples): one such reject makes a run not reproducible.
+/// True for a reason no honest participant of the experiment causes, injected faults and timing
+/// included (they cause only stale, duplicate, late and next-cycle samples): one such reject makes a
+/// run not reproducible.
 bool hostile(Reject reason);
 /// A reason's name as it appears in summary.json ("wrong_experiment", ...).
 const char* reject_name(Reject reason);

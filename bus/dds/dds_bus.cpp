@@ -766,6 +766,13 @@ int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
 void DdsBus::set_faults(const FaultParams& faults) { impl_->faults.set(faults); }
 
 void DdsBus::set_experiment(uint64_t experiment_id) {
+  if (impl_->opt.security.enabled()) {
+    // Secured runs stay in the default partition: with DDS-Security on, Fast DDS 2.9.1 matched the
+    // world's observation writers with the robots' readers in the experiment's partition in only
+    // about 6 of 10 runs here (the rest never finished the hand-shake). Access control is what
+    // keeps strangers out of a secured domain; docs/dds.md says two secured runs need two domains.
+    return;
+  }
   char name[32];
   std::snprintf(name, sizeof name, "pursuit.%016llx", static_cast<unsigned long long>(experiment_id));
   impl_->set_partition(name);
