@@ -45,25 +45,24 @@ std::string join_error(bus::DdsBus& joiner, uint64_t want) {
   return "";
 }
 
-TEST(JoinTest, WithoutAnIdItRefusesToChooseBetweenTwoExperiments) {
+// Two experiments, a and b, each published by its own world on one domain, and a joiner there.
+class JoinTwoExperimentsTest : public ::testing::Test {
+ protected:
   const int domain = testing::lease_domain();
   const bus::Experiment a = experiment(1);
   const bus::Experiment b = experiment(2);
-  World world_a(domain, a);
-  World world_b(domain, b);
-  bus::DdsBus joiner(options(domain, 1));
+  World world_a{domain, a};
+  World world_b{domain, b};
+  bus::DdsBus joiner{options(domain, 1)};
+};
+
+TEST_F(JoinTwoExperimentsTest, WithoutAnIdItRefusesToChooseBetweenTwoExperiments) {
   const std::string why = join_error(joiner, 0);
   EXPECT_NE(why.find("2 experiments"), std::string::npos) << why;
   EXPECT_NE(why.find("--experiment"), std::string::npos) << why;
 }
 
-TEST(JoinTest, WithAnIdItJoinsThatOneAndKnowsItsWorld) {
-  const int domain = testing::lease_domain();
-  const bus::Experiment a = experiment(1);
-  const bus::Experiment b = experiment(2);
-  World world_a(domain, a);
-  World world_b(domain, b);
-  bus::DdsBus joiner(options(domain, 1));
+TEST_F(JoinTwoExperimentsTest, WithAnIdItJoinsThatOneAndKnowsItsWorld) {
   const auto joined = join_experiment(joiner, b.experiment_id, 5000);
   ASSERT_TRUE(joined.has_value());
   EXPECT_EQ(joined->id, b.experiment_id);
