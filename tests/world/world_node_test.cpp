@@ -728,14 +728,17 @@ TEST_F(RobotLostTest, ARestartedRobotIsBackOnItsReady) {
 
 TEST_F(RobotLostTest, ARobotThatNeverComesBackStopsTheRunWithResultsKept) {
   ASSERT_NO_FATAL_FAILURE(run_until_held());
+  const bus::Nanos held_at = net.now();
   ASSERT_TRUE(run_to_end());
   const WorldSummary& s = world->summary();
   EXPECT_NE(world->error().find("chaser 2 lost and not back within 60000 ms"), std::string::npos) << world->error();
   EXPECT_TRUE(s.stopped);
   EXPECT_EQ(s.training_rounds, 1u);
   EXPECT_EQ(sink.finished_calls, 1);
-  // The byes: the lost robot is not waited for.
-  EXPECT_LT(net.now(), (60000 + 1000) * bus::kMillis + 200 * bus::kMillis);
+  // The rejoin wait, then the byes: the lost robot's is not waited for (that would add the rig's
+  // 1000 ms ready timeout).
+  EXPECT_LT(net.now() - held_at, (60000 + 500) * bus::kMillis);
+  EXPECT_FALSE(s.robots[static_cast<std::size_t>(slot_of(2, params.chasers))].said_bye);
   ASSERT_FALSE(results.empty());
   EXPECT_TRUE(results.back().last);
 }
