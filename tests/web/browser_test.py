@@ -87,6 +87,19 @@ def browser():
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
 
 
+def missing_browser(modules=("selenium",)):
+    """Why the browser tests cannot run here (a Python module or the driver missing), or None."""
+    import importlib
+    for m in modules:
+        try:
+            importlib.import_module(m)
+        except ImportError as e:
+            return "%s (tools/setup installs python3-selenium, python3-pil, chromium-driver)" % e
+    if not os.path.exists("/usr/bin/chromedriver"):
+        return "no /usr/bin/chromedriver (tools/setup installs chromium-driver)"
+    return None
+
+
 def hex_rgb(h):
     h = h.lstrip("#")
     return tuple(int(h[i:i + 2], 16) for i in (0, 2, 4))
@@ -369,14 +382,9 @@ def main():
     camel = {"WebBrowserTest.InprocessPageDrawsAndObeysTheButtons": "test_inprocess_page_draws_and_obeys_the_buttons",
              "WebBrowserTest.ReplayPagePlaysStepsScrubsAndJumps": "test_replay_page_plays_steps_scrubs_and_jumps",
              "WebBrowserTest.GifExportDecodesToTheRecordedRound": "test_gif_export_decodes_to_the_recorded_round"}
-    try:
-        import selenium  # noqa: F401
-        import PIL  # noqa: F401
-    except ImportError as e:
-        print("SKIP: %s (tools/setup installs python3-selenium, python3-pil, chromium-driver)" % e)
-        return 77
-    if not os.path.exists("/usr/bin/chromedriver"):
-        print("SKIP: no /usr/bin/chromedriver (tools/setup installs chromium-driver)")
+    why = missing_browser(("selenium", "PIL"))
+    if why:
+        print("SKIP: " + why)
         return 77
     suite = unittest.TestSuite()
     if names == ["ExportTest.Mp4ExportHasOneFramePerRecordedCycle"]:

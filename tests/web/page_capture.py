@@ -15,7 +15,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from browser_test import browser, wait_for  # noqa: E402
+from browser_test import browser, missing_browser, wait_for  # noqa: E402
 
 
 def main():
@@ -24,13 +24,9 @@ def main():
         return 2
     url, robots, png, dom = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
     timeout = float(sys.argv[5]) if len(sys.argv) == 6 else 60
-    try:
-        import selenium  # noqa: F401
-    except ImportError as e:
-        print("SKIP: %s (tools/setup installs python3-selenium, chromium-driver)" % e)
-        return 77
-    if not os.path.exists("/usr/bin/chromedriver"):
-        print("SKIP: no /usr/bin/chromedriver (tools/setup installs chromium-driver)")
+    why = missing_browser()
+    if why:
+        print("SKIP: " + why)
         return 77
     driver = browser()
     try:
