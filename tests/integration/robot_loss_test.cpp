@@ -149,10 +149,14 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
       const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);
-      // Paced (2 ms a cycle), so that the loss lands inside a round on any machine.
+      // Paced (2 ms a cycle), so that the loss lands inside a round on any machine. Over UDP: a
+      // process killed while it writes into a peer's Fast DDS shared-memory port can wedge that port
+      // (seen in about 1 of 4 runs: the world then heard no one, or a restarted chaser never
+      // received the experiment); docs/failures.md says so. This tests our detection and restart.
       execl(exe.c_str(), exe.c_str(), "run", "--rounds", rounds_text.c_str(), "--seed", "6", "--eval-rounds", "0",
             "--out", out_.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
             "--no-plot", "--record", "none", "--set", "world.max_cycles=60", "--set", "run.sleep_ms=2",
+            "--set", "bus.transport=udp",
             static_cast<char*>(nullptr));
       _exit(127);
     }
