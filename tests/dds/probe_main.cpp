@@ -271,31 +271,13 @@ void with_type(Topic kind, F&& f) {
 int run_intrude(DdsBus& bus, const Args& a) {
   uint64_t received = 0;
   std::vector<std::string> refused;
-  bool read_experiment = false;
   for (const std::string& r : a.reads) {
     const auto [kind, id] = parse_endpoint(r);
-    if (kind == Topic::kExperiment) {
-      read_experiment = true;  // below: the joiner's subscription counts it
-      continue;
-    }
     try {
       with_type(kind, [&, id = id](auto m) { count_into<decltype(m)>(bus, id, &received); });
     } catch (const std::runtime_error&) {
       refused.push_back("read " + r);  // access control: Fast DDS refused the reader
     }
-  }
-  // Like any joiner, it moves into the partition of the first experiment it sees (every topic but
-  // pursuit/experiment lives there), so what it may read it can really receive.
-  uint64_t seen_experiment = 0;
-  bool moved = false;
-  try {
-    bus.subscribe(Handler<Experiment>([&](const Experiment& e) {
-      if (e.experiment_id == kForgedExperiment) return;
-      if (read_experiment) ++received;
-      if (seen_experiment == 0) seen_experiment = e.experiment_id;
-    }));
-  } catch (const std::runtime_error&) {
-    refused.push_back("read experiment");
   }
   std::vector<std::pair<Topic, int32_t>> writers;
   for (const std::string& w : a.writes) {
@@ -314,10 +296,6 @@ int run_intrude(DdsBus& bus, const Args& a) {
   Nanos next_send = 0;
   const Nanos end = bus.now() + static_cast<Nanos>(a.seconds * 1e9);
   bus.spin([&] {
-    if (seen_experiment != 0 && !moved) {
-      moved = true;
-      bus.set_experiment(seen_experiment);
-    }
     if (bus.now() >= next_send) {
       ++cycle;
       for (const auto& [kind, id] : writers) {
