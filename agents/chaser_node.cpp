@@ -163,11 +163,17 @@ void ChaserNode::start() {
 void ChaserNode::poll_ready() {
   poll_timer_ = 0;
   if (ready_ || finished_) return;
-  // Announce only once every teammate reads our reports and the world our actions and status:
-  // a sample published before its reader matched would be lost, and the barrier would stall.
-  if (bus_.matched_readers(bus::Topic::kReport, id_) >= chasers_ - 1 &&
-      bus_.matched_readers(bus::Topic::kAction, id_) >= 1 &&
-      bus_.matched_readers(bus::Topic::kStatus) >= 1) {
+  // Announce only once every teammate reads our reports and the world our actions and status, and
+  // we know the writers of our observations and of every teammate's reports: a sample published
+  // before both ends matched would be lost (over a lossy network discovery stays one-sided for a
+  // while), and the barrier would stall. (Our writers are asked first: asking makes them, and the
+  // teammates wait to see them.)
+  const bool read = bus_.matched_readers(bus::Topic::kReport, id_) >= chasers_ - 1 &&
+                    bus_.matched_readers(bus::Topic::kAction, id_) >= 1 &&
+                    bus_.matched_readers(bus::Topic::kStatus) >= 1;
+  bool heard = bus_.matched_writers(bus::Topic::kObservation, id_) >= 1;
+  for (int i = 0; i < mate_count_ && heard; ++i) heard = bus_.matched_writers(bus::Topic::kReport, mates_[i].id) >= 1;
+  if (read && heard) {
     publish_status(bus::StatusKind::kReady);
     ready_ = true;
     log_->info("ready");
@@ -443,6 +449,11 @@ void ChaserNode::on_deadline() {
   if (!waiting_ || finished_) return;
   deadline_expiries_++;
   bus_.counters().deadline_expired();
+  std::string missing;
+  for (int i = 0; i < mate_count_; ++i) {
+    if (!mates_[i].current.present && !mates_[i].lost) missing += (missing.empty() ? "" : ",") + std::to_string(mates_[i].id);
+  }
+  log_->debug("round {} cycle {}: peer deadline expired, no report from chaser {}", obs_.round, obs_.cycle, missing);
   try_pass_barrier(true);
 }
 

@@ -95,9 +95,11 @@ void EscapeeNode::start() {
 void EscapeeNode::poll_ready() {
   poll_timer_ = 0;
   if (ready_ || finished_) return;
-  // Announce only once the world reads both our actions and our status: a reliable sample
-  // published before its reader matched would be lost, and the world would wait forever.
-  if (bus_.matched_readers(bus::Topic::kAction, bus::kEscapeeId) >= 1 &&
+  // Announce only once the world reads both our actions and our status and we know the writer of
+  // our observations: a reliable sample published before both ends matched would be lost, and the
+  // world would wait forever.
+  if (bus_.matched_writers(bus::Topic::kObservation, bus::kEscapeeId) >= 1 &&
+      bus_.matched_readers(bus::Topic::kAction, bus::kEscapeeId) >= 1 &&
       bus_.matched_readers(bus::Topic::kStatus) >= 1) {
     bus::RobotStatus status;
     status.experiment_id = experiment_id_;

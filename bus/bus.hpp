@@ -112,6 +112,10 @@ class Bus {
   /// Remote readers matched to this participant's writer on `topic` (per-robot topics: for
   /// `robot_id`). The start-up hand-shake waits on this so that no first sample is lost.
   virtual int matched_readers(Topic topic, int32_t robot_id = 0) const = 0;
+  /// Remote writers matched to this participant's reader on `topic` (0 if it does not read it).
+  /// The hand-shake waits on both ends: over a lossy network discovery is one-sided for a while,
+  /// and a sample from a writer the reader does not know yet is dropped for good.
+  virtual int matched_writers(Topic topic, int32_t robot_id = 0) const = 0;
 
   /// Receiver-side fault injection applied to every sample read from now on.
   virtual void set_faults(const FaultParams& faults) = 0;

@@ -374,6 +374,10 @@ int LocalBus::matched_readers(Topic topic, int32_t robot_id) const {
   return network_.subscribers(topic, robot_id, this);
 }
 
+int LocalBus::matched_writers(Topic, int32_t) const {
+  return static_cast<int>(network_.endpoints_.size()) - 1;
+}
+
 void LocalBus::set_faults(const FaultParams& faults) { faults_.set(faults); }
 
 TimerId LocalBus::set_timer(Nanos after, std::function<void()> fire) {

@@ -110,6 +110,8 @@ class LocalBus final : public Bus, private FaultSink {
   /// node who its world is).
   Origin writer(Topic topic, int32_t key = 0) const;
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
+  /// No discovery in one process: every other endpoint on the network counts as a writer.
+  int matched_writers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;
 
   Nanos now() const override { return network_.now(); }

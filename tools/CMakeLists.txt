@@ -16,7 +16,7 @@ if(PURSUIT_FUZZ)
   return()
 endif()
 
-add_library(pursuit_app STATIC app.cpp launcher.cpp security_init.cpp)
+add_library(pursuit_app STATIC app.cpp launcher.cpp net_hosts.cpp security_init.cpp)
 target_include_directories(pursuit_app PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_app PUBLIC pursuit_config pursuit_bus_dds spdlog::spdlog CLI11::CLI11)
 pursuit_strict(pursuit_app)

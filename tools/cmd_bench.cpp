@@ -12,6 +12,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -26,6 +27,7 @@
 #include "tools/config.hpp"
 #include "tools/experiment.hpp"
 #include "tools/launcher.hpp"
+#include "tools/net_hosts.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -40,6 +42,8 @@ struct BenchOptions {
   bool inprocess_only = false;  // 3, 6 and 12 chasers in one process; no DDS runs
   std::string out;
   double seconds = 4.0;  // target length of each measurement
+  int loss_pct = 10;     // real packet loss between network hosts (0: not measured)
+  bool loss_only = false;
 };
 
 // One measured experiment.
@@ -50,6 +54,7 @@ struct Measured {
   uint64_t cycles = 0;
   uint64_t rounds = 0;  // training rounds
   double wall_s = 0.0;
+  bool deterministic = false;
   std::map<std::string, double> rss_mb;  // kind (world, chaser, escapee, inprocess) -> peak
 };
 
@@ -58,8 +63,17 @@ std::string kind_of(const std::string& process) {
   return dot == std::string::npos ? process : process.substr(0, dot);
 }
 
+// The host of a process of a run on NetHosts: the world on 0, the escapee on 1, chaser K on 1 + K.
+int host_of(const std::string& process) {
+  if (process == "world") return 0;
+  if (process == "escapee") return 1;
+  if (process.rfind("chaser.", 0) == 0) return 1 + std::stoi(process.substr(7));
+  return 0;
+}
+
+/// One run; distributed over `hosts` (one per process, UDP only) when given, else on this host.
 Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& profile,
-                 const fs::path& dir) {
+                 const fs::path& dir, NetHosts* hosts = nullptr) {
   Measured m;
   try {
     ExperimentConfig c = load_config("");
@@ -71,11 +85,19 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
     c.launch.qtable_dir = (dir / "qtables").string();
     c.launch.fresh = true;
     c.chaser.save_every = 0;
+    RunOptions o;
     if (mode == "distributed") {
       c.bus.profile = profile;
       c.bus.domain = random_domain();
     }
-    RunOptions o;
+    if (hosts != nullptr) {
+      // Hosts share no memory: UDP is the only way between them (as between machines).
+      c.bus.transport = "udp";
+      c.bus.data_sharing = false;
+      o.wrap = [hosts](const std::string& process, const std::vector<std::string>& argv) {
+        return hosts->wrap(host_of(process), argv);
+      };
+    }
     o.out_dir = dir.string();
     o.progress = false;
     o.plot = false;
@@ -90,6 +112,7 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
     m.cycles = r.summary.value("cycles", uint64_t{0});
     m.rounds = r.summary.value("rounds", uint64_t{0});
     m.cycles_per_s = r.summary.value("cycles_per_second", 0.0);
+    m.deterministic = r.summary.value("deterministic", false);
     if (m.cycles_per_s <= 0.0 && r.wall_seconds > 0) m.cycles_per_s = static_cast<double>(m.cycles) / r.wall_seconds;
     for (const ProcessStat& p : r.processes) {
       double& v = m.rss_mb[kind_of(p.name)];
@@ -105,15 +128,17 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
 
 // Runs a short calibration first, then enough rounds for about `seconds`.
 Measured measure_for(const std::string& mode, int chasers, const std::string& profile, double seconds,
-                     uint64_t calib_rounds, uint64_t max_rounds, const fs::path& dir, std::string* note) {
-  const Measured calib = measure(mode, chasers, calib_rounds, profile, dir / "calibrate");
+                     uint64_t calib_rounds, uint64_t max_rounds, const fs::path& dir, std::string* note,
+                     NetHosts* hosts = nullptr) {
+  const Measured calib = measure(mode, chasers, calib_rounds, profile, dir / "calibrate", hosts);
   if (!calib.ok) return calib;
   const double cycles_per_round = static_cast<double>(calib.cycles) / static_cast<double>(std::max<uint64_t>(1, calib.rounds));
   const double want = seconds * calib.cycles_per_s / std::max(1.0, cycles_per_round);
   const uint64_t rounds = std::clamp<uint64_t>(static_cast<uint64_t>(want), calib_rounds, max_rounds);
   if (note) *note = std::to_string(rounds) + " rounds";
-  return measure(mode, chasers, rounds, profile, dir / "measure");
+  return measure(mode, chasers, rounds, profile, dir / "measure", hosts);
 }
+
 
 struct Baseline {
   bool ok = false;
@@ -227,6 +252,51 @@ nlohmann::json ratio(double a, double b) {
   return (a > 0 && b > 0) ? nlohmann::json(a / b) : nlohmann::json();
 }
 
+// (f) Real packet loss: the world, the escapee and the 3 chasers each on a network host of its own
+// (NetHosts: namespaces on a bridge, UDP only), each host dropping `pct` % of the UDP packets it
+// receives; each per-cycle QoS profile without loss and with it, in this order, on the same hosts.
+nlohmann::json measure_loss(int pct, double seconds, bool quick, const fs::path& dir, std::vector<std::string>* problems,
+                            const std::function<void(const std::string&)>& say) {
+  if (const std::string why = NetHosts::unavailable(); !why.empty()) {
+    say("under packet loss: skipped (" + why + ")");
+    return {{"skipped", why}};
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  try {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    NetHosts hosts(5, (dir / "hosts.log").string());
+    double default_free = 0.0;
+    for (const char* profile : {"reliable", "lossy"}) {
+      Measured m[2];
+      uint64_t dropped = 0;
+      for (int lossy = 0; lossy < 2; ++lossy) {
+        const int at = lossy ? pct : 0;
+        say("5 network hosts, " + std::to_string(at) + " % loss, " + profile + " ...");
+        hosts.set_loss_permille(at * 10);
+        const uint64_t before = hosts.dropped();
+        m[lossy] = measure_for("distributed", 3, profile, seconds, quick ? 2 : 3, 100000,
+                               dir / (std::string(profile) + "-" + std::to_string(at) + "pct"), nullptr, &hosts);
+        if (lossy) dropped = hosts.dropped() - before;
+        if (!m[lossy].ok) problems->push_back("loss " + std::to_string(at) + " % " + profile + ": " + m[lossy].error);
+      }
+      hosts.set_loss_permille(0);
+      if (std::string(profile) == "reliable" && m[0].ok) default_free = m[0].cycles_per_s;
+      rows.push_back({{"profile", profile},
+                      {"loss_free_cycles_per_s", number_or_null(m[0].cycles_per_s, m[0].ok)},
+                      {"lossy_cycles_per_s", number_or_null(m[1].cycles_per_s, m[1].ok)},
+                      {"lossy_to_loss_free", ratio(m[1].ok ? m[1].cycles_per_s : 0, m[0].ok ? m[0].cycles_per_s : 0)},
+                      {"lossy_to_default_loss_free", ratio(m[1].ok ? m[1].cycles_per_s : 0, default_free)},
+                      {"lossy_deterministic", m[1].ok ? nlohmann::json(m[1].deterministic) : nlohmann::json()},
+                      {"lossy_cycles", m[1].cycles},
+                      {"packets_dropped", dropped}});
+    }
+  } catch (const std::exception& e) {
+    problems->push_back(std::string("under packet loss: ") + e.what());
+  }
+  return {{"percent", pct}, {"hosts", 5}, {"profiles", rows}};
+}
+
 std::string fmt_rate(const nlohmann::json& v) {
   if (!v.is_number()) return "-";
   char buf[32];
@@ -264,122 +334,130 @@ int run_bench(const BenchOptions& o) {
     for (const auto& [k, v] : m.rss_mb) rss[k] = std::max(rss[k], v);
   };
 
-  // (a) in-process, 3 chasers.
-  std::string note;
-  say("in-process, 3 chasers ...");
-  const Measured inproc = measure_for("inprocess", 3, "", seconds, o.quick ? 20 : 50, 1000000, dir / "inprocess-3", &note);
-  if (!inproc.ok) problems.push_back("in-process: " + inproc.error);
-  keep_rss(inproc);
-  j["inprocess_cycles_per_s"] = number_or_null(inproc.cycles_per_s, inproc.ok);
-  j["inprocess_rounds"] = inproc.rounds;
-  j["inprocess_cycles"] = inproc.cycles;
+  nlohmann::json scaling = nlohmann::json::array();
+  nlohmann::json mem = nlohmann::json::object();
+  if (!o.loss_only) {
+    // (a) in-process, 3 chasers.
+    std::string note;
+    say("in-process, 3 chasers ...");
+    const Measured inproc = measure_for("inprocess", 3, "", seconds, o.quick ? 20 : 50, 1000000, dir / "inprocess-3", &note);
+    if (!inproc.ok) problems.push_back("in-process: " + inproc.error);
+    keep_rss(inproc);
+    j["inprocess_cycles_per_s"] = number_or_null(inproc.cycles_per_s, inproc.ok);
+    j["inprocess_rounds"] = inproc.rounds;
+    j["inprocess_cycles"] = inproc.cycles;
 
-  // The paper's 10,000-round experiment in-process: measured when it should take under a minute
-  // (and not --quick), else extrapolated from the rate and the cycles per round just measured.
-  if (inproc.ok) {
-    const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
-    const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
-    if (!o.quick && estimate < 60.0) {
-      say("in-process, the paper's 10,000 rounds ...");
-      const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
-      keep_rss(full);
-      if (full.ok) {
-        j["ten_thousand_rounds_s"] = full.wall_s;
-        j["ten_thousand_rounds_method"] = "measured";
-        j["ten_thousand_rounds_cycles"] = full.cycles;
-      } else {
-        problems.push_back("10,000 rounds: " + full.error);
+    // The paper's 10,000-round experiment in-process: measured when it should take under a minute
+    // (and not --quick), else extrapolated from the rate and the cycles per round just measured.
+    if (inproc.ok) {
+      const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
+      const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
+      if (!o.quick && estimate < 60.0) {
+        say("in-process, the paper's 10,000 rounds ...");
+        const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
+        keep_rss(full);
+        if (full.ok) {
+          j["ten_thousand_rounds_s"] = full.wall_s;
+          j["ten_thousand_rounds_method"] = "measured";
+          j["ten_thousand_rounds_cycles"] = full.cycles;
+        } else {
+          problems.push_back("10,000 rounds: " + full.error);
+        }
+      }
+      if (!j.contains("ten_thousand_rounds_s")) {
+        j["ten_thousand_rounds_s"] = estimate;
+        j["ten_thousand_rounds_method"] =
+            "extrapolated from the measured rate and the mean cycles per round of the first " +
+            std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
       }
     }
-    if (!j.contains("ten_thousand_rounds_s")) {
-      j["ten_thousand_rounds_s"] = estimate;
-      j["ten_thousand_rounds_method"] =
-          "extrapolated from the measured rate and the mean cycles per round of the first " +
-          std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
+
+    // (b) distributed, 3 chasers (5 processes), both profiles; (c) the bare DDS pattern with as
+    // many robots (chasers + escapee), for about as long.
+    Measured dist[2];
+    Baseline base[2];
+    const char* profiles[2] = {"best_effort", "reliable"};
+    for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
+      say(std::string("distributed, 3 chasers, ") + profiles[p] + " ...");
+      dist[p] = measure_for("distributed", 3, profiles[p], seconds, o.quick ? 2 : 5, 100000,
+                            dir / (std::string("distributed-3-") + profiles[p]), &note);
+      if (!dist[p].ok) problems.push_back(std::string("distributed ") + profiles[p] + ": " + dist[p].error);
+      keep_rss(dist[p]);
+      say(std::string("bare Fast DDS baseline, 4 robots, ") + profiles[p] + " ...");
+      base[p] = run_baseline(4, seconds, profiles[p], dir / "baseline");
+      if (!base[p].ok) problems.push_back(std::string("baseline ") + profiles[p] + ": " + base[p].error);
+    }
+    j["distributed_best_effort_cycles_per_s"] = number_or_null(dist[0].cycles_per_s, dist[0].ok);
+    j["distributed_reliable_cycles_per_s"] = number_or_null(dist[1].cycles_per_s, dist[1].ok);
+    j["baseline_best_effort_cycles_per_s"] = number_or_null(base[0].cycles_per_s, base[0].ok);
+    j["baseline_reliable_cycles_per_s"] = number_or_null(base[1].cycles_per_s, base[1].ok);
+    j["distributed_best_effort_to_baseline"] = ratio(dist[0].ok ? dist[0].cycles_per_s : 0, base[0].cycles_per_s);
+    j["distributed_reliable_to_baseline"] = ratio(dist[1].ok ? dist[1].cycles_per_s : 0, base[1].cycles_per_s);
+    j["inprocess_to_baseline_best_effort"] = ratio(inproc.ok ? inproc.cycles_per_s : 0, base[0].cycles_per_s);
+
+    // (d) how the cost grows with the team: 6 and 12 chasers, in-process and distributed best-effort,
+    // each against the baseline with as many robots.
+    scaling = nlohmann::json::array();
+    scaling.push_back({{"chasers", 3},
+                       {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]},
+                       {"distributed_best_effort_cycles_per_s", j["distributed_best_effort_cycles_per_s"]},
+                       {"baseline_best_effort_cycles_per_s", j["baseline_best_effort_cycles_per_s"]},
+                       {"distributed_to_baseline", j["distributed_best_effort_to_baseline"]}});
+    for (int n : {6, 12}) {
+      say("in-process and distributed best-effort, " + std::to_string(n) + " chasers ...");
+      const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
+                                      dir / ("inprocess-" + std::to_string(n)), nullptr);
+      if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
+      Measured ds;
+      Baseline bs;
+      if (!o.inprocess_only) {
+        ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
+                         dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
+        bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
+        if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
+        if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
+      }
+      // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
+      const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
+      const double reports = static_cast<double>(n * (n - 1)) / 6.0;
+      scaling.push_back({{"chasers", n},
+                         {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
+                         {"distributed_best_effort_cycles_per_s", number_or_null(ds.cycles_per_s, ds.ok)},
+                         {"baseline_best_effort_cycles_per_s", number_or_null(bs.cycles_per_s, bs.ok)},
+                         {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)},
+                         {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
+                         {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
+    }
+    j["scaling"] = scaling;
+
+    // (e) peak resident memory per kind of process (3-chaser runs).
+    mem = nlohmann::json::object();
+    for (const char* k : {"world", "chaser", "escapee", "inprocess"}) {
+      mem[k] = rss.count(k) ? nlohmann::json(rss[k]) : nlohmann::json();
+    }
+    j["peak_rss_mb"] = mem;
+
+    // (e) recording at its default: the evaluation rounds of three checkpoints.
+    say("in-process with and without recording ...");
+    {
+      std::string err;
+      const auto [none_s, eval_s] = measure_recording(o.quick ? 300 : 1000, o.quick ? 20 : 50, o.quick ? 2 : 3,
+                                                      dir / "recording", &err);
+      if (!err.empty()) {
+        problems.push_back(err);
+      } else {
+        std::error_code ec;
+        const auto bytes = fs::file_size(dir / "recording" / "eval" / "recording.sqlite", ec);
+        j["recording"] = {{"unrecorded_s", none_s},
+                          {"recorded_s", eval_s},
+                          {"speed_recorded_to_unrecorded", ratio(none_s, eval_s)},
+                          {"recording_bytes", ec ? nlohmann::json() : nlohmann::json(bytes)}};
+      }
     }
   }
 
-  // (b) distributed, 3 chasers (5 processes), both profiles; (c) the bare DDS pattern with as
-  // many robots (chasers + escapee), for about as long.
-  Measured dist[2];
-  Baseline base[2];
-  const char* profiles[2] = {"best_effort", "reliable"};
-  for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
-    say(std::string("distributed, 3 chasers, ") + profiles[p] + " ...");
-    dist[p] = measure_for("distributed", 3, profiles[p], seconds, o.quick ? 2 : 5, 100000,
-                          dir / (std::string("distributed-3-") + profiles[p]), &note);
-    if (!dist[p].ok) problems.push_back(std::string("distributed ") + profiles[p] + ": " + dist[p].error);
-    keep_rss(dist[p]);
-    say(std::string("bare Fast DDS baseline, 4 robots, ") + profiles[p] + " ...");
-    base[p] = run_baseline(4, seconds, profiles[p], dir / "baseline");
-    if (!base[p].ok) problems.push_back(std::string("baseline ") + profiles[p] + ": " + base[p].error);
-  }
-  j["distributed_best_effort_cycles_per_s"] = number_or_null(dist[0].cycles_per_s, dist[0].ok);
-  j["distributed_reliable_cycles_per_s"] = number_or_null(dist[1].cycles_per_s, dist[1].ok);
-  j["baseline_best_effort_cycles_per_s"] = number_or_null(base[0].cycles_per_s, base[0].ok);
-  j["baseline_reliable_cycles_per_s"] = number_or_null(base[1].cycles_per_s, base[1].ok);
-  j["distributed_best_effort_to_baseline"] = ratio(dist[0].ok ? dist[0].cycles_per_s : 0, base[0].cycles_per_s);
-  j["distributed_reliable_to_baseline"] = ratio(dist[1].ok ? dist[1].cycles_per_s : 0, base[1].cycles_per_s);
-  j["inprocess_to_baseline_best_effort"] = ratio(inproc.ok ? inproc.cycles_per_s : 0, base[0].cycles_per_s);
-
-  // (d) how the cost grows with the team: 6 and 12 chasers, in-process and distributed best-effort,
-  // each against the baseline with as many robots.
-  nlohmann::json scaling = nlohmann::json::array();
-  scaling.push_back({{"chasers", 3},
-                     {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]},
-                     {"distributed_best_effort_cycles_per_s", j["distributed_best_effort_cycles_per_s"]},
-                     {"baseline_best_effort_cycles_per_s", j["baseline_best_effort_cycles_per_s"]},
-                     {"distributed_to_baseline", j["distributed_best_effort_to_baseline"]}});
-  for (int n : {6, 12}) {
-    say("in-process and distributed best-effort, " + std::to_string(n) + " chasers ...");
-    const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
-                                    dir / ("inprocess-" + std::to_string(n)), nullptr);
-    if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
-    Measured ds;
-    Baseline bs;
-    if (!o.inprocess_only) {
-      ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
-                       dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
-      bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
-      if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
-      if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
-    }
-    // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
-    const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
-    const double reports = static_cast<double>(n * (n - 1)) / 6.0;
-    scaling.push_back({{"chasers", n},
-                       {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
-                       {"distributed_best_effort_cycles_per_s", number_or_null(ds.cycles_per_s, ds.ok)},
-                       {"baseline_best_effort_cycles_per_s", number_or_null(bs.cycles_per_s, bs.ok)},
-                       {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)},
-                       {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
-                       {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
-  }
-  j["scaling"] = scaling;
-
-  // (e) peak resident memory per kind of process (3-chaser runs).
-  nlohmann::json mem = nlohmann::json::object();
-  for (const char* k : {"world", "chaser", "escapee", "inprocess"}) {
-    mem[k] = rss.count(k) ? nlohmann::json(rss[k]) : nlohmann::json();
-  }
-  j["peak_rss_mb"] = mem;
-
-  // (e) recording at its default: the evaluation rounds of three checkpoints.
-  say("in-process with and without recording ...");
-  {
-    std::string err;
-    const auto [none_s, eval_s] = measure_recording(o.quick ? 300 : 1000, o.quick ? 20 : 50, o.quick ? 2 : 3,
-                                                    dir / "recording", &err);
-    if (!err.empty()) {
-      problems.push_back(err);
-    } else {
-      std::error_code ec;
-      const auto bytes = fs::file_size(dir / "recording" / "eval" / "recording.sqlite", ec);
-      j["recording"] = {{"unrecorded_s", none_s},
-                        {"recorded_s", eval_s},
-                        {"speed_recorded_to_unrecorded", ratio(none_s, eval_s)},
-                        {"recording_bytes", ec ? nlohmann::json() : nlohmann::json(bytes)}};
-    }
+  if (!o.inprocess_only && o.loss_pct > 0) {
+    j["loss"] = measure_loss(o.loss_pct, seconds, o.quick, dir / "loss", &problems, say);
   }
 
   auto meets = [](const nlohmann::json& v, double threshold, bool below) -> nlohmann::json {
@@ -395,6 +473,13 @@ int run_bench(const BenchOptions& o) {
                   {"recording_costs_at_most_10pct",
                    meets(j.contains("recording") ? j["recording"]["speed_recorded_to_unrecorded"] : nlohmann::json(), 0.9,
                          false)}};
+  // Under loss: at least half the loss-free cycles/s, per profile (against its own loss-free rate).
+  if (j.contains("loss") && j["loss"].contains("profiles")) {
+    for (const auto& row : j["loss"]["profiles"]) {
+      j["targets"]["under_" + std::to_string(o.loss_pct) + "pct_loss_keeps_half_" + row["profile"].get<std::string>()] =
+          meets(row["lossy_to_loss_free"], 0.5, false);
+    }
+  }
   j["problems"] = problems;
   j["out"] = dir.string();
 
@@ -404,46 +489,64 @@ int run_bench(const BenchOptions& o) {
     std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
                 o.quick ? "quick" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
     std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
-    std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
-                fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
-    if (!o.inprocess_only) {
-      std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
-                  fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
-                  fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
-      std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
-                  fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
-                  fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
+    if (!o.loss_only) {
+      std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
+                  fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
+      if (!o.inprocess_only) {
+        std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
+                    fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
+                    fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
+        std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
+                    fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
+                    fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
+      }
+      for (const auto& s : scaling) {
+        const int n = s["chasers"].get<int>();
+        if (n == 3) continue;
+        std::printf("  %-44s %12s %12s %10s   cost per cycle x%s of 3 chasers (reports x%.0f)\n",
+                    ("in-process, " + std::to_string(n) + " chasers").c_str(),
+                    fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "",
+                    fmt_ratio(s["inprocess_cost_to_3_chasers"]).c_str(), n * (n - 1) / 6.0);
+        if (o.inprocess_only) continue;
+        std::printf("  %-44s %12s %12s %10s\n", ("distributed best_effort, " + std::to_string(n) + " chasers").c_str(),
+                    fmt_rate(s["distributed_best_effort_cycles_per_s"]).c_str(),
+                    fmt_rate(s["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(s["distributed_to_baseline"]).c_str());
+      }
+      std::printf("  peak RSS (MB): world %s, chaser %s, escapee %s, in-process %s\n",
+                  fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
+                  fmt_ratio(mem["inprocess"]).c_str());
+      if (j.contains("ten_thousand_rounds_s")) {
+        std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s)\n", j["ten_thousand_rounds_s"].get<double>(),
+                    j["ten_thousand_rounds_method"].get<std::string>().c_str());
+      }
+      std::printf("  targets: in-process >= 500,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
+                  "10,000 rounds < 30 s: %s\n",
+                  j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
+                  j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
+                  j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
+      if (j.contains("recording")) {
+        const auto& r = j["recording"];
+        std::printf("  recording (--record eval): %.2f s recorded vs %.2f s not, speed ratio %s (target >= 0.90: %s), %s bytes\n",
+                    r["recorded_s"].get<double>(), r["unrecorded_s"].get<double>(),
+                    fmt_ratio(r["speed_recorded_to_unrecorded"]).c_str(),
+                    j["targets"]["recording_costs_at_most_10pct"].dump().c_str(), r["recording_bytes"].dump().c_str());
+      }
     }
-    for (const auto& s : scaling) {
-      const int n = s["chasers"].get<int>();
-      if (n == 3) continue;
-      std::printf("  %-44s %12s %12s %10s   cost per cycle x%s of 3 chasers (reports x%.0f)\n",
-                  ("in-process, " + std::to_string(n) + " chasers").c_str(),
-                  fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "",
-                  fmt_ratio(s["inprocess_cost_to_3_chasers"]).c_str(), n * (n - 1) / 6.0);
-      if (o.inprocess_only) continue;
-      std::printf("  %-44s %12s %12s %10s\n", ("distributed best_effort, " + std::to_string(n) + " chasers").c_str(),
-                  fmt_rate(s["distributed_best_effort_cycles_per_s"]).c_str(),
-                  fmt_rate(s["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(s["distributed_to_baseline"]).c_str());
-    }
-    std::printf("  peak RSS (MB): world %s, chaser %s, escapee %s, in-process %s\n",
-                fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
-                fmt_ratio(mem["inprocess"]).c_str());
-    if (j.contains("ten_thousand_rounds_s")) {
-      std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s)\n", j["ten_thousand_rounds_s"].get<double>(),
-                  j["ten_thousand_rounds_method"].get<std::string>().c_str());
-    }
-    std::printf("  targets: in-process >= 500,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
-                "10,000 rounds < 30 s: %s\n",
-                j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
-                j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
-                j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
-    if (j.contains("recording")) {
-      const auto& r = j["recording"];
-      std::printf("  recording (--record eval): %.2f s recorded vs %.2f s not, speed ratio %s (target >= 0.90: %s), %s bytes\n",
-                  r["recorded_s"].get<double>(), r["unrecorded_s"].get<double>(),
-                  fmt_ratio(r["speed_recorded_to_unrecorded"]).c_str(),
-                  j["targets"]["recording_costs_at_most_10pct"].dump().c_str(), r["recording_bytes"].dump().c_str());
+    if (j.contains("loss")) {
+      const auto& l = j["loss"];
+      if (l.contains("skipped")) {
+        std::printf("  under packet loss: skipped (%s)\n", l["skipped"].get<std::string>().c_str());
+      } else {
+        std::printf("  %-44s %12s %12s %10s\n", "", "under loss", "loss-free", "ratio");
+        for (const auto& row : l["profiles"]) {
+          const std::string what = "5 hosts, UDP, " + row["profile"].get<std::string>() + ": 0 % / " +
+                                   std::to_string(l["percent"].get<int>()) + " % loss";
+          std::printf("  %-44s %12s %12s %10s   (%s packets dropped; deterministic %s)\n",
+                      what.c_str(), fmt_rate(row["lossy_cycles_per_s"]).c_str(), fmt_rate(row["loss_free_cycles_per_s"]).c_str(),
+                      fmt_ratio(row["lossy_to_loss_free"]).c_str(), row["packets_dropped"].dump().c_str(),
+                      row["lossy_deterministic"].dump().c_str());
+        }
+      }
     }
     for (const std::string& p : problems) std::printf("  problem: %s\n", p.c_str());
     std::printf("  run folders: %s\n", dir.c_str());
@@ -461,6 +564,10 @@ Command add_bench_command(CLI::App& sub) {
   sub.add_flag("--inprocess", o->inprocess_only, "in-process only: 3, 6 and 12 chasers, no DDS runs");
   sub.add_option("--out", o->out, "folder for the runs it makes (default: runs/bench-<time>)");
   sub.add_option("--seconds", o->seconds, "target length of each measurement, s")->check(CLI::Range(0.2, 600.0));
+  sub.add_option("--loss", o->loss_pct,
+                 "real packet loss, %, between 5 network hosts (needs root, iproute2, nftables; 0: skip)")
+      ->check(CLI::Range(0, 90));
+  sub.add_flag("--loss-only", o->loss_only, "only the measurement under packet loss");
   return [o] { return run_bench(*o); };
 }
 

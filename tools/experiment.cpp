@@ -460,11 +460,14 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   RunResult result;
   {
     ProcessGroup group;
+    const auto spawn = [&](const std::string& name, const std::vector<std::string>& argv, const std::string& log) {
+      return group.spawn(name, options.wrap ? options.wrap(name, argv) : argv, log);
+    };
     const std::vector<std::string> secured = security_args(config);
     std::vector<std::string> world_argv{exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir,
                                         "--record", record_policy(options.record).text()};
     append(&world_argv, secured);
-    const std::size_t world = group.spawn("world", world_argv, (out / "world.log").string());
+    const std::size_t world = spawn("world", world_argv, (out / "world.log").string());
     // The robots, restarted when they crash (run.restarts times each).
     struct Robot {
       std::string name;
@@ -490,7 +493,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       append(&argv, secured);
       robots.push_back({"chaser." + std::to_string(i), argv, 0, 0, std::nullopt});
     }
-    for (Robot& r : robots) r.index = group.spawn(r.name, r.argv, (out / (r.name + ".log")).string());
+    for (Robot& r : robots) r.index = spawn(r.name, r.argv, (out / (r.name + ".log")).string());
     std::set<std::size_t> replaced;  // children a restart took over from
     const auto restart_crashed = [&] {
       for (Robot& r : robots) {
@@ -507,7 +510,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
                      c.exit_code > 128 ? " (signal " + std::to_string(c.exit_code - 128) + ")" : std::string(),
                      r.restarts, config.launch.restarts);
         replaced.insert(r.index);
-        r.index = group.spawn(r.name, r.argv, (out / (r.name + ".log")).string());
+        r.index = spawn(r.name, r.argv, (out / (r.name + ".log")).string());
       }
     };
 
@@ -523,7 +526,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
                                          std::to_string(options.view_port), "--until-end"};
       if (options.open_view) view_argv.push_back("--open");
       append(&view_argv, secured);
-      group.spawn("view", view_argv, view_log.string());
+      spawn("view", view_argv, view_log.string());
     }
 
     Progress progress(options.progress, config.run.rounds);
@@ -566,7 +569,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
                 ": summary.json rebuilt by pursuit run from rounds.csv (" + std::to_string(s.training_rounds) +
                 " training rounds; no checkpoints)";
       try {
-        write_json_atomically(out / "summary.json", summary_json(s, config, text, seconds_since(start)));
+        write_json_atomically(out / "summary.json", summary_json(s, config, text, seconds_since(start), 0.0));
       } catch (const std::exception& e) {
         spdlog::error("{}", e.what());
       }

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct RunOptions {
   int view_port = -1;  // its port: -1 8080 if free, else any; 0 any free port
   bool open_view = false;  // with view: open the page in the desktop's browser (xdg-open)
   std::string record = "eval";  // which rounds go into recording.sqlite (RecordPolicy::parse)
+  /// Distributed: how each process is started, given its name (world, escapee, chaser.K, view)
+  /// and its command; empty: as it is. The bench and the loss tests put each robot on a host of
+  /// its own with it (NetHosts::wrap).
+  std::function<std::vector<std::string>(const std::string& process, const std::vector<std::string>& argv)> wrap;
 };
 
 /// One process of a run, for the benchmark.

@@ -126,6 +126,33 @@ std::string executable_dir() {
   return path.substr(0, path.rfind('/'));
 }
 
+std::string find_program(const std::string& name) {
+  if (name.find('/') != std::string::npos) return access(name.c_str(), X_OK) == 0 ? name : "";
+  const char* env = std::getenv("PATH");
+  std::string dirs = env != nullptr ? env : "/usr/bin:/bin";
+  dirs += ":/usr/sbin:/sbin";
+  std::size_t at = 0;
+  while (at <= dirs.size()) {
+    const std::size_t colon = std::min(dirs.find(':', at), dirs.size());
+    const std::string dir = dirs.substr(at, colon - at);
+    at = colon + 1;
+    if (dir.empty()) continue;
+    const std::string path = dir + "/" + name;
+    if (access(path.c_str(), X_OK) == 0) return path;
+  }
+  return "";
+}
+
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, std::chrono::milliseconds timeout) {
+  ProcessGroup group;
+  group.spawn(argv.empty() ? "program" : argv[0], argv, log_path);
+  if (!group.wait_all(timeout)) {
+    group.stop_all(std::chrono::milliseconds(1000));
+    return -1;
+  }
+  return group.child(0).exit_code;
+}
+
 ProcessGroup::ProcessGroup() : shm_before_(fastdds_shm_files()) {}
 
 ProcessGroup::~ProcessGroup() {

@@ -79,5 +79,11 @@ int32_t lease_domain();
 std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout);
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
+/// The full path of program `name` found on $PATH or in /usr/sbin and /sbin (where iproute2 and
+/// nftables live, often not on a user's PATH); "" if there is none.
+std::string find_program(const std::string& name);
+/// Runs `argv` (argv[0] a path) with its output appended to `log_path`, waiting at most `timeout`;
+/// returns its exit code, or -1 if it had to be stopped. No shell: nothing is quoted or expanded.
+int run_program(const std::vector<std::string>& argv, const std::string& log_path, std::chrono::milliseconds timeout);
 
 }  // namespace pursuit::tools

@@ -125,7 +125,12 @@ ResultsWriter::~ResultsWriter() {
   if (rounds_) std::fclose(rounds_);
 }
 
+void ResultsWriter::on_started() {
+  if (!cycling_start_) cycling_start_ = std::chrono::steady_clock::now();
+}
+
 void ResultsWriter::on_round(const world::RoundRecord& record) {
+  cycling_end_ = std::chrono::steady_clock::now();
   append_rounds(rounds_csv_row(record));
   cycles_ += record.cycles;
   if (!record.evaluation) {
@@ -142,7 +147,10 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
     rounds_ = nullptr;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall));
+  const double cycling = cycling_start_ && cycling_end_ > *cycling_start_
+                             ? std::chrono::duration<double>(cycling_end_ - *cycling_start_).count()
+                             : 0.0;
+  write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall, cycling));
   // The capture curve: capture rate of the trailing 100 training rounds, for plots.
   std::ofstream curve(dir_ / "capture_curve.csv");
   curve << "training_round,capture_rate_last100\n";
@@ -157,7 +165,7 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
 }
 
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
-                            const std::string& text, double wall_seconds) {
+                            const std::string& text, double wall_seconds, double cycling_seconds) {
   nlohmann::json j;
   j["mode"] = config.launch.mode;
   j["seed"] = config.run.seed;
@@ -221,7 +229,11 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   j["robots_lost"] = losses;
   j["cycles"] = s.cycles;
   j["wall_seconds"] = wall_seconds;
-  j["cycles_per_second"] = wall_seconds > 0 ? static_cast<double>(s.cycles) / wall_seconds : 0.0;
+  // Decision cycles per second while the rounds run: the start-up hand-shake (seconds over a lossy
+  // network) and the shutdown are not decision cycles.
+  j["cycling_seconds"] = cycling_seconds;
+  const double over = cycling_seconds > 0 ? cycling_seconds : wall_seconds;
+  j["cycles_per_second"] = over > 0 ? static_cast<double>(s.cycles) / over : 0.0;
   j["deterministic"] = s.deterministic;
   // What "deterministic" promises, in words: the same config and seed give this rounds.csv again.
   const uint64_t expired = j["counters"]["deadline_expiries"].get<uint64_t>();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@ class ResultsWriter final : public world::RoundSink {
   ResultsWriter(const ResultsWriter&) = delete;
   ResultsWriter& operator=(const ResultsWriter&) = delete;
 
+  void on_started() override;
   void on_round(const world::RoundRecord& record) override;
   void on_finished(const world::WorldSummary& summary) override;
 
@@ -48,15 +50,20 @@ class ResultsWriter final : public world::RoundSink {
   bool finished_ = false;
   std::function<void(uint64_t, uint64_t, uint64_t)> progress_;
   std::chrono::steady_clock::time_point start_;
+  // The cycling phase: from the first round's start to the last round's end (what
+  // cycles_per_second is over; start-up hand-shakes and shutdown are left out).
+  std::optional<std::chrono::steady_clock::time_point> cycling_start_;
+  std::chrono::steady_clock::time_point cycling_end_;
 };
 
 /// The rounds.csv header for `robot_count` robots (escapee first, then chasers 1..n).
 std::string rounds_csv_header(int chasers);
 /// One rounds.csv row.
 std::string rounds_csv_row(const world::RoundRecord& r);
-/// summary.json's contents.
+/// summary.json's contents. `cycling_seconds` is the time from the first round's start to the last
+/// round's end, over which cycles_per_second is counted; 0 if unknown (then the wall time is used).
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
-                            const std::string& text, double wall_seconds);
+                            const std::string& text, double wall_seconds, double cycling_seconds);
 /// Writes JSON to `path` atomically (temp file, fsync, rename).
 /// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`; columns found
 /// by name, a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No

@@ -200,11 +200,15 @@ void WorldNode::start() {
 }
 
 bool WorldNode::handshake_complete() const {
-  if (ready_ != all_robots_mask()) return false;
+  // Both ends of every per-cycle link: the robot's reader of its observations and our reader of
+  // its actions. (Asked before the ready check, so our observation writers exist from the first
+  // poll on and the robots can see them before they say ready.)
+  bool matched = true;
   for (int slot = 0; slot < params_.robot_count(); ++slot) {
-    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1) return false;
+    matched = bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) >= 1 && matched;
+    matched = matched && bus_.matched_writers(bus::Topic::kAction, id_of(slot)) >= 1;
   }
-  return true;
+  return matched && ready_ == all_robots_mask();
 }
 
 void WorldNode::poll_ready() {
@@ -226,6 +230,7 @@ void WorldNode::end_handshake() {
   timeout_timer_ = 0;
   log_->info("all robots ready: {} training rounds, {} evaluation rounds per checkpoint",
              run_.rounds, run_.eval_rounds);
+  if (sink_ != nullptr) sink_->on_started();
   if (stop_requested_ || run_.rounds == 0) {
     end_run_between_rounds();
     return;
@@ -244,6 +249,8 @@ void WorldNode::handshake_timeout() {
     } else if (bus_.matched_readers(bus::Topic::kObservation, id) < 1) {
       why = robot_name(id) + " (ready, but nothing reads " +
             bus::topic_name(bus::Topic::kObservation, id) + ")";
+    } else if (bus_.matched_writers(bus::Topic::kAction, id) < 1) {
+      why = robot_name(id) + " (ready, but we do not hear its " + bus::topic_name(bus::Topic::kAction, id) + ")";
     }
     if (why.empty()) continue;
     if (!missing.empty()) missing += ", ";
@@ -858,7 +865,10 @@ void WorldNode::poll_rejoin() {
   for (int slot = 0; slot < params_.robot_count(); ++slot) {
     const uint32_t bit = 1u << slot;
     if (!(dead_ & bit) || !(revived_ & bit)) continue;
-    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1) continue;
+    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1 ||
+        bus_.matched_writers(bus::Topic::kAction, id_of(slot)) < 1) {
+      continue;
+    }
     dead_ &= ~bit;
     revived_ &= ~bit;
     ready_ |= bit;

@@ -148,6 +148,8 @@ struct WorldSummary {
 class RoundSink {
  public:
   virtual ~RoundSink() = default;
+  /// Called once when every robot is ready and the first round begins: the decision cycles start.
+  virtual void on_started() {}
   /// Called once per finished round, before its RoundResult is published.
   virtual void on_round(const RoundRecord& record) = 0;
   /// Called once when the run is over (also after an error).

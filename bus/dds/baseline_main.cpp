@@ -68,9 +68,10 @@ const char* kUsage =
     "                           escapee does (default: all K)\n"
     "  --cycles C               lockstep cycles to time (default 2000)\n"
     "  --domain D               DDS domain id, 0..232 (default 0)\n"
-    "  --profile P              reliable (default) | best_effort: the per_cycle_P QoS profiles\n"
+    "  --profile P              reliable (default) | lossy | best_effort: the per_cycle_P QoS profiles\n"
     "  --transport T            default | udp | shm (default: DdsOptions default, as DdsBus)\n"
     "  --data-sharing on|off    Fast DDS data-sharing (default: DdsOptions default, as DdsBus)\n"
+    "  --qos FILE               QoS profiles (default: bus/qos/pursuit_qos.xml, as DdsBus)\n"
     "  --timeout S              give up after S seconds without progress (default 20)\n"
     "Exit 0 done, 2 bad arguments or Fast DDS refused, 3 a wait timed out, 1 a robot failed.\n";
 
@@ -85,6 +86,7 @@ struct Args {
   std::string transport = pursuit::bus::DdsOptions{}.transport;
   bool data_sharing = pursuit::bus::DdsOptions{}.data_sharing;
   double timeout_s = 20.0;
+  std::string qos = std::string(PURSUIT_QOS_DIR) + "/pursuit_qos.xml";
 };
 
 struct Usage {};
@@ -108,10 +110,11 @@ Args parse(int argc, char** argv) {
       if (v != "on" && v != "off") throw std::invalid_argument("--data-sharing must be on or off");
       a.data_sharing = v == "on";
     } else if (k == "--timeout") a.timeout_s = std::stod(v);
+    else if (k == "--qos") a.qos = v;
     else throw std::invalid_argument("unknown flag " + k + " (see --help)");
   }
   if (a.role != "world" && a.role != "robot" && a.role != "all") throw std::invalid_argument("--role must be world, robot or all");
-  if (a.profile != "reliable" && a.profile != "best_effort") throw std::invalid_argument("--profile must be reliable or best_effort");
+  if (a.profile != "reliable" && a.profile != "lossy" && a.profile != "best_effort") throw std::invalid_argument("--profile must be reliable, lossy or best_effort");
   if (a.transport != "default" && a.transport != "udp" && a.transport != "shm") throw std::invalid_argument("--transport must be default, udp or shm");
   if (a.robots < 1 || a.robots > 15) throw std::invalid_argument("--robots must be in [1, 15]");
   if (a.reporters < 0) a.reporters = a.robots;
@@ -160,7 +163,7 @@ class Node {
  public:
   explicit Node(const Args& a) : profile_("per_cycle_" + a.profile), data_sharing_(a.data_sharing) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
-    const std::string qos = std::string(PURSUIT_QOS_DIR) + "/pursuit_qos.xml";
+    const std::string& qos = a.qos;
     if (factory->load_XML_profiles_file(qos) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("cannot load QoS profiles " + qos);
     }
@@ -523,7 +526,7 @@ int main(int argc, char** argv) {
                                                "--profile", a.profile, "--transport", a.transport,
                                                "--reporters", std::to_string(a.reporters),
                                                "--data-sharing", a.data_sharing ? "on" : "off",
-                                               "--timeout", std::to_string(a.timeout_s)};
+                                               "--timeout", std::to_string(a.timeout_s), "--qos", a.qos};
         std::vector<char*> cargs;
         for (const std::string& s : args) cargs.push_back(const_cast<char*>(s.c_str()));
         cargs.push_back(nullptr);

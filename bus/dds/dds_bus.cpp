@@ -763,6 +763,15 @@ int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
   return std::max(0, status.current_count - (ep.reader != nullptr ? 1 : 0));
 }
 
+int DdsBus::matched_writers(Topic topic, int32_t robot_id) const {
+  Endpoint& ep = impl_->endpoint_of(topic, per_robot(topic) ? robot_id : 0);
+  if (ep.reader == nullptr) return 0;
+  fdds::SubscriptionMatchedStatus status;
+  ep.reader->get_subscription_matched_status(status);
+  // Our own writer on the topic matches too; it is not a remote one.
+  return std::max(0, status.current_count - (ep.writer != nullptr ? 1 : 0));
+}
+
 void DdsBus::set_faults(const FaultParams& faults) { impl_->faults.set(faults); }
 
 void DdsBus::set_experiment(uint64_t experiment_id) {

@@ -53,6 +53,7 @@ class DdsBus final : public Bus {
   Origin origin() const override;
   /// Readers of other participants matched to our writer on the topic (creates the writer).
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
+  int matched_writers(Topic topic, int32_t robot_id = 0) const override;
   void set_faults(const FaultParams& faults) override;
   /// Puts every topic but pursuit/experiment into the DDS partition of experiment `experiment_id`,
   /// so that experiments sharing a domain never match each other's endpoints: no sample, heartbeat

@@ -42,8 +42,8 @@ std::string bad_item(const std::string& list, char separator, bool port_required
 }  // namespace
 
 std::string DdsOptions::check() const {
-  if (!one_of(profile, {"reliable", "best_effort"})) {
-    return "bus.profile (" + profile + ") must be reliable or best_effort";
+  if (!one_of(profile, {"reliable", "lossy", "best_effort"})) {
+    return "bus.profile (" + profile + ") must be reliable, lossy or best_effort";
   }
   if (!one_of(transport, {"default", "udp", "shm"})) {
     return "bus.transport (" + transport + ") must be default, udp or shm";

@@ -12,7 +12,7 @@ namespace pursuit::bus {
 /// Options of one DdsBus (one DomainParticipant).
 struct DdsOptions {
   int32_t domain = 0;                 // DDS domain id
-  std::string profile = "reliable";   // QoS of the per-cycle topics: reliable | best_effort
+  std::string profile = "reliable";   // QoS of the per-cycle topics: reliable | lossy | best_effort
   std::string transport = "default";  // default (shared memory + UDPv4) | udp | shm
   bool data_sharing = false;  // Fast DDS data-sharing on one host: off, it lost samples here (docs/notes/dds.md)
   std::string discovery = "multicast";  // multicast | peers | server
@@ -32,7 +32,7 @@ struct DdsOptions {
   template <class V>
   void visit(V& v) {
     v("domain", domain, "DDS domain id (pick one per experiment on a shared network)", 0, 232);
-    v("profile", profile, "QoS of per-cycle topics: reliable | best_effort");
+    v("profile", profile, "QoS of per-cycle topics: reliable | lossy (reliable, for links that drop packets) | best_effort");
     v("transport", transport, "default (shared memory + UDPv4) | udp | shm");
     v("data_sharing", data_sharing, "Fast DDS data-sharing between processes on one host");
     v("discovery", discovery, "multicast | peers (bus.peers) | server (bus.server)");

@@ -48,6 +48,45 @@
       </times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
+    <!-- obs/report/action, bus.profile = lossy: reliable, for links that drop packets (measured in
+         `pursuit bench --loss`, docs/results.md). A history of one sample makes the writer's history
+         full after every write, so Fast DDS sends a heartbeat with every data and the reader
+         acknowledges it at once; while anything is unacknowledged the writer sends a heartbeat every
+         0.2 ms, so a lost sample is asked for again within about 0.2 ms plus a round trip instead of
+         10 ms. One sample is enough in lockstep: a writer writes its next sample only after the cycle
+         its last one belongs to is over. The price: an acknowledgement per sample, about a third of
+         the loss-free cycles/s. -->
+    <data_writer profile_name="per_cycle_lossy_writer">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+      </qos>
+      <times>
+        <initialHeartbeatDelay><sec>0</sec><nanosec>0</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>200000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+        <nackSupressionDuration><sec>0</sec><nanosec>0</nanosec></nackSupressionDuration>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="per_cycle_lossy_reader">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+      </qos>
+      <times>
+        <initialAcknackDelay><sec>0</sec><nanosec>0</nanosec></initialAcknackDelay>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
     <!-- obs/report/action, bus.profile = best_effort: a lost sample stays lost; deadlines and the Kalman forecast cover it -->
     <data_writer profile_name="per_cycle_best_effort_writer">
       <topic>

@@ -92,6 +92,9 @@ class TapBus final : public bus::Bus {
   int matched_readers(bus::Topic topic, int32_t id) const override {
     return inner_.matched_readers(topic, id);
   }
+  int matched_writers(bus::Topic topic, int32_t id) const override {
+    return inner_.matched_writers(topic, id);
+  }
   void set_faults(const bus::FaultParams& f) override { inner_.set_faults(f); }
   bus::Nanos now() const override { return inner_.now(); }
   bus::TimerId set_timer(bus::Nanos after, std::function<void()> fire) override {
