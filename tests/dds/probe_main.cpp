@@ -9,6 +9,13 @@
 //                and writes every --write KIND[:ID] (a sample each 20 ms), prints "ready" once set
 //                up, and at SIGTERM or after --seconds prints JSON: samples received, the most
 //                remote readers any of its writers matched, and the endpoints DDS refused it.
+//   --mode rogue  a hostile participant inside a running experiment (--experiment HEX, joined to its
+//                partition, no security): every 20 ms it sends what issue 11's tester sent, with the
+//                experiment's own id where that is the harder case: a stop with experiment id 0, a
+//                last RoundResult claiming to be the world, observations to chaser 2 for round 4e9
+//                and for the current cycles, chaser 1's report with a pose of 1e10, and an action of
+//                chaser 2; prints "ready" once set up, and at SIGTERM or after --seconds prints JSON
+//                with the samples written.
 // --security DIR [--identity NAME] signs it in with an identity of `pursuit security init`.
 // The mark: per-robot samples of robot 2 come back as robot 3; shared samples whose marker field
 // (experiment id, robot id, round, sequence) is even come back with it + 1. Odd ones are answers,
@@ -22,6 +29,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -47,6 +55,7 @@ struct Args {
   double seconds = 30.0;
   std::vector<std::string> reads;   // intrude: KIND[:ID]
   std::vector<std::string> writes;  // intrude: KIND[:ID]
+  uint64_t experiment = 0;          // rogue: the experiment it attacks
 };
 
 Args parse(int argc, char** argv) {
@@ -70,6 +79,7 @@ Args parse(int argc, char** argv) {
     else if (k == "--identity") a.bus.security.identity = v;
     else if (k == "--read") a.reads.push_back(v);
     else if (k == "--write") a.writes.push_back(v);
+    else if (k == "--experiment") a.experiment = std::stoull(v, nullptr, 16);
     else throw std::invalid_argument("unknown flag " + k);
   }
   return a;
@@ -268,6 +278,21 @@ void with_type(Topic kind, F&& f) {
   }
 }
 
+// Prints "ready <pid>", then calls send() every 20 ms until `seconds` pass or a stop signal.
+void send_every_20ms(DdsBus& bus, double seconds, const std::function<void()>& send) {
+  std::printf("ready %d\n", static_cast<int>(getpid()));
+  std::fflush(stdout);
+  Nanos next_send = 0;
+  const Nanos end = bus.now() + static_cast<Nanos>(seconds * 1e9);
+  bus.spin([&] {
+    if (bus.now() >= next_send) {
+      send();
+      next_send = bus.now() + 20 * kMillis;
+    }
+    return bus.now() > end;
+  });
+}
+
 int run_intrude(DdsBus& bus, const Args& a) {
   uint64_t received = 0;
   std::vector<std::string> refused;
@@ -289,27 +314,73 @@ int run_intrude(DdsBus& bus, const Args& a) {
       refused.push_back("write " + w);
     }
   }
-  std::printf("ready %d\n", static_cast<int>(getpid()));
-  std::fflush(stdout);
   int matched = 0;
   uint32_t cycle = 0;
-  Nanos next_send = 0;
-  const Nanos end = bus.now() + static_cast<Nanos>(a.seconds * 1e9);
-  bus.spin([&] {
-    if (bus.now() >= next_send) {
-      ++cycle;
-      for (const auto& [kind, id] : writers) {
-        matched = std::max(matched, bus.matched_readers(kind, id));
-        with_type(kind, [&, id = id](auto m) { publish_forged<decltype(m)>(bus, id, cycle); });
-      }
-      next_send = bus.now() + 20 * kMillis;
+  send_every_20ms(bus, a.seconds, [&] {
+    ++cycle;
+    for (const auto& [kind, id] : writers) {
+      matched = std::max(matched, bus.matched_readers(kind, id));
+      with_type(kind, [&, id = id](auto m) { publish_forged<decltype(m)>(bus, id, cycle); });
     }
-    return bus.now() > end;
   });
   std::string list;
   for (const std::string& r : refused) list += (list.empty() ? "\"" : ",\"") + r + "\"";
   std::printf("{\"received\":%llu,\"matched\":%d,\"written\":%u,\"refused\":[%s]}\n",
               static_cast<unsigned long long>(received), matched, writers.empty() ? 0 : cycle, list.c_str());
+  std::fflush(stdout);
+  return 0;
+}
+
+int run_rogue(DdsBus& bus, const Args& a) {
+  if (a.experiment == 0) throw std::invalid_argument("--mode rogue needs --experiment HEX");
+  bus.set_experiment(a.experiment);
+  // Make every writer now, so the run's readers have matched them before the run starts.
+  for (const auto& [kind, id] : std::vector<std::pair<Topic, int32_t>>{
+           {Topic::kControl, 0}, {Topic::kRound, 0}, {Topic::kObservation, 2}, {Topic::kReport, 1},
+           {Topic::kAction, 2}}) {
+    bus.matched_readers(kind, id);
+  }
+  uint32_t written = 0;
+  uint32_t cycle = 0;
+  send_every_20ms(bus, a.seconds, [&] {
+    cycle = (cycle + 1) % 80;
+    Control stop;  // experiment id 0: once meant "every experiment"
+    stop.experiment_id = 0;
+    stop.command = Command::kStop;
+    bus.publish(stop);
+    RoundResult last;  // "the run is over": robots that believed it would save and leave
+    last.experiment_id = a.experiment;
+    last.round = 1;
+    last.last = true;
+    bus.publish(last);
+    Observation far;  // a round far ahead: once made chaser 2 ignore the real ones for good
+    far.experiment_id = a.experiment;
+    far.robot_id = 2;
+    far.round = 4000000000u;
+    bus.publish(far);
+    Observation early = far;  // the current cycles, before the world: once steered chaser 2
+    early.round = 1;
+    early.cycle = cycle;
+    early.pose.x = 10.0;
+    early.pose.y = 10.0;
+    bus.publish(early);
+    TeamReport huge;  // a finite pose far outside the arena
+    huge.experiment_id = a.experiment;
+    huge.robot_id = 1;
+    huge.round = 1;
+    huge.cycle = cycle;
+    huge.pose.x = 1e10;
+    huge.pose.y = -1e10;
+    bus.publish(huge);
+    Action act;  // chaser 2's action, from someone else
+    act.experiment_id = a.experiment;
+    act.robot_id = 2;
+    act.round = 1;
+    act.cycle = cycle;
+    bus.publish(act);
+    written += 6;
+  });
+  std::printf("{\"written\":%u}\n", written);
   std::fflush(stdout);
   return 0;
 }
@@ -328,6 +399,7 @@ int main(int argc, char** argv) {
     const int rc = a.mode == "ping"      ? run_ping(bus, a)
                    : a.mode == "idle"    ? run_idle(bus, a)
                    : a.mode == "intrude" ? run_intrude(bus, a)
+                   : a.mode == "rogue"   ? run_rogue(bus, a)
                                          : run_echo(bus, a);
     g_bus.store(nullptr);
     return rc;

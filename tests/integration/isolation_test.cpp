@@ -27,6 +27,7 @@
 #include "tests/support/files.hpp"
 #include "tests/support/polling.hpp"
 #include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -193,6 +194,53 @@ TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
     EXPECT_TRUE(s["stopped"].get<bool>()) << r->name << ": " << s.dump();
     EXPECT_LT(r->rows(), 2000) << r->name;
   }
+  expect_no_files_left();
+}
+
+
+TEST_F(IsolationTest, ARogueInsideTheExperimentSteersNothingAndIsCounted) {
+  // Issue 11's rogue participant, as a process of its own on the run's domain and in its partition,
+  // with the run's own experiment id: a stop for experiment 0, a last RoundResult claiming to be
+  // the world, chaser 2's observations (round 4e9, and the current cycles before the world's),
+  // chaser 1's report with a pose of 1e10, and chaser 2's action. The run must play every round
+  // exactly as without it, and say that it is not reproducible, counting what it rejected.
+  runs_.reserve(1);
+  const std::vector<std::string> args{"--rounds", "6", "--eval-rounds", "0", "--set", "world.max_cycles=80",
+                                      "--set", "run.sleep_ms=4"};
+  SharedRun& run = start("run", 51, args);
+  ASSERT_TRUE(wait_until([&] { return !run.experiment().empty() || run.reap(); }, std::chrono::seconds(60)))
+      << read(run.log);
+  ASSERT_FALSE(run.experiment().empty()) << read(run.log);
+  pursuit::tools::ProcessGroup rogue;
+  const fs::path rogue_log = dir_ / "rogue.log";
+  rogue.spawn("rogue",
+              {std::string(PURSUIT_BIN_DIR) + "/pursuit-dds-probe", "--mode", "rogue", "--domain",
+               std::to_string(domain_), "--id", "9", "--experiment", run.experiment().substr(2), "--seconds", "120"},
+              rogue_log.string());
+  ASSERT_TRUE(wait_until([&] { return read(rogue_log).find("ready") != std::string::npos; }, std::chrono::seconds(30)))
+      << read(rogue_log);
+  ASSERT_TRUE(wait_until([&] { return run.reap(); }, std::chrono::seconds(240))) << read(run.log);
+  rogue.stop_all();
+  ASSERT_EQ(run.rc, 0) << read(run.log);
+
+  const fs::path alone = dir_ / "inprocess";
+  std::string out;
+  ASSERT_EQ(pursuit("run --mode inprocess --seed 51 --out " + alone.string() + " --qtable-dir " +
+                        (dir_ / "iq").string() +
+                        " --no-progress --no-plot --record none --rounds 6 --eval-rounds 0 --set world.max_cycles=80",
+                    &out),
+            0)
+      << out;
+  EXPECT_EQ(read(run.out / "rounds.csv"), read(alone / "rounds.csv")) << "the rogue changed the rounds (" << dir_ << ")";
+  const nlohmann::json s = nlohmann::json::parse(read(run.out / "summary.json"));
+  EXPECT_FALSE(s["deterministic"].get<bool>()) << s.dump();
+  EXPECT_GT(s["counters"]["hostile_rejects"].get<uint64_t>(), 0u) << s.dump();
+  RecordProperty("hostile_rejects", std::to_string(s["counters"]["hostile_rejects"].get<uint64_t>()));
+  RecordProperty("rejected_by_world", s["counters"]["rejected_by_world"].dump());
+  RecordProperty("links", s["counters"]["links"].dump());
+  EXPECT_NE(s["reproducible"].get<std::string>().find("rejected"), std::string::npos) << s["reproducible"];
+  EXPECT_FALSE(s["stopped"].get<bool>()) << "the stop for experiment 0 stopped the run";
+  rogue.clean_shm();
   expect_no_files_left();
 }
 
