@@ -17,7 +17,17 @@ constexpr bus::Nanos kJoinWarning = 10'000 * bus::kMillis;
 DdsStateSource::DdsStateSource(const bus::DdsOptions& options, uint64_t want)
     : bus_(options), want_(want), board_("domain " + std::to_string(options.domain)) {
   bus_.subscribe(viewer_handler<bus::Experiment>("experiment", [this](const bus::Experiment& e) {
-    if (board_.joined() || (want_ != 0 && e.experiment_id != want_)) return;
+    if (want_ != 0 && e.experiment_id != want_) return;
+    if (board_.joined()) {
+      // Without --experiment the first experiment seen is the one watched: say so when the domain
+      // holds others, once each, so nobody steers the wrong run unknowingly.
+      if (e.experiment_id != board_.experiment_id() && e.experiment_id != 0 && others_.insert(e.experiment_id).second) {
+        spdlog::warn("domain {} also has experiment {}; watching {} (choose with --experiment)",
+                     bus_.options().domain, format_experiment_id(e.experiment_id),
+                     format_experiment_id(board_.experiment_id()));
+      }
+      return;
+    }
     std::string why;
     std::optional<ViewScene> scene;
     if (experiment_id(e.config_text) != e.experiment_id) {

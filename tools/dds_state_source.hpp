@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 
 #include "bus/dds/dds_bus.hpp"
@@ -38,6 +39,7 @@ class DdsStateSource final : public StateSource {
   uint64_t want_ = 0;
   ViewBoard board_;
   ControlQueue queue_;
+  std::set<uint64_t> others_;   // other experiments seen on the domain (warned of once each)
   std::string bad_experiment_;  // why the last experiment sample could not be read (logged once)
 };
 

@@ -174,6 +174,18 @@ TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
   ASSERT_NE(id_a, id_b);
   const std::string domain = " --domain " + std::to_string(domain_);
 
+  // A view without --experiment watches one of them and says that the domain holds the other.
+  {
+    pursuit::tools::ProcessGroup view;
+    const fs::path view_log = dir_ / "view.log";
+    view.spawn("view", {exe(), "view", "--domain", std::to_string(domain_), "--port", "0"}, view_log.string());
+    EXPECT_TRUE(wait_until([&] { return read(view_log).find("also has experiment") != std::string::npos; },
+                           std::chrono::seconds(30)))
+        << read(view_log);
+    view.stop_all();
+    view.clean_shm();
+  }
+
   std::string out;
   EXPECT_NE(pursuit("ctl stop" + domain + " --timeout-ms 10000", &out), 0) << out;
   EXPECT_NE(out.find("2 experiments"), std::string::npos) << out;
