@@ -5,6 +5,7 @@ add_library(pursuit_bus_dds STATIC
   dds_options.cpp
   security_options.cpp
   convert.cpp
+  participant.cpp
   dds_bus.cpp)
 target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus pursuit_idl PRIVATE fastrtps fastcdr spdlog::spdlog)
@@ -18,8 +19,7 @@ target_sources(pursuit_bus_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/asan_option
 if(PURSUIT_FUZZ)
   return()  # the fuzz build has no programs
 endif()
-add_executable(pursuit-dds-baseline baseline_main.cpp asan_options.cpp)
-target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_idl fastrtps fastcdr)
-target_include_directories(pursuit-dds-baseline PRIVATE ${PROJECT_SOURCE_DIR})  # dds_options.hpp includes bus/dds/
-target_compile_definitions(pursuit-dds-baseline PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
+add_executable(pursuit-dds-baseline baseline_main.cpp)
+target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_bus_dds pursuit_idl fastrtps fastcdr CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
 pursuit_strict(pursuit-dds-baseline)

@@ -30,8 +30,8 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -42,7 +42,8 @@
 #include <thread>
 #include <vector>
 
-#include "dds_options.hpp"  // header only: the real system's defaults (transport, data-sharing)
+#include "bus/dds/dds_options.hpp"  // the real system's defaults (transport, data-sharing)
+#include "bus/dds/participant.hpp"   // and its participant set-up
 #include "pursuitPubSubTypes.h"
 
 namespace {
@@ -59,22 +60,6 @@ constexpr uint32_t kStop = 0xFFFFFFFFu;   // observation.cycle: stop; action.cyc
 constexpr int kResendMs = 50;             // a sample lost (best effort) is repaired after this long
 constexpr int kPollMs = 10;               // longest single wait: g_stop and deadlines are seen
 
-const char* kUsage =
-    "pursuit-dds-baseline: Pursuit's per-cycle message pattern over bare Fast DDS (no computation)\n"
-    "  --role all|world|robot   all (default) forks the K robots and prints one JSON line\n"
-    "  --id N                   robot id, 1..K (role robot)\n"
-    "  --robots K               robots, 1..15 (default 3)\n"
-    "  --reporters R            robots 1..R exchange reports, the others only act, as Pursuit's\n"
-    "                           escapee does (default: all K)\n"
-    "  --cycles C               lockstep cycles to time (default 2000)\n"
-    "  --domain D               DDS domain id, 0..232 (default 0)\n"
-    "  --profile P              reliable (default) | lossy | best_effort: the per_cycle_P QoS profiles\n"
-    "  --transport T            default | udp | shm (default: DdsOptions default, as DdsBus)\n"
-    "  --data-sharing on|off    Fast DDS data-sharing (default: DdsOptions default, as DdsBus)\n"
-    "  --qos FILE               QoS profiles (default: bus/qos/pursuit_qos.xml, as DdsBus)\n"
-    "  --timeout S              give up after S seconds without progress (default 20)\n"
-    "Exit 0 done, 2 bad arguments or Fast DDS refused, 3 a wait timed out, 1 a robot failed.\n";
-
 struct Args {
   std::string role = "all";
   int id = 0;
@@ -86,43 +71,56 @@ struct Args {
   std::string transport = pursuit::bus::DdsOptions{}.transport;
   bool data_sharing = pursuit::bus::DdsOptions{}.data_sharing;
   double timeout_s = 20.0;
-  std::string qos = std::string(PURSUIT_QOS_DIR) + "/pursuit_qos.xml";
+  std::string qos;  // "" = bus/qos/pursuit_qos.xml, as DdsBus
+
+  /// The [bus] options a DdsBus would have for this run (the participant is set up from them).
+  pursuit::bus::DdsOptions bus() const {
+    pursuit::bus::DdsOptions o;
+    o.domain = domain;
+    o.profile = profile;
+    o.transport = transport;
+    o.data_sharing = data_sharing;
+    o.qos_file = qos;
+    return o;
+  }
 };
 
-struct Usage {};
+/// --help was asked for and printed.
+struct HelpShown {};
 
+/// The flags, checked; throws CLI::ParseError (--help included) or std::invalid_argument.
 Args parse(int argc, char** argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string k = argv[i];
-    if (k == "--help" || k == "-h") throw Usage{};
-    if (i + 1 >= argc) throw std::invalid_argument("flag " + k + " needs a value");
-    const std::string v = argv[++i];
-    if (k == "--role") a.role = v;
-    else if (k == "--id") a.id = std::stoi(v);
-    else if (k == "--robots") a.robots = std::stoi(v);
-    else if (k == "--reporters") a.reporters = std::stoi(v);
-    else if (k == "--cycles") a.cycles = std::stoi(v);
-    else if (k == "--domain") a.domain = std::stoi(v);
-    else if (k == "--profile") a.profile = v;
-    else if (k == "--transport") a.transport = v;
-    else if (k == "--data-sharing") {
-      if (v != "on" && v != "off") throw std::invalid_argument("--data-sharing must be on or off");
-      a.data_sharing = v == "on";
-    } else if (k == "--timeout") a.timeout_s = std::stod(v);
-    else if (k == "--qos") a.qos = v;
-    else throw std::invalid_argument("unknown flag " + k + " (see --help)");
+  CLI::App app{"pursuit-dds-baseline: Pursuit's per-cycle message pattern over bare Fast DDS (no computation).\n"
+               "Exit 0 done, 2 bad arguments or Fast DDS refused, 3 a wait timed out, 1 a robot failed."};
+  std::string data_sharing = a.data_sharing ? "on" : "off";
+  app.add_option("--role", a.role, "all (default) forks the K robots and prints one JSON line")
+      ->check(CLI::IsMember({"all", "world", "robot"}));
+  app.add_option("--id", a.id, "robot id, 1..K (role robot)");
+  app.add_option("--robots", a.robots, "robots, 1..15")->check(CLI::Range(1, 15));
+  app.add_option("--reporters", a.reporters,
+                 "robots 1..R exchange reports, the others only act, as Pursuit's escapee does (default: all K)");
+  app.add_option("--cycles", a.cycles, "lockstep cycles to time")->check(CLI::Range(1, 1'000'000'000));
+  app.add_option("--domain", a.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--profile", a.profile, "the per_cycle_P QoS profiles")
+      ->check(CLI::IsMember({"reliable", "lossy", "best_effort"}));
+  app.add_option("--transport", a.transport, "as bus.transport (default: DdsBus's)")
+      ->check(CLI::IsMember({"default", "udp", "shm"}));
+  app.add_option("--data-sharing", data_sharing, "Fast DDS data-sharing (default: DdsBus's)")
+      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--qos", a.qos, "QoS profiles (default: bus/qos/pursuit_qos.xml, as DdsBus)");
+  app.add_option("--timeout", a.timeout_s, "give up after S seconds without progress")->check(CLI::PositiveNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::fputs(app.help().c_str(), stdout);
+    throw HelpShown{};
   }
-  if (a.role != "world" && a.role != "robot" && a.role != "all") throw std::invalid_argument("--role must be world, robot or all");
-  if (a.profile != "reliable" && a.profile != "lossy" && a.profile != "best_effort") throw std::invalid_argument("--profile must be reliable, lossy or best_effort");
-  if (a.transport != "default" && a.transport != "udp" && a.transport != "shm") throw std::invalid_argument("--transport must be default, udp or shm");
-  if (a.robots < 1 || a.robots > 15) throw std::invalid_argument("--robots must be in [1, 15]");
+  a.data_sharing = data_sharing == "on";
   if (a.reporters < 0) a.reporters = a.robots;
   if (a.reporters > a.robots) throw std::invalid_argument("--reporters must be in [0, --robots]");
   if (a.role == "robot" && (a.id < 1 || a.id > a.robots)) throw std::invalid_argument("--id must be in [1, --robots]");
-  if (a.cycles < 1 || static_cast<uint32_t>(a.cycles) >= kReady) throw std::invalid_argument("--cycles must be >= 1");
-  if (a.domain < 0 || a.domain > 232) throw std::invalid_argument("--domain must be in [0, 232]");
-  if (!(a.timeout_s > 0.0)) throw std::invalid_argument("--timeout must be > 0");
+  if (static_cast<uint32_t>(a.cycles) >= kReady) throw std::invalid_argument("--cycles is too large");
   return a;
 }
 
@@ -163,21 +161,8 @@ class Node {
  public:
   explicit Node(const Args& a) : profile_("per_cycle_" + a.profile), data_sharing_(a.data_sharing) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
-    const std::string& qos = a.qos;
-    if (factory->load_XML_profiles_file(qos) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("cannot load QoS profiles " + qos);
-    }
-    fdds::DomainParticipantQos pqos;
-    if (factory->get_participant_qos_from_profile("pursuit_participant", pqos) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error(qos + " has no participant profile pursuit_participant");
-    }
-    pqos.name("baseline." + a.role + "." + std::to_string(a.id));
-    pqos.transport().use_builtin_transports = false;
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->maxInitialPeersRange = pursuit::bus::DdsOptions{}.peers_range;
-    auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-    if (a.transport != "udp") pqos.transport().user_transports.push_back(shm);
-    if (a.transport != "shm") pqos.transport().user_transports.push_back(udp);
+    const fdds::DomainParticipantQos pqos =
+        pursuit::bus::participant_qos(a.bus(), "baseline." + a.role + "." + std::to_string(a.id));
     participant_ = factory->create_participant(a.domain, pqos, nullptr, fdds::StatusMask::none());
     if (!participant_) throw std::runtime_error("Fast DDS refused a participant on domain " + std::to_string(a.domain));
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -475,9 +460,10 @@ int run_robot(const Args& a) {
 }
 
 void print_result(const Args& a, const WorldResult& r) {
-  std::printf("{\"cycles_per_s\":%.1f,\"profile\":\"%s\",\"robots\":%d,\"cycles\":%d,\"resends\":%llu,\"transport\":\"%s\",\"data_sharing\":%s}\n",
-              r.cycles_per_s, a.profile.c_str(), a.robots, a.cycles, static_cast<unsigned long long>(r.resends),
-              a.transport.c_str(), a.data_sharing ? "true" : "false");
+  const nlohmann::json j = {{"cycles_per_s", r.cycles_per_s}, {"profile", a.profile},   {"robots", a.robots},
+                            {"cycles", a.cycles},             {"resends", r.resends},   {"transport", a.transport},
+                            {"data_sharing", a.data_sharing}};
+  std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
 }
 
@@ -520,13 +506,14 @@ int main(int argc, char** argv) {
       const pid_t pid = fork();
       if (pid < 0) throw std::runtime_error("fork failed");
       if (pid == 0) {
-        const std::vector<std::string> args = {argv[0], "--role", "robot", "--id", std::to_string(id),
+        std::vector<std::string> args = {argv[0], "--role", "robot", "--id", std::to_string(id),
                                                "--robots", std::to_string(a.robots), "--cycles",
                                                std::to_string(a.cycles), "--domain", std::to_string(a.domain),
                                                "--profile", a.profile, "--transport", a.transport,
                                                "--reporters", std::to_string(a.reporters),
                                                "--data-sharing", a.data_sharing ? "on" : "off",
-                                               "--timeout", std::to_string(a.timeout_s), "--qos", a.qos};
+                                               "--timeout", std::to_string(a.timeout_s)};
+        if (!a.qos.empty()) args.insert(args.end(), {"--qos", a.qos});
         std::vector<char*> cargs;
         for (const std::string& s : args) cargs.push_back(const_cast<char*>(s.c_str()));
         cargs.push_back(nullptr);
@@ -561,9 +548,11 @@ int main(int argc, char** argv) {
     }
     print_result(a, r);
     return 0;
-  } catch (const Usage&) {
-    std::fputs(kUsage, stdout);
+  } catch (const HelpShown&) {
     return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "pursuit-dds-baseline: %s (see --help)\n", e.what());
+    return 2;
   } catch (const Timeout& e) {
     std::fprintf(stderr, "pursuit-dds-baseline: %s\n", e.what());
     for (pid_t pid : children) kill(pid, SIGTERM);

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "bus/dds/convert.hpp"
+#include "bus/dds/participant.hpp"
 #include "bus/receive_faults.hpp"
 #include "pursuitPubSubTypes.h"
 
@@ -46,8 +47,6 @@ using eprosima::fastrtps::types::ReturnCode_t;
 constexpr Nanos kStopPoll = 10 * kMillis;
 // How often spin() reads the liveliness status of the per-robot readers.
 constexpr Nanos kLivelinessPoll = 20 * kMillis;
-// A participant announces itself this many times per lease, so a few lost announcements are no death.
-constexpr uint32_t kAnnouncementsPerLease = 8;
 
 // The wire type, its type support and topic kind of each plain message.
 template <class T>
@@ -128,11 +127,6 @@ Nanos steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
-}
-
-Duration_t to_duration(Nanos ns) {
-  ns = std::max<Nanos>(ns, 0);
-  return Duration_t(static_cast<int32_t>(ns / 1'000'000'000), static_cast<uint32_t>(ns % 1'000'000'000));
 }
 
 class SpinWaker;
@@ -276,93 +270,12 @@ struct DdsBus::Impl final : FaultSink {
 
 // ---- set-up and tear-down ----
 
-namespace {
-
-// DDS-Security through the builtin plugins, with this process's identity; the folder is checked
-// first, so a missing or garbled file is named instead of a refused participant.
-void secure(fdds::DomainParticipantQos& pqos, const DdsOptions& opt) {
-  const std::string identity =
-      opt.security.identity.empty() ? security_identity(opt.self_id) : opt.security.identity;
-  const std::string bad = check_security_files(opt.security.dir, identity);
-  if (!bad.empty()) throw std::runtime_error(bad);
-  const SecurityFiles f = security_files(opt.security.dir, identity);
-  auto& props = pqos.properties().properties();
-  auto set = [&props](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
-  set("dds.sec.auth.plugin", "builtin.PKI-DH");
-  set("dds.sec.auth.builtin.PKI-DH.identity_ca", "file://" + f.ca);
-  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", "file://" + f.certificate);
-  set("dds.sec.auth.builtin.PKI-DH.private_key", "file://" + f.private_key);
-  set("dds.sec.access.plugin", "builtin.Access-Permissions");
-  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", "file://" + f.ca);
-  set("dds.sec.access.builtin.Access-Permissions.governance", "file://" + f.governance);
-  set("dds.sec.access.builtin.Access-Permissions.permissions", "file://" + f.permissions);
-  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
-}
-
-}  // namespace
-
 void DdsBus::Impl::start() {
   const std::string bad = opt.check();
   if (!bad.empty()) throw std::runtime_error(bad);
   const std::string qos_path = qos_file_path(opt);
-  if (!std::ifstream(qos_path).good()) {
-    throw std::runtime_error("bus.qos_file: cannot read QoS profiles '" + qos_path + "'");
-  }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  if (factory->load_XML_profiles_file(qos_path) != ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("bus.qos_file: '" + qos_path + "' is not a valid Fast DDS profiles file");
-  }
-
-  fdds::DomainParticipantQos pqos;
-  if (factory->get_participant_qos_from_profile("pursuit_participant", pqos) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw std::runtime_error("bus.qos_file: '" + qos_path + "' has no participant profile 'pursuit_participant'");
-  }
-  pqos.name("pursuit." + std::to_string(opt.self_id));
-  pqos.wire_protocol().participant_id = opt.participant_id;
-
-  // Transports are chosen here, not in XML, so one [bus] key switches them.
-  pqos.transport().use_builtin_transports = false;
-  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-  udp->maxInitialPeersRange = opt.peers_range;
-  auto shm = std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
-  if (opt.transport != "udp") pqos.transport().user_transports.push_back(shm);
-  if (opt.transport != "shm") pqos.transport().user_transports.push_back(udp);
-
-  auto& builtin = pqos.wire_protocol().builtin;
-  if (opt.liveliness_ms != 0) {
-    // The participant lease is what notices a dead or frozen peer (poll_liveliness). Writer
-    // liveliness QoS does not, in Fast DDS 2.9.1: any live participant's AUTOMATIC or
-    // MANUAL_BY_PARTICIPANT assertions keep every remote writer of that kind alive
-    // (eProsima/Fast-DDS#4373, fixed after 2.9), and MANUAL_BY_TOPIC would need writes a paused
-    // world does not make.
-    const Nanos lease = static_cast<Nanos>(opt.liveliness_ms) * kMillis;
-    builtin.discovery_config.leaseDuration = to_duration(lease);
-    builtin.discovery_config.leaseDuration_announcementperiod = to_duration(lease / kAnnouncementsPerLease);
-  }
-  if (opt.discovery == "peers") {
-    std::stringstream list(opt.peers);
-    std::string item;
-    while (std::getline(list, item, ',')) {
-      frtps::Locator_t loc;
-      const std::size_t colon = item.find(':');
-      frtps::IPLocator::setIPv4(loc, item.substr(0, colon));
-      // Port 0: Fast DDS tries the well-known ports of participant ids 0..peers_range-1.
-      loc.port = colon == std::string::npos ? 0 : static_cast<uint32_t>(std::stoul(item.substr(colon + 1)));
-      builtin.initialPeersList.push_back(loc);
-    }
-  } else if (opt.discovery == "server") {
-    eprosima::fastdds::rtps::RemoteServerList_t servers;
-    if (!eprosima::fastdds::rtps::load_environment_server_info(opt.server, servers)) {
-      throw std::runtime_error("bus.server: cannot parse '" + opt.server + "' as IP:PORT");
-    }
-    builtin.discovery_config.discoveryProtocol = frtps::DiscoveryProtocol_t::CLIENT;
-    builtin.discovery_config.m_DiscoveryServers = servers;
-    // Fast DDS's 450 ms sync period makes the first match take about a second.
-    builtin.discovery_config.discoveryServer_client_syncperiod = to_duration(100 * kMillis);
-  }
-
-  if (opt.security.enabled()) secure(pqos, opt);
+  const fdds::DomainParticipantQos pqos = participant_qos(opt, "pursuit." + std::to_string(opt.self_id));
 
   // No participant listener: with the default mask it would swallow on_data_available (2.9 trap).
   participant = factory->create_participant(static_cast<fdds::DomainId_t>(opt.domain), pqos, nullptr,
