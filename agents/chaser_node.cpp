@@ -45,16 +45,6 @@ const bus::Percept* own_sighting(const bus::Observation& obs) {
   return nullptr;
 }
 
-// Runs a handler body; nothing may escape a bus handler (bus.hpp).
-template <class F>
-void guarded(spdlog::logger& log, const char* what, F&& body) {
-  try {
-    body();
-  } catch (const std::exception& e) {
-    log.error("{} handler: {}", what, e.what());
-  }
-}
-
 }  // namespace
 
 ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, int chasers,
@@ -67,6 +57,7 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
       seed_(seed),
       store_(std::move(store)),
       log_(chaser_logger(id)),
+      log_failure_([log = log_](const std::string& why) { log->error("{}", why); }),
       hunter_(params, id, chasers, seed, &table_),
       signature_(hunter_.discretizer().signature(hunter_.actions().count())) {
   error_ = params_.check();
@@ -140,23 +131,23 @@ void ChaserNode::start() {
              table_.actions(), table_.rounds_trained(), store_.dir().empty() ? " (in memory)" : "");
 
   bus_.subscribe(id_, bus::Handler<bus::Observation>([this](const bus::Observation& m) {
-                   guarded(*log_, "observation", [&] { on_observation(m); });
+                   bus::guarded(log_failure_, "observation", [&] { on_observation(m); });
                  }));
   for (int i = 0; i < mate_count_; ++i) {
     const int32_t topic_id = mates_[i].id;
     bus_.subscribe(topic_id,
                    bus::Handler<bus::TeamReport>([this, topic_id](const bus::TeamReport& m) {
-                     guarded(*log_, "report", [&] { on_report(topic_id, m); });
+                     bus::guarded(log_failure_, "report", [&] { on_report(topic_id, m); });
                    }));
   }
   bus_.subscribe(bus::Handler<bus::RoundResult>(
-      [this](const bus::RoundResult& m) { guarded(*log_, "round", [&] { on_round(m); }); }));
+      [this](const bus::RoundResult& m) { bus::guarded(log_failure_, "round", [&] { on_round(m); }); }));
   bus_.subscribe(bus::Handler<bus::Control>(
-      [this](const bus::Control& m) { guarded(*log_, "control", [&] { on_control(m); }); }));
+      [this](const bus::Control& m) { bus::guarded(log_failure_, "control", [&] { on_control(m); }); }));
   bus_.on_lost(bus::Handler<bus::Lost>(
-      [this](const bus::Lost& m) { guarded(*log_, "loss", [&] { on_lost(m); }); }));
+      [this](const bus::Lost& m) { bus::guarded(log_failure_, "loss", [&] { on_lost(m); }); }));
   bus_.on_liveliness(bus::Handler<bus::Liveliness>(
-      [this](const bus::Liveliness& m) { guarded(*log_, "liveliness", [&] { on_liveliness(m); }); }));
+      [this](const bus::Liveliness& m) { bus::guarded(log_failure_, "liveliness", [&] { on_liveliness(m); }); }));
   poll_ready();
 }
 
@@ -180,7 +171,7 @@ void ChaserNode::poll_ready() {
     return;
   }
   poll_timer_ =
-      bus_.set_timer(kReadyPoll, [this] { guarded(*log_, "ready poll", [&] { poll_ready(); }); });
+      bus_.set_timer(kReadyPoll, [this] { bus::guarded(log_failure_, "ready poll", [&] { poll_ready(); }); });
 }
 
 void ChaserNode::publish_status(bus::StatusKind kind) {
@@ -284,7 +275,7 @@ void ChaserNode::on_observation(const bus::Observation& obs) {
     const bus::Nanos deadline =
         static_cast<bus::Nanos>(params_.cooperation.peer_deadline_ms) * bus::kMillis;
     deadline_timer_ =
-        bus_.set_timer(deadline, [this] { guarded(*log_, "deadline", [&] { on_deadline(); }); });
+        bus_.set_timer(deadline, [this] { bus::guarded(log_failure_, "deadline", [&] { on_deadline(); }); });
   }
 }
 

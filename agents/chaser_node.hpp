@@ -135,6 +135,7 @@ class ChaserNode {
   uint64_t seed_;
   QTableStore store_;
   std::shared_ptr<spdlog::logger> log_;
+  bus::HandlerFailed log_failure_;  // what bus::guarded does with a handler's exception: log it
   std::string error_;
   bus::FaultParams faults_;
   bool faulty_ = false;

@@ -50,36 +50,24 @@ EscapeeNode::~EscapeeNode() {
 void EscapeeNode::start() {
   if (started_ || !error_.empty()) return;
   started_ = true;
-  // Handlers run on the bus's thread; nothing may escape them (bus.hpp).
-  bus_.subscribe(bus::kEscapeeId, bus::Handler<bus::Observation>([this](const bus::Observation& m) {
-    try {
-      on_observation(m);
-    } catch (const std::exception& e) {
-      error_ = std::string("observation handler: ") + e.what();
-      log_->error("{}", error_);
-    }
+  // Nothing may escape a handler (bus::guarded). A failing observation or round ends the escapee
+  // with the error; a failing control or key press is only logged.
+  const bus::HandlerFailed end_with = [this](const std::string& why) {
+    error_ = why;
+    log_->error("{}", error_);
+  };
+  const bus::HandlerFailed log_only = [this](const std::string& why) { log_->error("{}", why); };
+  bus_.subscribe(bus::kEscapeeId, bus::Handler<bus::Observation>([this, end_with](const bus::Observation& m) {
+    bus::guarded(end_with, "observation", [&] { on_observation(m); });
   }));
-  bus_.subscribe(bus::Handler<bus::RoundResult>([this](const bus::RoundResult& m) {
-    try {
-      on_round(m);
-    } catch (const std::exception& e) {
-      error_ = std::string("round handler: ") + e.what();
-      log_->error("{}", error_);
-    }
+  bus_.subscribe(bus::Handler<bus::RoundResult>([this, end_with](const bus::RoundResult& m) {
+    bus::guarded(end_with, "round", [&] { on_round(m); });
   }));
-  bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& m) {
-    try {
-      on_control(m);
-    } catch (const std::exception& e) {
-      log_->error("control handler: {}", e.what());
-    }
+  bus_.subscribe(bus::Handler<bus::Control>([this, log_only](const bus::Control& m) {
+    bus::guarded(log_only, "control", [&] { on_control(m); });
   }));
-  bus_.subscribe(bus::Handler<bus::HumanInput>([this](const bus::HumanInput& m) {
-    try {
-      on_human(m);
-    } catch (const std::exception& e) {
-      log_->error("human input handler: {}", e.what());
-    }
+  bus_.subscribe(bus::Handler<bus::HumanInput>([this, log_only](const bus::HumanInput& m) {
+    bus::guarded(log_only, "human input", [&] { on_human(m); });
   }));
   bus_.on_liveliness(bus::Handler<bus::Liveliness>([this](const bus::Liveliness& m) {
     // The world crashed or froze: end with a clear line instead of waiting for ever.

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "bus/counters.hpp"
 #include "bus/faults.hpp"
@@ -21,6 +22,23 @@ constexpr Nanos kMillis = 1'000'000;
 /// A handler for samples of type T (the paper's ON_MESSAGE events).
 template <class T>
 using Handler = std::function<void(const T&)>;
+
+/// Where a node sends the one-line description of an exception its handler or timer threw.
+using HandlerFailed = std::function<void(const std::string&)>;
+
+/// Runs `body`, a node's handler or timer, so that no exception escapes into the bus (a bus calls it
+/// from its own loop, and DdsBus's sits under Fast DDS): one thrown goes to `failed` as
+/// "<what> handler: <message>". The one guard every node uses; what to do next is the node's.
+template <class Body>
+void guarded(const HandlerFailed& failed, const char* what, Body&& body) {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    failed(std::string(what) + " handler: " + e.what());
+  } catch (...) {
+    failed(std::string(what) + " handler: an exception that is not a std::exception");
+  }
+}
 
 /// Identifies a pending timer.
 using TimerId = uint64_t;

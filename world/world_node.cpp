@@ -176,14 +176,24 @@ void WorldNode::start() {
 
   bus_.set_faults(run_.faults);
   faults_any_ = run_.faults.any();
-  bus_.subscribe(bus::Handler<bus::RobotStatus>([this](const bus::RobotStatus& s) { on_status(s); }));
-  bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& c) { on_control(c); }));
+  // Nothing may escape a handler (bus::guarded): one that throws ends the run with its error.
+  const bus::HandlerFailed end_with = [this](const std::string& why) { fail(why); };
+  bus_.subscribe(bus::Handler<bus::RobotStatus>([this, end_with](const bus::RobotStatus& s) {
+    bus::guarded(end_with, "status", [&] { on_status(s); });
+  }));
+  bus_.subscribe(bus::Handler<bus::Control>([this, end_with](const bus::Control& c) {
+    bus::guarded(end_with, "control", [&] { on_control(c); });
+  }));
   for (int slot = 0; slot < n; ++slot) {
     const int32_t id = id_of(slot);
-    bus_.subscribe(id, bus::Handler<bus::Action>([this, id](const bus::Action& a) { on_action(id, a); }));
+    bus_.subscribe(id, bus::Handler<bus::Action>([this, id, end_with](const bus::Action& a) {
+      bus::guarded(end_with, "action", [&] { on_action(id, a); });
+    }));
   }
-  bus_.on_lost([this](const bus::Lost& lost) { on_lost(lost); });
-  bus_.on_liveliness([this](const bus::Liveliness& change) { on_liveliness(change); });
+  bus_.on_lost([this, end_with](const bus::Lost& lost) { bus::guarded(end_with, "loss", [&] { on_lost(lost); }); });
+  bus_.on_liveliness([this, end_with](const bus::Liveliness& change) {
+    bus::guarded(end_with, "liveliness", [&] { on_liveliness(change); });
+  });
   subscribed_ = true;
   started_at_ = bus_.now();
 
