@@ -14,7 +14,8 @@
 #include "agents/escapee_params.hpp"
 #include "bus/dds/dds_options.hpp"
 #include "bus/faults.hpp"
-#include "world/world_node.hpp"
+#include "world/run_params.hpp"
+#include "world/world_params.hpp"
 #include "world/world_params.hpp"
 
 namespace pursuit::tools {
