@@ -7,7 +7,7 @@ configure_file(profiles.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/profiles.cpp @ONLY)
 
 add_library(pursuit_config STATIC config.cpp suggest.cpp ${CMAKE_CURRENT_BINARY_DIR}/profiles.cpp)
 target_include_directories(pursuit_config PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit_bus_dds
+target_link_libraries(pursuit_config PUBLIC pursuit_world pursuit_agents pursuit_bus_dds_options
                       PRIVATE tomlplusplus::tomlplusplus)
 pursuit_strict(pursuit_config)
 

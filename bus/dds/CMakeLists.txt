@@ -1,16 +1,24 @@
 # libpursuit_bus_dds: DdsBus over Fast DDS, the QoS profiles, and IDL <-> struct conversion.
 # The only library that includes Fast DDS or generated IDL headers; it keeps them out of its
 # public headers (DdsBus hides them behind a pimpl, convert.hpp is included by tests only).
-add_library(pursuit_bus_dds STATIC
+# The [bus] and [security] options alone (plain structs, their checks, the security folder's
+# layout): what the config parser needs, without Fast DDS, so in-process users do not link it.
+add_library(pursuit_bus_dds_options STATIC
   dds_options.cpp
-  security_options.cpp
+  security_options.cpp)
+target_include_directories(pursuit_bus_dds_options PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(pursuit_bus_dds_options PUBLIC pursuit_bus)
+# Where the QoS XML lives when DdsOptions::qos_file is empty.
+target_compile_definitions(pursuit_bus_dds_options PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
+pursuit_strict(pursuit_bus_dds_options)
+
+add_library(pursuit_bus_dds STATIC
   convert.cpp
   participant.cpp
   dds_bus.cpp)
 target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus pursuit_idl PRIVATE fastrtps fastcdr spdlog::spdlog)
-# Where the QoS XML lives when DdsOptions::qos_file is empty.
-target_compile_definitions(pursuit_bus_dds PRIVATE PURSUIT_QOS_DIR="${PURSUIT_QOS_DIR}")
+target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus_dds_options pursuit_bus pursuit_idl
+                      PRIVATE fastrtps fastcdr spdlog::spdlog)
 pursuit_strict(pursuit_bus_dds)
 # Linked as an object into each executable (a static archive would drop it: nothing refers to it).
 target_sources(pursuit_bus_dds INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/asan_options.cpp)
