@@ -67,8 +67,6 @@ class ResultsWriter;
 
 /// A fresh random DDS domain id in [1, 200], drawn from the OS (not the experiment seed).
 int32_t random_domain();
-/// A Wilson 95% interval for k successes out of n.
-std::pair<double, double> wilson_interval(uint64_t k, uint64_t n);
 /// Draws capture_rate.png from rounds.csv in `dir` with gnuplot; returns false if it could not.
 bool plot_capture_rate(const std::string& dir);
 

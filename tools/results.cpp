@@ -18,6 +18,7 @@
 
 #include "tools/app.hpp"
 #include "tools/experiment.hpp"
+#include "tools/statistics.hpp"
 
 namespace pursuit::tools {
 namespace fs = std::filesystem;
@@ -57,17 +58,6 @@ nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t r
 }
 
 }  // namespace
-
-std::pair<double, double> wilson_interval(uint64_t k, uint64_t n) {
-  if (n == 0) return {0.0, 1.0};
-  const double z = 1.959963984540054;
-  const double nn = static_cast<double>(n);
-  const double p = static_cast<double>(k) / nn;
-  const double denom = 1.0 + z * z / nn;
-  const double centre = (p + z * z / (2 * nn)) / denom;
-  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
 
 std::string rounds_csv_header(int chasers) {
   // Only what is the same in every mode: samples the world rejects (injected duplicates, stale

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/statistics.hpp"
+
 namespace pursuit::tools {
 
 /// A bad sweep file: its message is one line naming the file and the key.
@@ -80,23 +82,6 @@ int task_exit_code(const std::string& out_dir, const PlannedTask& t);
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key);
 /// A command line as a shell would take it (words with special characters single-quoted).
 std::string shell_line(const std::vector<std::string>& argv);
-
-// ---------- statistics ----------
-
-/// A mean with a two-sided interval; lo/hi are NaN when it cannot be formed (fewer than 2 values).
-struct Interval {
-  double mean = 0.0;
-  double lo = 0.0;
-  double hi = 0.0;
-  std::size_t n = 0;
-};
-
-/// The p-quantile of Student's t distribution with `df` degrees of freedom (df > 0, 0 < p < 1).
-double student_t_quantile(double p, double df);
-/// Mean of `xs` with its `confidence` Student t interval (clipped to [0, 1] if `clip_unit`).
-Interval t_interval(const std::vector<double>& xs, double confidence = 0.95, bool clip_unit = true);
-/// Wilson score 95% interval for k successes in n trials (n = 0 gives [0, 1]).
-std::pair<double, double> wilson(uint64_t k, uint64_t n);
 
 // ---------- run folders ----------
 

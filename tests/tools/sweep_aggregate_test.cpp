@@ -1,6 +1,5 @@
-// The sweep's statistics on hand-made run folders: Student t quantiles and intervals, Wilson
-// intervals, reading summary.json and rounds.csv, the checkpoint aggregate, the trailing-window
-// curves and the incremental rounds counter.
+// The sweep on hand-made run folders: reading summary.json and rounds.csv, the checkpoint
+// aggregate, the trailing-window curves and the incremental rounds counter.
 
 #include <gtest/gtest.h>
 
@@ -64,60 +63,6 @@ class SweepFolderTest : public ::testing::Test {
   fs::path root_;
 };
 
-TEST(SweepStatsTest, StudentQuantileMatchesTables) {
-  EXPECT_NEAR(student_t_quantile(0.975, 1), 12.7062047, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 2), 4.3026527, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 4), 2.7764451, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 9), 2.2621572, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 30), 2.0422725, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.975, 1e7), 1.9599640, 1e-5);
-  EXPECT_NEAR(student_t_quantile(0.995, 4), 4.6040949, 1e-6);
-  EXPECT_NEAR(student_t_quantile(0.025, 4), -2.7764451, 1e-6);
-  EXPECT_DOUBLE_EQ(student_t_quantile(0.5, 3), 0.0);
-  EXPECT_TRUE(std::isnan(student_t_quantile(1.0, 3)));
-  EXPECT_TRUE(std::isnan(student_t_quantile(0.9, 0)));
-}
-
-TEST(SweepStatsTest, TIntervalOfFiveSeeds) {
-  const Interval i = t_interval({0.9, 0.8, 1.0, 0.95, 0.85});
-  EXPECT_EQ(i.n, 5u);
-  EXPECT_NEAR(i.mean, 0.9, 1e-12);
-  // s = sqrt(0.025 / 4), half = t(0.975, 4) * s / sqrt(5)
-  EXPECT_NEAR(i.lo, 0.9 - 2.7764451 * std::sqrt(0.00125), 1e-6);
-  EXPECT_NEAR(i.hi, 0.9 + 2.7764451 * std::sqrt(0.00125), 1e-6);
-}
-
-TEST(SweepStatsTest, TIntervalClipsToUnitAndNeedsTwoValues) {
-  const Interval clipped = t_interval({1.0, 0.5});
-  EXPECT_DOUBLE_EQ(clipped.hi, 1.0);
-  EXPECT_DOUBLE_EQ(clipped.lo, 0.0);
-  const Interval raw = t_interval({1.0, 0.5}, 0.95, false);
-  EXPECT_NEAR(raw.hi, 0.75 + 12.7062047 * 0.25, 1e-6);
-  const Interval one = t_interval({0.4});
-  EXPECT_DOUBLE_EQ(one.mean, 0.4);
-  EXPECT_TRUE(std::isnan(one.lo));
-  EXPECT_TRUE(std::isnan(one.hi));
-  const Interval same = t_interval({0.3, 0.3, 0.3});
-  EXPECT_DOUBLE_EQ(same.lo, 0.3);
-  EXPECT_DOUBLE_EQ(same.hi, 0.3);
-  EXPECT_TRUE(std::isnan(t_interval({}).mean));
-}
-
-TEST(SweepStatsTest, WilsonMatchesKnownIntervals) {
-  auto [lo, hi] = wilson(5, 10);
-  EXPECT_NEAR(lo, 0.2365931, 1e-6);
-  EXPECT_NEAR(hi, 0.7634069, 1e-6);
-  std::tie(lo, hi) = wilson(0, 10);
-  EXPECT_DOUBLE_EQ(lo, 0.0);
-  EXPECT_NEAR(hi, 0.2775328, 1e-6);
-  std::tie(lo, hi) = wilson(100, 100);
-  EXPECT_NEAR(lo, 0.9630065, 1e-6);
-  EXPECT_DOUBLE_EQ(hi, 1.0);
-  std::tie(lo, hi) = wilson(0, 0);
-  EXPECT_DOUBLE_EQ(lo, 0.0);
-  EXPECT_DOUBLE_EQ(hi, 1.0);
-}
-
 TEST_F(SweepFolderTest, ReadRunTakesCheckpointsAndTrainingRows) {
   const fs::path dir = make_run("a", 1, {{500, 80, 90}, {100, 20, 30}}, "0110");
   const RunOutcome r = read_run(dir.string(), "a", 1, 0);
@@ -153,7 +98,7 @@ TEST_F(SweepFolderTest, AbsentEvalBlockIsNotARateOfZero) {
   EXPECT_FALSE(r.checkpoints[0].eval.present);
   EXPECT_TRUE(r.checkpoints[0].train.present);
   EXPECT_DOUBLE_EQ(r.checkpoints[0].train.rate, 0.07);  // computed when "rate" is absent
-  const auto [lo, hi] = wilson(7, 100);
+  const auto [lo, hi] = wilson_interval(7, 100);
   EXPECT_DOUBLE_EQ(r.checkpoints[0].train.lo, lo);
   EXPECT_DOUBLE_EQ(r.checkpoints[0].train.hi, hi);
 }
@@ -187,7 +132,7 @@ TEST_F(SweepFolderTest, AggregateAveragesSeedsAndLeavesFailuresOut) {
   EXPECT_NEAR(rows[0].eval.hi, std::min(1.0, 0.85 + 12.7062047 * 0.05), 1e-6);
   EXPECT_EQ(rows[0].eval_captures, 170u);
   EXPECT_EQ(rows[0].eval_rounds, 200u);
-  const auto [lo, hi] = wilson(170, 200);
+  const auto [lo, hi] = wilson_interval(170, 200);
   EXPECT_DOUBLE_EQ(rows[0].pooled_lo, lo);
   EXPECT_DOUBLE_EQ(rows[0].pooled_hi, hi);
   EXPECT_EQ(rows[1].checkpoint, 500u);
