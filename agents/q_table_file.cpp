@@ -10,7 +10,10 @@
 #include <cstring>
 #include <limits>
 #include <sstream>
+#include <string_view>
 #include <vector>
+
+#include "bus/atomic_file.hpp"
 
 namespace pursuit::agents {
 namespace {
@@ -66,20 +69,6 @@ std::string dir_of(const std::string& path) {
   return path.substr(0, slash);
 }
 
-// Writes all of `data` or reports why not.
-bool write_all(int fd, const unsigned char* data, std::size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    data += w;
-    n -= static_cast<std::size_t>(w);
-  }
-  return true;
-}
-
 std::string make_dirs(const std::string& dir) {
   struct stat st {};
   if (!dir.empty() && ::stat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
@@ -96,21 +85,19 @@ std::string make_dirs(const std::string& dir) {
   return "";
 }
 
-// Writes and removes a temp file of `bytes` zero bytes in `dir`: the folder takes a table now, not
-// only at the final save.
+// Writes and removes a file of `bytes` zero bytes in `dir`, the way a save writes a table: the
+// folder takes a table now, not only at the final save.
 std::string probe_writable(const std::string& dir, std::size_t bytes) {
   std::string name = dir + "/.qtable-probe-XXXXXX";
   std::vector<char> templ(name.begin(), name.end());
   templ.push_back('\0');
   const int fd = ::mkstemp(templ.data());
   if (fd < 0) return sys_error(dir, "Q-table folder is not writable");
-  name.assign(templ.data());
-  const std::vector<unsigned char> zeros(bytes, 0);
-  const bool ok = write_all(fd, zeros.data(), zeros.size()) && ::fsync(fd) == 0;
-  const std::string err = ok ? "" : sys_error(dir, "cannot write a Q-table into the folder");
   ::close(fd);
+  name.assign(templ.data());
+  const std::string failed = bus::write_file_atomically(name, std::string(bytes, '\0'));
   ::unlink(name.c_str());
-  return err;
+  return failed.empty() ? "" : dir + ": cannot write a Q-table into the folder (" + failed + ")";
 }
 
 }  // namespace
@@ -119,7 +106,7 @@ std::string qtable_path(const std::string& dir, int32_t robot_id) {
   return dir + "/chaser-" + std::to_string(robot_id) + ".qtable";
 }
 
-std::string qtable_temp_path(const std::string& path) { return path + ".tmp"; }
+std::string qtable_temp_path(const std::string& path) { return bus::atomic_temp_path(path); }
 
 std::string save_qtable(const std::string& path, const QTable& table, uint64_t signature,
                         uint64_t seed) {
@@ -142,39 +129,7 @@ std::string save_qtable(const std::string& path, const QTable& table, uint64_t s
   sum = fnv1a(sum, h + kQTableHeaderBytes, bytes.size() - kQTableHeaderBytes);
   put_u64(h + 40, sum);
 
-  const std::string temp = qtable_temp_path(path);
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return sys_error(temp, "cannot create");
-  if (!write_all(fd, bytes.data(), bytes.size())) {
-    const std::string err = sys_error(temp, "cannot write");
-    ::close(fd);
-    ::unlink(temp.c_str());
-    return err;
-  }
-  if (::fsync(fd) != 0) {
-    const std::string err = sys_error(temp, "cannot fsync");
-    ::close(fd);
-    ::unlink(temp.c_str());
-    return err;
-  }
-  if (::close(fd) != 0) {
-    const std::string err = sys_error(temp, "cannot close");
-    ::unlink(temp.c_str());
-    return err;
-  }
-  if (::rename(temp.c_str(), path.c_str()) != 0) {
-    const std::string err = sys_error(path, "cannot rename temp file over");
-    ::unlink(temp.c_str());
-    return err;
-  }
-  // The rename is durable only once the folder's entry is on disk.
-  const std::string dir = dir_of(path);
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd < 0) return sys_error(dir, "cannot open folder to fsync");
-  const bool synced = ::fsync(dfd) == 0;
-  const std::string err = synced ? "" : sys_error(dir, "cannot fsync folder");
-  ::close(dfd);
-  return err;
+  return bus::write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 std::string load_qtable(const std::string& path, const QTableShape& expected, QTable* table,

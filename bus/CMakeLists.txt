@@ -1,5 +1,6 @@
 # libpursuit_bus: plain message structs, the Bus interface, LocalBus, fault injection. No DDS.
 add_library(pursuit_bus STATIC
+  atomic_file.cpp
   messages.cpp
   counters.cpp
   faults.cpp

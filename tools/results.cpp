@@ -1,8 +1,5 @@
 #include "tools/results.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,6 +13,7 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
+#include "bus/atomic_file.hpp"
 #include "tools/app.hpp"
 #include "tools/experiment.hpp"
 #include "tools/statistics.hpp"
@@ -291,16 +289,8 @@ world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t ex
 }
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
-  const fs::path tmp = path.string() + ".tmp";
-  const std::string text = j.dump(2) + "\n";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot write");
-  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(path.string() + ": cannot write");
-  }
+  const std::string err = bus::write_file_atomically(path.string(), j.dump(2) + "\n");
+  if (!err.empty()) throw std::runtime_error(err);
 }
 
 std::string format_summary(const nlohmann::json& s) {

@@ -64,11 +64,11 @@ std::string rounds_csv_row(const world::RoundRecord& r);
 /// round's end, over which cycles_per_second is counted; 0 if unknown (then the wall time is used).
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
                             const std::string& text, double wall_seconds, double cycling_seconds);
-/// Writes JSON to `path` atomically (temp file, fsync, rename).
 /// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`; columns found
 /// by name, a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No
 /// checkpoints and no robot reports: those lived in the world.
 world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id);
+/// Writes JSON to `path` atomically (bus::write_file_atomically); throws naming the file if not.
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
 /// A readable summary table of a summary.json.
 std::string format_summary(const nlohmann::json& summary);

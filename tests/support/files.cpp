@@ -1,6 +1,7 @@
 #include "tests/support/files.hpp"
 
 #include <fstream>
+#include <random>
 #include <sstream>
 
 namespace pursuit::testing {
@@ -10,6 +11,17 @@ std::string read_file(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+TempFolder::TempFolder(const std::string& prefix) {
+  std::random_device rd;
+  path_ = std::filesystem::temp_directory_path() / (prefix + "-" + std::to_string(rd()));
+  std::filesystem::create_directories(path_);
+}
+
+TempFolder::~TempFolder() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
 }
 
 }  // namespace pursuit::testing

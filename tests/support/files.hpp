@@ -9,4 +9,18 @@ namespace pursuit::testing {
 /// The whole file at `path`, bytes as they are ("" if it cannot be read).
 std::string read_file(const std::filesystem::path& path);
 
+/// A fresh folder under the system's temp folder for one test, removed with all it holds at the end.
+class TempFolder {
+ public:
+  /// Makes <tmp>/<prefix>-<random>.
+  explicit TempFolder(const std::string& prefix);
+  ~TempFolder();
+  TempFolder(const TempFolder&) = delete;
+  TempFolder& operator=(const TempFolder&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 }  // namespace pursuit::testing
