@@ -24,6 +24,7 @@
 #include "tools/commands.hpp"
 #include "tools/config.hpp"
 #include "tools/launcher.hpp"
+#include "tools/plots.hpp"
 #include "tools/slurm.hpp"
 #include "tools/sweep.hpp"
 

@@ -29,6 +29,7 @@
 #include "tools/app.hpp"
 #include "tools/launcher.hpp"
 #include "tools/local_state_source.hpp"
+#include "tools/plots.hpp"
 #include "tools/recording.hpp"
 #include "tools/results.hpp"
 #include "tools/slurm.hpp"

@@ -67,7 +67,5 @@ class ResultsWriter;
 
 /// A fresh random DDS domain id in [1, 200], drawn from the OS (not the experiment seed).
 int32_t random_domain();
-/// Draws capture_rate.png from rounds.csv in `dir` with gnuplot; returns false if it could not.
-bool plot_capture_rate(const std::string& dir);
 
 }  // namespace pursuit::tools

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <random>
 #include <stdexcept>
@@ -151,6 +152,26 @@ int run_program(const std::vector<std::string>& argv, const std::string& log_pat
     return -1;
   }
   return group.child(0).exit_code;
+}
+
+int run_program_output(const std::vector<std::string>& argv, std::chrono::milliseconds timeout, std::string* output) {
+  // A file, not a pipe: a program that writes more than a pipe holds cannot block on it.
+  std::error_code ec;
+  std::string path = (std::filesystem::temp_directory_path(ec) / "pursuit-output-XXXXXX").string();
+  const int fd = ::mkstemp(path.data());
+  if (fd < 0) throw std::runtime_error(path + ": cannot create a file for a program's output: " + std::strerror(errno));
+  ::close(fd);
+  int code = -1;
+  try {
+    code = run_program(argv, path, timeout);
+  } catch (...) {
+    ::unlink(path.c_str());
+    throw;
+  }
+  std::ifstream in(path, std::ios::binary);
+  output->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  ::unlink(path.c_str());
+  return code;
 }
 
 ProcessGroup::ProcessGroup() : shm_before_(fastdds_shm_files()) {}

@@ -85,5 +85,8 @@ std::string find_program(const std::string& name);
 /// Runs `argv` (argv[0] a path) with its output appended to `log_path`, waiting at most `timeout`;
 /// returns its exit code, or -1 if it had to be stopped. No shell: nothing is quoted or expanded.
 int run_program(const std::vector<std::string>& argv, const std::string& log_path, std::chrono::milliseconds timeout);
+/// Runs `argv` as run_program does (no shell) and puts what it wrote, stdout and stderr together,
+/// in `*output`; returns its exit code, or -1 if it had to be stopped. Throws if it cannot start.
+int run_program_output(const std::vector<std::string>& argv, std::chrono::milliseconds timeout, std::string* output);
 
 }  // namespace pursuit::tools

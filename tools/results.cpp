@@ -22,12 +22,6 @@ namespace pursuit::tools {
 namespace fs = std::filesystem;
 namespace {
 
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 nlohmann::json rate_json(uint64_t k, uint64_t n) {
   const auto [lo, hi] = wilson_interval(k, n);
   return {{"captures", k}, {"rounds", n}, {"rate", n ? static_cast<double>(k) / static_cast<double>(n) : 0.0},
@@ -57,6 +51,12 @@ nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t r
 
 }  // namespace
 
+std::string exact_number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 std::string rounds_csv_header(int chasers) {
   // Only what is the same in every mode: samples the world rejects (injected duplicates, stale
   // delayed samples) arrive at times that depend on the transport, so their count per round is in
@@ -81,7 +81,7 @@ std::string rounds_csv_row(const world::RoundRecord& r) {
   std::string row = head;
   for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
     const bus::Pose& p = r.start[static_cast<std::size_t>(i)].pose;
-    row += "," + exact(p.x) + "," + exact(p.y) + "," + exact(p.heading);
+    row += "," + exact_number(p.x) + "," + exact_number(p.y) + "," + exact_number(p.heading);
   }
   return row + "\n";
 }
@@ -147,7 +147,7 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
     window += train_captured_[i];
     if (i >= 100) window -= train_captured_[i - 100];
     const std::size_t n = std::min<std::size_t>(i + 1, 100);
-    curve << (i + 1) << "," << exact(static_cast<double>(window) / static_cast<double>(n)) << "\n";
+    curve << (i + 1) << "," << exact_number(static_cast<double>(window) / static_cast<double>(n)) << "\n";
   }
   finished_ = true;
 }
@@ -351,53 +351,6 @@ std::string format_summary(const nlohmann::json& s) {
   }
   if (s.contains("error")) out << "error: " << s["error"].get<std::string>() << "\n";
   return out.str();
-}
-
-bool plot_capture_rate(const std::string& dir) {
-  const fs::path d(dir);
-  if (!fs::exists(d / "capture_curve.csv")) return false;
-  // The greedy evaluation at each checkpoint, with its Wilson 95% interval, from summary.json.
-  const fs::path evals = d / "capture_eval.csv";
-  bool have_evals = false;
-  {
-    nlohmann::json s;
-    if (std::ifstream in(d / "summary.json"); in) s = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    std::ofstream e(evals);
-    e << "checkpoint,rate,lo,hi,rounds\n";
-    if (s.is_object() && s.contains("checkpoints")) {
-      for (const auto& c : s["checkpoints"]) {
-        if (!c.contains("eval") || c["eval"].value("rounds", 0) == 0) continue;
-        const auto& ev = c["eval"];
-        e << c.value("rounds", 0) << "," << exact(ev.value("rate", 0.0)) << "," << exact(ev["ci"][0].get<double>()) << ","
-          << exact(ev["ci"][1].get<double>()) << "," << ev.value("rounds", 0) << "\n";
-        have_evals = true;
-      }
-    }
-  }
-  const fs::path script = d / "capture_rate.gp";
-  {
-    std::ofstream gp(script);
-    const std::string curve = (d / "capture_curve.csv").string();
-    gp << "set datafile separator ','\n"
-          "set terminal pngcairo size 900,500 noenhanced\n"
-          "set output '" << (d / "capture_rate.png").string() << "'\n"
-          "set title 'Capture rate: trailing 100 training rounds; greedy evaluation at checkpoints'\n"
-          "set xlabel 'training rounds'\nset ylabel 'capture rate'\nset yrange [0:1.02]\nset grid\n"
-          "set key outside below center horizontal\n"
-          // The first 100 rounds average a growing window (1..100 rounds): drawn apart, and shaded.
-          "set object 1 rect from graph 0, graph 0 to first 100, graph 1 behind fc rgb '#eeeeee' fs solid noborder\n"
-          "plot '" << curve << "' every ::1::100 using 1:2 with lines lw 2 dt 2 lc rgb '#1565c0' title 'training (window < 100 rounds)', \\\n"
-          "     '" << curve << "' every ::100 using 1:2 with lines lw 2 lc rgb '#1565c0' title 'training (last 100 rounds)'";
-    if (have_evals) {
-      gp << ", \\\n     '" << evals.string()
-         << "' every ::1 using 1:2:3:4 with yerrorbars pt 7 ps 1.2 lc rgb '#c62828' title 'evaluation (Wilson 95%)'";
-    }
-    gp << "\n";
-  }
-  const std::string cmd = "gnuplot '" + script.string() + "' >/dev/null 2>&1";
-  const bool ok = std::system(cmd.c_str()) == 0;
-  if (!ok) spdlog::warn("gnuplot could not draw {}/capture_rate.png", dir);
-  return ok;
 }
 
 }  // namespace pursuit::tools

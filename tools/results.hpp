@@ -56,6 +56,8 @@ class ResultsWriter final : public world::RoundSink {
   std::chrono::steady_clock::time_point cycling_end_;
 };
 
+/// A double as the run's CSV files write it (%.17g: it reads back as the same double).
+std::string exact_number(double v);
 /// The rounds.csv header for `robot_count` robots (escapee first, then chasers 1..n).
 std::string rounds_csv_header(int chasers);
 /// One rounds.csv row.

@@ -1,14 +1,15 @@
 #include "tools/slurm.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
+#include "tools/launcher.hpp"
 #include "tools/sweep.hpp"
 
 namespace pursuit::tools {
@@ -176,13 +177,9 @@ std::string submit_sbatch(const std::vector<std::string>& args) {
   }
   std::vector<std::string> argv{sbatch, "--parsable"};
   argv.insert(argv.end(), args.begin(), args.end());
-  const std::string cmd = shell_line(argv) + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) throw std::runtime_error("sbatch: cannot start it");
   std::string output;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) output += buf;
-  const int status = pclose(p);
+  // sbatch only queues the job: a minute is far more than it takes, even on a busy controller.
+  const int status = run_program_output(argv, std::chrono::seconds(60), &output);
   const std::string id = parse_job_id(output);
   if (status != 0 || id.empty()) {
     std::string first = output.substr(0, output.find('\n'));

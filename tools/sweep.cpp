@@ -190,12 +190,16 @@ std::string stem_of(const std::string& origin) {
   return s.empty() ? "sweep" : s;
 }
 
+}  // namespace
+
 std::string format_number(double x) {
   if (std::isnan(x)) return "";
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
 }
+
+namespace {
 
 std::string format_rate_per_second(double x) {
   char buf[40];
@@ -729,129 +733,6 @@ void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& po
     write_interval(out, p.rate);
     out << '\n';
   }
-}
-
-std::string find_plots_dir(const std::string& start) {
-  if (const char* env = std::getenv("PURSUIT_PLOTS_DIR")) {
-    if (fs::is_regular_file(fs::path(env) / "sweep_curves.gp")) return env;
-  }
-  std::error_code ec;
-  fs::path dir = fs::weakly_canonical(fs::path(start), ec);
-  if (ec) dir = fs::path(start);
-  while (!dir.empty()) {
-    if (fs::is_regular_file(dir / "tools" / "plots" / "sweep_curves.gp")) return (dir / "tools" / "plots").string();
-    if (dir == dir.parent_path()) break;
-    dir = dir.parent_path();
-  }
-  return "";
-}
-
-namespace {
-
-// gnuplot's data blocks: one per condition, separated by two blank lines (`index i`).
-std::string band_value(double v, double fallback) { return format_number(std::isnan(v) ? fallback : v); }
-
-int run_gnuplot(const std::string& script, const std::string& vars) {
-  std::string cmd = "gnuplot -e " + shell_line({vars}) + " " + shell_line({script}) + " 2>&1";
-  return std::system(cmd.c_str());
-}
-
-std::string gp_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "''";
-    else out += c;
-  }
-  return out + "'";
-}
-
-}  // namespace
-
-std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
-                       const std::vector<RunOutcome>& runs) {
-  if (plots_dir.empty()) return "tools/plots not found (set PURSUIT_PLOTS_DIR)";
-  const fs::path pdir = fs::path(out_dir) / "plots";
-  std::error_code ec;
-  fs::create_directories(pdir, ec);
-  if (ec) return pdir.string() + ": " + ec.message();
-  std::vector<std::string> names;
-  {
-    std::ofstream dat = open_out((pdir / "curves.dat").string());
-    std::string cur;
-    for (const CurvePoint& p : curves) {
-      if (p.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = p.condition;
-        names.push_back(cur);
-        dat << "# " << cur << "\n# round mean lo hi seeds\n";
-      }
-      dat << p.round << ' ' << format_number(p.rate.mean) << ' ' << band_value(p.rate.lo, p.rate.mean) << ' '
-          << band_value(p.rate.hi, p.rate.mean) << ' ' << p.rate.n << '\n';
-    }
-  }
-  // Each seed's curve, at the same rounds as the means: one block per condition (in the order of
-  // `names`), its seeds separated by a blank line so gnuplot draws each as its own line.
-  bool have_seeds = false;
-  if (!runs.empty() && !names.empty()) {
-    uint64_t max_rounds = 0;
-    for (const RunOutcome& r : runs) max_rounds = std::max<uint64_t>(max_rounds, r.train_captured.size());
-    const uint32_t step = default_curve_step(max_rounds);
-    std::ofstream dat = open_out((pdir / "seeds.dat").string());
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      if (c > 0) dat << "\n\n";
-      dat << "# " << names[c] << "\n# round rate (one line per seed)\n";
-      bool any = false;
-      for (const RunOutcome& r : runs) {
-        if (r.condition != names[c] || r.exit_code != 0 || !r.error.empty()) continue;
-        if (any) dat << "\n";
-        for (const CurvePoint& p : capture_curves({r}, 100, step)) dat << p.round << ' ' << format_number(p.rate.mean) << '\n';
-        any = true;
-      }
-      if (!any) dat << "0 NaN\n";  // keeps the block, so the indices stay the conditions'
-      have_seeds = have_seeds || any;
-    }
-  }
-  std::vector<std::string> cp_names;
-  {
-    std::ofstream dat = open_out((pdir / "checkpoints.dat").string());
-    std::string cur;
-    for (const AggregateRow& r : rows) {
-      if (r.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = r.condition;
-        cp_names.push_back(cur);
-        dat << "# " << cur << "\n# checkpoint eval_mean eval_lo eval_hi train_mean train_lo train_hi\n";
-      }
-      dat << r.checkpoint << ' ' << band_value(r.eval.mean, -1) << ' ' << band_value(r.eval.lo, r.eval.mean) << ' '
-          << band_value(r.eval.hi, r.eval.mean) << ' ' << band_value(r.train.mean, -1) << ' '
-          << band_value(r.train.lo, r.train.mean) << ' ' << band_value(r.train.hi, r.train.mean) << '\n';
-    }
-  }
-  auto join = [](const std::vector<std::string>& v) {
-    std::string s;
-    for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
-    return s;
-  };
-  std::string problems;
-  if (!names.empty()) {
-    const std::string vars = "datafile=" + gp_quote((pdir / "curves.dat").string()) +
-                             "; outfile=" + gp_quote((fs::path(out_dir) / "capture_rate.png").string()) +
-                             "; names=" + gp_quote(join(names)) +
-                             (have_seeds ? "; seedsfile=" + gp_quote((pdir / "seeds.dat").string()) : std::string());
-    if (run_gnuplot((fs::path(plots_dir) / "sweep_curves.gp").string(), vars) != 0) {
-      problems += "gnuplot failed on sweep_curves.gp; ";
-    }
-  }
-  if (!cp_names.empty()) {
-    const std::string vars = "datafile=" + gp_quote((pdir / "checkpoints.dat").string()) +
-                             "; outfile=" + gp_quote((fs::path(out_dir) / "checkpoints.png").string()) +
-                             "; names=" + gp_quote(join(cp_names));
-    if (run_gnuplot((fs::path(plots_dir) / "sweep_checkpoints.gp").string(), vars) != 0) {
-      problems += "gnuplot failed on sweep_checkpoints.gp; ";
-    }
-  }
-  return problems;
 }
 
 uint64_t RoundsCounter::update() {

@@ -80,6 +80,8 @@ int task_exit_code(const std::string& out_dir, const PlannedTask& t);
 
 /// The integer at `dotted_key` ("run.rounds") of TOML text, if the text parses and it is there.
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key);
+/// A number as the sweep's CSV and plot data files write it: 6 significant digits, "" for NaN.
+std::string format_number(double x);
 /// A command line as a shell would take it (words with special characters single-quoted).
 std::string shell_line(const std::vector<std::string>& argv);
 
@@ -155,16 +157,6 @@ void write_runs_csv(const std::string& path, const std::vector<RunOutcome>& runs
 void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow>& rows);
 /// curves.csv.
 void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points);
-
-/// Draws OUT/capture_rate.png (curves with bands, and with `runs` each seed's curve thin beneath
-/// its condition's mean) and OUT/checkpoints.png (eval rate per checkpoint) with the gnuplot
-/// scripts in `plots_dir`; returns "" or why it could not.
-std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
-                       const std::vector<RunOutcome>& runs = {});
-/// Where tools/plots/*.gp are: $PURSUIT_PLOTS_DIR, else the first tools/plots found walking up
-/// from `start` (build folders live inside the source tree); "" if none.
-std::string find_plots_dir(const std::string& start);
 
 /// Counts the training rows of a growing rounds.csv without rereading it (for the progress line).
 class RoundsCounter {

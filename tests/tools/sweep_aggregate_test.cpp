@@ -12,6 +12,7 @@
 #include <string>
 
 #include "tests/support/files.hpp"
+#include "tools/plots.hpp"
 #include "tools/sweep.hpp"
 
 namespace pursuit::tools {
