@@ -34,7 +34,7 @@ target_include_directories(pursuit_recording PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_recording PUBLIC pursuit_world SQLite::SQLite3)
 pursuit_strict(pursuit_recording)
 
-add_library(pursuit_run STATIC experiment.cpp plots.cpp results.cpp statistics.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
+add_library(pursuit_run STATIC experiment.cpp plots.cpp results.cpp rounds_csv.cpp statistics.cpp ${PURSUIT_EXPERIMENT_EXTRAS})
 target_include_directories(pursuit_run PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_run PUBLIC pursuit_app pursuit_recording nlohmann_json::nlohmann_json
                       PRIVATE tomlplusplus::tomlplusplus pursuit_web)

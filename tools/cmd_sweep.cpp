@@ -25,6 +25,7 @@
 #include "tools/config.hpp"
 #include "tools/launcher.hpp"
 #include "tools/plots.hpp"
+#include "tools/rounds_csv.hpp"
 #include "tools/slurm.hpp"
 #include "tools/sweep.hpp"
 
@@ -324,8 +325,8 @@ int sweep_status(const std::string& out) {
     const int code = task_exit_code(out, t);
     if (code >= 0) ++done;
     if (code > 0) ++failed;
-    RoundsCounter counter((fs::path(t.dir) / "rounds.csv").string());
-    rounds += counter.update();
+    RoundsTail tail((fs::path(t.dir) / "rounds.csv").string());
+    rounds += tail.update();
     total += t.rounds;
     if (t.rounds == 0) total_known = false;
   }
@@ -425,7 +426,7 @@ struct RunSlot {
   State state = State::kPending;
   std::size_t child = 0;
   int exit_code = -1;  // -1: never ran (stopped first)
-  std::unique_ptr<RoundsCounter> counter;
+  std::unique_ptr<RoundsTail> counter;
 };
 
 int run_sweep(const SweepOptions& o) {
@@ -494,7 +495,7 @@ int run_sweep(const SweepOptions& o) {
     while (running < jobs && next < plan.size()) {
       const SweepRun& r = plan[next];
       RunSlot& slot = slots[next];
-      slot.counter = std::make_unique<RoundsCounter>((fs::path(r.dir) / "rounds.csv").string());
+      slot.counter = std::make_unique<RoundsTail>((fs::path(r.dir) / "rounds.csv").string());
       if (o.resume && fs::is_regular_file(fs::path(r.dir) / "summary.json")) {
         write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
@@ -538,7 +539,7 @@ int run_sweep(const SweepOptions& o) {
         }
       }
       if (s.counter && s.state != RunSlot::State::kPending) {
-        rounds_done += s.state == RunSlot::State::kSkipped ? s.counter->train_rows() : s.counter->update();
+        rounds_done += s.state == RunSlot::State::kSkipped ? s.counter->train() : s.counter->update();
       }
       if (s.state == RunSlot::State::kDone || s.state == RunSlot::State::kSkipped) ++done;
     }

@@ -32,6 +32,7 @@
 #include "tools/plots.hpp"
 #include "tools/recording.hpp"
 #include "tools/results.hpp"
+#include "tools/rounds_csv.hpp"
 #include "tools/slurm.hpp"
 #include "tools/web_view.hpp"
 #include "world/world_node.hpp"
@@ -62,55 +63,6 @@ nlohmann::json read_json(const fs::path& path) {
     return nlohmann::json();
   }
 }
-
-// Counts the rounds a world has written so far, reading only what was appended.
-class RoundsTail {
- public:
-  explicit RoundsTail(fs::path path) : path_(std::move(path)) {}
-  void update() {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) return;
-    in.seekg(static_cast<std::streamoff>(offset_));
-    std::string line;
-    while (std::getline(in, line)) {
-      if (in.eof()) break;  // a partial last line: read it next time
-      offset_ += line.size() + 1;
-      if (header_) {
-        header_ = false;
-        continue;
-      }
-      // round,phase,captured,cycles,captor,training_round,eval_index,stopped,degraded,...
-      std::size_t at[9];
-      std::size_t from = 0;
-      bool short_line = false;
-      for (std::size_t& c : at) {
-        c = line.find(',', from);
-        if (c == std::string::npos) {
-          short_line = true;
-          break;
-        }
-        from = c + 1;
-      }
-      if (short_line) continue;
-      cycles_ += std::strtoull(line.c_str() + at[2] + 1, nullptr, 10);
-      if (line.compare(at[0] + 1, at[1] - at[0] - 1, "train") != 0) continue;
-      if (line[at[7] + 1] == '1') continue;  // degraded: played again, not a training round done
-      train_++;
-      captures_ += line[at[1] + 1] == '1' ? 1 : 0;
-    }
-  }
-  uint64_t train() const { return train_; }
-  uint64_t captures() const { return captures_; }
-  uint64_t cycles() const { return cycles_; }
-
- private:
-  fs::path path_;
-  std::size_t offset_ = 0;
-  bool header_ = true;
-  uint64_t train_ = 0;
-  uint64_t captures_ = 0;
-  uint64_t cycles_ = 0;
-};
 
 // One line of progress on stderr: rounds done, capture rate so far, cycles per second.
 class Progress {
@@ -562,13 +514,21 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       std::ifstream in(out / "rounds.csv", std::ios::binary);
       std::stringstream csv;
       csv << in.rdbuf();
-      world::WorldSummary s = summary_from_rounds(csv.str(), id);
+      world::WorldSummary s;
+      std::string rebuilt;
+      try {
+        s = summary_from_rounds(csv.str(), (out / "rounds.csv").string(), id);
+        rebuilt = "(" + std::to_string(s.training_rounds) + " training rounds; no checkpoints)";
+      } catch (const RoundsCsvError& e) {
+        s = world::WorldSummary{};
+        s.experiment_id = id;
+        rebuilt = "(which could not be read: " + std::string(e.what()) + ")";
+      }
       s.stopped = true;
       s.deterministic = false;
       s.error = "the world exited with " + std::to_string(w.exit_code) +
                 (w.exit_code > 128 ? " (signal " + std::to_string(w.exit_code - 128) + ")" : std::string()) +
-                ": summary.json rebuilt by pursuit run from rounds.csv (" + std::to_string(s.training_rounds) +
-                " training rounds; no checkpoints)";
+                ": summary.json rebuilt by pursuit run from rounds.csv " + rebuilt;
       try {
         write_json_atomically(out / "summary.json", summary_json(s, config, text, seconds_since(start), 0.0));
       } catch (const std::exception& e) {

@@ -12,7 +12,7 @@
 #include <fstream>
 
 #include "tools/launcher.hpp"
-#include "tools/results.hpp"
+#include "tools/rounds_csv.hpp"
 
 namespace pursuit::tools {
 namespace fs = std::filesystem;

@@ -16,6 +16,7 @@
 #include "bus/atomic_file.hpp"
 #include "tools/app.hpp"
 #include "tools/experiment.hpp"
+#include "tools/rounds_csv.hpp"
 #include "tools/statistics.hpp"
 
 namespace pursuit::tools {
@@ -50,41 +51,6 @@ nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t r
 }
 
 }  // namespace
-
-std::string exact_number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string rounds_csv_header(int chasers) {
-  // Only what is the same in every mode: samples the world rejects (injected duplicates, stale
-  // delayed samples) arrive at times that depend on the transport, so their count per round is in
-  // summary.json, not here.
-  std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,degraded,actions_missing,"
-                  "state_hash";
-  auto robot = [&](int id) {
-    const std::string s = std::to_string(id);
-    h += ",start_x_" + s + ",start_y_" + s + ",start_heading_" + s;
-  };
-  robot(bus::kEscapeeId);
-  for (int i = 1; i <= chasers; ++i) robot(i);
-  return h + "\n";
-}
-
-std::string rounds_csv_row(const world::RoundRecord& r) {
-  char head[256];
-  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%d,%u,%016llx", r.round,
-                r.evaluation ? "eval" : "train", r.captured ? 1 : 0, r.cycles, r.captor, r.training_round,
-                r.eval_index, r.stopped ? 1 : 0, r.degraded ? 1 : 0, r.actions_missing,
-                static_cast<unsigned long long>(r.state_hash));
-  std::string row = head;
-  for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
-    const bus::Pose& p = r.start[static_cast<std::size_t>(i)].pose;
-    row += "," + exact_number(p.x) + "," + exact_number(p.y) + "," + exact_number(p.heading);
-  }
-  return row + "\n";
-}
 
 ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& config, std::string text, uint64_t id)
     : dir_(dir), config_(config), text_(std::move(text)), id_(id), start_(std::chrono::steady_clock::now()) {
@@ -247,43 +213,25 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   return j;
 }
 
-world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id) {
+world::WorldSummary summary_from_rounds(const std::string& csv_text, const std::string& origin,
+                                        uint64_t experiment_id) {
   world::WorldSummary s;
   s.experiment_id = experiment_id;
-  std::istringstream in(csv_text);
-  std::string line;
-  if (!std::getline(in, line)) return s;
-  const auto cells = [](const std::string& text) {
-    std::vector<std::string> out;
-    std::stringstream cut(text);
-    std::string c;
-    while (std::getline(cut, c, ',')) out.push_back(c);
-    return out;
-  };
-  const std::vector<std::string> names = cells(line);
-  const auto col = [&](const char* name) {
-    const auto it = std::find(names.begin(), names.end(), name);
-    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-  };
-  const int phase = col("phase"), captured = col("captured"), cycles = col("cycles"), degraded = col("degraded");
-  if (phase < 0 || captured < 0 || cycles < 0) return s;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> f = cells(line);
-    if (f.size() != names.size()) continue;  // the line the world was writing when it died
-    s.cycles += std::strtoull(f[cycles].c_str(), nullptr, 10);
-    if (degraded >= 0 && f[degraded] == "1") {
+  read_rounds_csv(csv_text, origin, {"phase", "captured", "cycles"}, [&](const RoundsCsvRow& r) {
+    s.cycles += r.count("cycles");
+    if (r.degraded()) {
       s.degraded_rounds++;
-      continue;
+      return;
     }
-    const bool caught = f[captured] == "1";
-    if (f[phase] == "train") {
+    const bool caught = r.flag("captured");
+    if (r.cell("phase") == "train") {
       s.training_rounds++;
       s.training_captures += caught ? 1 : 0;
     } else {
       s.eval_rounds++;
       s.eval_captures += caught ? 1 : 0;
     }
-  }
+  });
   s.capture_rate = s.training_rounds == 0 ? 0.0 : static_cast<double>(s.training_captures) / s.training_rounds;
   return s;
 }

@@ -56,20 +56,15 @@ class ResultsWriter final : public world::RoundSink {
   std::chrono::steady_clock::time_point cycling_end_;
 };
 
-/// A double as the run's CSV files write it (%.17g: it reads back as the same double).
-std::string exact_number(double v);
-/// The rounds.csv header for `robot_count` robots (escapee first, then chasers 1..n).
-std::string rounds_csv_header(int chasers);
-/// One rounds.csv row.
-std::string rounds_csv_row(const world::RoundRecord& r);
 /// summary.json's contents. `cycling_seconds` is the time from the first round's start to the last
 /// round's end, over which cycles_per_second is counted; 0 if unknown (then the wall time is used).
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
                             const std::string& text, double wall_seconds, double cycling_seconds);
-/// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`; columns found
-/// by name, a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No
-/// checkpoints and no robot reports: those lived in the world.
-world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id);
+/// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`, read from
+/// `origin`; a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No
+/// checkpoints and no robot reports: those lived in the world. Throws RoundsCsvError.
+world::WorldSummary summary_from_rounds(const std::string& csv_text, const std::string& origin,
+                                        uint64_t experiment_id);
 /// Writes JSON to `path` atomically (bus::write_file_atomically); throws naming the file if not.
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& j);
 /// A readable summary table of a summary.json.

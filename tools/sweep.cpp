@@ -1,6 +1,7 @@
 #include "tools/sweep.hpp"
 
 #include "tools/profiles.hpp"
+#include "tools/rounds_csv.hpp"
 
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
@@ -213,21 +214,6 @@ std::string read_text(const std::string& path, bool* ok) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
 }
 
 RateStat read_rate(const nlohmann::json& j) {
@@ -518,35 +504,13 @@ std::string shell_line(const std::vector<std::string>& argv) {
 // ---------- run folders ----------
 
 std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std::string& origin) {
-  std::istringstream in(csv_text);
-  std::string line;
-  if (!std::getline(in, line)) throw SweepError(origin + ": empty (no header)");
-  const std::vector<std::string> header = split_csv_line(line);
-  int phase = -1, captured = -1, degraded = -1;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "phase") phase = static_cast<int>(i);
-    if (header[i] == "captured") captured = static_cast<int>(i);
-    if (header[i] == "degraded") degraded = static_cast<int>(i);  // absent before the column existed
-  }
-  if (phase < 0 || captured < 0) throw SweepError(origin + ": header lacks the phase or captured column");
   std::vector<uint8_t> out;
-  uint64_t line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = split_csv_line(line);
-    if (static_cast<int>(f.size()) <= std::max(phase, captured)) {
-      // The last line of a run still being written may be cut short: stop there.
-      if (in.peek() == EOF) break;
-      throw SweepError(origin + ":" + std::to_string(line_no) + ": too few columns");
-    }
-    if (f[phase] != "train") continue;
-    if (degraded >= 0 && static_cast<int>(f.size()) > degraded && f[degraded] == "1") continue;  // played again
-    if (f[captured] != "0" && f[captured] != "1") {
-      throw SweepError(origin + ":" + std::to_string(line_no) + ": captured must be 0 or 1, not \"" +
-                       f[captured] + "\"");
-    }
-    out.push_back(f[captured] == "1" ? 1 : 0);
+  try {
+    read_rounds_csv(csv_text, origin, {"phase", "captured"}, [&](const RoundsCsvRow& r) {
+      if (r.training()) out.push_back(r.flag("captured") ? 1 : 0);
+    });
+  } catch (const RoundsCsvError& e) {
+    throw SweepError(e.what());
   }
   return out;
 }
@@ -733,48 +697,6 @@ void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& po
     write_interval(out, p.rate);
     out << '\n';
   }
-}
-
-uint64_t RoundsCounter::update() {
-  std::ifstream in(path_, std::ios::binary);
-  if (!in) return train_rows_;
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<uint64_t>(in.tellg());
-  if (size < offset_) {  // the file was replaced: start over
-    offset_ = 0;
-    partial_.clear();
-    header_seen_ = false;
-    train_rows_ = 0;
-  }
-  if (size == offset_) return train_rows_;
-  in.seekg(static_cast<std::streamoff>(offset_));
-  std::string chunk(size - offset_, '\0');
-  in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-  chunk.resize(static_cast<std::size_t>(in.gcount()));
-  offset_ += chunk.size();
-  partial_ += chunk;
-  std::size_t start = 0;
-  for (std::size_t nl; (nl = partial_.find('\n', start)) != std::string::npos; start = nl + 1) {
-    const std::string line = partial_.substr(start, nl - start);
-    const std::vector<std::string> f = split_csv_line(line);
-    if (!header_seen_) {
-      header_seen_ = true;
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        if (f[i] == "phase") phase_column_ = static_cast<int>(i);
-        if (f[i] == "degraded") degraded_column_ = static_cast<int>(i);
-      }
-      continue;
-    }
-    if (line.empty()) continue;
-    const bool degraded = degraded_column_ >= 0 && static_cast<int>(f.size()) > degraded_column_ &&
-                          f[degraded_column_] == "1";  // played again: not a training round done
-    if (!degraded &&
-        (phase_column_ < 0 || (static_cast<int>(f.size()) > phase_column_ && f[phase_column_] == "train"))) {
-      ++train_rows_;
-    }
-  }
-  partial_.erase(0, start);
-  return train_rows_;
 }
 
 }  // namespace pursuit::tools

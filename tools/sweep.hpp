@@ -158,22 +158,4 @@ void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow
 /// curves.csv.
 void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points);
 
-/// Counts the training rows of a growing rounds.csv without rereading it (for the progress line).
-class RoundsCounter {
- public:
-  explicit RoundsCounter(std::string path) : path_(std::move(path)) {}
-  /// Reads what was appended since the last call; returns the training rows seen so far.
-  uint64_t update();
-  uint64_t train_rows() const { return train_rows_; }
-
- private:
-  std::string path_;
-  uint64_t offset_ = 0;
-  std::string partial_;
-  int phase_column_ = -1;
-  int degraded_column_ = -1;
-  bool header_seen_ = false;
-  uint64_t train_rows_ = 0;
-};
-
 }  // namespace pursuit::tools

@@ -1,5 +1,5 @@
 // The sweep on hand-made run folders: reading summary.json and rounds.csv, the checkpoint
-// aggregate, the trailing-window curves and the incremental rounds counter.
+// aggregate, the trailing-window curves and the plots.
 
 #include <gtest/gtest.h>
 
@@ -193,25 +193,6 @@ TEST_F(SweepFolderTest, CsvFilesHaveTheirHeadersAndEmptyFieldsForMissingValues) 
   std::getline(agg, header);
   std::getline(agg, row1);
   EXPECT_EQ(row1.rfind("adv,100,1,0.95,,,0.9,,,95,100,", 0), 0u) << row1;
-}
-
-TEST_F(SweepFolderTest, RoundsCounterCountsOnlyCompleteAppendedTrainRows) {
-  const fs::path p = root_ / "rounds.csv";
-  RoundsCounter counter(p.string());
-  EXPECT_EQ(counter.update(), 0u);  // no file yet
-  write(p, "round,phase,captured\n1,train,1\n2,ev");
-  EXPECT_EQ(counter.update(), 1u);
-  {
-    std::ofstream app(p, std::ios::app);
-    app << "al,0\n3,train,0\n4,train";
-  }
-  EXPECT_EQ(counter.update(), 2u);
-  {
-    std::ofstream app(p, std::ios::app);
-    app << ",1\n";
-  }
-  EXPECT_EQ(counter.update(), 3u);
-  EXPECT_EQ(counter.train_rows(), 3u);
 }
 
 TEST_F(SweepFolderTest, PlotsAreDrawnWithTheCommittedScripts) {
