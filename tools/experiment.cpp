@@ -229,17 +229,21 @@ void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, 
   write_file(fs::path(options.out_dir) / "config.toml", *text);
 }
 
+// The launcher's own facts of a run, beside the world's summary.json (which only the world, or for
+// a killed world the rebuild from rounds.csv, writes): each process's peak RSS and exit code, and
+// the launcher's wall time.
+nlohmann::json processes_json(const RunResult& result) {
+  nlohmann::json procs = nlohmann::json::array();
+  for (const ProcessStat& p : result.processes) {
+    procs.push_back({{"name", p.name}, {"max_rss_mb", p.max_rss_kb / 1024.0}, {"exit_code", p.exit_code}});
+  }
+  return {{"processes", procs}, {"wall_seconds", result.wall_seconds}};
+}
+
 RunResult finish(const RunOptions& options, RunResult result) {
+  write_json_atomically(fs::path(options.out_dir) / "processes.json", processes_json(result));
   result.summary = read_json(fs::path(options.out_dir) / "summary.json");
-  if (result.summary.is_object()) {
-    nlohmann::json procs = nlohmann::json::array();
-    for (const ProcessStat& p : result.processes) {
-      procs.push_back({{"name", p.name}, {"max_rss_mb", p.max_rss_kb / 1024.0}, {"exit_code", p.exit_code}});
-    }
-    result.summary["processes"] = procs;
-    result.summary["wall_seconds"] = result.wall_seconds;
-    write_json_atomically(fs::path(options.out_dir) / "summary.json", result.summary);
-  } else if (result.exit_code == 0) {
+  if (!result.summary.is_object() && result.exit_code == 0) {
     spdlog::error("{}: no summary.json was written", options.out_dir);
     result.exit_code = EXIT_FAILURE;
   }

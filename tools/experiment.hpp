@@ -1,6 +1,7 @@
 #pragma once
 // Running one experiment, in one process over LocalBus or as separate processes over DDS, and the
-// files it leaves: rounds.csv, summary.json, config.toml, capture_rate.png, one log per process.
+// files it leaves: rounds.csv, summary.json, processes.json, config.toml, capture_rate.png, one log
+// per process.
 
 #include <nlohmann/json.hpp>
 
@@ -36,12 +37,13 @@ struct ProcessStat {
   int exit_code = 0;
 };
 
-/// What a run produced.
+/// What a run produced. The processes and the launcher's wall time are also in the run folder's
+/// processes.json; summary.json is the world's alone.
 struct RunResult {
   int exit_code = 0;
   nlohmann::json summary;  // the contents of summary.json
   std::vector<ProcessStat> processes;
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;  // the launcher's, start to end (summary.json has the world's)
 };
 
 /// All nodes in this process over LocalBus (the fast training mode).
