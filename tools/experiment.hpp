@@ -1,6 +1,7 @@
 #pragma once
 // Running one experiment, in one process over LocalBus or as separate processes over DDS, and the
-// files it leaves: rounds.csv, summary.json, config.toml, capture_rate.png, one log per process.
+// files it leaves: rounds.csv, summary.json, processes.json, config.toml, capture_rate.png, one log
+// per process.
 
 #include <nlohmann/json.hpp>
 
@@ -36,12 +37,13 @@ struct ProcessStat {
   int exit_code = 0;
 };
 
-/// What a run produced.
+/// What a run produced. The processes and the launcher's wall time are also in the run folder's
+/// processes.json; summary.json is the world's alone.
 struct RunResult {
   int exit_code = 0;
   nlohmann::json summary;  // the contents of summary.json
   std::vector<ProcessStat> processes;
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;  // the launcher's, start to end (summary.json has the world's)
 };
 
 /// All nodes in this process over LocalBus (the fast training mode).
@@ -67,9 +69,5 @@ class ResultsWriter;
 
 /// A fresh random DDS domain id in [1, 200], drawn from the OS (not the experiment seed).
 int32_t random_domain();
-/// A Wilson 95% interval for k successes out of n.
-std::pair<double, double> wilson_interval(uint64_t k, uint64_t n);
-/// Draws capture_rate.png from rounds.csv in `dir` with gnuplot; returns false if it could not.
-bool plot_capture_rate(const std::string& dir);
 
 }  // namespace pursuit::tools

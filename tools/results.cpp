@@ -1,8 +1,5 @@
 #include "tools/results.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,18 +13,15 @@
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
 
+#include "bus/atomic_file.hpp"
 #include "tools/app.hpp"
 #include "tools/experiment.hpp"
+#include "tools/rounds_csv.hpp"
+#include "tools/statistics.hpp"
 
 namespace pursuit::tools {
 namespace fs = std::filesystem;
 namespace {
-
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 nlohmann::json rate_json(uint64_t k, uint64_t n) {
   const auto [lo, hi] = wilson_interval(k, n);
@@ -57,46 +51,6 @@ nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t r
 }
 
 }  // namespace
-
-std::pair<double, double> wilson_interval(uint64_t k, uint64_t n) {
-  if (n == 0) return {0.0, 1.0};
-  const double z = 1.959963984540054;
-  const double nn = static_cast<double>(n);
-  const double p = static_cast<double>(k) / nn;
-  const double denom = 1.0 + z * z / nn;
-  const double centre = (p + z * z / (2 * nn)) / denom;
-  const double half = z * std::sqrt(p * (1 - p) / nn + z * z / (4 * nn * nn)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
-std::string rounds_csv_header(int chasers) {
-  // Only what is the same in every mode: samples the world rejects (injected duplicates, stale
-  // delayed samples) arrive at times that depend on the transport, so their count per round is in
-  // summary.json, not here.
-  std::string h = "round,phase,captured,cycles,captor,training_round,eval_index,stopped,degraded,actions_missing,"
-                  "state_hash";
-  auto robot = [&](int id) {
-    const std::string s = std::to_string(id);
-    h += ",start_x_" + s + ",start_y_" + s + ",start_heading_" + s;
-  };
-  robot(bus::kEscapeeId);
-  for (int i = 1; i <= chasers; ++i) robot(i);
-  return h + "\n";
-}
-
-std::string rounds_csv_row(const world::RoundRecord& r) {
-  char head[256];
-  std::snprintf(head, sizeof head, "%u,%s,%d,%u,%d,%u,%u,%d,%d,%u,%016llx", r.round,
-                r.evaluation ? "eval" : "train", r.captured ? 1 : 0, r.cycles, r.captor, r.training_round,
-                r.eval_index, r.stopped ? 1 : 0, r.degraded ? 1 : 0, r.actions_missing,
-                static_cast<unsigned long long>(r.state_hash));
-  std::string row = head;
-  for (int i = 0; i < r.robot_count && i < bus::kMaxRobots; ++i) {
-    const bus::Pose& p = r.start[static_cast<std::size_t>(i)].pose;
-    row += "," + exact(p.x) + "," + exact(p.y) + "," + exact(p.heading);
-  }
-  return row + "\n";
-}
 
 ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& config, std::string text, uint64_t id)
     : dir_(dir), config_(config), text_(std::move(text)), id_(id), start_(std::chrono::steady_clock::now()) {
@@ -159,7 +113,7 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
     window += train_captured_[i];
     if (i >= 100) window -= train_captured_[i - 100];
     const std::size_t n = std::min<std::size_t>(i + 1, 100);
-    curve << (i + 1) << "," << exact(static_cast<double>(window) / static_cast<double>(n)) << "\n";
+    curve << (i + 1) << "," << exact_number(static_cast<double>(window) / static_cast<double>(n)) << "\n";
   }
   finished_ = true;
 }
@@ -259,58 +213,32 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   return j;
 }
 
-world::WorldSummary summary_from_rounds(const std::string& csv_text, uint64_t experiment_id) {
+world::WorldSummary summary_from_rounds(const std::string& csv_text, const std::string& origin,
+                                        uint64_t experiment_id) {
   world::WorldSummary s;
   s.experiment_id = experiment_id;
-  std::istringstream in(csv_text);
-  std::string line;
-  if (!std::getline(in, line)) return s;
-  const auto cells = [](const std::string& text) {
-    std::vector<std::string> out;
-    std::stringstream cut(text);
-    std::string c;
-    while (std::getline(cut, c, ',')) out.push_back(c);
-    return out;
-  };
-  const std::vector<std::string> names = cells(line);
-  const auto col = [&](const char* name) {
-    const auto it = std::find(names.begin(), names.end(), name);
-    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-  };
-  const int phase = col("phase"), captured = col("captured"), cycles = col("cycles"), degraded = col("degraded");
-  if (phase < 0 || captured < 0 || cycles < 0) return s;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> f = cells(line);
-    if (f.size() != names.size()) continue;  // the line the world was writing when it died
-    s.cycles += std::strtoull(f[cycles].c_str(), nullptr, 10);
-    if (degraded >= 0 && f[degraded] == "1") {
+  read_rounds_csv(csv_text, origin, {"phase", "captured", "cycles"}, [&](const RoundsCsvRow& r) {
+    s.cycles += r.count("cycles");
+    if (r.degraded()) {
       s.degraded_rounds++;
-      continue;
+      return;
     }
-    const bool caught = f[captured] == "1";
-    if (f[phase] == "train") {
+    const bool caught = r.flag("captured");
+    if (r.cell("phase") == "train") {
       s.training_rounds++;
       s.training_captures += caught ? 1 : 0;
     } else {
       s.eval_rounds++;
       s.eval_captures += caught ? 1 : 0;
     }
-  }
+  });
   s.capture_rate = s.training_rounds == 0 ? 0.0 : static_cast<double>(s.training_captures) / s.training_rounds;
   return s;
 }
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
-  const fs::path tmp = path.string() + ".tmp";
-  const std::string text = j.dump(2) + "\n";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot write");
-  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    throw std::runtime_error(path.string() + ": cannot write");
-  }
+  const std::string err = bus::write_file_atomically(path.string(), j.dump(2) + "\n");
+  if (!err.empty()) throw std::runtime_error(err);
 }
 
 std::string format_summary(const nlohmann::json& s) {
@@ -371,53 +299,6 @@ std::string format_summary(const nlohmann::json& s) {
   }
   if (s.contains("error")) out << "error: " << s["error"].get<std::string>() << "\n";
   return out.str();
-}
-
-bool plot_capture_rate(const std::string& dir) {
-  const fs::path d(dir);
-  if (!fs::exists(d / "capture_curve.csv")) return false;
-  // The greedy evaluation at each checkpoint, with its Wilson 95% interval, from summary.json.
-  const fs::path evals = d / "capture_eval.csv";
-  bool have_evals = false;
-  {
-    nlohmann::json s;
-    if (std::ifstream in(d / "summary.json"); in) s = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    std::ofstream e(evals);
-    e << "checkpoint,rate,lo,hi,rounds\n";
-    if (s.is_object() && s.contains("checkpoints")) {
-      for (const auto& c : s["checkpoints"]) {
-        if (!c.contains("eval") || c["eval"].value("rounds", 0) == 0) continue;
-        const auto& ev = c["eval"];
-        e << c.value("rounds", 0) << "," << exact(ev.value("rate", 0.0)) << "," << exact(ev["ci"][0].get<double>()) << ","
-          << exact(ev["ci"][1].get<double>()) << "," << ev.value("rounds", 0) << "\n";
-        have_evals = true;
-      }
-    }
-  }
-  const fs::path script = d / "capture_rate.gp";
-  {
-    std::ofstream gp(script);
-    const std::string curve = (d / "capture_curve.csv").string();
-    gp << "set datafile separator ','\n"
-          "set terminal pngcairo size 900,500 noenhanced\n"
-          "set output '" << (d / "capture_rate.png").string() << "'\n"
-          "set title 'Capture rate: trailing 100 training rounds; greedy evaluation at checkpoints'\n"
-          "set xlabel 'training rounds'\nset ylabel 'capture rate'\nset yrange [0:1.02]\nset grid\n"
-          "set key outside below center horizontal\n"
-          // The first 100 rounds average a growing window (1..100 rounds): drawn apart, and shaded.
-          "set object 1 rect from graph 0, graph 0 to first 100, graph 1 behind fc rgb '#eeeeee' fs solid noborder\n"
-          "plot '" << curve << "' every ::1::100 using 1:2 with lines lw 2 dt 2 lc rgb '#1565c0' title 'training (window < 100 rounds)', \\\n"
-          "     '" << curve << "' every ::100 using 1:2 with lines lw 2 lc rgb '#1565c0' title 'training (last 100 rounds)'";
-    if (have_evals) {
-      gp << ", \\\n     '" << evals.string()
-         << "' every ::1 using 1:2:3:4 with yerrorbars pt 7 ps 1.2 lc rgb '#c62828' title 'evaluation (Wilson 95%)'";
-    }
-    gp << "\n";
-  }
-  const std::string cmd = "gnuplot '" + script.string() + "' >/dev/null 2>&1";
-  const bool ok = std::system(cmd.c_str()) == 0;
-  if (!ok) spdlog::warn("gnuplot could not draw {}/capture_rate.png", dir);
-  return ok;
 }
 
 }  // namespace pursuit::tools

@@ -1,6 +1,7 @@
 #include "tools/sweep.hpp"
 
 #include "tools/profiles.hpp"
+#include "tools/rounds_csv.hpp"
 
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
@@ -190,12 +191,16 @@ std::string stem_of(const std::string& origin) {
   return s.empty() ? "sweep" : s;
 }
 
+}  // namespace
+
 std::string format_number(double x) {
   if (std::isnan(x)) return "";
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
 }
+
+namespace {
 
 std::string format_rate_per_second(double x) {
   char buf[40];
@@ -211,21 +216,6 @@ std::string read_text(const std::string& path, bool* ok) {
   return ss.str();
 }
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
 RateStat read_rate(const nlohmann::json& j) {
   RateStat r;
   if (!j.is_object()) return r;
@@ -238,54 +228,10 @@ RateStat read_rate(const nlohmann::json& j) {
     r.lo = j.at("ci")[0].get<double>();
     r.hi = j.at("ci")[1].get<double>();
   } else {
-    std::tie(r.lo, r.hi) = wilson(r.captures, r.rounds);
+    std::tie(r.lo, r.hi) = wilson_interval(r.captures, r.rounds);
   }
   r.present = true;
   return r;
-}
-
-// Regularized incomplete beta I_x(a, b) by Lentz's continued fraction (Numerical Recipes 6.4).
-double beta_continued_fraction(double a, double b, double x) {
-  constexpr double kTiny = 1e-300;
-  const double qab = a + b, qap = a + 1.0, qam = a - 1.0;
-  double c = 1.0, d = 1.0 - qab * x / qap;
-  if (std::fabs(d) < kTiny) d = kTiny;
-  d = 1.0 / d;
-  double h = d;
-  for (int m = 1; m <= 300; ++m) {
-    const double m2 = 2.0 * m;
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1.0) < 1e-15) break;
-  }
-  return h;
-}
-
-double incomplete_beta(double a, double b, double x) {
-  if (x <= 0.0) return 0.0;
-  if (x >= 1.0) return 1.0;
-  const double front =
-      std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x));
-  if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_continued_fraction(a, b, x) / a;
-  return 1.0 - front * beta_continued_fraction(b, a, 1.0 - x) / b;
-}
-
-double student_t_cdf(double t, double df) {
-  const double tail = 0.5 * incomplete_beta(df / 2.0, 0.5, df / (df + t * t));
-  return t >= 0.0 ? 1.0 - tail : tail;
 }
 
 }  // namespace
@@ -555,92 +501,16 @@ std::string shell_line(const std::vector<std::string>& argv) {
   return out;
 }
 
-// ---------- statistics ----------
-
-double student_t_quantile(double p, double df) {
-  if (!(df > 0.0) || !(p > 0.0) || !(p < 1.0)) return kNaN;
-  if (p < 0.5) return -student_t_quantile(1.0 - p, df);
-  if (p == 0.5) return 0.0;
-  double lo = 0.0, hi = 1.0;
-  while (student_t_cdf(hi, df) < p && hi < 1e12) hi *= 2.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    if (student_t_cdf(mid, df) < p) lo = mid;
-    else hi = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-Interval t_interval(const std::vector<double>& xs, double confidence, bool clip_unit) {
-  Interval r;
-  r.n = xs.size();
-  if (xs.empty()) {
-    r.mean = r.lo = r.hi = kNaN;
-    return r;
-  }
-  double sum = 0.0;
-  for (double x : xs) sum += x;
-  r.mean = sum / static_cast<double>(xs.size());
-  if (xs.size() < 2) {
-    r.lo = r.hi = kNaN;
-    return r;
-  }
-  double ss = 0.0;
-  for (double x : xs) ss += (x - r.mean) * (x - r.mean);
-  const double n = static_cast<double>(xs.size());
-  const double half = student_t_quantile(0.5 + confidence / 2.0, n - 1.0) * std::sqrt(ss / (n - 1.0) / n);
-  r.lo = r.mean - half;
-  r.hi = r.mean + half;
-  if (clip_unit) {
-    r.lo = std::max(0.0, r.lo);
-    r.hi = std::min(1.0, r.hi);
-  }
-  return r;
-}
-
-std::pair<double, double> wilson(uint64_t k, uint64_t n) {
-  if (n == 0) return {0.0, 1.0};
-  constexpr double z = 1.959963984540054;
-  const double nn = static_cast<double>(n);
-  const double p = static_cast<double>(k) / nn;
-  const double denom = 1.0 + z * z / nn;
-  const double centre = (p + z * z / (2.0 * nn)) / denom;
-  const double half = z * std::sqrt(p * (1.0 - p) / nn + z * z / (4.0 * nn * nn)) / denom;
-  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
-}
-
 // ---------- run folders ----------
 
 std::vector<uint8_t> parse_train_captures(const std::string& csv_text, const std::string& origin) {
-  std::istringstream in(csv_text);
-  std::string line;
-  if (!std::getline(in, line)) throw SweepError(origin + ": empty (no header)");
-  const std::vector<std::string> header = split_csv_line(line);
-  int phase = -1, captured = -1, degraded = -1;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == "phase") phase = static_cast<int>(i);
-    if (header[i] == "captured") captured = static_cast<int>(i);
-    if (header[i] == "degraded") degraded = static_cast<int>(i);  // absent before the column existed
-  }
-  if (phase < 0 || captured < 0) throw SweepError(origin + ": header lacks the phase or captured column");
   std::vector<uint8_t> out;
-  uint64_t line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = split_csv_line(line);
-    if (static_cast<int>(f.size()) <= std::max(phase, captured)) {
-      // The last line of a run still being written may be cut short: stop there.
-      if (in.peek() == EOF) break;
-      throw SweepError(origin + ":" + std::to_string(line_no) + ": too few columns");
-    }
-    if (f[phase] != "train") continue;
-    if (degraded >= 0 && static_cast<int>(f.size()) > degraded && f[degraded] == "1") continue;  // played again
-    if (f[captured] != "0" && f[captured] != "1") {
-      throw SweepError(origin + ":" + std::to_string(line_no) + ": captured must be 0 or 1, not \"" +
-                       f[captured] + "\"");
-    }
-    out.push_back(f[captured] == "1" ? 1 : 0);
+  try {
+    read_rounds_csv(csv_text, origin, {"phase", "captured"}, [&](const RoundsCsvRow& r) {
+      if (r.training()) out.push_back(r.flag("captured") ? 1 : 0);
+    });
+  } catch (const RoundsCsvError& e) {
+    throw SweepError(e.what());
   }
   return out;
 }
@@ -717,7 +587,7 @@ std::vector<AggregateRow> aggregate_checkpoints(const std::vector<RunOutcome>& r
       row.eval = t_interval(eval);
       row.train = t_interval(train);
       if (row.eval_rounds > 0) {
-        std::tie(row.pooled_lo, row.pooled_hi) = wilson(row.eval_captures, row.eval_rounds);
+        std::tie(row.pooled_lo, row.pooled_hi) = wilson_interval(row.eval_captures, row.eval_rounds);
       } else {
         row.pooled_lo = row.pooled_hi = kNaN;
       }
@@ -827,171 +697,6 @@ void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& po
     write_interval(out, p.rate);
     out << '\n';
   }
-}
-
-std::string find_plots_dir(const std::string& start) {
-  if (const char* env = std::getenv("PURSUIT_PLOTS_DIR")) {
-    if (fs::is_regular_file(fs::path(env) / "sweep_curves.gp")) return env;
-  }
-  std::error_code ec;
-  fs::path dir = fs::weakly_canonical(fs::path(start), ec);
-  if (ec) dir = fs::path(start);
-  while (!dir.empty()) {
-    if (fs::is_regular_file(dir / "tools" / "plots" / "sweep_curves.gp")) return (dir / "tools" / "plots").string();
-    if (dir == dir.parent_path()) break;
-    dir = dir.parent_path();
-  }
-  return "";
-}
-
-namespace {
-
-// gnuplot's data blocks: one per condition, separated by two blank lines (`index i`).
-std::string band_value(double v, double fallback) { return format_number(std::isnan(v) ? fallback : v); }
-
-int run_gnuplot(const std::string& script, const std::string& vars) {
-  std::string cmd = "gnuplot -e " + shell_line({vars}) + " " + shell_line({script}) + " 2>&1";
-  return std::system(cmd.c_str());
-}
-
-std::string gp_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "''";
-    else out += c;
-  }
-  return out + "'";
-}
-
-}  // namespace
-
-std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
-                       const std::vector<RunOutcome>& runs) {
-  if (plots_dir.empty()) return "tools/plots not found (set PURSUIT_PLOTS_DIR)";
-  const fs::path pdir = fs::path(out_dir) / "plots";
-  std::error_code ec;
-  fs::create_directories(pdir, ec);
-  if (ec) return pdir.string() + ": " + ec.message();
-  std::vector<std::string> names;
-  {
-    std::ofstream dat = open_out((pdir / "curves.dat").string());
-    std::string cur;
-    for (const CurvePoint& p : curves) {
-      if (p.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = p.condition;
-        names.push_back(cur);
-        dat << "# " << cur << "\n# round mean lo hi seeds\n";
-      }
-      dat << p.round << ' ' << format_number(p.rate.mean) << ' ' << band_value(p.rate.lo, p.rate.mean) << ' '
-          << band_value(p.rate.hi, p.rate.mean) << ' ' << p.rate.n << '\n';
-    }
-  }
-  // Each seed's curve, at the same rounds as the means: one block per condition (in the order of
-  // `names`), its seeds separated by a blank line so gnuplot draws each as its own line.
-  bool have_seeds = false;
-  if (!runs.empty() && !names.empty()) {
-    uint64_t max_rounds = 0;
-    for (const RunOutcome& r : runs) max_rounds = std::max<uint64_t>(max_rounds, r.train_captured.size());
-    const uint32_t step = default_curve_step(max_rounds);
-    std::ofstream dat = open_out((pdir / "seeds.dat").string());
-    for (std::size_t c = 0; c < names.size(); ++c) {
-      if (c > 0) dat << "\n\n";
-      dat << "# " << names[c] << "\n# round rate (one line per seed)\n";
-      bool any = false;
-      for (const RunOutcome& r : runs) {
-        if (r.condition != names[c] || r.exit_code != 0 || !r.error.empty()) continue;
-        if (any) dat << "\n";
-        for (const CurvePoint& p : capture_curves({r}, 100, step)) dat << p.round << ' ' << format_number(p.rate.mean) << '\n';
-        any = true;
-      }
-      if (!any) dat << "0 NaN\n";  // keeps the block, so the indices stay the conditions'
-      have_seeds = have_seeds || any;
-    }
-  }
-  std::vector<std::string> cp_names;
-  {
-    std::ofstream dat = open_out((pdir / "checkpoints.dat").string());
-    std::string cur;
-    for (const AggregateRow& r : rows) {
-      if (r.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = r.condition;
-        cp_names.push_back(cur);
-        dat << "# " << cur << "\n# checkpoint eval_mean eval_lo eval_hi train_mean train_lo train_hi\n";
-      }
-      dat << r.checkpoint << ' ' << band_value(r.eval.mean, -1) << ' ' << band_value(r.eval.lo, r.eval.mean) << ' '
-          << band_value(r.eval.hi, r.eval.mean) << ' ' << band_value(r.train.mean, -1) << ' '
-          << band_value(r.train.lo, r.train.mean) << ' ' << band_value(r.train.hi, r.train.mean) << '\n';
-    }
-  }
-  auto join = [](const std::vector<std::string>& v) {
-    std::string s;
-    for (const std::string& x : v) s += (s.empty() ? "" : " ") + x;
-    return s;
-  };
-  std::string problems;
-  if (!names.empty()) {
-    const std::string vars = "datafile=" + gp_quote((pdir / "curves.dat").string()) +
-                             "; outfile=" + gp_quote((fs::path(out_dir) / "capture_rate.png").string()) +
-                             "; names=" + gp_quote(join(names)) +
-                             (have_seeds ? "; seedsfile=" + gp_quote((pdir / "seeds.dat").string()) : std::string());
-    if (run_gnuplot((fs::path(plots_dir) / "sweep_curves.gp").string(), vars) != 0) {
-      problems += "gnuplot failed on sweep_curves.gp; ";
-    }
-  }
-  if (!cp_names.empty()) {
-    const std::string vars = "datafile=" + gp_quote((pdir / "checkpoints.dat").string()) +
-                             "; outfile=" + gp_quote((fs::path(out_dir) / "checkpoints.png").string()) +
-                             "; names=" + gp_quote(join(cp_names));
-    if (run_gnuplot((fs::path(plots_dir) / "sweep_checkpoints.gp").string(), vars) != 0) {
-      problems += "gnuplot failed on sweep_checkpoints.gp; ";
-    }
-  }
-  return problems;
-}
-
-uint64_t RoundsCounter::update() {
-  std::ifstream in(path_, std::ios::binary);
-  if (!in) return train_rows_;
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<uint64_t>(in.tellg());
-  if (size < offset_) {  // the file was replaced: start over
-    offset_ = 0;
-    partial_.clear();
-    header_seen_ = false;
-    train_rows_ = 0;
-  }
-  if (size == offset_) return train_rows_;
-  in.seekg(static_cast<std::streamoff>(offset_));
-  std::string chunk(size - offset_, '\0');
-  in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
-  chunk.resize(static_cast<std::size_t>(in.gcount()));
-  offset_ += chunk.size();
-  partial_ += chunk;
-  std::size_t start = 0;
-  for (std::size_t nl; (nl = partial_.find('\n', start)) != std::string::npos; start = nl + 1) {
-    const std::string line = partial_.substr(start, nl - start);
-    const std::vector<std::string> f = split_csv_line(line);
-    if (!header_seen_) {
-      header_seen_ = true;
-      for (std::size_t i = 0; i < f.size(); ++i) {
-        if (f[i] == "phase") phase_column_ = static_cast<int>(i);
-        if (f[i] == "degraded") degraded_column_ = static_cast<int>(i);
-      }
-      continue;
-    }
-    if (line.empty()) continue;
-    const bool degraded = degraded_column_ >= 0 && static_cast<int>(f.size()) > degraded_column_ &&
-                          f[degraded_column_] == "1";  // played again: not a training round done
-    if (!degraded &&
-        (phase_column_ < 0 || (static_cast<int>(f.size()) > phase_column_ && f[phase_column_] == "train"))) {
-      ++train_rows_;
-    }
-  }
-  partial_.erase(0, start);
-  return train_rows_;
 }
 
 }  // namespace pursuit::tools

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "tools/statistics.hpp"
+
 namespace pursuit::tools {
 
 /// A bad sweep file: its message is one line naming the file and the key.
@@ -78,25 +80,10 @@ int task_exit_code(const std::string& out_dir, const PlannedTask& t);
 
 /// The integer at `dotted_key` ("run.rounds") of TOML text, if the text parses and it is there.
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key);
+/// A number as the sweep's CSV and plot data files write it: 6 significant digits, "" for NaN.
+std::string format_number(double x);
 /// A command line as a shell would take it (words with special characters single-quoted).
 std::string shell_line(const std::vector<std::string>& argv);
-
-// ---------- statistics ----------
-
-/// A mean with a two-sided interval; lo/hi are NaN when it cannot be formed (fewer than 2 values).
-struct Interval {
-  double mean = 0.0;
-  double lo = 0.0;
-  double hi = 0.0;
-  std::size_t n = 0;
-};
-
-/// The p-quantile of Student's t distribution with `df` degrees of freedom (df > 0, 0 < p < 1).
-double student_t_quantile(double p, double df);
-/// Mean of `xs` with its `confidence` Student t interval (clipped to [0, 1] if `clip_unit`).
-Interval t_interval(const std::vector<double>& xs, double confidence = 0.95, bool clip_unit = true);
-/// Wilson score 95% interval for k successes in n trials (n = 0 gives [0, 1]).
-std::pair<double, double> wilson(uint64_t k, uint64_t n);
 
 // ---------- run folders ----------
 
@@ -170,33 +157,5 @@ void write_runs_csv(const std::string& path, const std::vector<RunOutcome>& runs
 void write_aggregate_csv(const std::string& path, const std::vector<AggregateRow>& rows);
 /// curves.csv.
 void write_curves_csv(const std::string& path, const std::vector<CurvePoint>& points);
-
-/// Draws OUT/capture_rate.png (curves with bands, and with `runs` each seed's curve thin beneath
-/// its condition's mean) and OUT/checkpoints.png (eval rate per checkpoint) with the gnuplot
-/// scripts in `plots_dir`; returns "" or why it could not.
-std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
-                       const std::vector<AggregateRow>& rows, const std::string& plots_dir,
-                       const std::vector<RunOutcome>& runs = {});
-/// Where tools/plots/*.gp are: $PURSUIT_PLOTS_DIR, else the first tools/plots found walking up
-/// from `start` (build folders live inside the source tree); "" if none.
-std::string find_plots_dir(const std::string& start);
-
-/// Counts the training rows of a growing rounds.csv without rereading it (for the progress line).
-class RoundsCounter {
- public:
-  explicit RoundsCounter(std::string path) : path_(std::move(path)) {}
-  /// Reads what was appended since the last call; returns the training rows seen so far.
-  uint64_t update();
-  uint64_t train_rows() const { return train_rows_; }
-
- private:
-  std::string path_;
-  uint64_t offset_ = 0;
-  std::string partial_;
-  int phase_column_ = -1;
-  int degraded_column_ = -1;
-  bool header_seen_ = false;
-  uint64_t train_rows_ = 0;
-};
 
 }  // namespace pursuit::tools
