@@ -31,7 +31,7 @@ endfunction()
 # One target for every wire type (the first byte picks it): 16 KB config text plus headers.
 pursuit_fuzz_target(wire 17000 wire_fuzz.cpp LIBS pursuit_bus_dds)
 # Configs up to twice the experiment sample's 16 KB, so the size check is crossed both ways.
-pursuit_fuzz_target(config 33000 config_fuzz.cpp LIBS pursuit_config)
+pursuit_fuzz_target(config 33000 config_fuzz.cpp LIBS pursuit_config pursuit_bus_dds)
 pursuit_fuzz_target(sweep 8192 sweep_fuzz.cpp ${PROJECT_SOURCE_DIR}/tools/sweep.cpp
                     ${PROJECT_SOURCE_DIR}/tools/rounds_csv.cpp ${PROJECT_SOURCE_DIR}/tools/statistics.cpp
                     LIBS pursuit_config tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
