@@ -160,7 +160,10 @@ std::optional<nlohmann::json> last_json_line(const std::string& path) {
   return out;
 }
 
-Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir) {
+/// The bare pattern once: in one group of this host's processes (`--role all`), or with `hosts`
+/// its world on host 0 and robot K on host K, over UDP, as Pursuit's processes are in measure().
+Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir,
+                           NetHosts* hosts = nullptr) {
   Baseline b;
   const std::string exe = executable_dir() + "/pursuit-dds-baseline";
   if (access(exe.c_str(), X_OK) != 0) {
@@ -173,10 +176,23 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
   fs::remove(log, ec);
   ProcessGroup group;
   // Robots are the chasers and the escapee; like Pursuit's escapee, the last one sends no reports.
-  group.spawn("baseline", {exe, "--role", "all", "--robots", std::to_string(robots), "--reporters",
-                           std::to_string(robots - 1), "--cycles",
-                           std::to_string(cycles), "--profile", profile, "--domain", std::to_string(random_domain())},
-              log);
+  std::vector<std::string> common{"--robots", std::to_string(robots), "--reporters", std::to_string(robots - 1),
+                                  "--cycles", std::to_string(cycles), "--profile", profile, "--domain",
+                                  std::to_string(random_domain())};
+  const auto with = [&](std::vector<std::string> argv) {
+    argv.insert(argv.end(), common.begin(), common.end());
+    return argv;
+  };
+  if (hosts == nullptr) {
+    group.spawn("baseline", with({exe, "--role", "all"}), log);
+  } else {
+    common.insert(common.end(), {"--transport", "udp", "--data-sharing", "off"});
+    group.spawn("baseline", hosts->wrap(0, with({exe, "--role", "world"})), log);
+    for (int k = 1; k <= robots; ++k) {
+      group.spawn("baseline." + std::to_string(k), hosts->wrap(k, with({exe, "--role", "robot", "--id", std::to_string(k)})),
+                  log + "." + std::to_string(k));
+    }
+  }
   if (!group.wait_all(std::chrono::minutes(3))) {
     group.stop_all();
     b.error = "pursuit-dds-baseline did not finish in 3 minutes: see " + log;
@@ -270,15 +286,23 @@ nlohmann::json measure_loss(int pct, double seconds, bool quick, const fs::path&
     for (const char* profile : {"reliable", "lossy"}) {
       Measured m[2];
       uint64_t dropped = 0;
+      Baseline bare[2];
       for (int lossy = 0; lossy < 2; ++lossy) {
         const int at = lossy ? pct : 0;
-        say("5 network hosts, " + std::to_string(at) + " % loss, " + profile + " ...");
+        const std::string what = std::to_string(at) + " % loss, " + profile;
+        say("5 network hosts, " + what + " ...");
         hosts.set_loss_permille(at * 10);
         const uint64_t before = hosts.dropped();
         m[lossy] = measure_for("distributed", 3, profile, seconds, quick ? 2 : 3, 100000,
                                dir / (std::string(profile) + "-" + std::to_string(at) + "pct"), nullptr, &hosts);
         if (lossy) dropped = hosts.dropped() - before;
-        if (!m[lossy].ok) problems->push_back("loss " + std::to_string(at) + " % " + profile + ": " + m[lossy].error);
+        if (!m[lossy].ok) problems->push_back("loss " + what + ": " + m[lossy].error);
+        // The bare pattern on the same hosts at the same loss, for about as long.
+        say("5 network hosts, " + what + ", bare Fast DDS baseline ...");
+        const auto cycles = std::clamp<uint64_t>(
+            static_cast<uint64_t>((m[lossy].ok ? m[lossy].cycles_per_s : 100.0) * seconds), 200, 200000);
+        bare[lossy] = run_baseline_once(4, cycles, profile, dir / ("baseline-" + std::to_string(at) + "pct"), &hosts);
+        if (!bare[lossy].ok) problems->push_back("loss " + what + ", baseline: " + bare[lossy].error);
       }
       hosts.set_loss_permille(0);
       if (std::string(profile) == "reliable" && m[0].ok) default_free = m[0].cycles_per_s;
@@ -289,7 +313,11 @@ nlohmann::json measure_loss(int pct, double seconds, bool quick, const fs::path&
                       {"lossy_to_default_loss_free", ratio(m[1].ok ? m[1].cycles_per_s : 0, default_free)},
                       {"lossy_deterministic", m[1].ok ? nlohmann::json(m[1].deterministic) : nlohmann::json()},
                       {"lossy_cycles", m[1].cycles},
-                      {"packets_dropped", dropped}});
+                      {"packets_dropped", dropped},
+                      {"baseline_loss_free_cycles_per_s", number_or_null(bare[0].cycles_per_s, bare[0].ok)},
+                      {"baseline_lossy_cycles_per_s", number_or_null(bare[1].cycles_per_s, bare[1].ok)},
+                      {"baseline_lossy_to_loss_free", ratio(bare[1].cycles_per_s, bare[0].cycles_per_s)},
+                      {"lossy_to_baseline_lossy", ratio(m[1].ok ? m[1].cycles_per_s : 0, bare[1].cycles_per_s)}});
     }
   } catch (const std::exception& e) {
     problems->push_back(std::string("under packet loss: ") + e.what());
@@ -488,8 +516,8 @@ int run_bench(const BenchOptions& o) {
   } else {
     std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
                 o.quick ? "quick" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
-    std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
     if (!o.loss_only) {
+      std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
       std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
                   fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
       if (!o.inprocess_only) {
@@ -545,6 +573,10 @@ int run_bench(const BenchOptions& o) {
                       what.c_str(), fmt_rate(row["lossy_cycles_per_s"]).c_str(), fmt_rate(row["loss_free_cycles_per_s"]).c_str(),
                       fmt_ratio(row["lossy_to_loss_free"]).c_str(), row["packets_dropped"].dump().c_str(),
                       row["lossy_deterministic"].dump().c_str());
+          std::printf("  %-44s %12s %12s %10s\n", ("  bare Fast DDS, " + row["profile"].get<std::string>()).c_str(),
+                      fmt_rate(row["baseline_lossy_cycles_per_s"]).c_str(),
+                      fmt_rate(row["baseline_loss_free_cycles_per_s"]).c_str(),
+                      fmt_ratio(row["baseline_lossy_to_loss_free"]).c_str());
         }
       }
     }
