@@ -63,14 +63,6 @@ std::string kind_of(const std::string& process) {
   return dot == std::string::npos ? process : process.substr(0, dot);
 }
 
-// The host of a process of a run on NetHosts: the world on 0, the escapee on 1, chaser K on 1 + K.
-int host_of(const std::string& process) {
-  if (process == "world") return 0;
-  if (process == "escapee") return 1;
-  if (process.rfind("chaser.", 0) == 0) return 1 + std::stoi(process.substr(7));
-  return 0;
-}
-
 /// One run; distributed over `hosts` (one per process, UDP only) when given, else on this host.
 Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& profile,
                  const fs::path& dir, NetHosts* hosts = nullptr) {
@@ -95,7 +87,7 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
       c.bus.transport = "udp";
       c.bus.data_sharing = false;
       o.wrap = [hosts](const std::string& process, const std::vector<std::string>& argv) {
-        return hosts->wrap(host_of(process), argv);
+        return hosts->wrap_run_process(process, argv);
       };
     }
     o.out_dir = dir.string();

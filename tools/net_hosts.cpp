@@ -119,6 +119,14 @@ std::vector<std::string> NetHosts::wrap(int host, const std::vector<std::string>
   return in(name(host), argv);
 }
 
+std::vector<std::string> NetHosts::wrap_run_process(const std::string& process,
+                                                    const std::vector<std::string>& argv) const {
+  int host = 0;
+  if (process == "escapee") host = 1;
+  if (process.rfind("chaser.", 0) == 0) host = 1 + std::stoi(process.substr(7));
+  return wrap(host, argv);
+}
+
 void NetHosts::run(const std::vector<std::string>& argv) {
   const std::string out = log_path_ + ".last";
   std::ofstream(out, std::ios::trunc).close();
@@ -157,7 +165,6 @@ void NetHosts::set_loss_permille(int permille) {
     run(in(ns, {nft_, "add", "rule", "inet", kTable, "input", "iifname", "!=", "lo", "meta", "l4proto", "udp",
                 "numgen", "random", "mod", "1000", "<", std::to_string(permille), "counter", "drop"}));
   }
-  permille_ = permille;
 }
 
 uint64_t NetHosts::dropped() { return dropped_before_ + read_counters(); }

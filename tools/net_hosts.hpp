@@ -33,10 +33,12 @@ class NetHosts {
   std::string address(int host) const;
   /// `argv` as run on `host`: ip netns exec <name> argv...
   std::vector<std::string> wrap(int host, const std::vector<std::string>& argv) const;
+  /// `argv` of the run's process `process` on a host of its own: the world on host 0, the escapee
+  /// on 1, chaser K on 1 + K (anything else on 0). What RunOptions::wrap takes.
+  std::vector<std::string> wrap_run_process(const std::string& process, const std::vector<std::string>& argv) const;
   /// From now on every host drops each UDP packet it receives from the bridge with probability
   /// permille / 1000 (0: no loss). Loopback traffic is never dropped.
   void set_loss_permille(int permille);
-  int loss_permille() const { return permille_; }
   /// UDP packets the hosts dropped since they were made.
   uint64_t dropped();
 
@@ -53,7 +55,6 @@ class NetHosts {
   std::string switch_;
   std::vector<std::string> names_;
   bool made_switch_ = false;
-  int permille_ = 0;
   uint64_t dropped_before_ = 0;  // counted by rules since flushed
 };
 

@@ -81,8 +81,7 @@ TEST_P(PacketLossTest, TenPercentLossBetweenHostsEqualsInProcess) {
   const fs::path out = dir_ / "distributed";
   pursuit::tools::RunOptions o = options(out);
   o.wrap = [&hosts](const std::string& process, const std::vector<std::string>& argv) {
-    const int host = process == "world" ? 0 : process == "escapee" ? 1 : 1 + std::stoi(process.substr(7));
-    return hosts.wrap(host, argv);
+    return hosts.wrap_run_process(process, argv);
   };
   const pursuit::tools::RunResult r = pursuit::tools::run_experiment(config("distributed", out), o);
   const std::string logs = pursuit::testing::read_file(out / "world.log") + pursuit::testing::read_file(out / "chaser.1.log");
