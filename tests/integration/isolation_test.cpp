@@ -121,6 +121,17 @@ class IsolationTest : public ::testing::Test {
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
   }
 
+  // The rounds.csv of `run`'s seed with `args` in one process, alone ("" and a failure if it fails).
+  std::string inprocess_rounds(const SharedRun& run, int seed, const std::vector<std::string>& args) {
+    const fs::path alone = dir_ / (run.name + "-inprocess");
+    std::string cmd = "run --mode inprocess --seed " + std::to_string(seed) + " --out " + alone.string() +
+                      " --qtable-dir " + (dir_ / (run.name + "-iq")).string() + " --no-progress --no-plot --record none";
+    for (const std::string& a : args) cmd += " " + a;
+    std::string out;
+    EXPECT_EQ(pursuit(cmd, &out), 0) << out;
+    return read(alone / "rounds.csv");
+  }
+
   void expect_no_files_left() {
     for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
       EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
@@ -143,15 +154,7 @@ TEST_F(IsolationTest, TwoRunsOnOneDomainBothCompleteAndEachEqualsItsInProcessRun
   ASSERT_EQ(a.rc, 0) << read(a.log);
   ASSERT_EQ(b.rc, 0) << read(b.log);
   for (const auto& [run, seed] : {std::pair<SharedRun*, int>{&a, 31}, std::pair<SharedRun*, int>{&b, 32}}) {
-    const fs::path alone = dir_ / (run->name + "-inprocess");
-    std::string out;
-    ASSERT_EQ(pursuit("run --mode inprocess --seed " + std::to_string(seed) + " --out " + alone.string() +
-                          " --qtable-dir " + (dir_ / (run->name + "-iq")).string() +
-                          " --no-progress --no-plot --record none --rounds 4 --eval-rounds 0 --set world.max_cycles=80",
-                      &out),
-              0)
-        << out;
-    EXPECT_EQ(read(run->out / "rounds.csv"), read(alone / "rounds.csv"))
+    EXPECT_EQ(read(run->out / "rounds.csv"), inprocess_rounds(*run, seed, args))
         << run->name << ": the run on a shared domain differs from the same seed alone (see " << dir_ << ")";
     const nlohmann::json s = nlohmann::json::parse(read(run->out / "summary.json"));
     EXPECT_TRUE(s["deterministic"].get<bool>()) << run->name << ": " << s.dump();
@@ -217,9 +220,10 @@ TEST_F(IsolationTest, ARogueInsideTheExperimentSteersNothingAndIsCounted) {
   // chaser 1's report with a pose of 1e10, and chaser 2's action. The run must play every round
   // exactly as without it, and say that it is not reproducible, counting what it rejected.
   runs_.reserve(1);
-  const std::vector<std::string> args{"--rounds", "6", "--eval-rounds", "0", "--set", "world.max_cycles=80",
-                                      "--set", "run.sleep_ms=4"};
-  SharedRun& run = start("run", 51, args);
+  const std::vector<std::string> rounds{"--rounds", "6", "--eval-rounds", "0", "--set", "world.max_cycles=80"};
+  std::vector<std::string> paced = rounds;  // paced, so that the rogue is there for most cycles
+  paced.insert(paced.end(), {"--set", "run.sleep_ms=4"});
+  SharedRun& run = start("run", 51, paced);
   ASSERT_TRUE(wait_until([&] { return !run.experiment().empty() || run.reap(); }, std::chrono::seconds(60)))
       << read(run.log);
   ASSERT_FALSE(run.experiment().empty()) << read(run.log);
@@ -235,15 +239,8 @@ TEST_F(IsolationTest, ARogueInsideTheExperimentSteersNothingAndIsCounted) {
   rogue.stop_all();
   ASSERT_EQ(run.rc, 0) << read(run.log);
 
-  const fs::path alone = dir_ / "inprocess";
-  std::string out;
-  ASSERT_EQ(pursuit("run --mode inprocess --seed 51 --out " + alone.string() + " --qtable-dir " +
-                        (dir_ / "iq").string() +
-                        " --no-progress --no-plot --record none --rounds 6 --eval-rounds 0 --set world.max_cycles=80",
-                    &out),
-            0)
-      << out;
-  EXPECT_EQ(read(run.out / "rounds.csv"), read(alone / "rounds.csv")) << "the rogue changed the rounds (" << dir_ << ")";
+  EXPECT_EQ(read(run.out / "rounds.csv"), inprocess_rounds(run, 51, rounds))
+      << "the rogue changed the rounds (" << dir_ << ")";
   const nlohmann::json s = nlohmann::json::parse(read(run.out / "summary.json"));
   EXPECT_FALSE(s["deterministic"].get<bool>()) << s.dump();
   EXPECT_GT(s["counters"]["hostile_rejects"].get<uint64_t>(), 0u) << s.dump();
