@@ -228,6 +228,22 @@ TEST(DdsBusTest, MatchedReadersCountsOnlyOtherParticipants) {
   EXPECT_EQ(ctl.matched_readers(Topic::kControl), 1);
 }
 
+TEST(DdsBusTest, MatchedWritersCountsOnlyOtherParticipantsWritingWhatWeRead) {
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 0) << "no reader yet";
+  world.subscribe(2, [](const Action&) {});
+  world.subscribe([](const Control&) {});
+  world.matched_readers(Topic::kControl);  // our own writer on a topic we read is not counted
+  DdsBus chaser(options(domain, 2));
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 0) << "the chaser has no action writer yet";
+  chaser.matched_readers(Topic::kAction, 2);  // makes its writer
+  ASSERT_TRUE(spin_until(world, [&] { return world.matched_writers(Topic::kAction, 2) >= 1; }));
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 1);
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 3), 0);
+  EXPECT_EQ(world.matched_writers(Topic::kControl), 0);
+}
+
 TEST(DdsBusTest, ListenerDispatchDeliversOnTheSpinThread) {
   const int domain = random_domain();
   DdsOptions o = options(domain, 2);
