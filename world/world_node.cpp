@@ -17,8 +17,6 @@ namespace {
 
 // How often the hand-shake re-checks that every robot's observation topic has a reader.
 constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
-// Window of the trailing training capture rate recorded at checkpoints.
-constexpr uint32_t kTrainWindow = 100;
 
 std::shared_ptr<spdlog::logger> world_logger() {
   std::shared_ptr<spdlog::logger> log = spdlog::get("world");
@@ -99,7 +97,7 @@ void WorldNode::start() {
     fail(err);
     return;
   }
-  checkpoints_ = run_.checkpoint_rounds();
+  schedule_ = RunSchedule(run_);
   parse_escapee_strategy(run_.escapee_strategy, &strategy_);
   const int n = params_.robot_count();
   summary_.robots.clear();
@@ -214,9 +212,10 @@ void WorldNode::handshake_timeout() {
 
 void WorldNode::begin_round() {
   round_++;
-  const bus::Rng rng = evaluation_
-                           ? evaluation_start_rng(run_.seed, training_done_, eval_index_)
-                           : training_start_rng(run_.seed, training_done_ + 1);
+  const bus::Rng rng =
+      schedule_.evaluation()
+          ? evaluation_start_rng(run_.seed, schedule_.training_round(), schedule_.eval_index())
+          : training_start_rng(run_.seed, schedule_.training_round());
   if (!start_round(params_, state_, round_, rng)) {
     publish_last_marker();
     fail("no valid start positions for round " + std::to_string(round_) +
@@ -226,9 +225,9 @@ void WorldNode::begin_round() {
   }
   record_ = RoundRecord{};
   record_.round = round_;
-  record_.training_round = evaluation_ ? training_done_ : training_done_ + 1;
-  record_.evaluation = evaluation_;
-  record_.eval_index = evaluation_ ? eval_index_ : 0;
+  record_.training_round = schedule_.training_round();
+  record_.evaluation = schedule_.evaluation();
+  record_.eval_index = schedule_.eval_index();
   record_.robot_count = state_.robot_count;
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     record_.start[slot] = bus::RobotPose{state_.robots[slot].id, state_.robots[slot].pose};
@@ -251,9 +250,9 @@ void WorldNode::publish_observations() {
   received_ = 0;
   lost_ = 0;
   moves_ = Moves{};
-  const ObservationContext context{experiment_id_, evaluation_, static_cast<uint8_t>(strategy_),
-                                   record_.training_round,
-                                   evaluation_ ? record_.eval_index + 1 : 0};
+  const ObservationContext context{experiment_id_, record_.evaluation,
+                                   static_cast<uint8_t>(strategy_), record_.training_round,
+                                   record_.evaluation ? record_.eval_index + 1 : 0};
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     build_observation(params_, state_, slot, context, &obs_);
     uint16_t sees = 0;
@@ -413,41 +412,19 @@ void WorldNode::end_round() {
   record_.samples_rejected =
       static_cast<uint32_t>(bus_.counters().rejected_total() - rejects_at_round_start_);
 
-  bool checkpoint_done = false;
-  if (record_.degraded) {
-    // Played again: the same training round (or evaluation index) comes next, and this one counts
-    // in no statistic.
-    summary_.degraded_rounds++;
-    evaluation_next_ = evaluation_ && !stop_requested_;
-  } else if (!evaluation_) {
-    training_done_++;
-    train_stats_.record(record_.captured, record_.cycles);
-    recent_[recent_count_ % kTrainWindow] = record_.captured;
-    recent_count_++;
-    summary_.training_rounds++;
-    if (record_.captured) summary_.training_captures++;
-    const bool at_checkpoint =
-        std::find(checkpoints_.begin(), checkpoints_.end(), training_done_) != checkpoints_.end();
-    if (at_checkpoint) {
-      eval_index_ = 0;
-      eval_captures_ = 0;
-      if (run_.eval_rounds > 0 && !stop_requested_) {
-        evaluation_next_ = true;
-      } else {
-        checkpoint_done = true;
-      }
-    }
-  } else {
-    summary_.eval_rounds++;
-    if (record_.captured) {
-      summary_.eval_captures++;
-      eval_captures_++;
-    }
-    eval_index_++;
-    evaluation_next_ = eval_index_ < run_.eval_rounds && !stop_requested_;
-    checkpoint_done = !evaluation_next_;
+  const ScheduleStep step =
+      schedule_.end_round(record_.captured, record_.cycles, record_.degraded, stop_requested_);
+  summary_.training_rounds = schedule_.train_stats().rounds;
+  summary_.training_captures = schedule_.train_stats().captures;
+  summary_.eval_rounds = schedule_.eval_rounds();
+  summary_.eval_captures = schedule_.eval_captures();
+  summary_.degraded_rounds = schedule_.degraded_rounds();
+  if (step.checkpoint) {
+    const CheckpointResult& c = *step.checkpoint;
+    summary_.checkpoints.push_back(c);
+    log_->info("checkpoint {}: train capture rate {:.3f} (last {}), eval {:.3f} ({} rounds)", c.round,
+               c.train_capture_rate, c.train_window, c.eval_capture_rate, c.eval_rounds);
   }
-  if (checkpoint_done) record_checkpoint();
 
   bool sink_failed = false;
   if (sink_) {
@@ -462,8 +439,8 @@ void WorldNode::end_round() {
   }
   if (recording_) record([this] { recorder_->end_round(record_); });
   recording_ = false;
-  const bool last = stop_requested_ || sink_failed ||
-                    (!evaluation_next_ && training_done_ >= run_.rounds);
+  // A recording that failed just now has set stop_requested_: this is the last round then, too.
+  const bool last = stop_requested_ || sink_failed || step.last;
   bus::RoundResult result;
   result.experiment_id = experiment_id_;
   result.round = round_;
@@ -471,14 +448,12 @@ void WorldNode::end_round() {
   result.cycles = record_.cycles;
   result.captor = record_.captor;
   result.state_hash = record_.state_hash;
-  result.evaluation = evaluation_;
+  result.evaluation = record_.evaluation;
   result.last = last;
   bus_.publish(result);
-  log_->debug("round {} {}: {} after {} cycles", round_, evaluation_ ? "(eval)" : "",
+  log_->debug("round {} {}: {} after {} cycles", round_, record_.evaluation ? "(eval)" : "",
               record_.captured ? "captured" : "escaped", record_.cycles);
 
-  evaluation_ = evaluation_next_;
-  evaluation_next_ = false;
   if (last) {
     summary_.stopped = stop_requested_;
     goodbye();
@@ -487,22 +462,6 @@ void WorldNode::end_round() {
   if (record_.degraded) log_->warn("round {} degraded: a robot was lost; it is played again", round_);
   between_rounds_ = true;
   wait_or_go();
-}
-
-void WorldNode::record_checkpoint() {
-  CheckpointResult c;
-  c.round = training_done_;
-  c.train_window = std::min(recent_count_, kTrainWindow);
-  uint32_t caught = 0;
-  for (uint32_t k = 0; k < c.train_window; ++k) caught += recent_[k] ? 1u : 0u;
-  c.train_capture_rate = c.train_window == 0 ? 0.0 : static_cast<double>(caught) / c.train_window;
-  c.eval_rounds = evaluation_ ? eval_index_ : 0;
-  c.eval_captures = evaluation_ ? eval_captures_ : 0;
-  c.eval_capture_rate =
-      c.eval_rounds == 0 ? 0.0 : static_cast<double>(c.eval_captures) / c.eval_rounds;
-  summary_.checkpoints.push_back(c);
-  log_->info("checkpoint {}: train capture rate {:.3f} (last {}), eval {:.3f} ({} rounds)", c.round,
-             c.train_capture_rate, c.train_window, c.eval_capture_rate, c.eval_rounds);
 }
 
 void WorldNode::end_run_between_rounds() {
@@ -546,9 +505,9 @@ void WorldNode::publish_state() {
   for (int slot = 0; slot < state_.robot_count; ++slot) {
     m.robots[slot] = bus::RobotPose{state_.robots[slot].id, state_.robots[slot].pose};
   }
-  m.rounds_done = train_stats_.rounds;
-  m.captures = train_stats_.captures;
-  m.last_capture_cycles = train_stats_.last_capture_cycles;
+  m.rounds_done = schedule_.train_stats().rounds;
+  m.captures = schedule_.train_stats().captures;
+  m.last_capture_cycles = schedule_.train_stats().last_capture_cycles;
   m.sleep_ms = sleep_ms_;
   m.paused = paused_;
   m.escapee_strategy = static_cast<uint8_t>(strategy_);
@@ -576,7 +535,7 @@ void WorldNode::finish() {
   }
   wait_token_++;
   phase_ = Phase::kFinished;
-  summary_.capture_rate = train_stats_.capture_rate();
+  summary_.capture_rate = schedule_.train_stats().capture_rate();
   const bus::Counters& counters = bus_.counters();
   for (int r = 0; r < bus::kRejectCount; ++r) {
     summary_.rejects[r] = counters.rejected(static_cast<bus::Reject>(r));

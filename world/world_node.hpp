@@ -17,6 +17,7 @@
 #include "bus/messages.hpp"
 #include "world/rounds.hpp"
 #include "world/run_params.hpp"
+#include "world/schedule.hpp"
 #include "world/world_params.hpp"
 #include "world/world_state.hpp"
 
@@ -55,16 +56,6 @@ struct RobotLoss {
   uint32_t cycle = 0;
   double lost_at_s = 0.0;   // seconds since the world started, on the bus clock
   double back_at_s = -1.0;  // when it was back; -1 if never
-};
-
-/// Capture rates at one checkpoint.
-struct CheckpointResult {
-  uint32_t round = 0;                 // training rounds done
-  double train_capture_rate = 0.0;    // over the last train_window training rounds
-  uint32_t train_window = 0;          // min(100, rounds done)
-  uint32_t eval_rounds = 0;           // evaluation rounds played at this checkpoint
-  uint32_t eval_captures = 0;
-  double eval_capture_rate = 0.0;     // 0 when eval_rounds is 0
 };
 
 /// What one robot reported in its bye.
@@ -198,7 +189,6 @@ class WorldNode {
   void wait_or_go();
   void go_on();
   void end_round();
-  void record_checkpoint();
   void end_run_between_rounds();
   void publish_last_marker();
   void goodbye();
@@ -225,7 +215,7 @@ class WorldNode {
   uint32_t cycle_latency_us_ = 0;
   uint32_t acted_ = 0;  // slots whose action for the last stepped cycle arrived
   std::shared_ptr<spdlog::logger> log_;
-  std::vector<uint32_t> checkpoints_;
+  RunSchedule schedule_;  // set at start(): which round is next, and what the finished ones count
 
   Phase phase_ = Phase::kIdle;
   bool subscribed_ = false;
@@ -237,12 +227,7 @@ class WorldNode {
 
   // The round being played.
   uint32_t round_ = 0;           // wire round number
-  uint32_t training_done_ = 0;   // training rounds finished
-  bool evaluation_ = false;       // the round being played is an evaluation round
-  bool evaluation_next_ = false;  // the next round is
   bool between_rounds_ = false;   // kBetween after a round (else between two cycles)
-  uint32_t eval_index_ = 0;      // next evaluation round's index at the current checkpoint
-  uint32_t eval_captures_ = 0;   // at the current checkpoint
   RoundRecord record_{};
   uint64_t rejects_at_round_start_ = 0;
 
@@ -280,11 +265,6 @@ class WorldNode {
   bus::EscapeeStrategy strategy_ = bus::EscapeeStrategy::kBack;
   uint32_t sleep_ms_ = 0;
   uint32_t relay_sequence_ = 0;
-
-  // Training outcomes of the last 100 rounds (ring), for the checkpoint train rate.
-  std::array<bool, 100> recent_{};
-  uint32_t recent_count_ = 0;
-  RoundStats train_stats_;
 
   WorldSummary summary_;
 };
