@@ -145,7 +145,8 @@ struct Endpoint {
   fdds::DataReader* reader = nullptr;
   std::unique_ptr<fdds::DataReaderListener> listener;  // dispatch = listener only
   std::atomic<bool> pending{false};                     // set by the listener, cleared by spin
-  int32_t alive = -1;  // alive writers of the topic at the last liveliness poll (-1: not looked yet)
+  int32_t alive = -1;           // matched writers of the topic at the last liveliness poll (-1: not looked yet)
+  int32_t matched_total = 0;    // peer writers ever matched, at that poll
 };
 
 }  // namespace
@@ -222,8 +223,6 @@ struct DdsBus::Impl final : FaultSink {
     if (lost_handler) lost_handler(l);
   }
   void poll_liveliness();
-  template <class Qos>
-  void set_liveliness(Topic kind, Qos& qos, bool writer) const;
 
   void wake() {
     {
@@ -393,7 +392,6 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   fdds::DataWriterQos qos;
   publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
-  set_liveliness(ep.kind, qos, true);
   ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
 }
@@ -418,7 +416,6 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   fdds::DataReaderQos qos;
   subscriber->get_datareader_qos_from_profile(profile_of(ep.kind, opt) + "_reader", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
-  set_liveliness(ep.kind, qos, false);
   if (opt.dispatch == "listener") {
     ep.listener = std::make_unique<Listener>(this, &ep);
     ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, ep.listener.get(),
@@ -474,21 +471,17 @@ void DdsBus::Impl::set_partition(const std::string& name) {
   log->debug("partition {}", name);
 }
 
-// Readers count a remote writer as alive only if it offers a finite liveliness lease, so the
-// per-robot writers offer one: twice the participant lease, which is what notices a death.
-template <class Qos>
-void DdsBus::Impl::set_liveliness(Topic kind, Qos& qos, bool writer) const {
-  if (!per_robot(kind) || opt.liveliness_ms == 0) return;
-  const Nanos lease = 2 * static_cast<Nanos>(opt.liveliness_ms) * kMillis;
-  qos.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-  qos.liveliness().lease_duration = to_duration(lease);
-  if (writer) qos.liveliness().announcement_period = to_duration(lease / kAnnouncementsPerLease);
-}
-
 // A crashed or frozen process stops announcing its participant; once its lease (bus.liveliness_ms,
-// set in start()) runs out, every peer removes it, and each reader of its writers sees the count of
-// alive writers drop. A drop is a loss even if another writer is alive: a robot restarted at once
-// has its new writer matched before the old one's lease ran out.
+// set in participant_qos) runs out, every peer removes it, and each reader of its writers loses
+// those matches. A lost match is a loss even if another writer is matched: a robot restarted at once
+// has its new writer matched before the old one's lease ran out (the count goes 1, 2, 1, or stays 1
+// between two polls while the total of matches grows).
+//
+// Writers offer no liveliness lease of their own (Fast DDS's default, infinite): with a finite one,
+// Fast DDS 2.9.1 asserts the writer's liveliness on every sample a reader takes in
+// (StatefulReader/StatelessReader::assert_writer_liveliness), and LivelinessManager cancels and
+// restarts its timer each time, waking the participant's event thread: about 26 of 68 context
+// switches per lockstep cycle, for a signal the participant lease gives anyway (docs/notes/dds.md).
 void DdsBus::Impl::poll_liveliness() {
   const Nanos now = steady_ns();
   if (now < next_liveliness_poll) return;
@@ -496,17 +489,25 @@ void DdsBus::Impl::poll_liveliness() {
   if (!liveliness_handler || opt.liveliness_ms == 0) return;
   for (auto& [key, ep] : endpoints) {
     if (ep->reader == nullptr || !per_robot(ep->kind)) continue;
-    fdds::LivelinessChangedStatus status;
-    if (ep->reader->get_liveliness_changed_status(status) != ReturnCode_t::RETCODE_OK) continue;
+    fdds::SubscriptionMatchedStatus status;
+    if (ep->reader->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) continue;
+    // Our own writer of the topic matches our reader too; it is not a peer.
+    const int32_t own = ep->writer != nullptr ? 1 : 0;
+    const int32_t now_matched = std::max(0, status.current_count - own);
+    const int32_t total = std::max(0, status.total_count - own);
     const int32_t before = ep->alive;
-    ep->alive = status.alive_count;
-    if (before != status.alive_count || status.not_alive_count_change != 0) {
-      log->debug("liveliness of {}: alive {} -> {}, not alive {} ({:+d})", topic_name(ep->kind, ep->robot_id), before,
-                status.alive_count, status.not_alive_count, status.not_alive_count_change);
+    const int32_t total_before = ep->matched_total;
+    ep->alive = now_matched;
+    ep->matched_total = total;
+    if (before != now_matched || total_before != total) {
+      log->debug("writers of {}: matched {} -> {}, ever matched {} -> {}", topic_name(ep->kind, ep->robot_id), before,
+                 now_matched, total_before, total);
     }
     if (before < 0) continue;  // the first look: nothing changed yet
-    const bool dropped = status.alive_count < before || status.not_alive_count_change > 0;
-    const bool alive_again = status.alive_count > 0 && (dropped || before == 0);
+    // Matches lost since the last poll: those added minus the net change.
+    const int32_t lost = (total - total_before) - (now_matched - before);
+    const bool dropped = lost > 0;
+    const bool alive_again = now_matched > 0 && (dropped || before == 0);
     // Copies: a handler may replace itself.
     if (dropped) {
       const Handler<Liveliness> handler = liveliness_handler;
