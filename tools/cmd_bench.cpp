@@ -136,6 +136,7 @@ struct Baseline {
   bool ok = false;
   std::string error;
   double cycles_per_s = 0.0;
+  bool data_shared = false;  // its observation writers used data-sharing
 };
 
 std::optional<nlohmann::json> last_json_line(const std::string& path) {
@@ -154,8 +155,10 @@ std::optional<nlohmann::json> last_json_line(const std::string& path) {
 
 /// The bare pattern once: in one group of this host's processes (`--role all`), or with `hosts`
 /// its world on host 0 and robot K on host K, over UDP, as Pursuit's processes are in measure().
-Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profile, const fs::path& dir,
-                           NetHosts* hosts = nullptr) {
+/// `data_sharing` (auto: as the QoS profiles say, as DdsBus; on; off) applies on one host only
+/// (hosts share no memory: UDP, data-sharing off).
+Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profile, const std::string& data_sharing,
+                           const fs::path& dir, NetHosts* hosts = nullptr) {
   Baseline b;
   const std::string exe = executable_dir() + "/pursuit-dds-baseline";
   if (access(exe.c_str(), X_OK) != 0) {
@@ -164,7 +167,8 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const std::string log = (dir / ("baseline-" + profile + "-" + std::to_string(robots) + ".log")).string();
+  const std::string log =
+      (dir / ("baseline-" + profile + "-" + std::to_string(robots) + "-ds-" + data_sharing + ".log")).string();
   fs::remove(log, ec);
   ProcessGroup group;
   // Robots are the chasers and the escapee; like Pursuit's escapee, the last one sends no reports.
@@ -176,6 +180,7 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
     return argv;
   };
   if (hosts == nullptr) {
+    common.insert(common.end(), {"--data-sharing", data_sharing});
     group.spawn("baseline", with({exe, "--role", "all"}), log);
   } else {
     common.insert(common.end(), {"--transport", "udp", "--data-sharing", "off"});
@@ -197,16 +202,18 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
     return b;
   }
   b.cycles_per_s = j->at("cycles_per_s").get<double>();
+  b.data_shared = j->value("data_shared", false);
   b.ok = b.cycles_per_s > 0;
   return b;
 }
 
 // A short calibration (200 cycles) first, so a slow baseline still takes about `seconds`.
-Baseline run_baseline(int robots, double seconds, const std::string& profile, const fs::path& dir) {
-  const Baseline calib = run_baseline_once(robots, 200, profile, dir);
+Baseline run_baseline(int robots, double seconds, const std::string& profile, const std::string& data_sharing,
+                      const fs::path& dir) {
+  const Baseline calib = run_baseline_once(robots, 200, profile, data_sharing, dir);
   if (!calib.ok) return calib;
   const auto cycles = std::clamp<uint64_t>(static_cast<uint64_t>(calib.cycles_per_s * seconds), 200, 200000);
-  return run_baseline_once(robots, cycles, profile, dir);
+  return run_baseline_once(robots, cycles, profile, data_sharing, dir);
 }
 
 std::string stamp() {
@@ -293,7 +300,7 @@ nlohmann::json measure_loss(int pct, double seconds, bool quick, const fs::path&
         say("5 network hosts, " + what + ", bare Fast DDS baseline ...");
         const auto cycles = std::clamp<uint64_t>(
             static_cast<uint64_t>((m[lossy].ok ? m[lossy].cycles_per_s : 100.0) * seconds), 200, 200000);
-        bare[lossy] = run_baseline_once(4, cycles, profile, dir / ("baseline-" + std::to_string(at) + "pct"), &hosts);
+        bare[lossy] = run_baseline_once(4, cycles, profile, "off", dir / ("baseline-" + std::to_string(at) + "pct"), &hosts);
         if (!bare[lossy].ok) problems->push_back("loss " + what + ", baseline: " + bare[lossy].error);
       }
       hosts.set_loss_permille(0);
@@ -392,59 +399,81 @@ int run_bench(const BenchOptions& o) {
       }
     }
 
-    // (b) distributed, 3 chasers (5 processes), both profiles; (c) the bare DDS pattern with as
-    // many robots (chasers + escapee), for about as long.
-    Measured dist[2];
-    Baseline base[2];
+    // (b) distributed: 3, 6 and 12 chasers (n + 2 processes), both reliable per-cycle profiles,
+    // each against the bare Fast DDS pattern with as many robots (chasers + escapee) for about as
+    // long, twice: configured as Pursuit's bus is (explains where the difference goes), and with
+    // data-sharing forced the other way. The lean baseline, the limit, is the faster of the two:
+    // what the middleware does for this pattern on this host at its best.
+    const bool pursuit_data_sharing = load_config("").bus.data_sharing;
+    const std::string as_pursuit = pursuit_data_sharing ? "auto" : "off";
+    j["distributed_data_sharing"] = pursuit_data_sharing;
+    nlohmann::json distributed = nlohmann::json::array();
+    std::map<std::pair<int, std::string>, nlohmann::json> by_case;
     const char* profiles[2] = {"best_effort", "reliable"};
-    for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
-      say(std::string("distributed, 3 chasers, ") + profiles[p] + " ...");
-      dist[p] = measure_for("distributed", 3, profiles[p], seconds, o.quick ? 2 : 5, 100000,
-                            dir / (std::string("distributed-3-") + profiles[p]), &note);
-      if (!dist[p].ok) problems.push_back(std::string("distributed ") + profiles[p] + ": " + dist[p].error);
-      keep_rss(dist[p]);
-      say(std::string("bare Fast DDS baseline, 4 robots, ") + profiles[p] + " ...");
-      base[p] = run_baseline(4, seconds, profiles[p], dir / "baseline");
-      if (!base[p].ok) problems.push_back(std::string("baseline ") + profiles[p] + ": " + base[p].error);
+    for (int n : {3, 6, 12}) {
+      for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
+        const std::string profile = profiles[p];
+        const std::string what = std::to_string(n) + " chasers, " + profile;
+        const double secs = n == 3 ? seconds : seconds / 2;
+        say("distributed, " + what + " ...");
+        const Measured d = measure_for("distributed", n, profile, secs, o.quick || n > 3 ? 2 : 5, 100000,
+                                       dir / ("distributed-" + std::to_string(n) + "-" + profile), nullptr);
+        if (!d.ok) problems.push_back("distributed " + what + ": " + d.error);
+        if (n == 3) keep_rss(d);
+        say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", as Pursuit ...");
+        const Baseline as = run_baseline(n + 1, secs, profile, as_pursuit, dir / "baseline");
+        if (!as.ok) problems.push_back("baseline " + what + ": " + as.error);
+        const std::string other = as.data_shared ? "off" : "on";
+        say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", data-sharing " + other + " ...");
+        const Baseline flipped = run_baseline(n + 1, secs, profile, other, dir / "baseline");
+        if (!flipped.ok) problems.push_back("baseline " + what + ", data-sharing " + other + ": " + flipped.error);
+        const Baseline& lean = (flipped.ok && (!as.ok || flipped.cycles_per_s > as.cycles_per_s)) ? flipped : as;
+        const double rate = d.ok ? d.cycles_per_s : 0.0;
+        nlohmann::json row = {{"chasers", n},
+                              {"profile", profile},
+                              {"cycles_per_s", number_or_null(d.cycles_per_s, d.ok)},
+                              {"deterministic", d.ok ? nlohmann::json(d.deterministic) : nlohmann::json()},
+                              {"baseline_cycles_per_s", number_or_null(as.cycles_per_s, as.ok)},
+                              {"lean_cycles_per_s", number_or_null(lean.cycles_per_s, lean.ok)},
+                              {"to_baseline", ratio(rate, as.ok ? as.cycles_per_s : 0.0)},
+                              {"to_lean", ratio(rate, lean.ok ? lean.cycles_per_s : 0.0)},
+                              {"baseline_to_lean", ratio(as.ok ? as.cycles_per_s : 0.0, lean.ok ? lean.cycles_per_s : 0.0)},
+                              {"baseline_data_sharing", as.ok ? nlohmann::json(as.data_shared) : nlohmann::json()},
+                              {"lean_data_sharing", lean.ok ? nlohmann::json(lean.data_shared) : nlohmann::json()},
+                              {"data_sharing_flipped_cycles_per_s", number_or_null(flipped.cycles_per_s, flipped.ok)}};
+        distributed.push_back(row);
+        by_case[{n, profile}] = row;
+      }
     }
-    j["distributed_best_effort_cycles_per_s"] = number_or_null(dist[0].cycles_per_s, dist[0].ok);
-    j["distributed_reliable_cycles_per_s"] = number_or_null(dist[1].cycles_per_s, dist[1].ok);
-    j["baseline_best_effort_cycles_per_s"] = number_or_null(base[0].cycles_per_s, base[0].ok);
-    j["baseline_reliable_cycles_per_s"] = number_or_null(base[1].cycles_per_s, base[1].ok);
-    j["distributed_best_effort_to_baseline"] = ratio(dist[0].ok ? dist[0].cycles_per_s : 0, base[0].cycles_per_s);
-    j["distributed_reliable_to_baseline"] = ratio(dist[1].ok ? dist[1].cycles_per_s : 0, base[1].cycles_per_s);
-    j["inprocess_to_baseline_best_effort"] = ratio(inproc.ok ? inproc.cycles_per_s : 0, base[0].cycles_per_s);
+    j["distributed"] = distributed;
+    auto cell = [&](int n, const std::string& profile, const char* key) {
+      const auto it = by_case.find({n, profile});
+      return it == by_case.end() ? nlohmann::json() : it->second[key];
+    };
+    j["distributed_best_effort_cycles_per_s"] = cell(3, "best_effort", "cycles_per_s");
+    j["distributed_reliable_cycles_per_s"] = cell(3, "reliable", "cycles_per_s");
+    j["baseline_best_effort_cycles_per_s"] = cell(3, "best_effort", "baseline_cycles_per_s");
+    j["baseline_reliable_cycles_per_s"] = cell(3, "reliable", "baseline_cycles_per_s");
+    j["lean_best_effort_cycles_per_s"] = cell(3, "best_effort", "lean_cycles_per_s");
+    j["lean_reliable_cycles_per_s"] = cell(3, "reliable", "lean_cycles_per_s");
+    j["distributed_best_effort_to_baseline"] = cell(3, "best_effort", "to_baseline");
+    j["distributed_reliable_to_baseline"] = cell(3, "reliable", "to_baseline");
+    j["distributed_best_effort_to_lean"] = cell(3, "best_effort", "to_lean");
+    j["distributed_reliable_to_lean"] = cell(3, "reliable", "to_lean");
 
-    // (d) how the cost grows with the team: 6 and 12 chasers, in-process and distributed best-effort,
-    // each against the baseline with as many robots.
+    // (c) how the in-process cost grows with the team: 6 and 12 chasers against 3.
     scaling = nlohmann::json::array();
-    scaling.push_back({{"chasers", 3},
-                       {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]},
-                       {"distributed_best_effort_cycles_per_s", j["distributed_best_effort_cycles_per_s"]},
-                       {"baseline_best_effort_cycles_per_s", j["baseline_best_effort_cycles_per_s"]},
-                       {"distributed_to_baseline", j["distributed_best_effort_to_baseline"]}});
+    scaling.push_back({{"chasers", 3}, {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]}});
     for (int n : {6, 12}) {
-      say("in-process and distributed best-effort, " + std::to_string(n) + " chasers ...");
+      say("in-process, " + std::to_string(n) + " chasers ...");
       const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
                                       dir / ("inprocess-" + std::to_string(n)), nullptr);
       if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
-      Measured ds;
-      Baseline bs;
-      if (!o.inprocess_only) {
-        ds = measure_for("distributed", n, "best_effort", seconds / 2, 2, 100000,
-                         dir / ("distributed-" + std::to_string(n) + "-best_effort"), nullptr);
-        bs = run_baseline(n + 1, seconds / 2, "best_effort", dir / "baseline");
-        if (!ds.ok) problems.push_back("distributed " + std::to_string(n) + ": " + ds.error);
-        if (!bs.ok) problems.push_back("baseline " + std::to_string(n + 1) + " robots: " + bs.error);
-      }
       // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
       const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
       const double reports = static_cast<double>(n * (n - 1)) / 6.0;
       scaling.push_back({{"chasers", n},
                          {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
-                         {"distributed_best_effort_cycles_per_s", number_or_null(ds.cycles_per_s, ds.ok)},
-                         {"baseline_best_effort_cycles_per_s", number_or_null(bs.cycles_per_s, bs.ok)},
-                         {"distributed_to_baseline", ratio(ds.ok ? ds.cycles_per_s : 0, bs.cycles_per_s)},
                          {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
                          {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
     }
@@ -493,6 +522,13 @@ int run_bench(const BenchOptions& o) {
                   {"recording_costs_at_most_10pct",
                    meets(j.contains("recording") ? j["recording"]["speed_recorded_to_unrecorded"] : nlohmann::json(), 0.9,
                          false)}};
+  // Distributed: at least 90 % of the lean bare pattern, per team size and profile.
+  if (j.contains("distributed")) {
+    for (const auto& row : j["distributed"]) {
+      j["targets"]["distributed_" + row["profile"].get<std::string>() + "_" + std::to_string(row["chasers"].get<int>()) +
+                   "_chasers_at_least_90pct_of_lean"] = meets(row["to_lean"], 0.9, false);
+    }
+  }
   // Under loss: at least half the loss-free cycles/s, per profile (against its own loss-free rate).
   if (j.contains("loss") && j["loss"].contains("profiles")) {
     for (const auto& row : j["loss"]["profiles"]) {
@@ -509,28 +545,27 @@ int run_bench(const BenchOptions& o) {
     std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
                 o.quick ? "quick" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
     if (!o.loss_only) {
-      std::printf("  %-44s %12s %12s %10s\n", "", "cycles/s", "baseline", "ratio");
-      std::printf("  %-44s %12s %12s %10s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str(),
-                  fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(j["inprocess_to_baseline_best_effort"]).c_str());
-      if (!o.inprocess_only) {
-        std::printf("  %-44s %12s %12s %10s\n", "distributed best_effort, 3 chasers (5 procs)",
-                    fmt_rate(j["distributed_best_effort_cycles_per_s"]).c_str(), fmt_rate(j["baseline_best_effort_cycles_per_s"]).c_str(),
-                    fmt_ratio(j["distributed_best_effort_to_baseline"]).c_str());
-        std::printf("  %-44s %12s %12s %10s\n", "distributed reliable, 3 chasers (5 procs)",
-                    fmt_rate(j["distributed_reliable_cycles_per_s"]).c_str(), fmt_rate(j["baseline_reliable_cycles_per_s"]).c_str(),
-                    fmt_ratio(j["distributed_reliable_to_baseline"]).c_str());
-      }
+      std::printf("  %-44s %12s\n", "", "cycles/s");
+      std::printf("  %-44s %12s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str());
       for (const auto& s : scaling) {
         const int n = s["chasers"].get<int>();
         if (n == 3) continue;
-        std::printf("  %-44s %12s %12s %10s   cost per cycle x%s of 3 chasers (reports x%.0f)\n",
-                    ("in-process, " + std::to_string(n) + " chasers").c_str(),
-                    fmt_rate(s["inprocess_cycles_per_s"]).c_str(), "", "",
+        std::printf("  %-44s %12s   cost per cycle x%s of 3 chasers (reports x%.0f)\n",
+                    ("in-process, " + std::to_string(n) + " chasers").c_str(), fmt_rate(s["inprocess_cycles_per_s"]).c_str(),
                     fmt_ratio(s["inprocess_cost_to_3_chasers"]).c_str(), n * (n - 1) / 6.0);
-        if (o.inprocess_only) continue;
-        std::printf("  %-44s %12s %12s %10s\n", ("distributed best_effort, " + std::to_string(n) + " chasers").c_str(),
-                    fmt_rate(s["distributed_best_effort_cycles_per_s"]).c_str(),
-                    fmt_rate(s["baseline_best_effort_cycles_per_s"]).c_str(), fmt_ratio(s["distributed_to_baseline"]).c_str());
+      }
+      if (!o.inprocess_only) {
+        std::printf("  %-44s %12s %12s %8s %12s %8s\n", "", "cycles/s", "baseline", "ratio", "lean", "ratio");
+        for (const auto& row : j["distributed"]) {
+          const int n = row["chasers"].get<int>();
+          const std::string what = "distributed " + row["profile"].get<std::string>() + ", " + std::to_string(n) +
+                                   " chasers (" + std::to_string(n + 2) + " procs)";
+          std::printf("  %-44s %12s %12s %8s %12s %8s\n", what.c_str(), fmt_rate(row["cycles_per_s"]).c_str(),
+                      fmt_rate(row["baseline_cycles_per_s"]).c_str(), fmt_ratio(row["to_baseline"]).c_str(),
+                      fmt_rate(row["lean_cycles_per_s"]).c_str(), fmt_ratio(row["to_lean"]).c_str());
+        }
+        std::printf("  (baseline: the bare Fast DDS pattern configured as Pursuit's bus; lean: the faster of it and the\n"
+                    "   same with data-sharing the other way)\n");
       }
       std::printf("  peak RSS (MB): world %s, chaser %s, escapee %s, in-process %s\n",
                   fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
@@ -539,11 +574,22 @@ int run_bench(const BenchOptions& o) {
         std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s)\n", j["ten_thousand_rounds_s"].get<double>(),
                     j["ten_thousand_rounds_method"].get<std::string>().c_str());
       }
-      std::printf("  targets: in-process >= 500,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
+      std::printf("  targets: in-process >= 500,000/s: %s, >= 1,000,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
                   "10,000 rounds < 30 s: %s\n",
                   j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
+                  j["targets"]["inprocess_at_least_1000000_cycles_per_s"].dump().c_str(),
                   j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
                   j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
+      if (!o.inprocess_only) {
+        std::string met, missed;
+        for (const auto& [k, v] : j["targets"].items()) {
+          if (k.rfind("distributed_", 0) != 0 || k.find("_of_lean") == std::string::npos) continue;
+          std::string& list = v.is_boolean() && v.get<bool>() ? met : missed;
+          list += (list.empty() ? "" : ", ") + k.substr(12, k.find("_chasers") - 12);
+        }
+        std::printf("  distributed >= 90%% of lean: met %s; missed or not measured %s\n", met.empty() ? "-" : met.c_str(),
+                    missed.empty() ? "-" : missed.c_str());
+      }
       if (j.contains("recording")) {
         const auto& r = j["recording"];
         std::printf("  recording (--record eval): %.2f s recorded vs %.2f s not, speed ratio %s (target >= 0.90: %s), %s bytes\n",

@@ -69,7 +69,9 @@ struct Args {
   int domain = 0;
   std::string profile = "reliable";
   std::string transport = pursuit::bus::DdsOptions{}.transport;
-  bool data_sharing = pursuit::bus::DdsOptions{}.data_sharing;
+  // auto: as the QoS profiles say, as DdsBus does with bus.data_sharing on; on / off: forced on every
+  // endpoint (the lean pattern's two settings).
+  std::string data_sharing = pursuit::bus::DdsOptions{}.data_sharing ? "auto" : "off";
   double timeout_s = 20.0;
   std::string qos;  // "" = bus/qos/pursuit_qos.xml, as DdsBus
 
@@ -79,7 +81,7 @@ struct Args {
     o.domain = domain;
     o.profile = profile;
     o.transport = transport;
-    o.data_sharing = data_sharing;
+    o.data_sharing = data_sharing != "off";
     o.qos_file = qos;
     return o;
   }
@@ -93,7 +95,6 @@ Args parse(int argc, char** argv) {
   Args a;
   CLI::App app{"pursuit-dds-baseline: Pursuit's per-cycle message pattern over bare Fast DDS (no computation).\n"
                "Exit 0 done, 2 bad arguments or Fast DDS refused, 3 a wait timed out, 1 a robot failed."};
-  std::string data_sharing = a.data_sharing ? "on" : "off";
   app.add_option("--role", a.role, "all (default) forks the K robots and prints one JSON line")
       ->check(CLI::IsMember({"all", "world", "robot"}));
   app.add_option("--id", a.id, "robot id, 1..K (role robot)");
@@ -106,8 +107,9 @@ Args parse(int argc, char** argv) {
       ->check(CLI::IsMember({"reliable", "lossy", "best_effort"}));
   app.add_option("--transport", a.transport, "as bus.transport (default: DdsBus's)")
       ->check(CLI::IsMember({"default", "udp", "shm"}));
-  app.add_option("--data-sharing", data_sharing, "Fast DDS data-sharing (default: DdsBus's)")
-      ->check(CLI::IsMember({"on", "off"}));
+  app.add_option("--data-sharing", a.data_sharing,
+                 "Fast DDS data-sharing: auto (as the QoS profiles say, as DdsBus; the default), on or off (forced everywhere)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   app.add_option("--qos", a.qos, "QoS profiles (default: bus/qos/pursuit_qos.xml, as DdsBus)");
   app.add_option("--timeout", a.timeout_s, "give up after S seconds without progress")->check(CLI::PositiveNumber);
   try {
@@ -116,7 +118,6 @@ Args parse(int argc, char** argv) {
     std::fputs(app.help().c_str(), stdout);
     throw HelpShown{};
   }
-  a.data_sharing = data_sharing == "on";
   if (a.reporters < 0) a.reporters = a.robots;
   if (a.reporters > a.robots) throw std::invalid_argument("--reporters must be in [0, --robots]");
   if (a.role == "robot" && (a.id < 1 || a.id > a.robots)) throw std::invalid_argument("--id must be in [1, --robots]");
@@ -185,7 +186,8 @@ class Node {
     if (publisher_->get_datawriter_qos_from_profile(profile_ + "_writer", q) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("no QoS profile " + profile_ + "_writer");
     }
-    if (!data_sharing_) q.data_sharing().off();
+    share(q.data_sharing());
+    shared_ = shared_ || q.data_sharing().kind() != fdds::OFF;
     fdds::DataWriter* w = publisher_->create_datawriter(get_topic(topic, type), q, nullptr, fdds::StatusMask::none());
     if (!w) throw std::runtime_error("Fast DDS refused a writer on " + topic);
     return w;
@@ -195,7 +197,7 @@ class Node {
     if (subscriber_->get_datareader_qos_from_profile(profile_ + "_reader", q) != ReturnCode_t::RETCODE_OK) {
       throw std::runtime_error("no QoS profile " + profile_ + "_reader");
     }
-    if (!data_sharing_) q.data_sharing().off();
+    share(q.data_sharing());
     fdds::DataReader* r = subscriber_->create_datareader(get_topic(topic, type), q, nullptr, fdds::StatusMask::none());
     if (!r) throw std::runtime_error("Fast DDS refused a reader on " + topic);
     r->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
@@ -208,6 +210,8 @@ class Node {
     active_.clear();
     waitset_.wait(active_, eprosima::fastrtps::Duration_t(0, static_cast<uint32_t>(ms) * 1000000u));
   }
+  /// True if any of our writers may use data-sharing (Fast DDS uses it where both ends allow it).
+  bool shares() const { return shared_; }
 
  private:
   fdds::Topic* get_topic(const std::string& name, const std::string& type) {
@@ -219,8 +223,14 @@ class Node {
     return t;
   }
 
+  void share(fdds::DataSharingQosPolicy& q) const {
+    if (data_sharing_ == "off") q.off();
+    if (data_sharing_ == "on") q.automatic();
+  }
+
   std::string profile_;
-  bool data_sharing_;
+  std::string data_sharing_;
+  bool shared_ = false;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
@@ -247,6 +257,7 @@ struct WorldResult {
   double cycles_per_s = 0.0;
   uint64_t resends = 0;           // times the world resent a cycle's observations (a sample lost)
   std::vector<int> unacked_stop;  // robots whose stop acknowledgement never came
+  bool data_shared = false;       // the world's observation writers used data-sharing
 };
 
 WorldResult run_world(const Args& a) {
@@ -325,6 +336,7 @@ WorldResult run_world(const Args& a) {
   const double secs = std::chrono::duration<double>(Clock::now() - start).count();
   res.cycles_per_s = a.cycles / secs;
   res.resends = resends;
+  res.data_shared = node.shares();
 
   // Stop, acknowledged; resent while unacknowledged, for at most 2 s (a robot also gives up alone).
   std::vector<bool> acked(a.robots, false);
@@ -462,7 +474,7 @@ int run_robot(const Args& a) {
 void print_result(const Args& a, const WorldResult& r) {
   const nlohmann::json j = {{"cycles_per_s", r.cycles_per_s}, {"profile", a.profile},   {"robots", a.robots},
                             {"cycles", a.cycles},             {"resends", r.resends},   {"transport", a.transport},
-                            {"data_sharing", a.data_sharing}};
+                            {"data_sharing", a.data_sharing}, {"data_shared", r.data_shared}};
   std::printf("%s\n", j.dump().c_str());
   std::fflush(stdout);
 }
@@ -511,7 +523,7 @@ int main(int argc, char** argv) {
                                                std::to_string(a.cycles), "--domain", std::to_string(a.domain),
                                                "--profile", a.profile, "--transport", a.transport,
                                                "--reporters", std::to_string(a.reporters),
-                                               "--data-sharing", a.data_sharing ? "on" : "off",
+                                               "--data-sharing", a.data_sharing,
                                                "--timeout", std::to_string(a.timeout_s)};
         if (!a.qos.empty()) args.insert(args.end(), {"--qos", a.qos});
         std::vector<char*> cargs;

@@ -14,14 +14,14 @@ struct DdsOptions {
   int32_t domain = 0;                 // DDS domain id
   std::string profile = "reliable";   // QoS of the per-cycle topics: reliable | lossy | best_effort
   std::string transport = "default";  // default (shared memory + UDPv4) | udp | shm
-  bool data_sharing = false;  // Fast DDS data-sharing on one host: off, it lost samples here (docs/notes/dds.md)
+  bool data_sharing = true;  // Fast DDS data-sharing on one host where the QoS profile allows it (best-effort per-cycle topics)
   std::string discovery = "multicast";  // multicast | peers | server
   std::string peers;                  // discovery = peers: "IP[:port],IP[:port],..."
   uint32_t peers_range = 16;          // participants tried per peer given without a port
   std::string server;                 // discovery = server: "IP:PORT[;IP:PORT]" of `fastdds discovery`
   std::string qos_file;               // QoS XML; empty = bus/qos/pursuit_qos.xml of the source tree
   std::string dispatch = "waitset";   // how spin() learns of data: waitset | listener
-  uint32_t liveliness_ms = 800;       // lease of the per-robot writers' liveliness; 0 = not watched
+  uint32_t liveliness_ms = 800;       // participant lease: a peer silent this long is lost; 0 = not watched
 
   // Per process, set by the main from its flags (not part of the shared [bus] section).
   int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
@@ -34,7 +34,8 @@ struct DdsOptions {
     v("domain", domain, "DDS domain id (pick one per experiment on a shared network)", 0, 232);
     v("profile", profile, "QoS of per-cycle topics: reliable | lossy (reliable, for links that drop packets) | best_effort");
     v("transport", transport, "default (shared memory + UDPv4) | udp | shm");
-    v("data_sharing", data_sharing, "Fast DDS data-sharing between processes on one host");
+    v("data_sharing", data_sharing,
+      "Fast DDS data-sharing between processes on one host, where the QoS profiles allow it (the best-effort per-cycle topics); false: the network path everywhere");
     v("discovery", discovery, "multicast | peers (bus.peers) | server (bus.server)");
     v("peers", peers, "discovery = peers: comma-separated IP[:port] initial peers");
     v("peers_range", peers_range, "participants tried on a peer given without a port", 1, 120);

@@ -22,6 +22,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off (bus.data_sharing on serves only the best-effort per-cycle topics): a volatile data-sharing reader skips whatever the writer's pool held when it matched the writer (Fast DDS 2.9.1 ReaderPool::init_shared_segment), so a sample written before both ends matched (a robot restarted mid-run) is lost for good, where the network path's writer sends it again; and it was no faster here for this pattern (docs/notes/dds.md). -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -39,6 +41,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off: see the writer. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -49,7 +53,7 @@
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
     <!-- obs/report/action, bus.profile = lossy: reliable, for links that drop packets (measured in
-         `pursuit bench --loss`, docs/results.md). A history of one sample makes the writer's history
+         `pursuit bench` under loss, docs/results.md). A history of one sample makes the writer's history
          full after every write, so Fast DDS sends a heartbeat with every data and the reader
          acknowledges it at once; while anything is unacknowledged the writer sends a heartbeat every
          0.2 ms, so a lost sample is asked for again within about 0.2 ms plus a round trip instead of
@@ -61,6 +65,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off: as per_cycle_reliable; this profile is for links between hosts anyway. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -78,6 +84,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>16</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off: see the writer. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -191,6 +199,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off: a reader that matched the world's writer late would skip the results already in its pool (see per_cycle_reliable), and robots must see every round's end. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -208,6 +218,8 @@
         <historyQos><kind>KEEP_LAST</kind><depth>32</depth></historyQos>
       </topic>
       <qos>
+        <!-- Data-sharing off: see the writer. -->
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

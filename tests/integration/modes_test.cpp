@@ -124,4 +124,15 @@ TEST_F(ModesTest, DistributedEqualsInProcessUnderInjectedFaults) {
       << "the same faults, decided by the same hash, in one process or five";
 }
 
+// Fast DDS data-sharing serves the best-effort per-cycle topics of one host from the writer's shared
+// memory (bus.data_sharing, on by default): a volatile reader skips whatever the writer's pool held
+// when the reader matched it, so a sample written before both ends had matched is never delivered
+// (ReaderPool::init_shared_segment in 2.9.1). The hand-shake waits for both ends; then nothing may be
+// lost, and the run equals the in-process one.
+TEST_F(ModesTest, DistributedBestEffortWithDataSharingEqualsInProcess) {
+  expect_same_rounds("--rounds 6 --seed 13 --eval-rounds 2 --set world.max_cycles=120 --set run.checkpoints=\\\"3,6\\\" "
+                     "--set bus.profile=best_effort --set bus.data_sharing=true");
+  EXPECT_TRUE(summary("distributed")["deterministic"].get<bool>()) << "a deadline expired: a sample was lost";
+}
+
 }  // namespace
