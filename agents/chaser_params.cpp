@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "bus/params.hpp"
+
 namespace pursuit::agents {
 
 namespace {
@@ -50,6 +52,7 @@ ChaserReadings ChaserParams::readings() const {
 }
 
 std::string ChaserParams::check() const {
+  if (std::string err = bus::check_ranges(*this, "chaser"); !err.empty()) return err;
   for (const std::string& e :
        {check_name("hunting", hunting, kHuntingNames),
         check_name("search_turn", search_turn, kSearchNames),

@@ -1,6 +1,7 @@
 #include "world/run_params.hpp"
 
 #include "bus/messages.hpp"
+#include "bus/params.hpp"
 
 namespace pursuit::world {
 
@@ -12,8 +13,7 @@ std::string WorldRunParams::check() const {
   if (on_robot_lost != "degrade" && on_robot_lost != "stop" && on_robot_lost != "ignore") {
     return "run.on_robot_lost = \"" + on_robot_lost + "\": expected degrade, stop or ignore";
   }
-  if (ready_timeout_ms == 0) return "run.ready_timeout_ms must be > 0";
-  if (action_deadline_ms == 0) return "run.action_deadline_ms must be > 0";
+  if (std::string err = bus::check_ranges(*this, "run"); !err.empty()) return err;
   // Checkpoints: positive integers, strictly increasing, separated by commas (spaces allowed).
   uint64_t previous = 0;
   std::size_t i = 0;

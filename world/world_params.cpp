@@ -15,46 +15,10 @@ std::string num(double x) {
 
 std::string key(const char* name) { return std::string("world.") + name; }
 
-// "" if `value` is finite and within [lo, hi], else the message naming the key.
-std::string in_range(const char* name, double value, double lo, double hi) {
-  if (!std::isfinite(value)) return key(name) + " (" + num(value) + ") must be a finite number";
-  if (value < lo || value > hi) {
-    return key(name) + " (" + num(value) + ") must be within [" + num(lo) + ", " + num(hi) + "]";
-  }
-  return "";
-}
-
 }  // namespace
 
 std::string WorldParams::check() const {
-  struct Ranged {
-    const char* name;
-    double value;
-    double lo;
-    double hi;
-  };
-  const Ranged ranged[] = {
-      {"arena_width", arena_width, 1.0, 1e6},
-      {"arena_height", arena_height, 1.0, 1e6},
-      {"chasers", static_cast<double>(chasers), 1.0, static_cast<double>(bus::kMaxChasers)},
-      {"robot_radius", robot_radius, 0.1, 1e5},
-      {"chaser_speed", chaser_speed, 0.0, 1e5},
-      {"escapee_speed", escapee_speed, 0.0, 1e5},
-      {"chaser_turn_step", chaser_turn_step, 0.0, bus::kPi},
-      {"chaser_backward_speed", chaser_backward_speed, 0.0, 1e5},
-      {"escapee_max_turn", escapee_max_turn, 0.0, bus::kPi},
-      {"escapee_backward_speed", escapee_backward_speed, 0.0, 1e5},
-      {"far_range", far_range, 0.0, 1e6},
-      {"far_half_angle", far_half_angle, 0.0, bus::kPi},
-      {"near_range", near_range, 0.0, 1e6},
-      {"capture_distance", capture_distance, 0.0, 1e6},
-      {"max_cycles", static_cast<double>(max_cycles), 1.0, 1e7},
-      {"min_start_separation", min_start_separation, 0.0, 1e6},
-  };
-  for (const Ranged& r : ranged) {
-    std::string err = in_range(r.name, r.value, r.lo, r.hi);
-    if (!err.empty()) return err;
-  }
+  if (std::string err = bus::check_ranges(*this, "world"); !err.empty()) return err;
   const double diameter = 2.0 * robot_radius;
   if (arena_width < diameter || arena_height < diameter) {
     return key("arena_width") + " x " + key("arena_height") + " (" + num(arena_width) + " x " +

@@ -4,6 +4,8 @@
 
 #include <sstream>
 
+#include "bus/params.hpp"
+
 namespace pursuit::bus {
 namespace {
 
@@ -54,7 +56,7 @@ std::string DdsOptions::check() const {
   if (!one_of(dispatch, {"waitset", "listener"})) {
     return "bus.dispatch (" + dispatch + ") must be waitset or listener";
   }
-  if (domain < 0 || domain > 232) return "bus.domain (" + std::to_string(domain) + ") must be in [0, 232]";
+  if (std::string err = check_ranges(*this, "bus"); !err.empty()) return err;
   if (discovery == "peers") {
     if (peers.empty()) return "bus.peers must list IP[:port] peers when bus.discovery = peers";
     if (transport == "shm") return "bus.discovery = peers needs UDP: bus.transport must not be shm";
@@ -71,7 +73,6 @@ std::string DdsOptions::check() const {
     return "bus.liveliness_ms (" + std::to_string(liveliness_ms) +
            ") must be 0 (not watched) or at least 50: a shorter lease mistakes scheduling delays for deaths";
   }
-  if (peers_range < 1 || peers_range > 120) return "bus.peers_range must be in [1, 120]";
   if (participant_id < -1 || participant_id > 119) return "participant id must be -1 (auto) or 0..119";
   return "";
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "agents/chaser_params.hpp"
 #include "bus/geometry.hpp"
 
@@ -197,6 +199,16 @@ TEST(ActionSetTest, ReadingNamesAreChecked) {
   EXPECT_NE(p.check().find("chaser.formation"), std::string::npos);
   p = ChaserParams{};
   EXPECT_EQ(p.check(), "");
+}
+
+// The ranges of visit() hold for params built in code, not only for those read from a file.
+TEST(ActionSetTest, RangesDeclaredInVisitAreChecked) {
+  ChaserParams p;
+  p.learning_rate = 1.5;
+  EXPECT_EQ(p.check(), "chaser.learning_rate (1.5) must be within [0, 1]");
+  p = ChaserParams{};
+  p.cooperation.forecast_turn_damping = std::nan("");
+  EXPECT_EQ(p.check(), "chaser.forecast_turn_damping (nan) must be a finite number");
 }
 
 }  // namespace
