@@ -408,7 +408,6 @@ int run_bench(const BenchOptions& o) {
     const std::string as_pursuit = pursuit_data_sharing ? "auto" : "off";
     j["distributed_data_sharing"] = pursuit_data_sharing;
     nlohmann::json distributed = nlohmann::json::array();
-    std::map<std::pair<int, std::string>, nlohmann::json> by_case;
     const char* profiles[2] = {"best_effort", "reliable"};
     for (int n : {3, 6, 12}) {
       for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
@@ -442,13 +441,14 @@ int run_bench(const BenchOptions& o) {
                               {"lean_data_sharing", lean.ok ? nlohmann::json(lean.data_shared) : nlohmann::json()},
                               {"data_sharing_flipped_cycles_per_s", number_or_null(flipped.cycles_per_s, flipped.ok)}};
         distributed.push_back(row);
-        by_case[{n, profile}] = row;
       }
     }
     j["distributed"] = distributed;
     auto cell = [&](int n, const std::string& profile, const char* key) {
-      const auto it = by_case.find({n, profile});
-      return it == by_case.end() ? nlohmann::json() : it->second[key];
+      for (const nlohmann::json& row : distributed) {
+        if (row["chasers"] == n && row["profile"] == profile) return row[key];
+      }
+      return nlohmann::json();
     };
     j["distributed_best_effort_cycles_per_s"] = cell(3, "best_effort", "cycles_per_s");
     j["distributed_reliable_cycles_per_s"] = cell(3, "reliable", "cycles_per_s");
@@ -519,6 +519,8 @@ int run_bench(const BenchOptions& o) {
                    meets(j["distributed_best_effort_to_baseline"], 0.7, false)},
                   {"ten_thousand_rounds_under_30_s",
                    meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 30, true)},
+                  {"ten_thousand_rounds_under_5_s",  // issue 13's
+                   meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 5, true)},
                   {"recording_costs_at_most_10pct",
                    meets(j.contains("recording") ? j["recording"]["speed_recorded_to_unrecorded"] : nlohmann::json(), 0.9,
                          false)}};
@@ -575,11 +577,12 @@ int run_bench(const BenchOptions& o) {
                     j["ten_thousand_rounds_method"].get<std::string>().c_str());
       }
       std::printf("  targets: in-process >= 500,000/s: %s, >= 1,000,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
-                  "10,000 rounds < 30 s: %s\n",
+                  "10,000 rounds < 30 s: %s, < 5 s: %s\n",
                   j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
                   j["targets"]["inprocess_at_least_1000000_cycles_per_s"].dump().c_str(),
                   j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
-                  j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str());
+                  j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str(),
+                  j["targets"]["ten_thousand_rounds_under_5_s"].dump().c_str());
       if (!o.inprocess_only) {
         std::string met, missed;
         for (const auto& [k, v] : j["targets"].items()) {

@@ -1,6 +1,7 @@
 #include "tools/config.hpp"
 #include "tools/profiles.hpp"
 #include "tools/suggest.hpp"
+#include "tools/text.hpp"
 
 #include <sys/stat.h>
 
@@ -399,18 +400,8 @@ void apply_override(toml::table& root, const std::string& assignment, Overrides*
   }
   std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
-  std::vector<std::string> parts;
   // Dots separate keys, except inside a link key ("faults.links.report:1->2.loss").
-  std::string part;
-  for (char c : path) {
-    if (c == '.') {
-      parts.push_back(part);
-      part.clear();
-    } else {
-      part += c;
-    }
-  }
-  parts.push_back(part);
+  std::vector<std::string> parts = split_fields(path, '.');
   for (const std::string& p : parts) {
     if (p.empty()) throw ConfigError("--set " + assignment + ": empty key part");
   }

@@ -125,6 +125,17 @@ std::string gp_quote(const std::string& s) {
   return out + "'";
 }
 
+// gnuplot data of several conditions, one block each (separated by two blank lines, so `index K`
+// picks condition K): starts the block of `condition` if the rows moved on to it, noting its name.
+void block_for(std::ostream& dat, const std::string& condition, const char* columns, std::string* current,
+               std::vector<std::string>* names) {
+  if (condition == *current) return;
+  if (!current->empty()) dat << "\n\n";
+  *current = condition;
+  names->push_back(condition);
+  dat << "# " << condition << "\n# " << columns << "\n";
+}
+
 }  // namespace
 
 std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>& curves,
@@ -140,12 +151,7 @@ std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>
     std::ofstream dat = open_data((pdir / "curves.dat").string());
     std::string cur;
     for (const CurvePoint& p : curves) {
-      if (p.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = p.condition;
-        names.push_back(cur);
-        dat << "# " << cur << "\n# round mean lo hi seeds\n";
-      }
+      block_for(dat, p.condition, "round mean lo hi seeds", &cur, &names);
       dat << p.round << ' ' << format_number(p.rate.mean) << ' ' << band_value(p.rate.lo, p.rate.mean) << ' '
           << band_value(p.rate.hi, p.rate.mean) << ' ' << p.rate.n << '\n';
     }
@@ -177,12 +183,7 @@ std::string plot_sweep(const std::string& out_dir, const std::vector<CurvePoint>
     std::ofstream dat = open_data((pdir / "checkpoints.dat").string());
     std::string cur;
     for (const AggregateRow& r : rows) {
-      if (r.condition != cur) {
-        if (!cur.empty()) dat << "\n\n";
-        cur = r.condition;
-        cp_names.push_back(cur);
-        dat << "# " << cur << "\n# checkpoint eval_mean eval_lo eval_hi train_mean train_lo train_hi\n";
-      }
+      block_for(dat, r.condition, "checkpoint eval_mean eval_lo eval_hi train_mean train_lo train_hi", &cur, &cp_names);
       dat << r.checkpoint << ' ' << band_value(r.eval.mean, -1) << ' ' << band_value(r.eval.lo, r.eval.mean) << ' '
           << band_value(r.eval.hi, r.eval.mean) << ' ' << band_value(r.train.mean, -1) << ' '
           << band_value(r.train.lo, r.train.mean) << ' ' << band_value(r.train.hi, r.train.mean) << '\n';

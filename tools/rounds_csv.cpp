@@ -5,26 +5,9 @@
 #include <fstream>
 
 #include "bus/messages.hpp"
+#include "tools/text.hpp"
 
 namespace pursuit::tools {
-namespace {
-
-std::vector<std::string> split_cells(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
-}  // namespace
 
 std::string exact_number(double v) {
   char buf[40];
@@ -129,7 +112,7 @@ void RoundsCsvReader::feed(std::string_view bytes, const std::function<void(cons
 
 void RoundsCsvReader::take_line(std::string line, const std::function<void(const RoundsCsvRow&)>& on_row) {
   if (names_.empty()) {
-    std::vector<std::string> names = split_cells(line);
+    std::vector<std::string> names = split_fields(line, ',');
     for (const std::string& r : required_) {
       if (std::find(names.begin(), names.end(), r) == names.end()) {
         throw RoundsCsvError(origin_ + ":" + std::to_string(line_) + ": the header has no " + r + " column");
@@ -139,7 +122,7 @@ void RoundsCsvReader::take_line(std::string line, const std::function<void(const
     return;
   }
   if (line.empty()) return;
-  std::vector<std::string> cells = split_cells(line);
+  std::vector<std::string> cells = split_fields(line, ',');
   const std::string where = origin_ + ":" + std::to_string(line_) + ": ";
   const std::string counts =
       " (" + std::to_string(cells.size()) + " cells, the header has " + std::to_string(names_.size()) + ")";

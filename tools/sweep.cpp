@@ -2,6 +2,7 @@
 
 #include "tools/profiles.hpp"
 #include "tools/rounds_csv.hpp"
+#include "tools/text.hpp"
 
 #define TOML_EXCEPTIONS 1
 #include <toml++/toml.h>
@@ -426,17 +427,7 @@ std::vector<PlannedTask> read_plan_tsv(const std::string& path) {
   while (std::getline(in, line)) {
     ++line_no;
     if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::string cur;
-    for (char c : line) {
-      if (c == '\t') {
-        f.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    f.push_back(cur);
+    const std::vector<std::string> f = split_fields(line, '\t');
     const std::string where = path + ":" + std::to_string(line_no);
     if (f.size() != 6) throw SweepError(where + ": expected 6 tab-separated fields");
     PlannedTask t;

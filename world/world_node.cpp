@@ -414,11 +414,6 @@ void WorldNode::end_round() {
 
   const ScheduleStep step =
       schedule_.end_round(record_.captured, record_.cycles, record_.degraded, stop_requested_);
-  summary_.training_rounds = schedule_.train_stats().rounds;
-  summary_.training_captures = schedule_.train_stats().captures;
-  summary_.eval_rounds = schedule_.eval_rounds();
-  summary_.eval_captures = schedule_.eval_captures();
-  summary_.degraded_rounds = schedule_.degraded_rounds();
   if (step.checkpoint) {
     const CheckpointResult& c = *step.checkpoint;
     summary_.checkpoints.push_back(c);
@@ -535,7 +530,13 @@ void WorldNode::finish() {
   }
   wait_token_++;
   phase_ = Phase::kFinished;
+  // The round counts live in the schedule; the summary takes them once, at the end.
+  summary_.training_rounds = schedule_.train_stats().rounds;
+  summary_.training_captures = schedule_.train_stats().captures;
   summary_.capture_rate = schedule_.train_stats().capture_rate();
+  summary_.eval_rounds = schedule_.eval_rounds();
+  summary_.eval_captures = schedule_.eval_captures();
+  summary_.degraded_rounds = schedule_.degraded_rounds();
   const bus::Counters& counters = bus_.counters();
   for (int r = 0; r < bus::kRejectCount; ++r) {
     summary_.rejects[r] = counters.rejected(static_cast<bus::Reject>(r));
