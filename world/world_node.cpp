@@ -590,6 +590,12 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
   const bus::Origin from = bus_.origin();
   if (!ready_from_[slot].known() || (dead_ & bit)) {
     if (status.kind == bus::StatusKind::kReady) ready_from_[slot] = from;
+  } else if ((unconfirmed_ & bit) && status.kind == bus::StatusKind::kReady && !from.same_participant(ready_from_[slot])) {
+    // Taken back when its restarted process's writers matched, before that process said ready:
+    // the lost participant has not acted since, so the one saying ready is the robot now.
+    ready_from_[slot] = from;
+    unconfirmed_ &= ~bit;
+    log_->info("{}: its restarted process said ready; trusted from now on", robot_name(sender));
   } else if (!from.same_participant(ready_from_[slot])) {
     // Another participant speaks as this live robot: a rogue, or the robot restarted before its
     // old lease ran out (then robot_lost() takes it over).
@@ -676,6 +682,7 @@ void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
     counters.reject(topic, topic_id, bus::Reject::kDuplicate);
     return;
   }
+  unconfirmed_ &= ~bit;  // the trusted participant acts: it is the one that came back
   received_ |= bit;
   moves_[slot] = RobotMove{a.move, a.turn};
   traces_[slot] = a.trace;
@@ -732,6 +739,7 @@ void WorldNode::robot_lost(int slot) {
              state_.cycle);
   dead_ |= bit;
   revived_ &= ~bit;
+  unconfirmed_ &= ~bit;
   ready_ &= ~bit;
   if (ready_claim_[slot].known()) {
     // The process that said ready while this one was alive is its restart: trust it from now on.
@@ -776,6 +784,7 @@ void WorldNode::poll_rejoin() {
     }
     dead_ &= ~bit;
     revived_ &= ~bit;
+    if (!(ready_ & bit)) unconfirmed_ |= bit;  // back on its writers alone: no ready since the loss
     ready_ |= bit;
     for (auto it = summary_.losses.rbegin(); it != summary_.losses.rend(); ++it) {
       if (it->id == id_of(slot) && it->back_at_s < 0) {

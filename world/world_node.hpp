@@ -243,6 +243,9 @@ class WorldNode {
   // Robots lost (liveliness) and not back yet; the rejoin wait.
   uint32_t dead_ = 0;
   uint32_t revived_ = 0;  // lost robots whose writer is alive again or that said ready again
+  // Robots taken back because a writer of theirs matched again, before any action of their trusted
+  // participant: that writer may be a restarted process whose ready is still on its way.
+  uint32_t unconfirmed_ = 0;
   bus::TimerId rejoin_poll_timer_ = 0;
   bus::TimerId rejoin_timer_ = 0;
   bus::Nanos started_at_ = 0;

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tests/dds/process.hpp"
@@ -46,6 +47,31 @@ TEST_P(BaselineTest, RunsItsCyclesAcrossProcessesAndPrintsOneJsonLine) {
   EXPECT_EQ(j["robots"], 3);
   EXPECT_EQ(j["profile"], GetParam());
   EXPECT_GT(j["cycles_per_s"].get<double>(), 0.0);
+  // As DdsBus with its defaults: data-sharing where the QoS profiles allow it, best effort only.
+  EXPECT_EQ(j["data_sharing"], "auto");
+  EXPECT_EQ(j["data_shared"], GetParam() == "best_effort") << line;
+}
+
+// `pursuit bench` measures the lean pattern with data-sharing the other way from DdsBus's: forcing
+// it must override the profiles, both ways, and say so in the JSON line the bench reads.
+TEST(BaselineDataSharingTest, ForcedOnOrOffOverridesTheProfiles) {
+  for (const auto& [profile, setting, shared] :
+       {std::tuple<std::string, std::string, bool>{"reliable", "on", true}, {"best_effort", "off", false}}) {
+    const int domain = pursuit::testing::lease_domain();
+    Child c({PURSUIT_DDS_BASELINE, "--robots", "2", "--reporters", "1", "--cycles", "100", "--domain",
+             std::to_string(domain), "--profile", profile, "--data-sharing", setting, "--timeout", "30"});
+    std::string line;
+    for (std::string l = c.read_line(60000); !l.empty(); l = c.read_line(60000)) line = l;
+    const int status = c.wait_exit(30000);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << profile << " " << setting << ": " << line;
+    const nlohmann::json j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["data_sharing"], setting);
+    EXPECT_EQ(j["data_shared"], shared) << profile << " with --data-sharing " << setting;
+    for (const std::string& f : pursuit::testing::domain_shm_files(domain)) {
+      ADD_FAILURE() << "left in /dev/shm: " << f;
+      std::remove(("/dev/shm/" + f).c_str());
+    }
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Profiles, BaselineTest, ::testing::Values("reliable", "lossy", "best_effort"),
@@ -53,7 +79,7 @@ INSTANTIATE_TEST_SUITE_P(Profiles, BaselineTest, ::testing::Values("reliable", "
 
 TEST(BaselineFlagsTest, ABadFlagIsOneLineNamingItAndExitTwo) {
   for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"--robots", "99"}, {"--profile", "fast"}, {"--bogus", "1"}, {"--role", "robot", "--id", "9"}}) {
+       {std::vector<std::string>{"--robots", "99"}, {"--profile", "fast"}, {"--bogus", "1"}, {"--data-sharing", "maybe"}, {"--role", "robot", "--id", "9"}}) {
     std::vector<std::string> argv{PURSUIT_DDS_BASELINE};
     argv.insert(argv.end(), bad.begin(), bad.end());
     const std::string log = ::testing::TempDir() + "baseline-flags.log";
