@@ -17,7 +17,7 @@ struct CooperationParams {
   uint32_t peer_deadline_ms = 1000;  // how long a chaser waits for its teammates' reports: long enough
                                      // that a loaded machine does not expire it (200 ms did, twice in
                                      // 605k cycles at load 10); only a real loss waits this long
-  // Teammate forecast: coordinated-turn extended Kalman filter, per cycle (teammate_forecast.hpp).
+  // Teammate forecast: Kalman filter over a coordinated-turn step, per cycle (teammate_forecast.hpp).
   double forecast_velocity_noise = 1.5;   // process noise: change of a move's displacement per cycle, std per axis (units)
   double forecast_turn_noise = 0.3;       // process noise: turn rate change per cycle, std (rad/cycle)
   double forecast_position_noise = 0.05;  // measurement noise of a reported x, y, std (units)

@@ -11,7 +11,7 @@ namespace {
 bool pull(bus::Point p, bus::Point escapee, double* ux, double* uy) {
   const double dx = p.x - escapee.x;
   const double dy = p.y - escapee.y;
-  const double d = std::hypot(dx, dy);
+  const double d = std::sqrt(dx * dx + dy * dy);
   // A chaser on top of the escapee pulls in no direction (and the round is about to end anyway).
   if (!(d > 0.0) || !std::isfinite(d)) return false;
   *ux = dx / d;
@@ -39,7 +39,7 @@ double formation_force(const bus::Point* chasers, int n, bus::Point escapee) {
     sx += ux;
     sy += uy;
   }
-  return std::hypot(sx, sy);
+  return std::sqrt(sx * sx + sy * sy);
 }
 
 double formation_reward(double delta_force) {
@@ -57,7 +57,7 @@ double slot_offset(bus::Point self, const bus::Point* others, int n, bus::Point 
   for (int i = 0; i < n && m < 32; ++i) {
     const double dx = others[i].x - escapee.x;
     const double dy = others[i].y - escapee.y;
-    if (!(std::hypot(dx, dy) > 0.0) || !std::isfinite(dx) || !std::isfinite(dy)) continue;
+    if (!(dx * dx + dy * dy > 0.0) || !std::isfinite(dx) || !std::isfinite(dy)) continue;
     bearings[m++] = std::atan2(dy, dx);
   }
   if (m == 0) return 0.0;
@@ -124,7 +124,7 @@ double FormationTracker::update(uint32_t cycle, const bus::Point* chasers, int n
         sx += mates.x[i];
         sy += mates.y[i];
       }
-      return std::hypot(sx, sy);
+      return std::sqrt(sx * sx + sy * sy);
     };
     f = n <= 32 ? force_with(chasers[0]) : formation_force(chasers, n, escapee);
     delta = f - force_with(self_);

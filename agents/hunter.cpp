@@ -16,51 +16,20 @@ const bus::Percept* own_sighting(const bus::Observation& obs) {
   return nullptr;
 }
 
-// The nearest teammate, first of equals, by bus::distance (hypot) as ever, but comparing squared
-// distances where they settle it: only candidates within a relative 1e-9 of each other (or
-// non-finite, or tiny enough to underflow) are compared by hypot, so the choice is hypot's.
+// The nearest teammate, first of equals, by squared distance.
 struct NearestTeammate {
   int index = -1;
   bus::Point position;
   double d2 = 0.0;
-  bool has_distance = false;  // distance holds hypot of the current nearest
-  double distance = 0.0;
-  bus::Point self;
 
   void offer(int i, bus::Point from, bus::Point p) {
     const double dx = from.x - p.x;
     const double dy = from.y - p.y;
     const double d2_new = dx * dx + dy * dy;
-    if (index < 0) {
-      take(i, from, p, d2_new);
-      return;
-    }
-    constexpr double kMargin = 1e-9;
-    constexpr double kTiny = 1e-200;
-    const bool clear = d2_new > kTiny && d2 > kTiny;
-    if (clear && d2_new < d2 * (1.0 - kMargin)) {
-      take(i, from, p, d2_new);
-    } else if (clear && d2_new > d2 * (1.0 + kMargin)) {
-      return;
-    } else {
-      if (!has_distance) {
-        distance = bus::distance(self, position);
-        has_distance = true;
-      }
-      const double d = bus::distance(from, p);
-      if (d < distance) {
-        take(i, from, p, d2_new);
-        distance = d;
-        has_distance = true;
-      }
-    }
-  }
-  void take(int i, bus::Point from, bus::Point p, double d2_new) {
+    if (index >= 0 && !(d2_new < d2)) return;
     index = i;
     position = p;
     d2 = d2_new;
-    self = from;
-    has_distance = false;
   }
 };
 

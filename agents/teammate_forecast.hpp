@@ -10,12 +10,13 @@
 //   v' = R(turn) v,  x' = x + v',  heading' = heading + turn,  turn' = damping * turn.
 // Velocity as a vector, not speed along the heading, because a report's speed belongs to the move
 // that led to its pose and says nothing of a diagonal move's direction; positions do. The
-// measurement (x, y, heading) is linear; the step is not, so this is an extended Kalman filter.
+// measurement (x, y, heading) is linear; the step is not. The covariance is that of the step
+// linearized about a straight track, three 2-state filters (teammate_forecast.cpp says why).
 // Time is counted in cycles, never in wall time.
 
 #include <cstdint>
 
-#include <Eigen/Dense>
+#include <array>
 
 #include "agents/cooperation_params.hpp"
 #include "bus/geometry.hpp"
@@ -82,12 +83,18 @@ class TeammateForecast {
   /// Clears both statistics.
   void clear_stats();
 
+  /// Symmetric covariance of a (value, rate) pair: [[vv, vr], [vr, rr]].
+  struct Pair {
+    double vv = 0.0;
+    double vr = 0.0;
+    double rr = 0.0;
+  };
+
  private:
-  using State = Eigen::Matrix<double, 6, 1>;  // x, y, vx, vy, heading, turn
-  using Cov = Eigen::Matrix<double, 6, 6>;
+  using State = std::array<double, 6>;  // x, y, vx, vy, heading, turn
   State step(const State& s) const;
   State step(const State& s, double cos_turn, double sin_turn) const;
-  void propagate(State* s, Cov* p, uint32_t steps) const;
+  void propagate(State* s, uint32_t steps) const;
 
   double velocity_noise_;
   double turn_noise_;
@@ -97,8 +104,9 @@ class TeammateForecast {
 
   bool has_track_ = false;
   uint32_t last_cycle_ = 0;
-  State x_ = State::Zero();
-  Cov p_ = Cov::Identity();
+  State x_{};
+  Pair position_cov_;  // of (x, vx) and of (y, vy)
+  Pair heading_cov_;   // of (heading, turn)
   ForecastErrorStats errors_;
   ForecastErrorStats gap_errors_;
 };

@@ -50,7 +50,11 @@ inline Point from_polar(const Pose& from, const Polar& rel) {
 }
 
 /// Euclidean distance between two points.
-inline double distance(const Point& a, const Point& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+inline double distance(const Point& a, const Point& b) {
+  const double dx = a.x - b.x;
+  const double dy = a.y - b.y;
+  return std::sqrt(dx * dx + dy * dy);
+}
 
 /// A pose's position as a point.
 inline Point position(const Pose& p) { return {p.x, p.y}; }
