@@ -546,6 +546,10 @@ void ChaserNode::on_control(const bus::Control& control) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongWriter);
     return;
   }
+  if (const auto why = bus::check_content(control)) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, *why);
+    return;
+  }
   if (!world_.known()) world_ = bus_.origin();
   if (control.command == bus::Command::kSave) {
     save();

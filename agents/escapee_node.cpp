@@ -211,9 +211,8 @@ void EscapeeNode::on_control(const bus::Control& control) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongExperiment);
     return;
   }
-  if (static_cast<uint8_t>(control.command) > static_cast<uint8_t>(bus::Command::kStep) ||
-      static_cast<uint8_t>(control.strategy) > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
-    bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kOutOfRange);
+  if (const auto why = bus::check_content(control)) {
+    bus_.counters().reject(bus::Topic::kControl, control.sender, *why);
     return;
   }
   // Nothing to do here: the world applies strategy switches through Observation.escapee_strategy
@@ -228,6 +227,10 @@ void EscapeeNode::on_control(const bus::Control& control) {
 void EscapeeNode::on_human(const bus::HumanInput& input) {
   if (input.experiment_id != experiment_id_) {  // 0 matches none: pursuit human and the view join first
     bus_.counters().reject(bus::Topic::kHuman, bus::kFirstToolId, bus::Reject::kWrongExperiment);
+    return;
+  }
+  if (const auto why = bus::check_content(input)) {
+    bus_.counters().reject(bus::Topic::kHuman, bus::kFirstToolId, *why);
     return;
   }
   if (!human_.on_input(input)) {

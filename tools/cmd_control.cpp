@@ -18,6 +18,7 @@
 
 #include "bus/dds/dds_bus.hpp"
 #include "bus/geometry.hpp"
+#include "bus/sample_checks.hpp"
 #include "tools/app.hpp"
 #include "tools/commands.hpp"
 #include "tools/dds_state_source.hpp"
@@ -149,6 +150,7 @@ int run_ctl(const CtlFlags& f) {
   bool confirmed = false;
   dds.subscribe(bus::Handler<bus::WorldState>([&](const bus::WorldState& s) {
     if (c.experiment_id != 0 && s.experiment_id != c.experiment_id) return;
+    if (!bus::content_ok(dds.counters(), bus::Topic::kState, bus::kWorldId, s)) return;
     switch (c.command) {
       case bus::Command::kPause: confirmed |= s.paused; break;
       // A paused world publishes its state only on a change: this is the stepped cycle.
@@ -161,6 +163,7 @@ int run_ctl(const CtlFlags& f) {
     }
   }));
   dds.subscribe(bus::Handler<bus::RobotStatus>([&](const bus::RobotStatus& s) {
+    if (!bus::content_ok(dds.counters(), bus::Topic::kStatus, s.robot_id, s)) return;
     if (c.command == bus::Command::kSave && s.kind == bus::StatusKind::kSaved) confirmed = true;
   }));
   dds.subscribe(bus::Handler<bus::RoundResult>([&](const bus::RoundResult& r) {
@@ -320,7 +323,7 @@ int run_view(ViewFlags f) {
   bool finished = false;
   uint32_t drawn = 0;
   dds.subscribe(bus::Handler<bus::WorldState>([&](const bus::WorldState& s) {
-    if (s.experiment_id == joined->id) latest = s;
+    if (s.experiment_id == joined->id && bus::content_ok(dds.counters(), bus::Topic::kState, bus::kWorldId, s)) latest = s;
   }));
   dds.subscribe(bus::Handler<bus::RoundResult>([&](const bus::RoundResult& r) {
     if (r.experiment_id == joined->id && r.last) finished = true;

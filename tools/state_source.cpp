@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "bus/sample_checks.hpp"
 #include "tools/config.hpp"
 
 namespace pursuit::tools {
@@ -176,9 +177,14 @@ void log_handler_error(const char* what, const std::exception& e) {
 
 void feed_board(bus::Bus& bus, ViewBoard& board) {
   ViewBoard* b = &board;
-  bus.subscribe(viewer_handler<bus::WorldState>("state", [b](const bus::WorldState& s) { b->on_state(s); }));
+  bus::Counters* counters = &bus.counters();
+  bus.subscribe(viewer_handler<bus::WorldState>("state", [b, counters](const bus::WorldState& s) {
+    if (bus::content_ok(*counters, bus::Topic::kState, bus::kWorldId, s)) b->on_state(s);
+  }));
   bus.subscribe(viewer_handler<bus::RoundResult>("round", [b](const bus::RoundResult& r) { b->on_round(r); }));
-  bus.subscribe(viewer_handler<bus::RobotStatus>("status", [b](const bus::RobotStatus& s) { b->on_status(s); }));
+  bus.subscribe(viewer_handler<bus::RobotStatus>("status", [b, counters](const bus::RobotStatus& s) {
+    if (bus::content_ok(*counters, bus::Topic::kStatus, s.robot_id, s)) b->on_status(s);
+  }));
 }
 
 bool ControlQueue::push(const bus::Control& control, uint64_t experiment_id, std::string* why) {

@@ -9,6 +9,7 @@
 #include <exception>
 #include <utility>
 
+#include "bus/sample_checks.hpp"
 #include "world/physics.hpp"
 #include "world/sensing.hpp"
 
@@ -578,12 +579,8 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
     bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kWrongSender);
     return;
   }
-  if (static_cast<uint8_t>(status.kind) > static_cast<uint8_t>(bus::StatusKind::kBye)) {
-    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kOutOfRange);
-    return;
-  }
-  if (status.link_count > bus::kMaxLinkCounters) {
-    bus_.counters().reject(bus::Topic::kStatus, sender, bus::Reject::kOversized);
+  if (const auto why = bus::check_content(status)) {
+    bus_.counters().reject(bus::Topic::kStatus, sender, *why);
     return;
   }
   const uint32_t bit = 1u << slot;
@@ -647,12 +644,8 @@ void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
     counters.reject(topic, topic_id, bus::Reject::kWrongSender);
     return;
   }
-  if (static_cast<uint8_t>(a.move) >= bus::kMoveCount) {
-    counters.reject(topic, topic_id, bus::Reject::kOutOfRange);
-    return;
-  }
-  if (!std::isfinite(a.turn)) {
-    counters.reject(topic, topic_id, bus::Reject::kNotFinite);
+  if (const auto why = bus::check_content(a)) {
+    counters.reject(topic, topic_id, *why);
     return;
   }
   const int slot = slot_of(topic_id, params_.chasers);
@@ -837,6 +830,11 @@ void WorldNode::on_control(const bus::Control& c) {
   // (`pursuit ctl` without --experiment learns the id first).
   if (c.experiment_id != experiment_id_) {
     bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kWrongExperiment);
+    summary_.controls_ignored++;
+    return;
+  }
+  if (const auto why = bus::check_content(c)) {
+    bus_.counters().reject(bus::Topic::kControl, c.sender, *why);
     summary_.controls_ignored++;
     return;
   }

@@ -13,65 +13,24 @@ static_assert(wire::kMaxLinkCounters == kMaxLinkCounters);
 static_assert(wire::kMaxConfigText == static_cast<long>(kMaxConfigText));
 static_assert(std::tuple_size<decltype(Observation::percepts)>::value == kMaxPercepts);
 
-// Collects the first reason to reject while a sample is converted field by field.
+// The one thing conversion rejects: a count beyond the array the message struct holds (the IDL's
+// sequences are bounded by the same numbers, so only a changed IDL or a hand-made sample gets
+// here). Everything else is copied as it is: whether the content is usable is decided once, by
+// the receiver, with bus/sample_checks.hpp, on every bus alike.
 class Checker {
  public:
-  double finite(double v) {
-    if (!std::isfinite(v)) fail(Reject::kNotFinite);
-    return v;
-  }
-  /// An enum stored as an octet: valid if below `count`.
-  template <class E>
-  E enumerated(uint8_t v, int count) {
-    if (v >= count) {
-      fail(Reject::kOutOfRange);
-      return E{};
-    }
-    return static_cast<E>(v);
-  }
-  /// A bit set: valid if no bit above `mask` is set.
-  uint8_t bits(uint8_t v, uint8_t mask) {
-    if ((v & ~mask) != 0) fail(Reject::kOutOfRange);
-    return v;
-  }
   int count(uint8_t v, int bound) {
     if (v > bound) {
-      fail(Reject::kOversized);
+      reason_ = Reject::kOversized;
       return 0;
     }
     return v;
-  }
-  /// A robot id as the paper numbers them: escapee -1, chasers 1..kMaxChasers (0 allowed if `world`).
-  int32_t robot(int32_t id, bool world) {
-    if (!(id == kEscapeeId || (id >= 1 && id <= kMaxChasers) || (world && id == kWorldId))) {
-      fail(Reject::kOutOfRange);
-    }
-    return id;
-  }
-  /// A 16-bit mask: valid if no bit outside `mask` is set.
-  uint16_t bits16(uint16_t v, uint16_t mask) {
-    if ((v & ~mask) != 0) fail(Reject::kOutOfRange);
-    return v;
-  }
-  void same_robot(int32_t id, int32_t topic_id) {
-    if (id != topic_id) fail(Reject::kWrongSender);
-  }
-  void fail(Reject reason) {
-    if (!reason_) reason_ = reason;
   }
   std::optional<Reject> verdict() const { return reason_; }
 
  private:
   std::optional<Reject> reason_;
 };
-
-constexpr int kRoleCount = 2;
-constexpr int kContactCount = 4;
-constexpr int kStatusKindCount = 4;
-constexpr int kCommandCount = 8;  // kRun .. kStep
-constexpr int kStrategyCount = 3;
-constexpr uint8_t kFieldMask = kFarField | kNearField;
-constexpr uint8_t kKeyMask = kKeyUp | kKeyDown | kKeyLeft | kKeyRight;
 
 template <class E>
 uint8_t u8(E e) {
@@ -84,8 +43,8 @@ void pose_to_wire(const Pose& in, wire::GlobalPose* out) {
   out->heading(in.heading);
 }
 
-Pose pose_from_wire(const wire::GlobalPose& in, Checker& c) {
-  return Pose{c.finite(in.x()), c.finite(in.y()), c.finite(in.heading())};
+Pose pose_from_wire(const wire::GlobalPose& in) {
+  return Pose{in.x(), in.y(), in.heading()};
 }
 
 }  // namespace
@@ -254,8 +213,8 @@ std::optional<Reject> from_wire(const wire::Experiment& in, Experiment* out) {
 std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out) {
   Checker c;
   out->experiment_id = in.experiment_id();
-  out->robot_id = c.robot(in.robot_id(), false);
-  out->kind = c.enumerated<StatusKind>(in.kind(), kStatusKindCount);
+  out->robot_id = in.robot_id();
+  out->kind = static_cast<StatusKind>(in.kind());
   out->rounds_trained = in.rounds_trained();
   out->deadline_expiries = in.deadline_expiries();
   const int n = c.count(in.link_count(), kMaxLinkCounters);
@@ -264,7 +223,7 @@ std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out) {
   for (int i = 0; i < n; ++i) {
     const wire::LinkCounters& w = in.links()[i];
     LinkCounters& l = out->links[i];
-    l.topic = c.enumerated<Topic>(w.topic(), kTopicCount);
+    l.topic = static_cast<Topic>(w.topic());
     l.sender = w.sender();
     l.dropped = w.dropped();
     l.delayed = w.delayed();
@@ -273,98 +232,88 @@ std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out) {
     l.rejected = w.rejected();
   }
   out->forecast_count = in.forecast_count();
-  out->forecast_mean = c.finite(in.forecast_mean());
-  out->forecast_rms = c.finite(in.forecast_rms());
-  out->forecast_max = c.finite(in.forecast_max());
+  out->forecast_mean = in.forecast_mean();
+  out->forecast_rms = in.forecast_rms();
+  out->forecast_max = in.forecast_max();
   out->forecast_gap_count = in.forecast_gap_count();
-  out->forecast_gap_rms = c.finite(in.forecast_gap_rms());
+  out->forecast_gap_rms = in.forecast_gap_rms();
   return c.verdict();
 }
 
-std::optional<Reject> from_wire(const wire::Observation& in, int32_t topic_id, Observation* out) {
+std::optional<Reject> from_wire(const wire::Observation& in, Observation* out) {
   Checker c;
-  c.same_robot(in.robot_id(), topic_id);
   out->experiment_id = in.experiment_id();
   out->round = in.round();
   out->cycle = in.cycle();
   out->robot_id = in.robot_id();
-  out->pose = pose_from_wire(in.pose(), c);
-  out->speed = c.finite(in.speed());
+  out->pose = pose_from_wire(in.pose());
+  out->speed = in.speed();
   const int n = c.count(in.percept_count(), kMaxPercepts);
   out->percept_count = static_cast<uint8_t>(n);
   out->percepts = {};
   for (int i = 0; i < n; ++i) {
     const wire::Percept& w = in.percepts()[i];
     Percept& p = out->percepts[i];
-    p.id = c.robot(w.id(), false);
-    p.role = c.enumerated<Role>(w.role(), kRoleCount);
-    p.fields = c.bits(w.fields(), kFieldMask);
-    p.distance = c.finite(w.distance());
-    p.angle = c.finite(w.angle());
+    p.id = w.id();
+    p.role = static_cast<Role>(w.role());
+    p.fields = w.fields();
+    p.distance = w.distance();
+    p.angle = w.angle();
   }
-  out->wall_distance = c.finite(in.wall_distance());
-  out->wall_angle = c.finite(in.wall_angle());
-  out->wall_ahead = c.finite(in.wall_ahead());
-  out->wall_contact = c.enumerated<Contact>(in.wall_contact(), kContactCount);
-  out->teammate_contact = c.enumerated<Contact>(in.teammate_contact(), kContactCount);
+  out->wall_distance = in.wall_distance();
+  out->wall_angle = in.wall_angle();
+  out->wall_ahead = in.wall_ahead();
+  out->wall_contact = static_cast<Contact>(in.wall_contact());
+  out->teammate_contact = static_cast<Contact>(in.teammate_contact());
   out->escapee_contact = in.escapee_contact();
   out->round_over = in.round_over();
   out->captured = in.captured();
   out->captor = in.captor();
   out->evaluation = in.evaluation();
-  out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
+  out->escapee_strategy = static_cast<uint8_t>(in.escapee_strategy());
   out->training_round = in.training_round();
   out->eval_index = in.eval_index();
   return c.verdict();
 }
 
-std::optional<Reject> from_wire(const wire::TeamReport& in, int32_t topic_id, TeamReport* out) {
-  Checker c;
-  c.same_robot(in.robot_id(), topic_id);
+std::optional<Reject> from_wire(const wire::TeamReport& in, TeamReport* out) {
   out->experiment_id = in.experiment_id();
   out->round = in.round();
   out->cycle = in.cycle();
   out->robot_id = in.robot_id();
-  out->pose = pose_from_wire(in.pose(), c);
-  out->speed = c.finite(in.speed());
+  out->pose = pose_from_wire(in.pose());
+  out->speed = in.speed();
   out->escapee_seen = in.escapee_seen();
-  out->escapee_distance = c.finite(in.escapee_distance());
-  out->escapee_angle = c.finite(in.escapee_angle());
-  return c.verdict();
+  out->escapee_distance = in.escapee_distance();
+  out->escapee_angle = in.escapee_angle();
+  return std::nullopt;
 }
 
-// Chaser ids 1..kMaxChasers as bits 0..kMaxChasers-1 (Trace::reports).
-constexpr uint16_t kChaserBits = static_cast<uint16_t>((1u << kMaxChasers) - 1);
-// Sight bits: escapee bit 0, chaser i bit i (sight_bit).
-constexpr uint16_t kSightBits = static_cast<uint16_t>((1u << (kMaxChasers + 1)) - 1);
 
-Trace trace_from_wire(const wire::ActionTrace& in, Checker& c) {
+Trace trace_from_wire(const wire::ActionTrace& in) {
   Trace t;
-  t.reward = c.finite(in.reward());
+  t.reward = in.reward();
   t.estimate_known = in.estimate_known();
-  t.estimate_x = c.finite(in.estimate_x());
-  t.estimate_y = c.finite(in.estimate_y());
-  t.mate = in.mate() == 0 ? 0 : c.robot(in.mate(), false);
-  if (t.mate == kEscapeeId) c.fail(Reject::kOutOfRange);
+  t.estimate_x = in.estimate_x();
+  t.estimate_y = in.estimate_y();
+  t.mate = in.mate();
   t.mate_forecast = in.mate_forecast();
-  t.mate_x = c.finite(in.mate_x());
-  t.mate_y = c.finite(in.mate_y());
-  t.reports = c.bits16(in.reports(), kChaserBits);
-  t.reports_lost = c.bits16(in.reports_lost(), kChaserBits);
+  t.mate_x = in.mate_x();
+  t.mate_y = in.mate_y();
+  t.reports = in.reports();
+  t.reports_lost = in.reports_lost();
   return t;
 }
 
-std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action* out) {
-  Checker c;
-  c.same_robot(in.robot_id(), topic_id);
+std::optional<Reject> from_wire(const wire::Action& in, Action* out) {
   out->experiment_id = in.experiment_id();
   out->round = in.round();
   out->cycle = in.cycle();
   out->robot_id = in.robot_id();
-  out->move = c.enumerated<Move>(in.move(), kMoveCount);
-  out->turn = c.finite(in.turn());
-  out->trace = trace_from_wire(in.trace(), c);
-  return c.verdict();
+  out->move = static_cast<Move>(in.move());
+  out->turn = in.turn();
+  out->trace = trace_from_wire(in.trace());
+  return std::nullopt;
 }
 
 std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out) {
@@ -376,21 +325,21 @@ std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out) {
   out->robot_count = static_cast<uint8_t>(n);
   out->robots = {};
   for (int i = 0; i < n; ++i) {
-    out->robots[i].id = c.robot(in.robots()[i].id(), false);
-    out->robots[i].pose = pose_from_wire(in.robots()[i].pose(), c);
+    out->robots[i].id = in.robots()[i].id();
+    out->robots[i].pose = pose_from_wire(in.robots()[i].pose());
   }
   out->rounds_done = in.rounds_done();
   out->captures = in.captures();
   out->last_capture_cycles = in.last_capture_cycles();
   out->sleep_ms = in.sleep_ms();
   out->paused = in.paused();
-  out->escapee_strategy = c.enumerated<uint8_t>(in.escapee_strategy(), kStrategyCount);
+  out->escapee_strategy = static_cast<uint8_t>(in.escapee_strategy());
   out->state_hash = in.state_hash();
   out->sees = {};
   out->traces = {};
   for (int i = 0; i < n; ++i) {
-    out->sees[i] = c.bits16(in.sees()[i], kSightBits);
-    out->traces[i] = trace_from_wire(in.traces()[i], c);
+    out->sees[i] = in.sees()[i];
+    out->traces[i] = trace_from_wire(in.traces()[i]);
   }
   out->acted = in.acted() & ((n >= 32 ? 0u : (1u << n)) - 1u);  // robots beyond the count acted in no cycle
   out->cycle_latency_us = in.cycle_latency_us();
@@ -410,22 +359,20 @@ std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out) {
 }
 
 std::optional<Reject> from_wire(const wire::Control& in, Control* out) {
-  Checker c;
   out->experiment_id = in.experiment_id();
   out->sender = in.sender();
   out->sequence = in.sequence();
-  out->command = c.enumerated<Command>(in.command(), kCommandCount);
-  out->strategy = c.enumerated<EscapeeStrategy>(in.strategy(), kStrategyCount);
+  out->command = static_cast<Command>(in.command());
+  out->strategy = static_cast<EscapeeStrategy>(in.strategy());
   out->sleep_ms = in.sleep_ms();
-  return c.verdict();
+  return std::nullopt;
 }
 
 std::optional<Reject> from_wire(const wire::HumanInput& in, HumanInput* out) {
-  Checker c;
   out->experiment_id = in.experiment_id();
   out->sequence = in.sequence();
-  out->keys = c.bits(in.keys(), kKeyMask);
-  return c.verdict();
+  out->keys = in.keys();
+  return std::nullopt;
 }
 
 namespace {

@@ -29,13 +29,13 @@ void to_wire(const RoundResult& in, wire::RoundResult* out);
 void to_wire(const Control& in, wire::Control* out);
 void to_wire(const HumanInput& in, wire::HumanInput* out);
 
-/// Wire -> plain. Returns the reason to reject the sample, or nullopt if `out` holds it.
-/// Per-robot topics take the robot id of the topic the sample was read from.
+/// Wire -> plain, field by field. Rejects (kOversized) only a count beyond what the struct holds;
+/// everything else is the receiver's to check, once, with bus/sample_checks.hpp.
 std::optional<Reject> from_wire(const wire::Experiment& in, Experiment* out);
 std::optional<Reject> from_wire(const wire::RobotStatus& in, RobotStatus* out);
-std::optional<Reject> from_wire(const wire::Observation& in, int32_t topic_id, Observation* out);
-std::optional<Reject> from_wire(const wire::TeamReport& in, int32_t topic_id, TeamReport* out);
-std::optional<Reject> from_wire(const wire::Action& in, int32_t topic_id, Action* out);
+std::optional<Reject> from_wire(const wire::Observation& in, Observation* out);
+std::optional<Reject> from_wire(const wire::TeamReport& in, TeamReport* out);
+std::optional<Reject> from_wire(const wire::Action& in, Action* out);
 std::optional<Reject> from_wire(const wire::WorldState& in, WorldState* out);
 std::optional<Reject> from_wire(const wire::RoundResult& in, RoundResult* out);
 std::optional<Reject> from_wire(const wire::Control& in, Control* out);
@@ -68,18 +68,6 @@ class CheckedType final : public PubSub {
     return ok;
   }
 };
-
-/// from_wire as a reader of a topic calls it: with the topic's robot id for per-robot types.
-template <class W, class T>
-std::optional<Reject> convert_in(const W& in, int32_t topic_id, T* out) {
-  if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
-                std::is_same_v<T, Action>) {
-    return from_wire(in, topic_id, out);
-  } else {
-    (void)topic_id;
-    return from_wire(in, out);
-  }
-}
 
 /// The sender a received sample is counted against (its link), before it is trusted: the topic's
 /// robot for per-robot topics, the claimed id for status and control, else world or tool.

@@ -565,7 +565,7 @@ void DdsBus::Impl::drain(Typed<T>& ep) {
     count_undecodable();
     if (!info.valid_data) continue;  // a dispose or unregister notice, not a sample
     T msg;
-    if (const std::optional<Reject> reason = convert_in(ep.in, ep.robot_id, &msg)) {
+    if (const std::optional<Reject> reason = from_wire(ep.in, &msg)) {
       counters.reject(ep.kind, claimed_sender(ep.in), *reason);
       continue;
     }

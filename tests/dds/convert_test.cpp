@@ -1,5 +1,6 @@
 // The conversion layer alone, without a participant: every field survives plain -> wire -> plain,
-// and bad samples are rejected with the right reason.
+// a count beyond what a struct holds is rejected, and everything else, bad or not, reaches the
+// receiver as it was sent (it judges the content, once: tests/bus/sample_checks_test.cpp).
 #include "bus/dds/convert.hpp"
 
 #include <gtest/gtest.h>
@@ -31,7 +32,7 @@ T round_trip_robot(const T& in) {
   W w;
   to_wire(in, &w);
   T out;
-  EXPECT_FALSE(from_wire(w, in.robot_id, &out).has_value());
+  EXPECT_FALSE(from_wire(w, &out).has_value());
   return out;
 }
 
@@ -64,47 +65,44 @@ TEST(ConvertTest, ConfigTextOverTheBoundIsNotSent) {
   EXPECT_EQ(back.config_text.size(), kMaxConfigText);
 }
 
-TEST(ConvertTest, NotFiniteNumbersAreRejected) {
+TEST(ConvertTest, BadContentReachesTheReceiverAsItWasSent) {
   for (double bad : {kNaN, kInf, -kInf}) {
     Observation o = sample_observation();
     o.percepts[3].distance = bad;
+    o.robot_id = 3;  // not the topic's robot: the receiver knows its topic
     wire::Observation w;
     to_wire(o, &w);
     Observation out;
-    EXPECT_EQ(from_wire(w, 2, &out), Reject::kNotFinite);
-
-    TeamReport r = sample_report();
-    r.pose.heading = bad;
-    wire::TeamReport wr;
-    to_wire(r, &wr);
-    TeamReport rout;
-    EXPECT_EQ(from_wire(wr, 2, &rout), Reject::kNotFinite);
+    ASSERT_FALSE(from_wire(w, &out).has_value());
+    EXPECT_EQ(std::isnan(out.percepts[3].distance), std::isnan(bad));
+    EXPECT_EQ(out.robot_id, 3);
 
     Action a = sample_action();
     a.turn = bad;
+    a.trace.estimate_y = bad;
     wire::Action wa;
     to_wire(a, &wa);
+    wa.move(kMoveCount);
+    wa.trace().reports(0x8000);
     Action aout;
-    EXPECT_EQ(from_wire(wa, 2, &aout), Reject::kNotFinite);
-
-    a = sample_action();
-    a.trace.estimate_y = bad;
-    to_wire(a, &wa);
-    EXPECT_EQ(from_wire(wa, 2, &aout), Reject::kNotFinite) << "a trace is checked like the move";
-
-    WorldState s = sample_state();
-    s.traces[3].reward = bad;
-    wire::WorldState wt;
-    to_wire(s, &wt);
-    WorldState tout;
-    EXPECT_EQ(from_wire(wt, &tout), Reject::kNotFinite);
-    s = sample_state();
-    s.robots[5].pose.y = bad;
-    wire::WorldState ws;
-    to_wire(s, &ws);
-    WorldState sout;
-    EXPECT_EQ(from_wire(ws, &sout), Reject::kNotFinite);
+    ASSERT_FALSE(from_wire(wa, &aout).has_value());
+    EXPECT_EQ(static_cast<int>(aout.move), kMoveCount);
+    EXPECT_EQ(aout.trace.reports, 0x8000);
+    EXPECT_FALSE(std::isfinite(aout.turn));
+    EXPECT_FALSE(std::isfinite(aout.trace.estimate_y));
   }
+  wire::Control wc;
+  to_wire(sample_control(), &wc);
+  wc.command(200);
+  Control c;
+  ASSERT_FALSE(from_wire(wc, &c).has_value());
+  EXPECT_EQ(static_cast<int>(c.command), 200);
+  wire::HumanInput wh;
+  to_wire(sample_human(), &wh);
+  wh.keys(0xF0);
+  HumanInput h;
+  ASSERT_FALSE(from_wire(wh, &h).has_value());
+  EXPECT_EQ(h.keys, 0xF0);
 }
 
 TEST(ConvertTest, UnusedPerceptSlotsAreNotInspected) {
@@ -114,24 +112,8 @@ TEST(ConvertTest, UnusedPerceptSlotsAreNotInspected) {
   wire::Observation w;
   to_wire(o, &w);
   Observation out;
-  EXPECT_FALSE(from_wire(w, 2, &out).has_value());
+  EXPECT_FALSE(from_wire(w, &out).has_value());
   EXPECT_EQ(out.percepts[5].distance, 0.0);
-}
-
-TEST(ConvertTest, RobotIdMustMatchItsTopic) {
-  wire::Observation wo;
-  to_wire(sample_observation(), &wo);
-  Observation o;
-  EXPECT_EQ(from_wire(wo, 3, &o), Reject::kWrongSender);
-  wire::TeamReport wr;
-  to_wire(sample_report(), &wr);
-  TeamReport r;
-  EXPECT_EQ(from_wire(wr, 1, &r), Reject::kWrongSender);
-  wire::Action wa;
-  to_wire(sample_action(), &wa);
-  Action a;
-  EXPECT_EQ(from_wire(wa, kEscapeeId, &a), Reject::kWrongSender);
-  EXPECT_FALSE(from_wire(wa, 2, &a).has_value());
 }
 
 TEST(ConvertTest, OversizedCountsAreRejected) {
@@ -139,7 +121,7 @@ TEST(ConvertTest, OversizedCountsAreRejected) {
   to_wire(sample_observation(), &wo);
   wo.percept_count(kMaxPercepts + 1);
   Observation o;
-  EXPECT_EQ(from_wire(wo, 2, &o), Reject::kOversized);
+  EXPECT_EQ(from_wire(wo, &o), Reject::kOversized);
   wire::WorldState ws;
   to_wire(sample_state(), &ws);
   ws.robot_count(kMaxRobots + 1);
@@ -152,84 +134,13 @@ TEST(ConvertTest, OversizedCountsAreRejected) {
   EXPECT_EQ(from_wire(wst, &st), Reject::kOversized);
 }
 
-TEST(ConvertTest, EnumsOutOfRangeAreRejected) {
-  {
-    wire::Action w;
-    to_wire(sample_action(), &w);
-    w.move(kMoveCount);
-    Action out;
-    EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-  }
-  {
-    wire::Observation w;
-    to_wire(sample_observation(), &w);
-    w.wall_contact(4);
-    Observation out;
-    EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-    to_wire(sample_observation(), &w);
-    w.percepts()[0].role(2);
-    EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-    to_wire(sample_observation(), &w);
-    w.percepts()[1].fields(4);
-    EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-  }
-  {
-    wire::Control w;
-    to_wire(sample_control(), &w);
-    w.command(7);  // step, the last command
-    Control out;
-    EXPECT_EQ(from_wire(w, &out), std::nullopt);
-    EXPECT_EQ(out.command, Command::kStep);
-    w.command(8);
-    EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
-    to_wire(sample_control(), &w);
-    w.strategy(3);
-    EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
-  }
-  {
-    wire::RobotStatus w;
-    to_wire(sample_status(), &w);
-    w.kind(4);
-    RobotStatus out;
-    EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
-    to_wire(sample_status(), &w);
-    w.links()[0].topic(kTopicCount);
-    EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
-  }
-  {
-    wire::HumanInput w;
-    to_wire(sample_human(), &w);
-    w.keys(16);
-    HumanInput out;
-    EXPECT_EQ(from_wire(w, &out), Reject::kOutOfRange);
-  }
-}
-
 }  // namespace
-TEST(ConvertTest, TraceMasksAndMateIdsOutOfRangeAreRejected) {
-  wire::Action w;
-  Action out;
-  to_wire(sample_action(), &w);
-  w.trace().reports(0x8000);  // chaser 16 does not exist
-  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-  to_wire(sample_action(), &w);
-  w.trace().mate(kEscapeeId);  // a teammate is a chaser
-  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-  to_wire(sample_action(), &w);
-  w.trace().mate(kMaxChasers + 1);
-  EXPECT_EQ(from_wire(w, 2, &out), Reject::kOutOfRange);
-  to_wire(sample_action(), &w);
-  w.trace().mate(0);  // none known
-  EXPECT_FALSE(from_wire(w, 2, &out).has_value());
-
+TEST(ConvertTest, EntriesBeyondTheCountAreNotPartOfTheSample) {
   wire::WorldState ws;
   WorldState s;
   to_wire(sample_state(), &ws);
-  ws.traces()[1].reports_lost(0x8000);
-  EXPECT_EQ(from_wire(ws, &s), Reject::kOutOfRange);
-  to_wire(sample_state(), &ws);
   ws.robot_count(2);
-  ws.traces()[5].reward(std::nan(""));  // beyond the robot count: not part of the sample
+  ws.traces()[5].reward(std::nan(""));
   ws.sees()[5] = 0xFFFF;
   EXPECT_FALSE(from_wire(ws, &s).has_value());
   EXPECT_EQ(s.sees[5], 0);

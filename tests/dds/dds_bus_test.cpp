@@ -72,7 +72,9 @@ TEST(DdsBusTest, MissingOrInvalidQosFileIsAOneLineError) {
   std::remove(path.c_str());
 }
 
-TEST(DdsBusTest, RejectedSamplesAreCountedAndNeverDelivered) {
+TEST(DdsBusTest, OnlyWhatAStructCannotHoldIsRejectedByTheBus) {
+  // The bus rejects a count beyond the struct's array; content (NaN, enums) is the receiver's to
+  // judge, once, with bus::check_content, so it arrives as sent.
   const int domain = random_domain();
   DdsBus world(options(domain, kWorldId));
   DdsBus chaser(options(domain, 2));
@@ -90,13 +92,13 @@ TEST(DdsBusTest, RejectedSamplesAreCountedAndNeverDelivered) {
   good.cycle = 999;
   for (const Observation* m : {&nan, &oversized, &bad_enum, &good}) world.publish(*m);
 
-  ASSERT_TRUE(spin_until(chaser, [&] { return !got.empty(); }));
-  ASSERT_EQ(got.size(), 1u);
-  EXPECT_EQ(diff(got[0], good), "");
-  EXPECT_EQ(chaser.counters().rejected(Reject::kNotFinite), 1u);
+  ASSERT_TRUE(spin_until(chaser, [&] { return got.size() >= 3; }));
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_TRUE(std::isnan(got[0].speed));
+  EXPECT_EQ(static_cast<int>(got[1].wall_contact), 9);
+  EXPECT_EQ(diff(got[2], good), "");
   EXPECT_EQ(chaser.counters().rejected(Reject::kOversized), 1u);
-  EXPECT_EQ(chaser.counters().rejected(Reject::kOutOfRange), 1u);
-  EXPECT_EQ(chaser.counters().rejected_total(), 3u);
+  EXPECT_EQ(chaser.counters().rejected_total(), 1u);
 }
 
 TEST(DdsBusTest, InjectedFaultsOverDdsFollowTheDecision) {

@@ -1,14 +1,16 @@
 // Fuzz target: one received DDS sample of any wire type. Input: byte 0 picks the type (mod 9),
-// byte 1 is the robot id of the per-robot topic it arrives on (signed), the rest is the serialized
-// payload as Fast DDS hands it to the type (4-byte encapsulation, then CDR). The sample is
-// deserialized by the same type the bus registers, then converted with from_wire. An accepted
-// sample must hold only finite numbers and survive to_wire -> from_wire unchanged.
+// byte 1 is unused (it was the topic's robot id, kept so the corpus stays valid), the rest is the
+// serialized payload as Fast DDS hands it to the type (4-byte encapsulation, then CDR). The sample
+// is deserialized by the same type the bus registers, converted with from_wire, and checked as a
+// receiver checks it (check_content, the default arena for poses). An accepted sample must hold
+// only finite numbers and survive to_wire -> from_wire unchanged.
 
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
 #include "bus/dds/convert.hpp"
+#include "bus/sample_checks.hpp"
 #include "pursuitPubSubTypes.h"
 #include "tests/fuzz/fuzz_check.hpp"
 
@@ -34,9 +36,9 @@ bool finite(const Observation& m) {
   for (const Percept& p : m.percepts) ok = ok && std::isfinite(p.distance) && std::isfinite(p.angle);
   return ok;
 }
-bool finite(const TeamReport& m) {
-  return finite(m.pose) && std::isfinite(m.speed) && std::isfinite(m.escapee_distance) &&
-         std::isfinite(m.escapee_angle);
+bool finite(const TeamReport& m) {  // the escapee's numbers mean something only when seen
+  return finite(m.pose) && std::isfinite(m.speed) &&
+         (!m.escapee_seen || (std::isfinite(m.escapee_distance) && std::isfinite(m.escapee_angle)));
 }
 bool finite(const Action& m) { return std::isfinite(m.turn) && finite(m.trace); }
 bool finite(const WorldState& m) {
@@ -58,8 +60,18 @@ void send(const T& msg, W* out) {
   }
 }
 
+// What a receiver decides of the sample's content.
+template <class T>
+bool receiver_rejects(const T& msg) {
+  if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport>) {
+    return check_content(msg, ArenaBounds{}).has_value();
+  } else {
+    return check_content(msg).has_value();
+  }
+}
+
 template <class PubSub, class W, class T>
-void one_sample(const uint8_t* data, std::size_t size, int32_t topic_id) {
+void one_sample(const uint8_t* data, std::size_t size) {
   CheckedType<PubSub> type;  // what the bus registers
   eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<uint32_t>(size));
   if (size > 0) std::memcpy(payload.data, data, size);
@@ -67,14 +79,14 @@ void one_sample(const uint8_t* data, std::size_t size, int32_t topic_id) {
   W in;
   if (!type.deserialize(&payload, &in)) return;  // Fast DDS drops a sample that does not decode
   T msg;
-  if (convert_in(in, topic_id, &msg)) return;  // rejected and counted: fine
+  if (from_wire(in, &msg) || receiver_rejects(msg)) return;  // rejected and counted: fine
   require(finite(msg), "an accepted sample holds a non-finite number");
 
   // What we send of what we accepted is accepted again and means the same.
   W once;
   send(msg, &once);
   T again;
-  require(!convert_in(once, topic_id, &again), "to_wire of an accepted sample is rejected");
+  require(!from_wire(once, &again) && !receiver_rejects(again), "to_wire of an accepted sample is rejected");
   W twice;
   send(again, &twice);
   require(once == twice, "to_wire -> from_wire changes an accepted sample");
@@ -94,19 +106,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace pursuit::bus;
   namespace w = pursuit::wire;
   if (size < 2) return 0;
-  const int32_t topic_id = static_cast<int8_t>(data[1]);
   const uint8_t* payload = data + 2;
   const std::size_t n = size - 2;
   switch (data[0] % 9) {
-    case 0: one_sample<w::ExperimentPubSubType, w::Experiment, Experiment>(payload, n, topic_id); break;
-    case 1: one_sample<w::RobotStatusPubSubType, w::RobotStatus, RobotStatus>(payload, n, topic_id); break;
-    case 2: one_sample<w::ObservationPubSubType, w::Observation, Observation>(payload, n, topic_id); break;
-    case 3: one_sample<w::TeamReportPubSubType, w::TeamReport, TeamReport>(payload, n, topic_id); break;
-    case 4: one_sample<w::ActionPubSubType, w::Action, Action>(payload, n, topic_id); break;
-    case 5: one_sample<w::WorldStatePubSubType, w::WorldState, WorldState>(payload, n, topic_id); break;
-    case 6: one_sample<w::RoundResultPubSubType, w::RoundResult, RoundResult>(payload, n, topic_id); break;
-    case 7: one_sample<w::ControlPubSubType, w::Control, Control>(payload, n, topic_id); break;
-    case 8: one_sample<w::HumanInputPubSubType, w::HumanInput, HumanInput>(payload, n, topic_id); break;
+    case 0: one_sample<w::ExperimentPubSubType, w::Experiment, Experiment>(payload, n); break;
+    case 1: one_sample<w::RobotStatusPubSubType, w::RobotStatus, RobotStatus>(payload, n); break;
+    case 2: one_sample<w::ObservationPubSubType, w::Observation, Observation>(payload, n); break;
+    case 3: one_sample<w::TeamReportPubSubType, w::TeamReport, TeamReport>(payload, n); break;
+    case 4: one_sample<w::ActionPubSubType, w::Action, Action>(payload, n); break;
+    case 5: one_sample<w::WorldStatePubSubType, w::WorldState, WorldState>(payload, n); break;
+    case 6: one_sample<w::RoundResultPubSubType, w::RoundResult, RoundResult>(payload, n); break;
+    case 7: one_sample<w::ControlPubSubType, w::Control, Control>(payload, n); break;
+    case 8: one_sample<w::HumanInputPubSubType, w::HumanInput, HumanInput>(payload, n); break;
   }
   return 0;
 }
