@@ -65,6 +65,8 @@ template <class T>
 bool receiver_rejects(const T& msg) {
   if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport>) {
     return check_content(msg, ArenaBounds{}).has_value();
+  } else if constexpr (std::is_same_v<T, Experiment> || std::is_same_v<T, RoundResult>) {
+    return false;  // no content rule: the Experiment's text is parsed and checked as a config
   } else {
     return check_content(msg).has_value();
   }

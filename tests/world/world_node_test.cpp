@@ -726,6 +726,56 @@ TEST_F(RobotLostTest, ARestartedRobotIsBackOnItsReady) {
   EXPECT_EQ(sink.rounds.size(), 4u);
 }
 
+// The race of a restart: the restarted process's writers match (the world takes the robot back on
+// them alone) before that process says ready. Until the robot's trusted participant acts, the
+// first other participant to say ready as it is the restarted process and is trusted from then on.
+TEST_F(RobotLostTest, ARestartTakenBackOnItsWritersIsTrustedOnItsLaterReady) {
+  ASSERT_NO_FATAL_FAILURE(run_until_held());
+  ScriptedRobot restarted(net.attach(2), kExperiment);
+  restarted.start();
+  net.set_writer_alive(bus::Topic::kAction, 2, true);  // its writers match; no ready yet
+  ASSERT_TRUE(net.run([&] { return tap->counters().rejected(Reject::kWrongWriter) >= 1; }))
+      << "the world takes the robot back on its writers and goes on; before its ready, the new "
+         "participant's answers are not the robot's";
+  EXPECT_FALSE(restarted.observations.empty());
+  const uint64_t refused = tap->counters().rejected(Reject::kWrongWriter);
+
+  bus::RobotStatus ready;
+  ready.experiment_id = kExperiment;
+  ready.robot_id = 2;
+  ready.kind = bus::StatusKind::kReady;
+  restarted.bus().publish(ready);
+  const uint32_t expiries_before = world->summary().deadline_expiries;
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_EQ(world->summary().training_rounds, 3u);
+  EXPECT_LE(tap->counters().rejected(Reject::kWrongWriter), refused + 1)
+      << "after its ready the restarted process's actions are taken (at most the answer in flight is refused)";
+  EXPECT_LE(world->summary().deadline_expiries, expiries_before + 1);
+  EXPECT_FALSE(sink.rounds.back().degraded);
+}
+
+// The other side of the race: the lost robot's own process comes back (it was frozen) and acts
+// first. It is the robot; a later ready from another participant is a rogue's and is refused.
+TEST_F(RobotLostTest, AfterTheTrustedProcessActsAnotherReadyIsRefused) {
+  ASSERT_NO_FATAL_FAILURE(run_until_held());
+  dead = false;
+  net.set_writer_alive(bus::Topic::kAction, 2, true);
+  const std::size_t seen = robot(2).observations.size();
+  ASSERT_TRUE(net.run([&] { return robot(2).observations.size() > seen + 1; }));
+  bus::LocalBus& rogue = net.attach(2);
+  bus::RobotStatus ready;
+  ready.experiment_id = kExperiment;
+  ready.robot_id = 2;
+  ready.kind = bus::StatusKind::kReady;
+  const uint64_t before = tap->counters().rejected(Reject::kWrongWriter);
+  rogue.publish(ready);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_EQ(tap->counters().rejected(Reject::kWrongWriter), before + 1) << "the rogue's ready";
+  EXPECT_EQ(world->summary().training_rounds, 3u);
+}
+
 TEST_F(RobotLostTest, ARobotThatNeverComesBackStopsTheRunWithResultsKept) {
   ASSERT_NO_FATAL_FAILURE(run_until_held());
   const bus::Nanos held_at = net.now();
