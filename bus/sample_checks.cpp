@@ -83,8 +83,8 @@ std::optional<Reject> check_content(const Observation& obs, const ArenaBounds& a
 
 std::optional<Reject> check_content(const TeamReport& r, const ArenaBounds& arena) {
   if (r.round == 0) return Reject::kOutOfRange;
-  if (!finite(r.pose) || !finite(r.speed) ||
-      (r.escapee_seen && (!finite(r.escapee_distance) || !finite(r.escapee_angle)))) {
+  // Every number must be finite, the escapee's too when it was not seen: a NaN is never honest.
+  if (!finite(r.pose) || !finite(r.speed) || !finite(r.escapee_distance) || !finite(r.escapee_angle)) {
     return Reject::kNotFinite;
   }
   const double far = max_distance(arena);

@@ -44,8 +44,8 @@ TEST(SampleChecksTest, NotFiniteNumbersAreRejected) {
     r = sample_report();
     r.escapee_distance = bad;
     EXPECT_EQ(check_content(r, kArena), Reject::kNotFinite);
-    r.escapee_seen = false;  // then the escapee's numbers are not part of the report
-    EXPECT_EQ(check_content(r, kArena), std::nullopt);
+    r.escapee_seen = false;  // not seen, yet a NaN is never honest
+    EXPECT_EQ(check_content(r, kArena), Reject::kNotFinite);
 
     Action a = sample_action();
     a.turn = bad;

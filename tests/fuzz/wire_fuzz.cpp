@@ -36,9 +36,9 @@ bool finite(const Observation& m) {
   for (const Percept& p : m.percepts) ok = ok && std::isfinite(p.distance) && std::isfinite(p.angle);
   return ok;
 }
-bool finite(const TeamReport& m) {  // the escapee's numbers mean something only when seen
-  return finite(m.pose) && std::isfinite(m.speed) &&
-         (!m.escapee_seen || (std::isfinite(m.escapee_distance) && std::isfinite(m.escapee_angle)));
+bool finite(const TeamReport& m) {
+  return finite(m.pose) && std::isfinite(m.speed) && std::isfinite(m.escapee_distance) &&
+         std::isfinite(m.escapee_angle);
 }
 bool finite(const Action& m) { return std::isfinite(m.turn) && finite(m.trace); }
 bool finite(const WorldState& m) {
