@@ -34,7 +34,6 @@ uint64_t key(uint32_t round, uint32_t cycle) {
   return (static_cast<uint64_t>(round) << 32) | cycle;
 }
 
-bus::ArenaBounds arena_of(const ChaserParams& p) { return bus::ArenaBounds{p.arena_width, p.arena_height}; }
 
 // This chaser's own sighting of the escapee, if any.
 const bus::Percept* own_sighting(const bus::Observation& obs) {
@@ -52,6 +51,7 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
     : bus_(bus),
       id_(id),
       params_(params),
+      arena_(params.arena_width, params.arena_height),
       chasers_(chasers),
       experiment_id_(experiment_id),
       seed_(seed),
@@ -204,7 +204,7 @@ bool ChaserNode::accept(const bus::Observation& obs) {
   } else if (obs.robot_id != id_) {
     why = bus::Reject::kWrongSender;
     bad = true;
-  } else if (const auto content = bus::check_content(obs, arena_of(params_))) {
+  } else if (const auto content = bus::check_content(obs, arena_)) {
     why = *content;
     bad = true;
   } else if (!from_world()) {
@@ -334,7 +334,7 @@ void ChaserNode::on_report(int32_t topic_id, const bus::TeamReport& r) {
   } else if (m == nullptr || r.robot_id != topic_id) {  // a rogue writer on another's topic
     why = bus::Reject::kWrongSender;
     bad = true;
-  } else if (const auto content = bus::check_content(r, arena_of(params_))) {
+  } else if (const auto content = bus::check_content(r, arena_)) {
     why = *content;
     bad = true;
   }

@@ -19,6 +19,7 @@
 #include "agents/rewards.hpp"
 #include "agents/teammate_forecast.hpp"
 #include "bus/bus.hpp"
+#include "bus/sample_checks.hpp"
 
 namespace spdlog {
 class logger;
@@ -130,6 +131,7 @@ class ChaserNode {
   bus::Bus& bus_;
   int32_t id_;
   ChaserParams params_;
+  bus::ArenaBounds arena_;  // what a sample's positions must fit (bus/sample_checks.hpp)
   int chasers_;
   uint64_t experiment_id_;
   uint64_t seed_;

@@ -23,6 +23,7 @@ EscapeeNode::EscapeeNode(bus::Bus& bus, const EscapeeParams& params, uint64_t ex
                          uint64_t seed)
     : bus_(bus),
       params_(params),
+      arena_(params.arena_width, params.arena_height),
       experiment_id_(experiment_id),
       log_(escapee_logger()),
       back_(params, seed),
@@ -110,7 +111,7 @@ bool EscapeeNode::accept(const bus::Observation& obs) {
   };
   if (obs.experiment_id != experiment_id_) return reject(bus::Reject::kWrongExperiment);
   if (obs.robot_id != bus::kEscapeeId) return reject(bus::Reject::kWrongSender);
-  if (const auto why = bus::check_content(obs, bus::ArenaBounds{params_.arena_width, params_.arena_height})) {
+  if (const auto why = bus::check_content(obs, arena_)) {
     return reject(*why);
   }
   if (!from_world()) return reject(bus::Reject::kWrongWriter);

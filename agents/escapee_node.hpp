@@ -11,6 +11,7 @@
 #include "agents/escapee_params.hpp"
 #include "agents/escapee_strategy.hpp"
 #include "bus/bus.hpp"
+#include "bus/sample_checks.hpp"
 
 namespace spdlog {
 class logger;
@@ -64,6 +65,7 @@ class EscapeeNode {
 
   bus::Bus& bus_;
   EscapeeParams params_;
+  bus::ArenaBounds arena_;  // what a sample's positions must fit (bus/sample_checks.hpp)
   uint64_t experiment_id_;
   std::shared_ptr<spdlog::logger> log_;
   std::string error_;

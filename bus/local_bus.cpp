@@ -101,30 +101,45 @@ LocalNetwork::~LocalNetwork() = default;
 
 LocalBus& LocalNetwork::attach(int32_t self) {
   endpoints_.push_back(std::make_unique<LocalBus>(*this, self));
+  readers_stale_ = true;
   endpoints_.back()->index_ = static_cast<uint32_t>(endpoints_.size());
   return *endpoints_.back();
 }
 
-int LocalNetwork::subscribers(Topic topic, int32_t key, const LocalBus* except) const {
-  const int slot = robot_slot(key);
-  int n = 0;
-  for (const auto& e : endpoints_) {
-    if (e.get() == except) continue;
-    bool has = false;
-    switch (topic) {
-      case Topic::kExperiment: has = static_cast<bool>(e->experiment_); break;
-      case Topic::kStatus: has = static_cast<bool>(e->status_); break;
-      case Topic::kObservation: has = slot >= 0 && e->observation_[slot]; break;
-      case Topic::kReport: has = slot >= 0 && e->report_[slot]; break;
-      case Topic::kAction: has = slot >= 0 && e->action_[slot]; break;
-      case Topic::kState: has = static_cast<bool>(e->state_); break;
-      case Topic::kRound: has = static_cast<bool>(e->round_); break;
-      case Topic::kControl: has = static_cast<bool>(e->control_); break;
-      case Topic::kHuman: has = static_cast<bool>(e->human_); break;
-    }
-    n += has ? 1 : 0;
+bool LocalBus::reads(Topic topic, int slot) const {
+  switch (topic) {
+    case Topic::kExperiment: return static_cast<bool>(experiment_);
+    case Topic::kStatus: return static_cast<bool>(status_);
+    case Topic::kObservation: return slot >= 0 && observation_[slot];
+    case Topic::kReport: return slot >= 0 && report_[slot];
+    case Topic::kAction: return slot >= 0 && action_[slot];
+    case Topic::kState: return static_cast<bool>(state_);
+    case Topic::kRound: return static_cast<bool>(round_);
+    case Topic::kControl: return static_cast<bool>(control_);
+    case Topic::kHuman: return static_cast<bool>(human_);
   }
-  return n;
+  return false;
+}
+
+void LocalNetwork::recount_readers() const {
+  for (auto& row : readers_) row.fill(0);
+  for (int t = 0; t < kTopicCount; ++t) {
+    const Topic topic = static_cast<Topic>(t);
+    const bool per_robot = topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction;
+    for (int slot = 0; slot < (per_robot ? kMaxRobots + 1 : 1); ++slot) {
+      for (const auto& e : endpoints_) readers_[t][slot] += e->reads(topic, slot) ? 1 : 0;
+    }
+  }
+  readers_stale_ = false;
+}
+
+int LocalNetwork::subscribers(Topic topic, int32_t key, const LocalBus* except) const {
+  const bool per_robot = topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction;
+  const int slot = per_robot ? robot_slot(key) : 0;
+  if (slot < 0) return 0;
+  if (readers_stale_) recount_readers();
+  const int n = readers_[static_cast<int>(topic)][slot];
+  return except != nullptr && except->reads(topic, slot) ? n - 1 : n;
 }
 
 void LocalNetwork::set_writer_alive(Topic topic, int32_t robot_id, bool alive) {
@@ -351,21 +366,24 @@ void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound,
 void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg, writer(Topic::kControl, 0)); }
 void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg, writer(Topic::kHuman, 0)); }
 
-void LocalBus::subscribe(Handler<Experiment> h) { experiment_ = std::move(h); }
-void LocalBus::subscribe(Handler<RobotStatus> h) { status_ = std::move(h); }
-void LocalBus::subscribe(Handler<WorldState> h) { state_ = std::move(h); }
-void LocalBus::subscribe(Handler<RoundResult> h) { round_ = std::move(h); }
-void LocalBus::subscribe(Handler<Control> h) { control_ = std::move(h); }
-void LocalBus::subscribe(Handler<HumanInput> h) { human_ = std::move(h); }
+void LocalBus::subscribe(Handler<Experiment> h) { network_.readers_stale_ = true; experiment_ = std::move(h); }
+void LocalBus::subscribe(Handler<RobotStatus> h) { network_.readers_stale_ = true; status_ = std::move(h); }
+void LocalBus::subscribe(Handler<WorldState> h) { network_.readers_stale_ = true; state_ = std::move(h); }
+void LocalBus::subscribe(Handler<RoundResult> h) { network_.readers_stale_ = true; round_ = std::move(h); }
+void LocalBus::subscribe(Handler<Control> h) { network_.readers_stale_ = true; control_ = std::move(h); }
+void LocalBus::subscribe(Handler<HumanInput> h) { network_.readers_stale_ = true; human_ = std::move(h); }
 void LocalBus::subscribe(int32_t robot_id, Handler<Observation> h) {
+  network_.readers_stale_ = true;
   const int slot = robot_slot(robot_id);
   if (slot >= 0) observation_[slot] = std::move(h);
 }
 void LocalBus::subscribe(int32_t robot_id, Handler<TeamReport> h) {
+  network_.readers_stale_ = true;
   const int slot = robot_slot(robot_id);
   if (slot >= 0) report_[slot] = std::move(h);
 }
 void LocalBus::subscribe(int32_t robot_id, Handler<Action> h) {
+  network_.readers_stale_ = true;
   const int slot = robot_slot(robot_id);
   if (slot >= 0) action_[slot] = std::move(h);
 }

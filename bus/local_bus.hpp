@@ -64,6 +64,8 @@ class LocalNetwork {
   TimerId add_timer(Nanos after, std::function<void()> fire);
   void cancel_timer(TimerId id);
   int subscribers(Topic topic, int32_t key, const LocalBus* except) const;
+  /// Recounts readers_ after a subscription changed (subscribers() asks for it).
+  void recount_readers() const;
 
   std::unique_ptr<Queues> queues_;
   std::vector<std::unique_ptr<LocalBus>> endpoints_;
@@ -74,6 +76,10 @@ class LocalNetwork {
   bool real_time_ = false;
   int64_t real_start_ns_ = -1;
   uint64_t delivered_ = 0;
+  // How many endpoints read each (topic, robot slot) (slot 0 for the shared topics): every
+  // publish asks, subscriptions change rarely.
+  mutable std::array<std::array<uint8_t, kMaxRobots + 1>, kTopicCount> readers_{};
+  mutable bool readers_stale_ = true;
 };
 
 /// One node's endpoint on a LocalNetwork.
@@ -137,6 +143,8 @@ class LocalBus final : public Bus, private FaultSink {
   void deliver(const Action& msg) override;
   void deliver(const WorldState& msg) override;
   void lost(const Lost& lost) override;
+  /// True if this endpoint has a handler for (topic, slot) (slot ignored for shared topics).
+  bool reads(Topic topic, int slot) const;
 
   LocalNetwork& network_;
   int32_t self_;

@@ -12,12 +12,6 @@ constexpr double kMaxAngle = 7.0;
 bool finite(double v) { return std::isfinite(v); }
 bool finite(const Pose& p) { return finite(p.x) && finite(p.y) && finite(p.heading); }
 
-// A distance or speed no robot in this arena can have: twice its diagonal with margins (generous,
-// so that no rounding and no scripted test world is near it; a lie of 5e10 is far beyond).
-double max_distance(const ArenaBounds& a) {
-  return 2.0 * (std::hypot(a.width, a.height) + 2.0 * a.margin());
-}
-
 bool angle_ok(double a) { return std::fabs(a) <= kMaxAngle; }
 
 // A robot id as the paper numbers them: escapee -1, chasers 1..kMaxChasers.
@@ -46,11 +40,15 @@ std::optional<Reject> check_trace(const Trace& t) {
 
 }  // namespace
 
-double ArenaBounds::margin() const { return 0.1 * std::max(width, height); }
+ArenaBounds::ArenaBounds(double width, double height)
+    : width_(width),
+      height_(height),
+      margin_(0.1 * std::max(width, height)),
+      max_distance_(2.0 * (std::hypot(width, height) + 2.0 * margin_)) {}
 
 bool ArenaBounds::contains(double x, double y) const {
-  const double m = margin();
-  return x >= -m && x <= width + m && y >= -m && y <= height + m;
+  const double m = margin_;
+  return x >= -m && x <= width_ + m && y >= -m && y <= height_ + m;
 }
 
 std::optional<Reject> check_content(const Observation& obs, const ArenaBounds& arena) {
@@ -64,7 +62,7 @@ std::optional<Reject> check_content(const Observation& obs, const ArenaBounds& a
       !finite(obs.wall_ahead)) {
     return Reject::kNotFinite;
   }
-  const double far = max_distance(arena);
+  const double far = arena.max_distance();
   if (!arena.contains(obs.pose.x, obs.pose.y) || !angle_ok(obs.pose.heading) || std::fabs(obs.speed) > far ||
       std::fabs(obs.wall_distance) > far || !angle_ok(obs.wall_angle) || std::fabs(obs.wall_ahead) > far) {
     return Reject::kOutOfRange;
@@ -87,7 +85,7 @@ std::optional<Reject> check_content(const TeamReport& r, const ArenaBounds& aren
   if (!finite(r.pose) || !finite(r.speed) || !finite(r.escapee_distance) || !finite(r.escapee_angle)) {
     return Reject::kNotFinite;
   }
-  const double far = max_distance(arena);
+  const double far = arena.max_distance();
   if (!arena.contains(r.pose.x, r.pose.y) || !angle_ok(r.pose.heading) || std::fabs(r.speed) > far ||
       (r.escapee_seen && (r.escapee_distance < 0.0 || r.escapee_distance > far || !angle_ok(r.escapee_angle)))) {
     return Reject::kOutOfRange;

@@ -14,14 +14,27 @@
 
 namespace pursuit::bus {
 
-/// The arena a receiver believes poses in: [0, width] x [0, height].
-struct ArenaBounds {
-  double width = 600.0;
-  double height = 600.0;
+/// The arena a receiver believes poses in: [0, width] x [0, height]. Build it once (its bounds are
+/// worked out at construction), not per sample.
+class ArenaBounds {
+ public:
+  ArenaBounds() : ArenaBounds(600.0, 600.0) {}
+  ArenaBounds(double width, double height);
+  double width() const { return width_; }
+  double height() const { return height_; }
   /// How far outside the arena a position may lie: robots never leave it, so anything further is
   /// a lie, and learning from it would poison a forecast or a Q-table.
-  double margin() const;
+  double margin() const { return margin_; }
   bool contains(double x, double y) const;
+  /// A distance or speed no robot in this arena can have: twice its diagonal with margins
+  /// (generous, so that no rounding and no scripted test world is near it; a lie of 5e10 is far beyond).
+  double max_distance() const { return max_distance_; }
+
+ private:
+  double width_;
+  double height_;
+  double margin_;
+  double max_distance_;
 };
 
 /// Why an observation's content is unusable, or nullopt if it is fine.

@@ -44,6 +44,7 @@ struct BenchOptions {
   double seconds = 4.0;  // target length of each measurement
   int loss_pct = 10;     // real packet loss between network hosts (0: not measured)
   bool loss_only = false;
+  int repeats = 3;       // distributed cells: Pursuit and both baselines, interleaved, this many times
 };
 
 // One measured experiment.
@@ -409,37 +410,82 @@ int run_bench(const BenchOptions& o) {
     j["distributed_data_sharing"] = pursuit_data_sharing;
     nlohmann::json distributed = nlohmann::json::array();
     const char* profiles[2] = {"best_effort", "reliable"};
+    // Each cell is measured `repeats` times, Pursuit and both baselines back to back each time, so
+    // that a disturbance of the shared machine hits all three alike; a cell reports the medians,
+    // and its ratios are the medians of the paired ratios of each repetition.
+    const int repeats = o.quick ? 1 : o.repeats;
+    j["distributed_repeats"] = repeats;
+    const auto median = [](std::vector<double> v) {
+      if (v.empty()) return 0.0;
+      std::sort(v.begin(), v.end());
+      const std::size_t m = v.size() / 2;
+      return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    };
     for (int n : {3, 6, 12}) {
       for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
         const std::string profile = profiles[p];
         const std::string what = std::to_string(n) + " chasers, " + profile;
         const double secs = n == 3 ? seconds : seconds / 2;
-        say("distributed, " + what + " ...");
-        const Measured d = measure_for("distributed", n, profile, secs, o.quick || n > 3 ? 2 : 5, 100000,
-                                       dir / ("distributed-" + std::to_string(n) + "-" + profile), nullptr);
-        if (!d.ok) problems.push_back("distributed " + what + ": " + d.error);
-        if (n == 3) keep_rss(d);
-        say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", as Pursuit ...");
-        const Baseline as = run_baseline(n + 1, secs, profile, as_pursuit, dir / "baseline");
-        if (!as.ok) problems.push_back("baseline " + what + ": " + as.error);
-        const std::string other = as.data_shared ? "off" : "on";
-        say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", data-sharing " + other + " ...");
-        const Baseline flipped = run_baseline(n + 1, secs, profile, other, dir / "baseline");
-        if (!flipped.ok) problems.push_back("baseline " + what + ", data-sharing " + other + ": " + flipped.error);
-        const Baseline& lean = (flipped.ok && (!as.ok || flipped.cycles_per_s > as.cycles_per_s)) ? flipped : as;
-        const double rate = d.ok ? d.cycles_per_s : 0.0;
+        std::vector<double> rates, as_rates, flipped_rates, to_lean, to_baseline, baseline_to_lean;
+        bool deterministic = true;
+        bool as_shared = false;
+        bool lean_shared = false;
+        for (int k = 0; k < repeats; ++k) {
+          const std::string rep = repeats > 1 ? " (" + std::to_string(k + 1) + "/" + std::to_string(repeats) + ")" : "";
+          say("distributed, " + what + rep + " ...");
+          const fs::path run_dir = dir / ("distributed-" + std::to_string(n) + "-" + profile +
+                                          (repeats > 1 ? "-" + std::to_string(k + 1) : ""));
+          const Measured d = measure_for("distributed", n, profile, secs, o.quick || n > 3 ? 2 : 5, 100000, run_dir, nullptr);
+          if (!d.ok) problems.push_back("distributed " + what + ": " + d.error);
+          if (n == 3) keep_rss(d);
+          say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", as Pursuit" + rep + " ...");
+          const Baseline as = run_baseline(n + 1, secs, profile, as_pursuit, dir / "baseline");
+          if (!as.ok) problems.push_back("baseline " + what + ": " + as.error);
+          const std::string other = as.data_shared ? "off" : "on";
+          say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", data-sharing " + other + rep + " ...");
+          const Baseline flipped = run_baseline(n + 1, secs, profile, other, dir / "baseline");
+          if (!flipped.ok) problems.push_back("baseline " + what + ", data-sharing " + other + ": " + flipped.error);
+          const Baseline& lean = (flipped.ok && (!as.ok || flipped.cycles_per_s > as.cycles_per_s)) ? flipped : as;
+          if (d.ok) {
+            rates.push_back(d.cycles_per_s);
+            deterministic = deterministic && d.deterministic;
+          }
+          if (as.ok) {
+            as_rates.push_back(as.cycles_per_s);
+            as_shared = as.data_shared;
+          }
+          if (flipped.ok) flipped_rates.push_back(flipped.cycles_per_s);
+          if (d.ok && lean.ok) to_lean.push_back(d.cycles_per_s / lean.cycles_per_s);
+          if (d.ok && as.ok) to_baseline.push_back(d.cycles_per_s / as.cycles_per_s);
+          if (as.ok && lean.ok) baseline_to_lean.push_back(as.cycles_per_s / lean.cycles_per_s);
+          if (lean.ok) lean_shared = lean.data_shared;
+        }
+        std::vector<double> lean_rates;
+        for (std::size_t k = 0; k < std::min(as_rates.size(), flipped_rates.size()); ++k) {
+          lean_rates.push_back(std::max(as_rates[k], flipped_rates[k]));
+        }
+        if (lean_rates.empty()) lean_rates = as_rates.empty() ? flipped_rates : as_rates;
+        const auto med_or_null = [&](const std::vector<double>& v) {
+          return v.empty() ? nlohmann::json() : nlohmann::json(median(v));
+        };
+        const auto spread = [](const std::vector<double>& v) {
+          if (v.empty()) return nlohmann::json();
+          return nlohmann::json::array({*std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end())});
+        };
         nlohmann::json row = {{"chasers", n},
                               {"profile", profile},
-                              {"cycles_per_s", number_or_null(d.cycles_per_s, d.ok)},
-                              {"deterministic", d.ok ? nlohmann::json(d.deterministic) : nlohmann::json()},
-                              {"baseline_cycles_per_s", number_or_null(as.cycles_per_s, as.ok)},
-                              {"lean_cycles_per_s", number_or_null(lean.cycles_per_s, lean.ok)},
-                              {"to_baseline", ratio(rate, as.ok ? as.cycles_per_s : 0.0)},
-                              {"to_lean", ratio(rate, lean.ok ? lean.cycles_per_s : 0.0)},
-                              {"baseline_to_lean", ratio(as.ok ? as.cycles_per_s : 0.0, lean.ok ? lean.cycles_per_s : 0.0)},
-                              {"baseline_data_sharing", as.ok ? nlohmann::json(as.data_shared) : nlohmann::json()},
-                              {"lean_data_sharing", lean.ok ? nlohmann::json(lean.data_shared) : nlohmann::json()},
-                              {"data_sharing_flipped_cycles_per_s", number_or_null(flipped.cycles_per_s, flipped.ok)}};
+                              {"repeats", repeats},
+                              {"cycles_per_s", med_or_null(rates)},
+                              {"deterministic", rates.empty() ? nlohmann::json() : nlohmann::json(deterministic)},
+                              {"baseline_cycles_per_s", med_or_null(as_rates)},
+                              {"lean_cycles_per_s", med_or_null(lean_rates)},
+                              {"to_baseline", med_or_null(to_baseline)},
+                              {"to_lean", med_or_null(to_lean)},
+                              {"to_lean_range", spread(to_lean)},
+                              {"baseline_to_lean", med_or_null(baseline_to_lean)},
+                              {"baseline_data_sharing", as_rates.empty() ? nlohmann::json() : nlohmann::json(as_shared)},
+                              {"lean_data_sharing", lean_rates.empty() ? nlohmann::json() : nlohmann::json(lean_shared)},
+                              {"data_sharing_flipped_cycles_per_s", med_or_null(flipped_rates)}};
         distributed.push_back(row);
       }
     }
@@ -562,12 +608,17 @@ int run_bench(const BenchOptions& o) {
           const int n = row["chasers"].get<int>();
           const std::string what = "distributed " + row["profile"].get<std::string>() + ", " + std::to_string(n) +
                                    " chasers (" + std::to_string(n + 2) + " procs)";
-          std::printf("  %-44s %12s %12s %8s %12s %8s\n", what.c_str(), fmt_rate(row["cycles_per_s"]).c_str(),
+          const nlohmann::json& range = row["to_lean_range"];
+          const std::string spread = range.is_array() && row.value("repeats", 1) > 1
+                                         ? "  (" + fmt_ratio(range[0]) + "-" + fmt_ratio(range[1]) + ")"
+                                         : "";
+          std::printf("  %-44s %12s %12s %8s %12s %8s%s\n", what.c_str(), fmt_rate(row["cycles_per_s"]).c_str(),
                       fmt_rate(row["baseline_cycles_per_s"]).c_str(), fmt_ratio(row["to_baseline"]).c_str(),
-                      fmt_rate(row["lean_cycles_per_s"]).c_str(), fmt_ratio(row["to_lean"]).c_str());
+                      fmt_rate(row["lean_cycles_per_s"]).c_str(), fmt_ratio(row["to_lean"]).c_str(), spread.c_str());
         }
         std::printf("  (baseline: the bare Fast DDS pattern configured as Pursuit's bus; lean: the faster of it and the\n"
-                    "   same with data-sharing the other way)\n");
+                    "   same with data-sharing the other way; medians of %d back-to-back repetitions, ratios paired)\n",
+                    j.value("distributed_repeats", 1));
       }
       std::printf("  peak RSS (MB): world %s, chaser %s, escapee %s, in-process %s\n",
                   fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
@@ -641,6 +692,10 @@ Command add_bench_command(CLI::App& sub) {
                  "real packet loss, %, between 5 network hosts (needs root, iproute2, nftables; 0: skip)")
       ->check(CLI::Range(0, 90));
   sub.add_flag("--loss-only", o->loss_only, "only the measurement under packet loss");
+  sub.add_option("--repeats", o->repeats,
+                 "distributed cells: Pursuit and both baselines measured back to back this many times; medians of "
+                 "the paired ratios (--quick: 1)")
+      ->check(CLI::Range(1, 15));
   return [o] { return run_bench(*o); };
 }
 

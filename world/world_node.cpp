@@ -493,6 +493,9 @@ void WorldNode::goodbye() {
 }
 
 void WorldNode::publish_state() {
+  // Volatile and best effort: a viewer that joins later gets the next one, so while nobody reads,
+  // neither the state's hash nor its copy of every trace is worth making.
+  if (bus_.matched_readers(bus::Topic::kState, bus::kWorldId) == 0) return;
   bus::WorldState& m = state_msg_;
   m.experiment_id = experiment_id_;
   m.round = round_;
