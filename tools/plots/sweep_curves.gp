@@ -19,6 +19,8 @@ set yrange [0:1.02]
 set xrange [0:*]
 set grid
 set key outside below center horizontal
+# Room for the key under the x label (gnuplot 5.4 sets the two on top of each other otherwise).
+set bmargin 5
 set datafile missing ''
 n = words(names)
 # With seedsfile (seeds.dat: one block per condition, one line per seed): each seed thin, beneath.
