@@ -300,7 +300,7 @@ int run_web_view(const ViewFlags& f) {
     stop_on_signals(nullptr);
   }
   // A viewer outlives the run's processes and re-creates their port files by writing to them.
-  const int removed = remove_unused_shm_files(shm_before);
+  const int removed = remove_unused_shm_files(shm_before, options.domain);
   if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
   return EXIT_SUCCESS;  // Ctrl-C is how a view normally ends
 }

@@ -510,7 +510,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       spdlog::warn("some robot processes did not exit; stopping them");
       group.stop_all();
     }
-    const int removed = group.clean_shm();
+    const int removed = group.clean_shm(config.bus.domain);
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
     const Child& w = group.child(world);
     if (w.exit_code != 0 && !fs::exists(out / "summary.json")) {

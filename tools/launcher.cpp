@@ -33,6 +33,20 @@ bool is_fastdds_file(const std::string& name) {
 
 }  // namespace
 
+std::set<std::string> domain_port_files(int domain) {
+  std::set<std::string> out;
+  const long lo = 7400 + 250L * domain;
+  const long hi = lo + 250;
+  for (const std::string& name : fastdds_shm_files()) {
+    for (const std::string prefix : {"fastrtps_port", "sem.fastrtps_port"}) {
+      if (name.rfind(prefix, 0) != 0) continue;
+      const long port = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+      if (port >= lo && port < hi) out.insert(name);
+    }
+  }
+  return out;
+}
+
 std::set<std::string> fastdds_shm_files() {
   std::set<std::string> out;
   if (DIR* d = opendir("/dev/shm")) {
@@ -254,7 +268,9 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   wait_all(std::chrono::milliseconds(2000));
 }
 
-int ProcessGroup::clean_shm() { return remove_unused_shm_files(shm_before_); }
+int ProcessGroup::clean_shm(int domain) {
+  return domain < 0 ? remove_unused_shm_files(shm_before_) : remove_unused_shm_files(shm_before_, domain);
+}
 
 std::set<std::string> unused_shm_files(const std::set<std::string>& before) {
   std::set<std::string> unused;
@@ -274,6 +290,13 @@ int remove_still_unused(const std::set<std::string>& candidates) {
     if (unlink(("/dev/shm/" + f).c_str()) == 0) removed++;
   }
   return removed;
+}
+
+int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
+  // Every port file of the domain counts as new: it is removed only if unused at both looks.
+  std::set<std::string> older = before;
+  for (const std::string& f : domain_port_files(domain)) older.erase(f);
+  return remove_unused_shm_files(older);
 }
 
 int remove_unused_shm_files(const std::set<std::string>& before) {

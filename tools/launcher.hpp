@@ -39,8 +39,11 @@ class ProcessGroup {
   /// SIGTERM to all running children, SIGKILL to those still running after `grace`.
   void stop_all(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
   /// Removes the Fast DDS files in /dev/shm that appeared since this group was made and that no
-  /// live process holds open (remove_unused_shm_files). Returns the count.
-  int clean_shm();
+  /// live process holds open (remove_unused_shm_files). Returns the count. With `domain`, also
+  /// the port files of that DDS domain that no live process holds, whenever they were made: on a
+  /// domain shared with another run, a live peer writing to a port of this run's departed
+  /// participants makes its file again, a file the other run counts as older than itself.
+  int clean_shm(int domain = -1);
 
   const std::vector<Child>& children() const { return children_; }
   const Child& child(std::size_t i) const { return children_[i]; }
@@ -52,6 +55,9 @@ class ProcessGroup {
 
 /// The Fast DDS files now in /dev/shm (fastrtps_*, sem.fastrtps_*, fast_datasharing_*).
 std::set<std::string> fastdds_shm_files();
+/// The shared-memory port files of DDS `domain` now in /dev/shm (fastrtps_port<P> and
+/// sem.fastrtps_port<P>_mutex, P in [7400 + 250 * domain, 7400 + 250 * (domain + 1))).
+std::set<std::string> domain_port_files(int domain);
 /// Removes the Fast DDS files in /dev/shm that are not in `before` and that no live process holds
 /// open, looking twice, kShmSettleMs apart: a process of another run that is starting right now
 /// creates its files a moment before it maps them, and a file unused at the first look but used at
@@ -60,6 +66,10 @@ std::set<std::string> fastdds_shm_files();
 /// process that joined a domain calls it after its participant is gone: writing to peers' ports
 /// re-creates their files after they left.
 int remove_unused_shm_files(const std::set<std::string>& before);
+/// The same, with every port file of DDS `domain` counted as new whenever it was made: a process
+/// that outlived peers of its domain (a viewer, the last run on a shared domain) re-created their
+/// port files by writing to them, under names its `before` already held.
+int remove_unused_shm_files(const std::set<std::string>& before, int domain);
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
 /// Its two looks: the files not in `before` that no live process holds now ...

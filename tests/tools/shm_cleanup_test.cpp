@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "tests/support/domains.hpp"
 #include "tools/launcher.hpp"
 
 namespace pursuit::tools {
@@ -47,6 +48,36 @@ TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
   ::close(held_fd);
   ::close(starting_fd);
   for (const std::string& p : {held, starting}) fs::remove(p);
+}
+
+// A viewer or the last run on a shared domain outlives peers and re-creates their port files by
+// writing to them, under names that were already there when it started: counted by domain, such a
+// file goes once nobody holds it, while another domain's file and a held one stay.
+TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
+  const int domain = pursuit::testing::lease_domain();
+  const int other = (domain + 1) % 233;
+  const auto port_file = [](int d, int offset) {
+    return "fastrtps_port" + std::to_string(7400 + 250 * d + offset);
+  };
+  // Offsets beyond any participant a test of this suite starts (10 + 2 * participant id).
+  const std::string stale = port_file(domain, 240);
+  const std::string held = port_file(domain, 241);
+  const std::string elsewhere = port_file(other, 242);
+  for (const std::string& f : {stale, held, elsewhere}) make_file(f);
+  const int held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
+  ASSERT_GE(held_fd, 0);
+  const std::set<std::string> before = fastdds_shm_files();  // all three were there "at start"
+  EXPECT_EQ(domain_port_files(domain).count(stale), 1u);
+  EXPECT_EQ(domain_port_files(domain).count(elsewhere), 0u);
+
+  EXPECT_EQ(remove_unused_shm_files(before), 0) << "by age alone, nothing here is ours";
+  EXPECT_TRUE(fs::exists("/dev/shm/" + stale));
+  EXPECT_EQ(remove_unused_shm_files(before, domain), 1);
+  EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
+  EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
+  EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this run's to judge";
+  ::close(held_fd);
+  for (const std::string& f : {held, elsewhere}) fs::remove("/dev/shm/" + f);
 }
 
 }  // namespace
