@@ -272,11 +272,16 @@ int ProcessGroup::clean_shm(int domain) {
   return domain < 0 ? remove_unused_shm_files(shm_before_) : remove_unused_shm_files(shm_before_, domain);
 }
 
-std::set<std::string> unused_shm_files(const std::set<std::string>& before) {
+std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain) {
+  // Every port file of the domain counts as new: it is removed only if unused at both looks.
+  std::set<std::string> older = before;
+  if (domain >= 0) {
+    for (const std::string& f : domain_port_files(domain)) older.erase(f);
+  }
   std::set<std::string> unused;
   const std::set<std::string> in_use = shm_files_in_use();
   for (const std::string& f : fastdds_shm_files()) {
-    if (!before.count(f) && !in_use.count(f)) unused.insert(f);
+    if (!older.count(f) && !in_use.count(f)) unused.insert(f);
   }
   return unused;
 }
@@ -292,15 +297,10 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   return removed;
 }
 
-int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
-  // Every port file of the domain counts as new: it is removed only if unused at both looks.
-  std::set<std::string> older = before;
-  for (const std::string& f : domain_port_files(domain)) older.erase(f);
-  return remove_unused_shm_files(older);
-}
+int remove_unused_shm_files(const std::set<std::string>& before) { return remove_unused_shm_files(before, -1); }
 
-int remove_unused_shm_files(const std::set<std::string>& before) {
-  const std::set<std::string> unused = unused_shm_files(before);
+int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
+  const std::set<std::string> unused = unused_shm_files(before, domain);
   if (unused.empty()) return 0;
   // A starting process maps its new files within moments of making them: look again.
   std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));

@@ -72,8 +72,9 @@ int remove_unused_shm_files(const std::set<std::string>& before);
 int remove_unused_shm_files(const std::set<std::string>& before, int domain);
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
-/// Its two looks: the files not in `before` that no live process holds now ...
-std::set<std::string> unused_shm_files(const std::set<std::string>& before);
+/// Its two looks: the files not in `before` that no live process holds now (with `domain`, every
+/// port file of that domain counts as not in `before`) ...
+std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain = -1);
 /// ... and, later, the removal of those of `candidates` that still nobody holds. Returns the count.
 int remove_still_unused(const std::set<std::string>& candidates);
 /// The /dev/shm files some live process has open or mapped.

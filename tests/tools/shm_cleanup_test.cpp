@@ -26,6 +26,16 @@ std::string make_file(const std::string& name) {
   return path;
 }
 
+// The names of `files` this test made: fastrtps_test<what><pid>.
+std::set<std::string> ours(const std::set<std::string>& files, const std::string& pid) {
+  std::set<std::string> out;
+  for (const std::string& f : files) {
+    const bool tail = f.size() >= pid.size() && f.compare(f.size() - pid.size(), pid.size(), pid) == 0;
+    if (f.rfind("fastrtps_test", 0) == 0 && tail) out.insert(f);
+  }
+  return out;
+}
+
 TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
   const std::set<std::string> before = fastdds_shm_files();
   const std::string pid = std::to_string(::getpid());
@@ -35,7 +45,8 @@ TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
   const int held_fd = ::open(held.c_str(), O_RDONLY);
   ASSERT_GE(held_fd, 0);
   // The first look; then "a process starting beside the run" takes up its new file; the second.
-  const std::set<std::string> candidates = unused_shm_files(before);
+  // Only this test's files are passed on: other tests' files may be new and unused right now.
+  const std::set<std::string> candidates = ours(unused_shm_files(before), pid);
   EXPECT_TRUE(candidates.count("fastrtps_teststarting" + pid));
   EXPECT_FALSE(candidates.count("fastrtps_testheld" + pid)) << "held: not even a candidate";
   const int starting_fd = ::open(starting.c_str(), O_RDONLY);
@@ -70,9 +81,19 @@ TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
   EXPECT_EQ(domain_port_files(domain).count(stale), 1u);
   EXPECT_EQ(domain_port_files(domain).count(elsewhere), 0u);
 
-  EXPECT_EQ(remove_unused_shm_files(before), 0) << "by age alone, nothing here is ours";
-  EXPECT_TRUE(fs::exists("/dev/shm/" + stale));
-  EXPECT_EQ(remove_unused_shm_files(before, domain), 1);
+  // Judged by age alone, none of the three is a candidate; by domain, the unused one of the
+  // domain is. (Only these three names are looked at: other tests' files come and go meanwhile.)
+  const auto mine = [&](const std::set<std::string>& files) {
+    std::set<std::string> out;
+    for (const std::string& f : {stale, held, elsewhere}) {
+      if (files.count(f)) out.insert(f);
+    }
+    return out;
+  };
+  EXPECT_TRUE(mine(unused_shm_files(before)).empty()) << "by age alone, nothing here is ours";
+  const std::set<std::string> candidates = mine(unused_shm_files(before, domain));
+  EXPECT_EQ(candidates, std::set<std::string>{stale}) << "held and other-domain files are no candidates";
+  EXPECT_EQ(remove_still_unused(candidates), 1);
   EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
   EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
   EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this run's to judge";
