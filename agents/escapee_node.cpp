@@ -179,6 +179,7 @@ void EscapeeNode::on_observation(const bus::Observation& obs) {
 }
 
 void EscapeeNode::on_round(const bus::RoundResult& result) {
+  if (finished_) return;  // said bye: the world re-sends its last result for robots that missed it
   if (result.experiment_id != experiment_id_) {
     bus_.counters().reject(bus::Topic::kRound, bus::kWorldId, bus::Reject::kWrongExperiment);
     return;

@@ -18,6 +18,10 @@ namespace {
 
 // How often the hand-shake re-checks that every robot's observation topic has a reader.
 constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
+// While robots have not said bye, the last result goes out again this often: a robot whose reader
+// was matched again after the result was sent (discovery dropped it under packet loss) never got
+// it, and a reliable, volatile writer does not send old samples to a reader matched late.
+constexpr bus::Nanos kLastResultResend = 500 * bus::kMillis;
 
 std::shared_ptr<spdlog::logger> world_logger() {
   std::shared_ptr<spdlog::logger> log = spdlog::get("world");
@@ -447,6 +451,7 @@ void WorldNode::end_round() {
   result.evaluation = record_.evaluation;
   result.last = last;
   bus_.publish(result);
+  if (last) last_result_ = result;
   log_->debug("round {} {}: {} after {} cycles", round_, record_.evaluation ? "(eval)" : "",
               record_.captured ? "captured" : "escaped", record_.cycles);
 
@@ -474,6 +479,7 @@ void WorldNode::publish_last_marker() {
   result.round = round_ + 1;
   result.last = true;
   bus_.publish(result);
+  last_result_ = result;
 }
 
 void WorldNode::goodbye() {
@@ -490,6 +496,14 @@ void WorldNode::goodbye() {
                                                run_.ready_timeout_ms);
                                     finish();
                                   });
+  resend_timer_ = bus_.set_timer(kLastResultResend, [this] { resend_last_result(); });
+}
+
+void WorldNode::resend_last_result() {
+  resend_timer_ = 0;
+  if (phase_ != Phase::kGoodbye || !last_result_.last) return;
+  bus_.publish(last_result_);  // robots that said bye ignore it; one still waiting says bye now
+  resend_timer_ = bus_.set_timer(kLastResultResend, [this] { resend_last_result(); });
 }
 
 void WorldNode::publish_state() {
@@ -528,7 +542,7 @@ void WorldNode::fail(const std::string& message) {
 void WorldNode::finish() {
   if (phase_ == Phase::kFinished) return;
   for (bus::TimerId* t : {&poll_timer_, &timeout_timer_, &deadline_timer_, &sleep_timer_, &rejoin_poll_timer_,
-                          &rejoin_timer_}) {
+                          &rejoin_timer_, &resend_timer_}) {
     if (*t != 0) bus_.cancel_timer(*t);
     *t = 0;
   }

@@ -192,6 +192,7 @@ class WorldNode {
   void end_run_between_rounds();
   void publish_last_marker();
   void goodbye();
+  void resend_last_result();
   void publish_state();
   void fail(const std::string& message);
   /// Runs a recorder call; a throw ends the run with an error naming the recording.
@@ -260,6 +261,8 @@ class WorldNode {
   uint32_t bye_ = 0;
   bus::TimerId poll_timer_ = 0;
   bus::TimerId timeout_timer_ = 0;
+  bus::TimerId resend_timer_ = 0;  // goodbye: the last result again, for robots that missed it
+  bus::RoundResult last_result_;   // the result with last = true, once published
 
   // Controls.
   bool paused_ = false;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -894,6 +895,30 @@ TEST_F(WorldNodeTest, ARogueAnsweringARobotsObservationFirstDoesNotSteerIt) {
   EXPECT_EQ(tap->counters().rejected(Reject::kDuplicate), 0u) << "the real actions were taken as duplicates";
   EXPECT_FALSE(world->summary().deterministic);
   EXPECT_GT(world->summary().hostile_rejects, 0u);
+}
+
+// A robot that missed the last result (under packet loss its reader can be matched again too late
+// for it) gets it again while the world waits for its bye, and the run ends without the timeout.
+TEST_F(WorldNodeTest, TheLastResultIsSentAgainToARobotThatHasNotSaidBye) {
+  build();
+  robot(2).say_bye = false;  // as if the first last result never reached it
+  start();
+  ASSERT_TRUE(net.run([&] {
+    return std::any_of(results.begin(), results.end(), [](const bus::RoundResult& r) { return r.last; });
+  }));
+  const bus::Nanos first_last = net.now();
+  robot(2).say_bye = true;  // its reader is back
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_TRUE(world->summary().robots[slot_of(2, params.chasers)].said_bye);
+  EXPECT_LT(net.now() - first_last, static_cast<bus::Nanos>(run.ready_timeout_ms) * bus::kMillis)
+      << "the bye came on a resent result, not after the timeout";
+  const auto lasts = std::count_if(robot(2).results.begin(), robot(2).results.end(),
+                                   [](const bus::RoundResult& r) { return r.last; });
+  EXPECT_GE(lasts, 2);
+  const auto to_chaser_1 = std::count_if(robot(1).results.begin(), robot(1).results.end(),
+                                         [](const bus::RoundResult& r) { return r.last; });
+  EXPECT_GE(to_chaser_1, 1) << "robots that said bye may see it again and ignore it";
 }
 
 TEST_F(WorldNodeTest, ASecondParticipantSayingReadyAsALiveRobotIsNotTrusted) {
