@@ -14,9 +14,8 @@
 // linearized about a straight track, three 2-state filters (teammate_forecast.cpp says why).
 // Time is counted in cycles, never in wall time.
 
-#include <cstdint>
-
 #include <array>
+#include <cstdint>
 
 #include "agents/cooperation_params.hpp"
 #include "bus/geometry.hpp"

@@ -125,8 +125,7 @@ void LocalNetwork::recount_readers() const {
   for (auto& row : readers_) row.fill(0);
   for (int t = 0; t < kTopicCount; ++t) {
     const Topic topic = static_cast<Topic>(t);
-    const bool per_robot = topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction;
-    for (int slot = 0; slot < (per_robot ? kMaxRobots + 1 : 1); ++slot) {
+    for (int slot = 0; slot < (per_robot(topic) ? kMaxRobots + 1 : 1); ++slot) {
       for (const auto& e : endpoints_) readers_[t][slot] += e->reads(topic, slot) ? 1 : 0;
     }
   }
@@ -134,8 +133,7 @@ void LocalNetwork::recount_readers() const {
 }
 
 int LocalNetwork::subscribers(Topic topic, int32_t key, const LocalBus* except) const {
-  const bool per_robot = topic == Topic::kObservation || topic == Topic::kReport || topic == Topic::kAction;
-  const int slot = per_robot ? robot_slot(key) : 0;
+  const int slot = per_robot(topic) ? robot_slot(key) : 0;
   if (slot < 0) return 0;
   if (readers_stale_) recount_readers();
   const int n = readers_[static_cast<int>(topic)][slot];

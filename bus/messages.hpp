@@ -34,6 +34,8 @@ enum class Topic : uint8_t {
   kHuman,           // pursuit/human
 };
 constexpr int kTopicCount = 9;
+/// True for the topics that exist once per robot (observation, report, action).
+constexpr bool per_robot(Topic t) { return t == Topic::kObservation || t == Topic::kReport || t == Topic::kAction; }
 /// The topic's name on the wire; per-robot topics take the robot id ("pursuit/obs/2", "pursuit/obs/-1").
 std::string topic_name(Topic topic, int32_t robot_id = 0);
 /// Short name of a topic kind ("obs", "report", ...), as used in fault flags and counters.

@@ -28,6 +28,7 @@
 #include "tools/experiment.hpp"
 #include "tools/launcher.hpp"
 #include "tools/net_hosts.hpp"
+#include "tools/statistics.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -415,18 +416,12 @@ int run_bench(const BenchOptions& o) {
     // and its ratios are the medians of the paired ratios of each repetition.
     const int repeats = o.quick ? 1 : o.repeats;
     j["distributed_repeats"] = repeats;
-    const auto median = [](std::vector<double> v) {
-      if (v.empty()) return 0.0;
-      std::sort(v.begin(), v.end());
-      const std::size_t m = v.size() / 2;
-      return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-    };
     for (int n : {3, 6, 12}) {
       for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
         const std::string profile = profiles[p];
         const std::string what = std::to_string(n) + " chasers, " + profile;
         const double secs = n == 3 ? seconds : seconds / 2;
-        std::vector<double> rates, as_rates, flipped_rates, to_lean, to_baseline, baseline_to_lean;
+        std::vector<double> rates, as_rates, flipped_rates, lean_rates, to_lean, to_baseline, baseline_to_lean;
         bool deterministic = true;
         bool as_shared = false;
         bool lean_shared = false;
@@ -455,16 +450,12 @@ int run_bench(const BenchOptions& o) {
             as_shared = as.data_shared;
           }
           if (flipped.ok) flipped_rates.push_back(flipped.cycles_per_s);
+          if (lean.ok) lean_rates.push_back(lean.cycles_per_s);
           if (d.ok && lean.ok) to_lean.push_back(d.cycles_per_s / lean.cycles_per_s);
           if (d.ok && as.ok) to_baseline.push_back(d.cycles_per_s / as.cycles_per_s);
           if (as.ok && lean.ok) baseline_to_lean.push_back(as.cycles_per_s / lean.cycles_per_s);
           if (lean.ok) lean_shared = lean.data_shared;
         }
-        std::vector<double> lean_rates;
-        for (std::size_t k = 0; k < std::min(as_rates.size(), flipped_rates.size()); ++k) {
-          lean_rates.push_back(std::max(as_rates[k], flipped_rates[k]));
-        }
-        if (lean_rates.empty()) lean_rates = as_rates.empty() ? flipped_rates : as_rates;
         const auto med_or_null = [&](const std::vector<double>& v) {
           return v.empty() ? nlohmann::json() : nlohmann::json(median(v));
         };

@@ -268,9 +268,7 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   wait_all(std::chrono::milliseconds(2000));
 }
 
-int ProcessGroup::clean_shm(int domain) {
-  return domain < 0 ? remove_unused_shm_files(shm_before_) : remove_unused_shm_files(shm_before_, domain);
-}
+int ProcessGroup::clean_shm(int domain) { return remove_unused_shm_files(shm_before_, domain); }
 
 std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain) {
   // Every port file of the domain counts as new: it is removed only if unused at both looks.
@@ -296,8 +294,6 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   }
   return removed;
 }
-
-int remove_unused_shm_files(const std::set<std::string>& before) { return remove_unused_shm_files(before, -1); }
 
 int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
   const std::set<std::string> unused = unused_shm_files(before, domain);

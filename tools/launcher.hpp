@@ -65,11 +65,10 @@ std::set<std::string> domain_port_files(int domain);
 /// and it never joined.) Returns the count. A
 /// process that joined a domain calls it after its participant is gone: writing to peers' ports
 /// re-creates their files after they left.
-int remove_unused_shm_files(const std::set<std::string>& before);
-/// The same, with every port file of DDS `domain` counted as new whenever it was made: a process
-/// that outlived peers of its domain (a viewer, the last run on a shared domain) re-created their
-/// port files by writing to them, under names its `before` already held.
-int remove_unused_shm_files(const std::set<std::string>& before, int domain);
+/// With `domain` (>= 0), every port file of that DDS domain counts as new whenever it was made: a
+/// process that outlived peers of its domain (a viewer, the last run on a shared domain)
+/// re-created their port files by writing to them, under names its `before` already held.
+int remove_unused_shm_files(const std::set<std::string>& before, int domain = -1);
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
 /// Its two looks: the files not in `before` that no live process holds now (with `domain`, every

@@ -107,4 +107,11 @@ Interval t_interval(const std::vector<double>& xs, double confidence, bool clip_
   return r;
 }
 
+double median(std::vector<double> xs) {
+  if (xs.empty()) return 0.0;
+  std::sort(xs.begin(), xs.end());
+  const std::size_t m = xs.size() / 2;
+  return xs.size() % 2 == 1 ? xs[m] : 0.5 * (xs[m - 1] + xs[m]);
+}
+
 }  // namespace pursuit::tools

@@ -106,7 +106,6 @@ struct WireOf<HumanInput> {
   static constexpr Topic kTopic = Topic::kHuman;
 };
 
-bool per_robot(Topic t) { return t == Topic::kObservation || t == Topic::kReport || t == Topic::kAction; }
 
 // The QoS profile (without _writer/_reader) of a topic kind.
 std::string profile_of(Topic t, const DdsOptions& o) {

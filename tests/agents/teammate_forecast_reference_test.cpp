@@ -219,7 +219,6 @@ TEST(TeammateForecastReferenceTest, ForecastsLostReportsAsWellAsTheExtendedFilte
     const GapErrors e = gap_errors(loss, 7);
     RecordProperty("loss_" + std::to_string(static_cast<int>(loss * 100)) + "_filter", std::to_string(e.filter));
     RecordProperty("loss_" + std::to_string(static_cast<int>(loss * 100)) + "_extended", std::to_string(e.extended));
-    std::printf("loss %.2f: mean gap error %.4f (filter) vs %.4f (extended)\n", loss, e.filter, e.extended);
     EXPECT_LT(e.filter, 1.02 * e.extended) << "loss " << loss;
     EXPECT_GT(e.filter, 0.0);
   }

@@ -17,7 +17,7 @@
 #include "tests/dds/process.hpp"
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
-#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace pursuit::bus {
 namespace {
@@ -27,7 +27,7 @@ using testing::Child;
 class BaselineTest : public ::testing::TestWithParam<std::string> {
  protected:
   void TearDown() override {
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) {
       ADD_FAILURE() << "left in /dev/shm: " << f;
       std::remove(("/dev/shm/" + f).c_str());
     }
@@ -67,7 +67,7 @@ TEST(BaselineDataSharingTest, ForcedOnOrOffOverridesTheProfiles) {
     const nlohmann::json j = nlohmann::json::parse(line);
     EXPECT_EQ(j["data_sharing"], setting);
     EXPECT_EQ(j["data_shared"], shared) << profile << " with --data-sharing " << setting;
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain)) {
       ADD_FAILURE() << "left in /dev/shm: " << f;
       std::remove(("/dev/shm/" + f).c_str());
     }

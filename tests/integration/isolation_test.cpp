@@ -26,7 +26,6 @@
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/polling.hpp"
-#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -73,7 +72,7 @@ class IsolationTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     domain_ = pursuit::testing::lease_domain();
-    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+    shm_before_ = pursuit::tools::domain_port_files(domain_);
   }
   void TearDown() override {
     for (SharedRun& r : runs_) {
@@ -133,7 +132,7 @@ class IsolationTest : public ::testing::Test {
   }
 
   void expect_no_files_left() {
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) {
       EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
     }
   }

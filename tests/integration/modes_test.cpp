@@ -17,7 +17,6 @@
 #include <sqlite3.h>
 
 #include "tests/support/domains.hpp"
-#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -82,7 +81,7 @@ class ModesTest : public ::testing::Test {
   }
   void expect_same_rounds(const std::string& args) {
     domain_ = pursuit::testing::lease_domain();
-    const auto shm_before = pursuit::testing::domain_shm_files(domain_);
+    const auto shm_before = pursuit::tools::domain_port_files(domain_);
     ASSERT_EQ(run("inprocess", args), 0) << read(dir_ / "inprocess.out");
     ASSERT_EQ(run("distributed", args), 0) << read(dir_ / "distributed.out");
     const std::string a = read(dir_ / "inprocess" / "rounds.csv");
@@ -97,7 +96,7 @@ class ModesTest : public ::testing::Test {
       EXPECT_GT(std::count(rec.begin(), rec.end(), '\n'), 100) << "nothing was recorded";
     }
     // Nothing of this run's domain may remain (other tests may be running beside this one).
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) {
       EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
     }
   }

@@ -18,7 +18,7 @@
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
-#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 #include "tools/config.hpp"
 #include "tools/experiment.hpp"
 #include "tools/net_hosts.hpp"
@@ -36,7 +36,7 @@ class PacketLossTest : public ::testing::TestWithParam<std::string> {
     fs::create_directories(dir_);
   }
   void TearDown() override {
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) fs::remove("/dev/shm/" + f);
     if (!HasFailure() && !dir_.empty()) fs::remove_all(dir_);
   }
 

@@ -29,7 +29,7 @@
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/polling.hpp"
-#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -123,7 +123,7 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     domain_ = pursuit::testing::lease_domain();
-    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+    shm_before_ = pursuit::tools::domain_port_files(domain_);
     out_ = (dir_ / "run").string();
   }
   void TearDown() override {
@@ -184,7 +184,7 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
 
   void expect_clean() {
     EXPECT_NE(kill(-saved_group_, 0), 0) << "processes of the run are still alive";
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) {
       EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
     }
   }

@@ -22,7 +22,6 @@
 #include "tests/dds/process.hpp"
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
-#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -88,7 +87,7 @@ class Intruder {
 
 // Only the files of `domain` among `files`.
 std::set<std::string> of_domain_only(const std::set<std::string>& files, int domain) {
-  const std::set<std::string> of_domain = pursuit::testing::domain_shm_files(domain);
+  const std::set<std::string> of_domain = pursuit::tools::domain_port_files(domain);
   std::set<std::string> out;
   for (const std::string& f : files) {
     if (of_domain.count(f)) out.insert(f);
@@ -172,7 +171,7 @@ TEST_F(SecurityTest, CertifiedChaserTwoCannotWriteChaserOnesTopics) {
 
 TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   const int domain = pursuit::testing::lease_domain();
-  const auto shm_before = pursuit::testing::domain_shm_files(domain);
+  const auto shm_before = pursuit::tools::domain_port_files(domain);
   const auto shm_all_before = pursuit::tools::fastdds_shm_files();
   ASSERT_EQ(pursuit_run("inprocess", "inprocess", domain).exit_code, 0);
 
@@ -225,7 +224,7 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   EXPECT_TRUE(refused(c, "write report:1")) << c;
   EXPECT_TRUE(refused(c, "write action:1")) << c;
   EXPECT_GE(c["received"].get<int>(), 1) << c << ": a certified chaser 2 reads the round results";
-  for (const std::string& f : pursuit::testing::domain_shm_files(domain)) {
+  for (const std::string& f : pursuit::tools::domain_port_files(domain)) {
     EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
   }
 }

@@ -21,7 +21,7 @@
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
-#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 #include "tests/support/slurm_cluster.hpp"
 
 namespace {
@@ -57,7 +57,7 @@ class SlurmTest : public ::testing::Test {
     const std::string pattern = "[" + dir_.string().substr(0, 1) + "]" + dir_.string().substr(1);
     EXPECT_NE(sh("pgrep -f '" + pattern + "' >/dev/null"), 0) << "processes of " << dir_ << " still run";
     for (int d : {domain_, domain2_}) {
-      for (const std::string& f : pursuit::testing::domain_shm_files(d)) fs::remove("/dev/shm/" + f);
+      for (const std::string& f : pursuit::tools::domain_port_files(d)) fs::remove("/dev/shm/" + f);
     }
     if (!HasFailure()) fs::remove_all(dir_);
   }

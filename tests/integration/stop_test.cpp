@@ -20,7 +20,6 @@
 #include <thread>
 
 #include "tests/support/domains.hpp"
-#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -46,7 +45,7 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
   fs::create_directories(dir);
   const int domain_id = pursuit::testing::lease_domain();
   const std::string domain = std::to_string(domain_id);
-  const auto shm_before = pursuit::testing::domain_shm_files(domain_id);
+  const auto shm_before = pursuit::tools::domain_port_files(domain_id);
   const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
   const std::string out = (dir / "run").string();
   const std::string q = (dir / "q").string();
@@ -108,7 +107,7 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
   // Every process of the group is gone.
   EXPECT_NE(kill(-pid, 0), 0) << "processes of the run are still alive";
   // Only this run's domain: other tests may be running beside this one.
-  for (const std::string& f : pursuit::testing::domain_shm_files(domain_id)) {
+  for (const std::string& f : pursuit::tools::domain_port_files(domain_id)) {
     EXPECT_TRUE(shm_before.count(f)) << "left in /dev/shm: " << f;
   }
   if (!HasFailure()) fs::remove_all(dir);

@@ -21,7 +21,6 @@
 #include <thread>
 
 #include "tests/support/domains.hpp"
-#include "tests/support/shm_files.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -65,7 +64,7 @@ class TwoHostsTest : public ::testing::Test {
     sh("ip netns pids " + a_ + " 2>/dev/null | xargs -r kill -9; ip netns pids " + b_ +
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
     // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) fs::remove("/dev/shm/" + f);
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) fs::remove("/dev/shm/" + f);
     // The discovery server is a participant of domain 0 with files of its own: those that appeared
     // since SetUp and that no live process holds.
     if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_);

@@ -26,7 +26,7 @@
 #include "tests/support/files.hpp"
 #include "tests/support/http_client.hpp"
 #include "tests/support/domains.hpp"
-#include "tests/support/shm_files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -94,7 +94,7 @@ class WebViewLiveTest : public ::testing::Test {
  protected:
   void SetUp() override {
     domain_ = pursuit::testing::lease_domain();
-    shm_before_ = pursuit::testing::domain_shm_files(domain_);
+    shm_before_ = pursuit::tools::domain_port_files(domain_);
     dir_ = fs::temp_directory_path() / ("pursuit-web-" + std::to_string(::getpid()) + "-" +
                                          ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
@@ -120,7 +120,7 @@ class WebViewLiveTest : public ::testing::Test {
     if (run_ && run_->wait_exit(30000) == -1) ADD_FAILURE() << "pursuit run did not stop within 30 s of Stop";
     run_.reset();
     view_.reset();
-    for (const std::string& f : pursuit::testing::domain_shm_files(domain_)) {
+    for (const std::string& f : pursuit::tools::domain_port_files(domain_)) {
       EXPECT_TRUE(shm_before_.count(f)) << "left in /dev/shm: " << f;
     }
     if (!HasFailure()) fs::remove_all(dir_);

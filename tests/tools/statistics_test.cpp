@@ -49,6 +49,13 @@ TEST(StatisticsTest, TIntervalClipsToUnitAndNeedsTwoValues) {
   EXPECT_TRUE(std::isnan(t_interval({}).mean));
 }
 
+TEST(StatisticsTest, MedianOfOddEvenAndNoValues) {
+  EXPECT_DOUBLE_EQ(median({0.91, 0.83, 0.86}), 0.86) << "unsorted input";
+  EXPECT_DOUBLE_EQ(median({4.0, 1.0, 3.0, 2.0}), 2.5) << "even count: the mean of the middle two";
+  EXPECT_DOUBLE_EQ(median({7.0}), 7.0);
+  EXPECT_DOUBLE_EQ(median({}), 0.0);
+}
+
 TEST(StatisticsTest, WilsonMatchesKnownIntervals) {
   auto [lo, hi] = wilson_interval(5, 10);
   EXPECT_NEAR(lo, 0.2365931, 1e-6);
