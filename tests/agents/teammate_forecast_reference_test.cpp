@@ -213,14 +213,19 @@ GapErrors gap_errors(double loss, uint64_t seed) {
 }
 
 TEST(TeammateForecastReferenceTest, ForecastsLostReportsAsWellAsTheExtendedFilter) {
-  // Measured (seed 7), mean error on the lost cycles, this filter vs the extended one: 0.939 vs
-  // 0.940 at 5 % loss, 1.395 vs 1.401 at 20 %, 3.157 vs 3.210 at 50 %.
-  for (double loss : {0.05, 0.2, 0.5}) {
-    const GapErrors e = gap_errors(loss, 7);
-    RecordProperty("loss_" + std::to_string(static_cast<int>(loss * 100)) + "_filter", std::to_string(e.filter));
-    RecordProperty("loss_" + std::to_string(static_cast<int>(loss * 100)) + "_extended", std::to_string(e.extended));
-    EXPECT_LT(e.filter, 1.02 * e.extended) << "loss " << loss;
-    EXPECT_GT(e.filter, 0.0);
+  // Mean error on the lost cycles, this filter vs the extended one. Measured on seed 7 when the
+  // 2 % bound was set: 0.939 vs 0.940 at 5 % loss, 1.395 vs 1.401 at 20 %, 3.157 vs 3.210 at 50 %.
+  // Seeds 11 and 23, run only after: 1.127 vs 1.129, 1.534 vs 1.541, 3.263 vs 3.335; and 1.038 vs
+  // 1.039, 1.486 vs 1.491, 3.170 vs 3.231.
+  for (uint64_t seed : {7, 11, 23}) {
+    for (double loss : {0.05, 0.2, 0.5}) {
+      const GapErrors e = gap_errors(loss, seed);
+      const std::string key = "seed_" + std::to_string(seed) + "_loss_" + std::to_string(static_cast<int>(loss * 100));
+      RecordProperty(key + "_filter", std::to_string(e.filter));
+      RecordProperty(key + "_extended", std::to_string(e.extended));
+      EXPECT_LT(e.filter, 1.02 * e.extended) << "seed " << seed << ", loss " << loss;
+      EXPECT_GT(e.filter, 0.0);
+    }
   }
 }
 
