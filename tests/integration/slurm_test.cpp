@@ -221,6 +221,16 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
   }
   ASSERT_GE(rows(), 4) << cluster_.logs();  // header and 3 rounds: the robots are in the experiment
+  // The job's discovery server speaks UDP only: it maps no shared memory, whose files a server
+  // stopped by a signal would leave behind (it runs on domain 0, no run's own domain).
+  // Found by its port, 11811 + domain (docs/cluster.md).
+  const std::string pattern = "[f]ast-discovery-server .*-p " + std::to_string(11811 + domain2_) + "( |$)";
+  const std::string pid_file = (dir_ / "server.pid").string();
+  ASSERT_EQ(sh("pgrep -f -- '" + pattern + "' > " + pid_file), 0) << "no discovery server: " << pattern;
+  const std::string pid = read_file(pid_file).substr(0, read_file(pid_file).find('\n'));
+  const std::string maps = read_file("/proc/" + pid + "/maps");
+  ASSERT_FALSE(maps.empty()) << "server " << pid;
+  EXPECT_EQ(maps.find("/dev/shm/"), std::string::npos) << maps;
   cluster_.run("scancel " + long_job[0]);
   EXPECT_TRUE(cluster_.wait_jobs_done(long_job, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
   const std::string summary = read_file(cancelled / "summary.json");
