@@ -129,32 +129,32 @@ int run_ctl(const CtlFlags& f) {
     throw ConfigError("pursuit ctl " + w + ": takes no argument");
   }
 
-  bus::DdsBus dds(f.where.options(kCtlId));
+  const bus::DdsOptions options = f.where.options(kCtlId);
+  const DomainShmSweep sweep(options.domain);  // it outlives the run it stopped
+  bus::DdsBus dds(options);
   stop_on_signals(&dds);
-  // The world and every robot read pursuit/control. A command written before the world's reader is
-  // matched is lost (volatile), and the first reader to match may be a robot's: wait for them all.
   const auto joined = join_experiment(dds, c.experiment_id, f.timeout_ms);
   if (!joined) {
     spdlog::error("no experiment on domain {} within {} ms", f.where.domain, f.timeout_ms);
     return EXIT_FAILURE;
   }
   c.experiment_id = joined->id;
-  const int readers = joined->config.world.chasers + 2;
-  if (!spin_for(dds, f.timeout_ms, [&] { return dds.matched_readers(bus::Topic::kControl) >= readers; })) {
-    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) matched within {} ms",
-                  dds.matched_readers(bus::Topic::kControl), readers, f.timeout_ms);
-    return EXIT_FAILURE;
-  }
   // Confirmation: the world's state reflects pause/resume/strategy/sleep; save and stop are seen on
-  // the status and round topics.
+  // the status and round topics. These readers are made first, and the command goes out only once
+  // the world's writer has matched them: the world's answer is volatile, and a stopped world
+  // sends its last result and leaves within milliseconds.
   bool confirmed = false;
+  bool running = false;  // a step seen to find the world running: it does nothing there
   dds.subscribe(bus::Handler<bus::WorldState>([&](const bus::WorldState& s) {
-    if (c.experiment_id != 0 && s.experiment_id != c.experiment_id) return;
+    if (s.experiment_id != c.experiment_id) return;
     if (!bus::content_ok(dds.counters(), bus::Topic::kState, bus::kWorldId, s)) return;
     switch (c.command) {
       case bus::Command::kPause: confirmed |= s.paused; break;
       // A paused world publishes its state only on a change: this is the stepped cycle.
-      case bus::Command::kStep: confirmed |= s.paused; break;
+      case bus::Command::kStep:
+        confirmed |= s.paused;
+        running |= !s.paused;
+        break;
       case bus::Command::kResume:
       case bus::Command::kRun: confirmed |= !s.paused; break;
       case bus::Command::kEscapeeStrategy: confirmed |= s.escapee_strategy == static_cast<uint8_t>(c.strategy); break;
@@ -167,12 +167,34 @@ int run_ctl(const CtlFlags& f) {
     if (c.command == bus::Command::kSave && s.kind == bus::StatusKind::kSaved) confirmed = true;
   }));
   dds.subscribe(bus::Handler<bus::RoundResult>([&](const bus::RoundResult& r) {
-    if (c.command == bus::Command::kStop && r.last) confirmed = true;
+    if (r.experiment_id == c.experiment_id && c.command == bus::Command::kStop && r.last) confirmed = true;
   }));
+  const bus::Topic answer = c.command == bus::Command::kStop   ? bus::Topic::kRound
+                            : c.command == bus::Command::kSave ? bus::Topic::kStatus
+                                                               : bus::Topic::kState;
+  // The world and every robot read pursuit/control. A command written before the world's reader is
+  // matched is lost (volatile), and the first reader to match may be a robot's: wait for them all.
+  const int readers = joined->config.world.chasers + 2;
+  if (!spin_for(dds, f.timeout_ms, [&] {
+        return dds.matched_readers(bus::Topic::kControl) >= readers && dds.matched_writers(answer) >= 1;
+      })) {
+    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) and {} writer(s) of the "
+                  "world's answer matched within {} ms",
+                  dds.matched_readers(bus::Topic::kControl), readers, dds.matched_writers(answer), f.timeout_ms);
+    return EXIT_FAILURE;
+  }
   dds.publish(c);
-  if (spin_for(dds, f.timeout_ms, [&] { return confirmed; })) {
-    std::printf("%s: done\n", w.c_str());
+  // A stop is also confirmed by the world leaving (its writers unmatched): its last result may
+  // have gone out just before the command arrived, when the run ended on its own.
+  const auto world_gone = [&] { return c.command == bus::Command::kStop && dds.matched_writers(answer) == 0; };
+  spin_for(dds, f.timeout_ms, [&] { return confirmed || running || world_gone(); });
+  if (confirmed || world_gone()) {
+    std::printf("%s: done%s\n", w.c_str(), confirmed ? "" : " (the world has left)");
     return EXIT_SUCCESS;
+  }
+  if (running) {
+    std::printf("%s: the world is running; only a paused world steps (pursuit ctl pause)\n", w.c_str());
+    return EXIT_FAILURE;
   }
   std::printf("%s: sent, not confirmed within %u ms\n", w.c_str(), f.timeout_ms);
   return EXIT_SUCCESS;
@@ -189,7 +211,9 @@ struct HumanFlags {
 int run_human(const HumanFlags& f) {
   RawTerminal term;
   if (!term.active()) throw ConfigError("pursuit human: needs a terminal on standard input");
-  bus::DdsBus dds(f.where.options(kHumanId));
+  const bus::DdsOptions options = f.where.options(kHumanId);
+  const DomainShmSweep sweep(options.domain);
+  bus::DdsBus dds(options);
   stop_on_signals(&dds);
   // Joining puts the keys into the experiment's partition, where its escapee reads them.
   const auto joined = join_experiment(dds, parse_experiment_id(f.where.experiment), 10000);
@@ -285,7 +309,8 @@ std::string render(const bus::WorldState& s, const ViewFlags& f) {
 // The web page: a viewer participant on the domain and the HTTP server on 127.0.0.1.
 int run_web_view(const ViewFlags& f) {
   const bus::DdsOptions options = f.where.options(kWebViewId);
-  const std::set<std::string> shm_before = fastdds_shm_files();
+  // A viewer outlives the run's processes and re-creates their port files by writing to them.
+  const DomainShmSweep sweep(options.domain);
   {
     DdsStateSource source(options, parse_experiment_id(f.where.experiment));
     stop_on_signals(&source.bus());
@@ -299,16 +324,15 @@ int run_web_view(const ViewFlags& f) {
     web.stop();
     stop_on_signals(nullptr);
   }
-  // A viewer outlives the run's processes and re-creates their port files by writing to them.
-  const int removed = remove_unused_shm_files(shm_before, options.domain);
-  if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
   return EXIT_SUCCESS;  // Ctrl-C is how a view normally ends
 }
 
 int run_view(ViewFlags f) {
   if (!f.tty) return run_web_view(f);
   RawTerminal term;
-  bus::DdsBus dds(f.where.options(kViewId));
+  const bus::DdsOptions options = f.where.options(kViewId);
+  const DomainShmSweep sweep(options.domain);
+  bus::DdsBus dds(options);
   stop_on_signals(&dds);
   const uint64_t experiment = parse_experiment_id(f.where.experiment);
   // The arena's size comes from the experiment's config.

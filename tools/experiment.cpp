@@ -678,7 +678,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     progress.done();
     const bool server_died = !group.child(server).running;
     group.stop_all();  // the discovery server, once every task is over
-    group.clean_shm();
+    group.clean_shm(config.bus.domain);
     const Child& s = group.child(step);
     result.processes.push_back(ProcessStat{"srun", s.max_rss_kb, s.exit_code});
     if (server_died) {

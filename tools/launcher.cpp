@@ -303,4 +303,14 @@ int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
   return remove_still_unused(unused);
 }
 
+DomainShmSweep::DomainShmSweep(int domain) : before_(fastdds_shm_files()), domain_(domain) {}
+
+DomainShmSweep::~DomainShmSweep() {
+  try {
+    remove_unused_shm_files(before_, domain_);
+  } catch (...) {
+    // Leaving garbage behind is no reason to fail on the way out.
+  }
+}
+
 }  // namespace pursuit::tools

@@ -78,6 +78,23 @@ std::set<std::string> unused_shm_files(const std::set<std::string>& before, int 
 int remove_still_unused(const std::set<std::string>& candidates);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
+
+/// For a process that joins a DDS domain: made before its participant, gone after it, it removes
+/// on the way out what remove_unused_shm_files(before, domain) finds. A participant that outlives
+/// peers of its domain (`pursuit ctl` after the run it stopped, the last robot on a node) maps their
+/// port files, or makes them again, by writing to them; only the process that leaves last can tell
+/// they are garbage, and none cleans them after it. Never throws.
+class DomainShmSweep {
+ public:
+  explicit DomainShmSweep(int domain);
+  ~DomainShmSweep();
+  DomainShmSweep(const DomainShmSweep&) = delete;
+  DomainShmSweep& operator=(const DomainShmSweep&) = delete;
+
+ private:
+  std::set<std::string> before_;
+  int domain_;
+};
 /// A DDS domain id in [1, 200] that no other process on this machine holds: an exclusive flock on
 /// <dir>/<D>.lock (dir: $PURSUIT_DOMAIN_LOCKS, else <tmp>/pursuit-domains, the folder the tests'
 /// leases use too), held until this process exits (the kernel drops it even on a crash). Concurrent

@@ -161,6 +161,38 @@ TEST_F(IsolationTest, TwoRunsOnOneDomainBothCompleteAndEachEqualsItsInProcessRun
   expect_no_files_left();
 }
 
+// Every command of the paper's control area from `pursuit ctl`, each confirmed by what the world
+// or the chasers then publish; a step of a running world is refused, not left unanswered.
+TEST_F(IsolationTest, CtlConfirmsEveryCommandOfTheControlArea) {
+  runs_.reserve(1);
+  const std::vector<std::string> args{"--rounds", "2000", "--eval-rounds", "0", "--set", "world.max_cycles=60",
+                                      "--set", "run.sleep_ms=2"};
+  SharedRun& a = start("a", 43, args);
+  ASSERT_TRUE(wait_until([&] { return a.rows() >= 2; }, std::chrono::seconds(120))) << read(a.log);
+  const std::string where = " --domain " + std::to_string(domain_) + " --timeout-ms 20000";
+  std::string out;
+  const auto expect_done = [&](const std::string& command) {
+    EXPECT_EQ(pursuit("ctl " + command + where, &out), 0) << command << ": " << out;
+    const std::string word = command.substr(0, command.find(' '));
+    EXPECT_NE(out.find(word + ": done"), std::string::npos) << command << ": " << out;
+  };
+  // A running world ignores a step: ctl says so and fails, rather than wait for a confirmation.
+  EXPECT_EQ(pursuit("ctl step" + where, &out), 1) << out;
+  EXPECT_NE(out.find("only a paused world steps"), std::string::npos) << out;
+  expect_done("pause");
+  expect_done("step");
+  expect_done("resume");
+  expect_done("sleep 3");
+  expect_done("strategy random");
+  expect_done("save");
+  expect_done("stop");
+  ASSERT_TRUE(wait_until([&] { return a.reap(); }, std::chrono::seconds(60))) << read(a.log);
+  EXPECT_EQ(a.rc, 0) << read(a.log);
+  const nlohmann::json s = nlohmann::json::parse(read(a.out / "summary.json"));
+  EXPECT_TRUE(s["stopped"].get<bool>()) << s.dump();
+  expect_no_files_left();
+}
+
 TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
   runs_.reserve(2);
   // Paced, so that both are still running when the stops come.
@@ -194,6 +226,7 @@ TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
   EXPECT_TRUE(a.alive() && b.alive()) << "a ctl without --experiment stopped a run";
 
   ASSERT_EQ(pursuit("ctl stop" + domain + " --experiment " + id_a + " --timeout-ms 20000", &out), 0) << out;
+  EXPECT_NE(out.find("stop: done"), std::string::npos) << "the stop was not confirmed: " << out;
   ASSERT_TRUE(wait_until([&] { return a.reap(); }, std::chrono::seconds(60))) << read(a.log);
   EXPECT_EQ(a.rc, 0) << read(a.log);
   const int b_rows = b.rows();
@@ -202,6 +235,7 @@ TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
   EXPECT_FALSE(b.reap());
 
   ASSERT_EQ(pursuit("ctl stop" + domain + " --experiment " + id_b + " --timeout-ms 20000", &out), 0) << out;
+  EXPECT_NE(out.find("stop: done"), std::string::npos) << "the stop was not confirmed: " << out;
   ASSERT_TRUE(wait_until([&] { return b.reap(); }, std::chrono::seconds(60))) << read(b.log);
   for (SharedRun* r : {&a, &b}) {
     const nlohmann::json s = nlohmann::json::parse(read(r->out / "summary.json"));

@@ -26,6 +26,9 @@ std::string make_file(const std::string& name) {
   return path;
 }
 
+// A shared-memory port file name of DDS domain `d` (`offset` past the domain's first port).
+std::string port_file(int d, int offset) { return "fastrtps_port" + std::to_string(7400 + 250 * d + offset); }
+
 // The names of `files` this test made: fastrtps_test<what><pid>.
 std::set<std::string> ours(const std::set<std::string>& files, const std::string& pid) {
   std::set<std::string> out;
@@ -67,9 +70,6 @@ TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
 TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
   const int domain = pursuit::testing::lease_domain();
   const int other = (domain + 1) % 233;
-  const auto port_file = [](int d, int offset) {
-    return "fastrtps_port" + std::to_string(7400 + 250 * d + offset);
-  };
   // Offsets beyond any participant a test of this suite starts (10 + 2 * participant id).
   const std::string stale = port_file(domain, 240);
   const std::string held = port_file(domain, 241);
@@ -97,6 +97,28 @@ TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
   EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
   EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
   EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this run's to judge";
+  ::close(held_fd);
+  for (const std::string& f : {held, elsewhere}) fs::remove("/dev/shm/" + f);
+}
+
+// What `pursuit ctl`, `human` and `view` do on their way out: such a tool outlives the run it
+// talked to, and the run's port files it mapped (or made again) would outlive them both.
+TEST(ShmCleanupTest, ASweepRemovesTheDomainsUnusedPortFilesWhenItGoes) {
+  const int domain = pursuit::testing::lease_domain();
+  const int other = (domain + 1) % 233;
+  const std::string stale = port_file(domain, 243);
+  const std::string held = port_file(domain, 244);
+  const std::string elsewhere = port_file(other, 245);
+  for (const std::string& f : {stale, held, elsewhere}) make_file(f);
+  const int held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
+  ASSERT_GE(held_fd, 0);
+  {
+    const DomainShmSweep sweep(domain);
+    EXPECT_TRUE(fs::exists("/dev/shm/" + stale)) << "nothing goes while the process is on the domain";
+  }
+  EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file goes with the sweep";
+  EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
+  EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this process's to judge";
   ::close(held_fd);
   for (const std::string& f : {held, elsewhere}) fs::remove("/dev/shm/" + f);
 }
