@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -46,6 +47,7 @@ struct BenchOptions {
   int loss_pct = 10;     // real packet loss between network hosts (0: not measured)
   bool loss_only = false;
   int repeats = 3;       // distributed cells: Pursuit and both baselines, interleaved, this many times
+  std::set<std::pair<int, std::string>> cells;  // --cell N:PROFILE; empty: every cell and part
 };
 
 // One measured experiment.
@@ -349,6 +351,7 @@ int run_bench(const BenchOptions& o) {
     return 2;
   }
   const double seconds = o.quick ? 1.0 : o.seconds;
+  const bool only_cells = !o.cells.empty();  // --cell: those distributed cells and nothing else
   auto say = [&](const std::string& s) {
     if (!o.json) std::fprintf(stderr, "bench: %s\n", s.c_str());
   };
@@ -366,41 +369,44 @@ int run_bench(const BenchOptions& o) {
   nlohmann::json scaling = nlohmann::json::array();
   nlohmann::json mem = nlohmann::json::object();
   if (!o.loss_only) {
-    // (a) in-process, 3 chasers.
-    std::string note;
-    say("in-process, 3 chasers ...");
-    const Measured inproc = measure_for("inprocess", 3, "", seconds, o.quick ? 20 : 50, 1000000, dir / "inprocess-3", &note);
-    if (!inproc.ok) problems.push_back("in-process: " + inproc.error);
-    keep_rss(inproc);
-    j["inprocess_cycles_per_s"] = number_or_null(inproc.cycles_per_s, inproc.ok);
-    j["inprocess_rounds"] = inproc.rounds;
-    j["inprocess_cycles"] = inproc.cycles;
+    Measured inproc;
+    if (!only_cells) {
+      // (a) in-process, 3 chasers.
+      std::string note;
+      say("in-process, 3 chasers ...");
+      inproc = measure_for("inprocess", 3, "", seconds, o.quick ? 20 : 50, 1000000, dir / "inprocess-3", &note);
+      if (!inproc.ok) problems.push_back("in-process: " + inproc.error);
+      keep_rss(inproc);
+      j["inprocess_cycles_per_s"] = number_or_null(inproc.cycles_per_s, inproc.ok);
+      j["inprocess_rounds"] = inproc.rounds;
+      j["inprocess_cycles"] = inproc.cycles;
 
-    // The paper's 10,000-round experiment in-process: measured when it should take under a minute
-    // (and not --quick), else extrapolated from the rate and the cycles per round just measured.
-    if (inproc.ok) {
-      const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
-      const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
-      if (!o.quick && estimate < 60.0) {
-        say("in-process, the paper's 10,000 rounds ...");
-        const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
-        keep_rss(full);
-        if (full.ok) {
-          j["ten_thousand_rounds_s"] = full.wall_s;
-          j["ten_thousand_rounds_method"] = "measured";
-          j["ten_thousand_rounds_cycles"] = full.cycles;
-        } else {
-          problems.push_back("10,000 rounds: " + full.error);
+      // The paper's 10,000-round experiment in-process: measured when it should take under a minute
+      // (and not --quick), else extrapolated from the rate and the cycles per round just measured.
+      if (inproc.ok) {
+        const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
+        const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
+        if (!o.quick && estimate < 60.0) {
+          say("in-process, the paper's 10,000 rounds ...");
+          const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
+          keep_rss(full);
+          if (full.ok) {
+            j["ten_thousand_rounds_s"] = full.wall_s;
+            j["ten_thousand_rounds_method"] = "measured";
+            j["ten_thousand_rounds_cycles"] = full.cycles;
+          } else {
+            problems.push_back("10,000 rounds: " + full.error);
+          }
+        }
+        if (!j.contains("ten_thousand_rounds_s")) {
+          j["ten_thousand_rounds_s"] = estimate;
+          j["ten_thousand_rounds_method"] =
+              "extrapolated from the measured rate and the mean cycles per round of the first " +
+              std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
         }
       }
-      if (!j.contains("ten_thousand_rounds_s")) {
-        j["ten_thousand_rounds_s"] = estimate;
-        j["ten_thousand_rounds_method"] =
-            "extrapolated from the measured rate and the mean cycles per round of the first " +
-            std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
-      }
-    }
 
+    }
     // (b) distributed: 3, 6 and 12 chasers (n + 2 processes), both reliable per-cycle profiles,
     // each against the bare Fast DDS pattern with as many robots (chasers + escapee) for about as
     // long, twice: configured as Pursuit's bus is (explains where the difference goes), and with
@@ -419,8 +425,9 @@ int run_bench(const BenchOptions& o) {
     for (int n : {3, 6, 12}) {
       for (int p = 0; p < 2 && !o.inprocess_only; ++p) {
         const std::string profile = profiles[p];
+        if (only_cells && !o.cells.count({n, profile})) continue;
         const std::string what = std::to_string(n) + " chasers, " + profile;
-        const double secs = n == 3 ? seconds : seconds / 2;
+        const double secs = n == 3 || only_cells ? seconds : seconds / 2;
         std::vector<double> rates, as_rates, flipped_rates, lean_rates, to_lean, to_baseline, baseline_to_lean;
         bool deterministic = true;
         bool as_shared = false;
@@ -498,51 +505,53 @@ int run_bench(const BenchOptions& o) {
     j["distributed_best_effort_to_lean"] = cell(3, "best_effort", "to_lean");
     j["distributed_reliable_to_lean"] = cell(3, "reliable", "to_lean");
 
-    // (c) how the in-process cost grows with the team: 6 and 12 chasers against 3.
-    scaling = nlohmann::json::array();
-    scaling.push_back({{"chasers", 3}, {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]}});
-    for (int n : {6, 12}) {
-      say("in-process, " + std::to_string(n) + " chasers ...");
-      const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
-                                      dir / ("inprocess-" + std::to_string(n)), nullptr);
-      if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
-      // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
-      const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
-      const double reports = static_cast<double>(n * (n - 1)) / 6.0;
-      scaling.push_back({{"chasers", n},
-                         {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
-                         {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
-                         {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
-    }
-    j["scaling"] = scaling;
+    if (!only_cells) {
+      // (c) how the in-process cost grows with the team: 6 and 12 chasers against 3.
+      scaling = nlohmann::json::array();
+      scaling.push_back({{"chasers", 3}, {"inprocess_cycles_per_s", j["inprocess_cycles_per_s"]}});
+      for (int n : {6, 12}) {
+        say("in-process, " + std::to_string(n) + " chasers ...");
+        const Measured in = measure_for("inprocess", n, "", seconds / 2, o.quick ? 10 : 30, 1000000,
+                                        dir / ("inprocess-" + std::to_string(n)), nullptr);
+        if (!in.ok) problems.push_back("in-process " + std::to_string(n) + ": " + in.error);
+        // Cost per cycle against the 3-chaser one, and against how the reports grow (n (n - 1)).
+        const double cost = in.ok && inproc.ok ? inproc.cycles_per_s / in.cycles_per_s : 0.0;
+        const double reports = static_cast<double>(n * (n - 1)) / 6.0;
+        scaling.push_back({{"chasers", n},
+                           {"inprocess_cycles_per_s", number_or_null(in.cycles_per_s, in.ok)},
+                           {"inprocess_cost_to_3_chasers", number_or_null(cost, cost > 0)},
+                           {"inprocess_cost_to_report_growth", number_or_null(cost / reports, cost > 0)}});
+      }
+      j["scaling"] = scaling;
 
-    // (e) peak resident memory per kind of process (3-chaser runs).
-    mem = nlohmann::json::object();
-    for (const char* k : {"world", "chaser", "escapee", "inprocess"}) {
-      mem[k] = rss.count(k) ? nlohmann::json(rss[k]) : nlohmann::json();
-    }
-    j["peak_rss_mb"] = mem;
+      // (e) peak resident memory per kind of process (3-chaser runs).
+      mem = nlohmann::json::object();
+      for (const char* k : {"world", "chaser", "escapee", "inprocess"}) {
+        mem[k] = rss.count(k) ? nlohmann::json(rss[k]) : nlohmann::json();
+      }
+      j["peak_rss_mb"] = mem;
 
-    // (e) recording at its default: the evaluation rounds of three checkpoints.
-    say("in-process with and without recording ...");
-    {
-      std::string err;
-      const auto [none_s, eval_s] = measure_recording(o.quick ? 300 : 1000, o.quick ? 20 : 50, o.quick ? 2 : 3,
-                                                      dir / "recording", &err);
-      if (!err.empty()) {
-        problems.push_back(err);
-      } else {
-        std::error_code ec;
-        const auto bytes = fs::file_size(dir / "recording" / "eval" / "recording.sqlite", ec);
-        j["recording"] = {{"unrecorded_s", none_s},
-                          {"recorded_s", eval_s},
-                          {"speed_recorded_to_unrecorded", ratio(none_s, eval_s)},
-                          {"recording_bytes", ec ? nlohmann::json() : nlohmann::json(bytes)}};
+      // (e) recording at its default: the evaluation rounds of three checkpoints.
+      say("in-process with and without recording ...");
+      {
+        std::string err;
+        const auto [none_s, eval_s] = measure_recording(o.quick ? 300 : 1000, o.quick ? 20 : 50, o.quick ? 2 : 3,
+                                                        dir / "recording", &err);
+        if (!err.empty()) {
+          problems.push_back(err);
+        } else {
+          std::error_code ec;
+          const auto bytes = fs::file_size(dir / "recording" / "eval" / "recording.sqlite", ec);
+          j["recording"] = {{"unrecorded_s", none_s},
+                            {"recorded_s", eval_s},
+                            {"speed_recorded_to_unrecorded", ratio(none_s, eval_s)},
+                            {"recording_bytes", ec ? nlohmann::json() : nlohmann::json(bytes)}};
+        }
       }
     }
   }
 
-  if (!o.inprocess_only && o.loss_pct > 0) {
+  if (!o.inprocess_only && !only_cells && o.loss_pct > 0) {
     j["loss"] = measure_loss(o.loss_pct, seconds, o.quick, dir / "loss", &problems, say);
   }
 
@@ -582,7 +591,7 @@ int run_bench(const BenchOptions& o) {
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
-                o.quick ? "quick" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
+                o.quick ? "quick" : only_cells ? "chosen cells" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
     if (!o.loss_only) {
       std::printf("  %-44s %12s\n", "", "cycles/s");
       std::printf("  %-44s %12s\n", "in-process, 3 chasers (one core)", fmt_rate(j["inprocess_cycles_per_s"]).c_str());
@@ -687,7 +696,23 @@ Command add_bench_command(CLI::App& sub) {
                  "distributed cells: Pursuit and both baselines measured back to back this many times; medians of "
                  "the paired ratios (--quick: 1)")
       ->check(CLI::Range(1, 15));
-  return [o] { return run_bench(*o); };
+  auto cells = std::make_shared<std::vector<std::string>>();
+  sub.add_option("--cell", *cells,
+                 "N:PROFILE (N 3, 6 or 12; PROFILE best_effort or reliable): measure only this distributed cell, "
+                 "at the full --seconds; repeatable")
+      ->check([](const std::string& v) -> std::string {
+        const auto colon = v.find(':');
+        const std::string n = v.substr(0, colon), profile = colon == std::string::npos ? "" : v.substr(colon + 1);
+        if ((n == "3" || n == "6" || n == "12") && (profile == "best_effort" || profile == "reliable")) return "";
+        return "expected N:PROFILE with N 3, 6 or 12 and PROFILE best_effort or reliable";
+      });
+  return [o, cells] {
+    for (const std::string& v : *cells) {
+      const auto colon = v.find(':');
+      o->cells.insert({std::stoi(v.substr(0, colon)), v.substr(colon + 1)});
+    }
+    return run_bench(*o);
+  };
 }
 
 }  // namespace pursuit::tools
