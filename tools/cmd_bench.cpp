@@ -427,7 +427,9 @@ int run_bench(const BenchOptions& o) {
         const std::string profile = profiles[p];
         if (only_cells && !o.cells.count({n, profile})) continue;
         const std::string what = std::to_string(n) + " chasers, " + profile;
-        const double secs = n == 3 || only_cells ? seconds : seconds / 2;
+        // Every cell for the full length: at half of it (about 2 s), the 6- and 12-chaser ratios
+        // moved by up to 0.1 between sittings of the same code.
+        const double secs = seconds;
         std::vector<double> rates, as_rates, flipped_rates, lean_rates, to_lean, to_baseline, baseline_to_lean;
         bool deterministic = true;
         bool as_shared = false;
@@ -698,8 +700,8 @@ Command add_bench_command(CLI::App& sub) {
       ->check(CLI::Range(1, 15));
   auto cells = std::make_shared<std::vector<std::string>>();
   sub.add_option("--cell", *cells,
-                 "N:PROFILE (N 3, 6 or 12; PROFILE best_effort or reliable): measure only this distributed cell, "
-                 "at the full --seconds; repeatable")
+                 "N:PROFILE (N 3, 6 or 12; PROFILE best_effort or reliable): measure only this distributed cell; "
+                 "repeatable")
       ->check([](const std::string& v) -> std::string {
         const auto colon = v.find(':');
         const std::string n = v.substr(0, colon), profile = colon == std::string::npos ? "" : v.substr(colon + 1);
