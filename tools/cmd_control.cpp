@@ -175,12 +175,15 @@ int run_ctl(const CtlFlags& f) {
   // The world and every robot read pursuit/control. A command written before the world's reader is
   // matched is lost (volatile), and the first reader to match may be a robot's: wait for them all.
   const int readers = joined->config.world.chasers + 2;
+  // The world answers on the round and state topics; a save, every robot on its status writer.
+  const int answerers = c.command == bus::Command::kSave ? joined->config.world.chasers + 1 : 1;
   if (!spin_for(dds, f.timeout_ms, [&] {
-        return dds.matched_readers(bus::Topic::kControl) >= readers && dds.matched_writers(answer) >= 1;
+        return dds.matched_readers(bus::Topic::kControl) >= readers && dds.matched_writers(answer) >= answerers;
       })) {
-    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) and {} writer(s) of the "
-                  "world's answer matched within {} ms",
-                  dds.matched_readers(bus::Topic::kControl), readers, dds.matched_writers(answer), f.timeout_ms);
+    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) and {} of the {} writer(s) "
+                  "of the answer matched within {} ms",
+                  dds.matched_readers(bus::Topic::kControl), readers, dds.matched_writers(answer), answerers,
+                  f.timeout_ms);
     return EXIT_FAILURE;
   }
   dds.publish(c);

@@ -156,6 +156,10 @@ bool WorldNode::handshake_complete() const {
     matched = bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) >= 1 && matched;
     matched = matched && bus_.matched_writers(bus::Topic::kAction, id_of(slot)) >= 1;
   }
+  // And the relay of `save`: our pursuit/control writer, made at its first use, was matched only
+  // after the first relay had gone out, and a secured run never confirmed a save. Made here, it
+  // is matched by every robot's reader before cycle 0.
+  matched = bus_.matched_readers(bus::Topic::kControl) >= params_.robot_count() && matched;
   return matched && ready_ == all_robots_mask();
 }
 
@@ -203,6 +207,11 @@ void WorldNode::handshake_timeout() {
     if (why.empty()) continue;
     if (!missing.empty()) missing += ", ";
     missing += why;
+  }
+  if (missing.empty()) {
+    const int controls = bus_.matched_readers(bus::Topic::kControl);
+    missing = "every robot ready, but only " + std::to_string(controls) + " of the " +
+              std::to_string(params_.robot_count()) + " robots read our " + bus::topic_name(bus::Topic::kControl);
   }
   if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
   poll_timer_ = 0;

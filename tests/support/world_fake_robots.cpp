@@ -37,7 +37,9 @@ void ScriptedRobot::start() {
     bus_.counters().fill(&status);
     bus_.publish(status);
   }));
-  bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& c) { controls.push_back(c); }));
+  if (subscribe_controls) {
+    bus_.subscribe(bus::Handler<bus::Control>([this](const bus::Control& c) { controls.push_back(c); }));
+  }
 }
 
 void ScriptedRobot::answer(const bus::Observation& obs, bus::Move move, double turn) {

@@ -35,6 +35,7 @@ class ScriptedRobot {
   bool say_ready = true;     // publish kReady on the Experiment
   bool subscribe_observations = true;  // subscribe to pursuit/obs/<id> at start()
   bool say_bye = true;       // publish kBye on the last result
+  bool subscribe_controls = true;  // subscribe to pursuit/control at start()
   uint32_t deadline_expiries = 0;  // reported in the bye
 
   std::vector<bus::Observation> observations;

@@ -416,6 +416,19 @@ TEST_F(WorldNodeTest, ReadyRobotWithoutObservationReaderIsNamed) {
       << err;
 }
 
+// The world relays `save` on pursuit/control: cycle 0 waits until every robot reads it (a relay
+// sent before a robot's reader matched the writer was lost, and a secured save went unconfirmed).
+TEST_F(WorldNodeTest, CycleZeroWaitsForEveryRobotToReadTheControlRelay) {
+  build();
+  robot(1).subscribe_controls = false;
+  start();
+  ASSERT_TRUE(run_to_end());
+  for (int32_t id : {bus::kEscapeeId, 1, 2}) EXPECT_TRUE(robot(id).observations.empty()) << id;
+  const std::string err = world->error();
+  EXPECT_NE(err.find("every robot ready, but only 2 of the 3 robots read our pursuit/control"), std::string::npos)
+      << err;
+}
+
 TEST_F(WorldNodeTest, BadParamsFailAtStartNamingTheKey) {
   params.near_range = 500;
   start();
