@@ -562,36 +562,6 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   return finish(options, result);
 }
 
-std::string discovery_server_profile() {
-  // -i, -l and -p on the command line override what they share with this profile; the protocol
-  // must be given here, as a profile's default is SIMPLE discovery.
-  return R"(<?xml version="1.0" encoding="UTF-8"?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <profiles>
-    <transport_descriptors>
-      <transport_descriptor>
-        <transport_id>udp</transport_id>
-        <type>UDPv4</type>
-      </transport_descriptor>
-    </transport_descriptors>
-    <participant profile_name="pursuit_discovery_server" is_default_profile="true">
-      <rtps>
-        <builtin>
-          <discovery_config>
-            <discoveryProtocol>SERVER</discoveryProtocol>
-          </discovery_config>
-        </builtin>
-        <userTransports>
-          <transport_id>udp</transport_id>
-        </userTransports>
-        <useBuiltinTransports>false</useBuiltinTransports>
-      </rtps>
-    </participant>
-  </profiles>
-</dds>
-)";
-}
-
 RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& options, const SlurmJobOptions& job) {
   ExperimentConfig config = config_in;
   config.launch.mode = "distributed";
@@ -637,20 +607,13 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   const fs::path prog = out / "tasks.conf";
   write_file(prog, multi_prog_file(tasks));
 
-  // The server speaks UDP only. With Fast DDS's built-in transports it also opened shared memory
-  // on domain 0 (its participant's domain), and a server stopped by a signal, as at the end of
-  // every job, leaves those /dev/shm files behind on the node.
-  const fs::path server_profile = out / "discovery-server.xml";
-  write_file(server_profile, discovery_server_profile());
-
   stop_on_signals(nullptr);
   RunResult result;
   {
     ProcessGroup group;
     const std::size_t server = group.spawn(
         "discovery",
-        {server_tool, "-i", "0", "-l", job.server.substr(0, colon), "-p", job.server.substr(colon + 1), "-x",
-         fs::absolute(server_profile).string()},
+        {server_tool, "-i", "0", "-l", job.server.substr(0, colon), "-p", job.server.substr(colon + 1)},
         (out / "discovery.log").string());
     const std::size_t step = group.spawn(
         "srun",
@@ -679,6 +642,10 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     const bool server_died = !group.child(server).running;
     group.stop_all();  // the discovery server, once every task is over
     group.clean_shm(config.bus.domain);
+    // The server's participant is on domain 0 whatever the run's, and a server stopped by a signal
+    // leaves its shared-memory port files there. (A UDP-only server, tried instead, once lost a
+    // chaser's discovery under load: "Writer ... has no associated participant. Skipping".)
+    group.clean_shm(0);
     const Child& s = group.child(step);
     result.processes.push_back(ProcessStat{"srun", s.max_rss_kb, s.exit_code});
     if (server_died) {

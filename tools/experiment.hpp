@@ -60,9 +60,6 @@ struct SlurmJobOptions {
 /// with the world as task 0 (this node), the escapee as task 1 and chaser i as task i + 1, all
 /// discovering through the server. config.bus must already say discovery = server at job.server.
 RunResult run_slurm_job(const ExperimentConfig& config, const RunOptions& options, const SlurmJobOptions& job);
-/// The Fast DDS XML profile run_slurm_job gives the discovery server (-x): server discovery over
-/// UDPv4 only, so that it opens no shared memory (its files would outlive a server stopped by signal).
-std::string discovery_server_profile();
 /// Either, as config.launch.mode says.
 RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options);
 

@@ -221,16 +221,17 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
   }
   ASSERT_GE(rows(), 4) << cluster_.logs();  // header and 3 rounds: the robots are in the experiment
-  // The job's discovery server speaks UDP only: it maps no shared memory, whose files a server
-  // stopped by a signal would leave behind (it runs on domain 0, no run's own domain).
-  // Found by its port, 11811 + domain (docs/cluster.md).
+  // The job's discovery server runs on domain 0 (whatever the run's domain) and maps its
+  // shared-memory port files there. Found by its port, 11811 + domain (docs/cluster.md).
   const std::string pattern = "[f]ast-discovery-server .*-p " + std::to_string(11811 + domain2_) + "( |$)";
   const std::string pid_file = (dir_ / "server.pid").string();
   ASSERT_EQ(sh("pgrep -f -- '" + pattern + "' > " + pid_file), 0) << "no discovery server: " << pattern;
   const std::string pid = read_file(pid_file).substr(0, read_file(pid_file).find('\n'));
-  const std::string maps = read_file("/proc/" + pid + "/maps");
-  ASSERT_FALSE(maps.empty()) << "server " << pid;
-  EXPECT_EQ(maps.find("/dev/shm/"), std::string::npos) << maps;
+  std::set<std::string> server_files;
+  for (const std::string& f : pursuit::tools::domain_port_files(0)) {
+    if (read_file("/proc/" + pid + "/maps").find("/dev/shm/" + f) != std::string::npos) server_files.insert(f);
+  }
+  EXPECT_FALSE(server_files.empty()) << "the server maps no port file of domain 0";
   cluster_.run("scancel " + long_job[0]);
   EXPECT_TRUE(cluster_.wait_jobs_done(long_job, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
   const std::string summary = read_file(cancelled / "summary.json");
@@ -239,6 +240,11 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
       << read_file(cancelled / "world.log");
   for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
     EXPECT_TRUE(fs::exists(cancelled / "q" / table)) << table;
+  }
+  // The server was stopped by a signal, which leaves its files: slurm-run removed them after it.
+  const std::set<std::string> in_use = pursuit::tools::shm_files_in_use();
+  for (const std::string& f : server_files) {
+    EXPECT_TRUE(!fs::exists("/dev/shm/" + f) || in_use.count(f)) << "the discovery server left " << f;
   }
 }
 
