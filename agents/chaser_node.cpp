@@ -34,7 +34,6 @@ uint64_t key(uint32_t round, uint32_t cycle) {
   return (static_cast<uint64_t>(round) << 32) | cycle;
 }
 
-
 // This chaser's own sighting of the escapee, if any.
 const bus::Percept* own_sighting(const bus::Observation& obs) {
   for (int i = 0; i < obs.percept_count; ++i) {

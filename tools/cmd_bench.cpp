@@ -405,11 +405,12 @@ int run_bench(const BenchOptions& o) {
               std::to_string(inproc.rounds) + " rounds (later rounds are shorter as the chasers learn)";
         }
       }
-
     }
+
     // (b) distributed: 3, 6 and 12 chasers (n + 2 processes), both reliable per-cycle profiles,
-    // each against the bare Fast DDS pattern with as many robots (chasers + escapee) for about as
-    // long, twice: configured as Pursuit's bus is (explains where the difference goes), and with
+    // each for the full `seconds` (at half of it, about 2 s, the 6- and 12-chaser ratios moved by up
+    // to 0.1 between sittings of the same code), each against the bare Fast DDS pattern with as
+    // many robots (chasers + escapee) for about as long, twice: configured as Pursuit's bus is (explains where the difference goes), and with
     // data-sharing forced the other way. The lean baseline, the limit, is the faster of the two:
     // what the middleware does for this pattern on this host at its best.
     const bool pursuit_data_sharing = load_config("").bus.data_sharing;
@@ -427,9 +428,6 @@ int run_bench(const BenchOptions& o) {
         const std::string profile = profiles[p];
         if (only_cells && !o.cells.count({n, profile})) continue;
         const std::string what = std::to_string(n) + " chasers, " + profile;
-        // Every cell for the full length: at half of it (about 2 s), the 6- and 12-chaser ratios
-        // moved by up to 0.1 between sittings of the same code.
-        const double secs = seconds;
         std::vector<double> rates, as_rates, flipped_rates, lean_rates, to_lean, to_baseline, baseline_to_lean;
         bool deterministic = true;
         bool as_shared = false;
@@ -439,15 +437,15 @@ int run_bench(const BenchOptions& o) {
           say("distributed, " + what + rep + " ...");
           const fs::path run_dir = dir / ("distributed-" + std::to_string(n) + "-" + profile +
                                           (repeats > 1 ? "-" + std::to_string(k + 1) : ""));
-          const Measured d = measure_for("distributed", n, profile, secs, o.quick || n > 3 ? 2 : 5, 100000, run_dir, nullptr);
+          const Measured d = measure_for("distributed", n, profile, seconds, o.quick || n > 3 ? 2 : 5, 100000, run_dir, nullptr);
           if (!d.ok) problems.push_back("distributed " + what + ": " + d.error);
           if (n == 3) keep_rss(d);
           say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", as Pursuit" + rep + " ...");
-          const Baseline as = run_baseline(n + 1, secs, profile, as_pursuit, dir / "baseline");
+          const Baseline as = run_baseline(n + 1, seconds, profile, as_pursuit, dir / "baseline");
           if (!as.ok) problems.push_back("baseline " + what + ": " + as.error);
           const std::string other = as.data_shared ? "off" : "on";
           say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", data-sharing " + other + rep + " ...");
-          const Baseline flipped = run_baseline(n + 1, secs, profile, other, dir / "baseline");
+          const Baseline flipped = run_baseline(n + 1, seconds, profile, other, dir / "baseline");
           if (!flipped.ok) problems.push_back("baseline " + what + ", data-sharing " + other + ": " + flipped.error);
           const Baseline& lean = (flipped.ok && (!as.ok || flipped.cycles_per_s > as.cycles_per_s)) ? flipped : as;
           if (d.ok) {
@@ -681,6 +679,16 @@ int run_bench(const BenchOptions& o) {
   return problems.empty() ? 0 : 1;
 }
 
+// "N:PROFILE" of --cell into *cell; false unless N is 3, 6 or 12 and PROFILE a per-cycle profile.
+bool parse_cell(const std::string& v, std::pair<int, std::string>* cell) {
+  const auto colon = v.find(':');
+  if (colon == std::string::npos) return false;
+  const std::string n = v.substr(0, colon), profile = v.substr(colon + 1);
+  if ((n != "3" && n != "6" && n != "12") || (profile != "best_effort" && profile != "reliable")) return false;
+  *cell = {std::stoi(n), profile};
+  return true;
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& sub) {
@@ -703,15 +711,15 @@ Command add_bench_command(CLI::App& sub) {
                  "N:PROFILE (N 3, 6 or 12; PROFILE best_effort or reliable): measure only this distributed cell; "
                  "repeatable")
       ->check([](const std::string& v) -> std::string {
-        const auto colon = v.find(':');
-        const std::string n = v.substr(0, colon), profile = colon == std::string::npos ? "" : v.substr(colon + 1);
-        if ((n == "3" || n == "6" || n == "12") && (profile == "best_effort" || profile == "reliable")) return "";
-        return "expected N:PROFILE with N 3, 6 or 12 and PROFILE best_effort or reliable";
-      });
+        std::pair<int, std::string> cell;
+        return parse_cell(v, &cell) ? "" : "expected N:PROFILE with N 3, 6 or 12 and PROFILE best_effort or reliable";
+      })
+      ->excludes("--inprocess")
+      ->excludes("--loss-only");
   return [o, cells] {
     for (const std::string& v : *cells) {
-      const auto colon = v.find(':');
-      o->cells.insert({std::stoi(v.substr(0, colon)), v.substr(colon + 1)});
+      std::pair<int, std::string> cell;
+      if (parse_cell(v, &cell)) o->cells.insert(cell);
     }
     return run_bench(*o);
   };

@@ -505,14 +505,16 @@ void WorldNode::goodbye() {
                                                run_.ready_timeout_ms);
                                     finish();
                                   });
-  resend_timer_ = bus_.set_timer(kLastResultResend, [this] { resend_last_result(); });
+  schedule_resend();
 }
 
-void WorldNode::resend_last_result() {
-  resend_timer_ = 0;
-  if (phase_ != Phase::kGoodbye || !last_result_.last) return;
-  bus_.publish(last_result_);  // robots that said bye ignore it; one still waiting says bye now
-  resend_timer_ = bus_.set_timer(kLastResultResend, [this] { resend_last_result(); });
+void WorldNode::schedule_resend() {
+  resend_timer_ = bus_.set_timer(kLastResultResend, [this] {
+    resend_timer_ = 0;
+    if (phase_ != Phase::kGoodbye || !last_result_.last) return;
+    bus_.publish(last_result_);  // robots that said bye ignore it; one still waiting says bye now
+    schedule_resend();
+  });
 }
 
 void WorldNode::publish_state() {

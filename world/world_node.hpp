@@ -192,7 +192,8 @@ class WorldNode {
   void end_run_between_rounds();
   void publish_last_marker();
   void goodbye();
-  void resend_last_result();
+  /// Goodbye: the last result goes out again in kLastResultResend, and again, until the phase ends.
+  void schedule_resend();
   void publish_state();
   void fail(const std::string& message);
   /// Runs a recorder call; a throw ends the run with an error naming the recording.

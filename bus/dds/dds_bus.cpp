@@ -106,7 +106,6 @@ struct WireOf<HumanInput> {
   static constexpr Topic kTopic = Topic::kHuman;
 };
 
-
 // The QoS profile (without _writer/_reader) of a topic kind.
 std::string profile_of(Topic t, const DdsOptions& o) {
   if (per_robot(t)) return "per_cycle_" + o.profile;

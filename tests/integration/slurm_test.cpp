@@ -226,10 +226,11 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   const std::string pattern = "[f]ast-discovery-server .*-p " + std::to_string(11811 + domain2_) + "( |$)";
   const std::string pid_file = (dir_ / "server.pid").string();
   ASSERT_EQ(sh("pgrep -f -- '" + pattern + "' > " + pid_file), 0) << "no discovery server: " << pattern;
-  const std::string pid = read_file(pid_file).substr(0, read_file(pid_file).find('\n'));
+  const std::string pids = read_file(pid_file);
+  const std::string maps = read_file("/proc/" + pids.substr(0, pids.find('\n')) + "/maps");
   std::set<std::string> server_files;
   for (const std::string& f : pursuit::tools::domain_port_files(0)) {
-    if (read_file("/proc/" + pid + "/maps").find("/dev/shm/" + f) != std::string::npos) server_files.insert(f);
+    if (maps.find("/dev/shm/" + f) != std::string::npos) server_files.insert(f);
   }
   EXPECT_FALSE(server_files.empty()) << "the server maps no port file of domain 0";
   cluster_.run("scancel " + long_job[0]);

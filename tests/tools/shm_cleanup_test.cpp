@@ -64,63 +64,70 @@ TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
   for (const std::string& p : {held, starting}) fs::remove(p);
 }
 
+// Three port files made as if left by departed participants: an unused one of a leased domain, one
+// of the same domain a live process (this test) holds, and an unused one of another domain. Offsets
+// lie beyond any participant a test of this suite starts (10 + 2 * participant id).
+struct DomainFiles {
+  explicit DomainFiles(int first_offset)
+      : domain(pursuit::testing::lease_domain()),
+        stale(port_file(domain, first_offset)),
+        held(port_file(domain, first_offset + 1)),
+        elsewhere(port_file((domain + 1) % 233, first_offset + 2)) {
+    for (const std::string& f : {stale, held, elsewhere}) make_file(f);
+    held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
+  }
+  ~DomainFiles() {
+    if (held_fd >= 0) ::close(held_fd);
+    for (const std::string& f : {stale, held, elsewhere}) fs::remove("/dev/shm/" + f);
+  }
+  // What a removal by domain must leave: the stale file gone, the other two kept.
+  void expect_only_stale_removed() const {
+    EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
+    EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
+    EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this process's to judge";
+  }
+
+  int domain;
+  std::string stale, held, elsewhere;
+  int held_fd = -1;
+};
+
 // A viewer or the last run on a shared domain outlives peers and re-creates their port files by
 // writing to them, under names that were already there when it started: counted by domain, such a
 // file goes once nobody holds it, while another domain's file and a held one stay.
 TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
-  const int domain = pursuit::testing::lease_domain();
-  const int other = (domain + 1) % 233;
-  // Offsets beyond any participant a test of this suite starts (10 + 2 * participant id).
-  const std::string stale = port_file(domain, 240);
-  const std::string held = port_file(domain, 241);
-  const std::string elsewhere = port_file(other, 242);
-  for (const std::string& f : {stale, held, elsewhere}) make_file(f);
-  const int held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
-  ASSERT_GE(held_fd, 0);
+  const DomainFiles files(240);
+  ASSERT_GE(files.held_fd, 0);
   const std::set<std::string> before = fastdds_shm_files();  // all three were there "at start"
-  EXPECT_EQ(domain_port_files(domain).count(stale), 1u);
-  EXPECT_EQ(domain_port_files(domain).count(elsewhere), 0u);
+  EXPECT_EQ(domain_port_files(files.domain).count(files.stale), 1u);
+  EXPECT_EQ(domain_port_files(files.domain).count(files.elsewhere), 0u);
 
   // Judged by age alone, none of the three is a candidate; by domain, the unused one of the
   // domain is. (Only these three names are looked at: other tests' files come and go meanwhile.)
-  const auto mine = [&](const std::set<std::string>& files) {
+  const auto mine = [&](const std::set<std::string>& found) {
     std::set<std::string> out;
-    for (const std::string& f : {stale, held, elsewhere}) {
-      if (files.count(f)) out.insert(f);
+    for (const std::string& f : {files.stale, files.held, files.elsewhere}) {
+      if (found.count(f)) out.insert(f);
     }
     return out;
   };
   EXPECT_TRUE(mine(unused_shm_files(before)).empty()) << "by age alone, nothing here is ours";
-  const std::set<std::string> candidates = mine(unused_shm_files(before, domain));
-  EXPECT_EQ(candidates, std::set<std::string>{stale}) << "held and other-domain files are no candidates";
+  const std::set<std::string> candidates = mine(unused_shm_files(before, files.domain));
+  EXPECT_EQ(candidates, std::set<std::string>{files.stale}) << "held and other-domain files are no candidates";
   EXPECT_EQ(remove_still_unused(candidates), 1);
-  EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
-  EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
-  EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this run's to judge";
-  ::close(held_fd);
-  for (const std::string& f : {held, elsewhere}) fs::remove("/dev/shm/" + f);
+  files.expect_only_stale_removed();
 }
 
 // What `pursuit ctl`, `human` and `view` do on their way out: such a tool outlives the run it
 // talked to, and the run's port files it mapped (or made again) would outlive them both.
 TEST(ShmCleanupTest, ASweepRemovesTheDomainsUnusedPortFilesWhenItGoes) {
-  const int domain = pursuit::testing::lease_domain();
-  const int other = (domain + 1) % 233;
-  const std::string stale = port_file(domain, 243);
-  const std::string held = port_file(domain, 244);
-  const std::string elsewhere = port_file(other, 245);
-  for (const std::string& f : {stale, held, elsewhere}) make_file(f);
-  const int held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
-  ASSERT_GE(held_fd, 0);
+  const DomainFiles files(243);
+  ASSERT_GE(files.held_fd, 0);
   {
-    const DomainShmSweep sweep(domain);
-    EXPECT_TRUE(fs::exists("/dev/shm/" + stale)) << "nothing goes while the process is on the domain";
+    const DomainShmSweep sweep(files.domain);
+    EXPECT_TRUE(fs::exists("/dev/shm/" + files.stale)) << "nothing goes while the process is on the domain";
   }
-  EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file goes with the sweep";
-  EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
-  EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this process's to judge";
-  ::close(held_fd);
-  for (const std::string& f : {held, elsewhere}) fs::remove("/dev/shm/" + f);
+  files.expect_only_stale_removed();
 }
 
 }  // namespace
