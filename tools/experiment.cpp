@@ -645,7 +645,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     // The server's participant is on domain 0 whatever the run's, and a server stopped by a signal
     // leaves its shared-memory port files there. (A UDP-only server, tried instead, once lost a
     // chaser's discovery under load: "Writer ... has no associated participant. Skipping".)
-    group.clean_shm(0);
+    remove_unused_port_files(0);
     const Child& s = group.child(step);
     result.processes.push_back(ProcessStat{"srun", s.max_rss_kb, s.exit_code});
     if (server_died) {

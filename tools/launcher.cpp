@@ -295,19 +295,34 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   return removed;
 }
 
-int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
-  const std::set<std::string> unused = unused_shm_files(before, domain);
-  if (unused.empty()) return 0;
+namespace {
+
+// The second look of both removals, kShmSettleMs after the first.
+int remove_if_still_unused(const std::set<std::string>& candidates) {
+  if (candidates.empty()) return 0;
   // A starting process maps its new files within moments of making them: look again.
   std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
-  return remove_still_unused(unused);
+  return remove_still_unused(candidates);
 }
 
-DomainShmSweep::DomainShmSweep(int domain) : before_(fastdds_shm_files()), domain_(domain) {}
+}  // namespace
+
+int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
+  return remove_if_still_unused(unused_shm_files(before, domain));
+}
+
+int remove_unused_port_files(int domain) {
+  const std::set<std::string> in_use = shm_files_in_use();
+  std::set<std::string> unused;
+  for (const std::string& f : domain_port_files(domain)) {
+    if (!in_use.count(f)) unused.insert(f);
+  }
+  return remove_if_still_unused(unused);
+}
 
 DomainShmSweep::~DomainShmSweep() {
   try {
-    remove_unused_shm_files(before_, domain_);
+    remove_unused_port_files(domain_);
   } catch (...) {
     // Leaving garbage behind is no reason to fail on the way out.
   }

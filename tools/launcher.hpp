@@ -78,21 +78,25 @@ std::set<std::string> unused_shm_files(const std::set<std::string>& before, int 
 int remove_still_unused(const std::set<std::string>& candidates);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
+/// Removes the port files of DDS `domain` (domain_port_files) that no live process holds, at two
+/// looks kShmSettleMs apart, and nothing else: not the files that other runs' starting processes
+/// make (segments with random names) and map a moment later, which a sweep of every new unused
+/// file took from them under load, so that they never joined. Returns the count.
+int remove_unused_port_files(int domain);
 
 /// For a process that joins a DDS domain: made before its participant, gone after it, it removes
-/// on the way out what remove_unused_shm_files(before, domain) finds. A participant that outlives
-/// peers of its domain (`pursuit ctl` after the run it stopped, the last robot on a node) maps their
-/// port files, or makes them again, by writing to them; only the process that leaves last can tell
-/// they are garbage, and none cleans them after it. Never throws.
+/// on the way out the domain's unused port files (remove_unused_port_files). A participant that
+/// outlives peers of its domain (`pursuit ctl` after the run it stopped) maps their port files, or
+/// makes them again, by writing to them; only the process that leaves last can tell they are
+/// garbage, and none cleans them after it. Its own files Fast DDS removes. Never throws.
 class DomainShmSweep {
  public:
-  explicit DomainShmSweep(int domain);
+  explicit DomainShmSweep(int domain) : domain_(domain) {}
   ~DomainShmSweep();
   DomainShmSweep(const DomainShmSweep&) = delete;
   DomainShmSweep& operator=(const DomainShmSweep&) = delete;
 
  private:
-  std::set<std::string> before_;
   int domain_;
 };
 /// A DDS domain id in [1, 200] that no other process on this machine holds: an exclusive flock on

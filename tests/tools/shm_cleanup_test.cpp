@@ -119,15 +119,20 @@ TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
 }
 
 // What `pursuit ctl`, `human` and `view` do on their way out: such a tool outlives the run it
-// talked to, and the run's port files it mapped (or made again) would outlive them both.
+// talked to, and the run's port files it mapped (or made again) would outlive them both. A new
+// segment of another run's starting process (made, not yet mapped) is not the sweep's to judge.
 TEST(ShmCleanupTest, ASweepRemovesTheDomainsUnusedPortFilesWhenItGoes) {
   const DomainFiles files(243);
   ASSERT_GE(files.held_fd, 0);
+  std::string starting;
   {
     const DomainShmSweep sweep(files.domain);
+    starting = make_file("fastrtps_teststarting" + std::to_string(::getpid()));  // made while it lives
     EXPECT_TRUE(fs::exists("/dev/shm/" + files.stale)) << "nothing goes while the process is on the domain";
   }
   files.expect_only_stale_removed();
+  EXPECT_TRUE(fs::exists(starting)) << "a starting process's new segment was taken";
+  fs::remove(starting);
 }
 
 }  // namespace
