@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "bus/geometry.hpp"
+#include "bus/portable_math.hpp"
 
 namespace pursuit::agents {
 
@@ -77,15 +78,17 @@ bus::Action BackAI::decide(const bus::Observation& obs) {
     // Drop the component of the flee direction that points into the wall: the escapee slides along
     // the wall, still moving away from the chaser as far as the wall allows, instead of pinning
     // itself against it.
-    const double nx = std::cos(obs.wall_angle);
-    const double ny = std::sin(obs.wall_angle);
-    double dx = std::cos(flee);
-    double dy = std::sin(flee);
+    const bus::pmath::SinCos wall = bus::pmath::sin_cos(obs.wall_angle);
+    const bus::pmath::SinCos away = bus::pmath::sin_cos(flee);
+    const double nx = wall.cos;
+    const double ny = wall.sin;
+    double dx = away.cos;
+    double dy = away.sin;
     const double into = dx * nx + dy * ny;
     if (into > 0.0) {
       dx -= into * nx;
       dy -= into * ny;
-      if (std::hypot(dx, dy) < 1e-6) {
+      if (dx * dx + dy * dy < 1e-12) {
         // Fleeing straight into the wall: take the tangent closer to the current heading (x > 0).
         dx = -ny;
         dy = nx;
@@ -94,7 +97,7 @@ bus::Action BackAI::decide(const bus::Observation& obs) {
           dy = -dy;
         }
       }
-      flee = std::atan2(dy, dx);
+      flee = bus::pmath::atan2(dy, dx);
     }
   }
   return steer(flee);

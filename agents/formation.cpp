@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "bus/portable_math.hpp"
+
 namespace pursuit::agents {
 
 namespace {
@@ -45,11 +47,11 @@ double formation_force(const bus::Point* chasers, int n, bus::Point escapee) {
 double formation_reward(double delta_force) {
   if (std::isnan(delta_force)) return 0.0;
   // Written as -tanh(dF / 2), which is the same function without overflow of e^dF for large dF.
-  return -std::tanh(0.5 * delta_force);
+  return -bus::pmath::tanh(0.5 * delta_force);
 }
 
 double slot_offset(bus::Point self, const bus::Point* others, int n, bus::Point escapee) {
-  const double me = std::atan2(self.y - escapee.y, self.x - escapee.x);
+  const double me = bus::pmath::atan2(self.y - escapee.y, self.x - escapee.x);
   if (!std::isfinite(me)) return 0.0;
   // Teammates' bearings from the escapee, sorted; the widest gap between neighbours holds the slot.
   double bearings[32];
@@ -58,7 +60,7 @@ double slot_offset(bus::Point self, const bus::Point* others, int n, bus::Point 
     const double dx = others[i].x - escapee.x;
     const double dy = others[i].y - escapee.y;
     if (!(dx * dx + dy * dy > 0.0) || !std::isfinite(dx) || !std::isfinite(dy)) continue;
-    bearings[m++] = std::atan2(dy, dx);
+    bearings[m++] = bus::pmath::atan2(dy, dx);
   }
   if (m == 0) return 0.0;
   for (int i = 1; i < m; ++i) {  // insertion sort: m is at most a few teammates

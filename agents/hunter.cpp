@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "bus/geometry.hpp"
+#include "bus/portable_math.hpp"
 
 namespace pursuit::agents {
 namespace {
@@ -136,7 +137,7 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
     f.mate_angle = rel.angle;
     if (fix.known && mate.has_track()) {
       const double bearing =
-          std::atan2(fix.position.y - nearest_position.y, fix.position.x - nearest_position.x);
+          bus::pmath::atan2(fix.position.y - nearest_position.y, fix.position.x - nearest_position.x);
       f.mate_heading_known = true;
       f.mate_heading_offset = bus::wrap_angle(mate.expected_heading(o.cycle) - bearing);
     }

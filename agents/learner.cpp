@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "bus/portable_math.hpp"
+
 namespace pursuit::agents {
 
 Learner::Learner(QTable* table, const ChaserParams& params, int32_t robot_id, uint64_t seed)
@@ -18,7 +20,7 @@ double Learner::temperature_at(const ChaserParams& p, uint32_t rounds_trained) {
   if (p.temperature_rounds == 0 || rounds_trained >= p.temperature_rounds) return p.temperature_end;
   const double f = static_cast<double>(rounds_trained) / p.temperature_rounds;
   // Geometric: the temperature's scale matters, not its difference.
-  return p.temperature_start * std::pow(p.temperature_end / p.temperature_start, f);
+  return p.temperature_start * bus::pmath::pow(p.temperature_end / p.temperature_start, f);
 }
 
 double Learner::epsilon_at(const ChaserParams& p, uint32_t rounds_trained) {
@@ -67,7 +69,7 @@ uint32_t Learner::softmax(uint32_t state, uint32_t mask) {
   double weight[32];  // at most 32 actions fit a mask
   double sum = 0.0;
   for (uint32_t a = 0; a < n; ++a) {
-    weight[a] = (mask & (1u << a)) ? std::exp((q[a] - top) / temperature_) : 0.0;
+    weight[a] = (mask & (1u << a)) ? bus::pmath::exp((q[a] - top) / temperature_) : 0.0;
     sum += weight[a];
   }
   double u = rng_.uniform() * sum;

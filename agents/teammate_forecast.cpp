@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bus/portable_math.hpp"
+
 namespace pursuit::agents {
 
 namespace {
@@ -95,7 +97,8 @@ inline void correct_pair(TeammateForecast::Pair* p, double r, double* k0, double
 }  // namespace
 
 TeammateForecast::State TeammateForecast::step(const State& s) const {
-  return step(s, std::cos(s[kTurn]), std::sin(s[kTurn]));
+  const bus::pmath::SinCos turn = bus::pmath::sin_cos(s[kTurn]);
+  return step(s, turn.cos, turn.sin);
 }
 
 TeammateForecast::State TeammateForecast::step(const State& s, double c, double sn) const {
@@ -114,7 +117,12 @@ void TeammateForecast::propagate(State* s, uint32_t steps) const {
   for (uint32_t i = 0; i < steps; ++i) {
     // A turn of exactly zero (a straight track, or the damped turn of a long gap) needs no sincos.
     const double turn = (*s)[kTurn];
-    *s = turn == 0.0 ? step(*s, 1.0, 0.0) : step(*s, std::cos(turn), std::sin(turn));
+    if (turn == 0.0) {
+      *s = step(*s, 1.0, 0.0);
+    } else {
+      const bus::pmath::SinCos t = bus::pmath::sin_cos(turn);
+      *s = step(*s, t.cos, t.sin);
+    }
   }
 }
 
@@ -124,7 +132,8 @@ bool TeammateForecast::update(uint32_t cycle, const bus::Pose& pose, double spee
   const double rh = heading_noise_ * heading_noise_;
   if (!has_track_) {
     const double h = bus::wrap_angle(pose.heading);
-    x_ = {pose.x, pose.y, speed * std::cos(h), speed * std::sin(h), h, 0.0};
+    const bus::pmath::SinCos sc = bus::pmath::sin_cos(h);
+    x_ = {pose.x, pose.y, speed * sc.cos, speed * sc.sin, h, 0.0};
     position_cov_ = {rp, 0.0, kInitialVelocityStd * kInitialVelocityStd};
     heading_cov_ = {rh, 0.0, kInitialTurnStd * kInitialTurnStd};
     has_track_ = true;
@@ -188,7 +197,8 @@ double TeammateForecast::expected_heading(uint32_t cycle) const {
 
 double TeammateForecast::expected_speed() const {
   if (!has_track_) return 0.0;
-  const double along = x_[kVx] * std::cos(x_[kHeading]) + x_[kVy] * std::sin(x_[kHeading]);
+  const bus::pmath::SinCos h = bus::pmath::sin_cos(x_[kHeading]);
+  const double along = x_[kVx] * h.cos + x_[kVy] * h.sin;
   const double speed = std::sqrt(x_[kVx] * x_[kVx] + x_[kVy] * x_[kVy]);
   return along < 0.0 ? -speed : speed;
 }
@@ -197,7 +207,7 @@ double TeammateForecast::turn_rate() const { return has_track_ ? x_[kTurn] : 0.0
 
 double TeammateForecast::travel_angle() const {
   if (!has_track_ || (x_[kVx] == 0.0 && x_[kVy] == 0.0)) return 0.0;
-  return bus::wrap_angle(std::atan2(x_[kVy], x_[kVx]) - x_[kHeading]);
+  return bus::wrap_angle(bus::pmath::atan2(x_[kVy], x_[kVx]) - x_[kHeading]);
 }
 
 }  // namespace pursuit::agents

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "bus/messages.hpp"
+#include "bus/portable_math.hpp"
 
 namespace pursuit::bus {
 
@@ -40,13 +41,13 @@ struct Polar {
 inline Polar to_polar(const Pose& from, const Point& target) {
   const double dx = target.x - from.x;
   const double dy = target.y - from.y;
-  return {std::sqrt(dx * dx + dy * dy), wrap_angle(std::atan2(dy, dx) - from.heading)};
+  return {std::sqrt(dx * dx + dy * dy), wrap_angle(pmath::atan2(dy, dx) - from.heading)};
 }
 
 /// The global point at (distance, angle) in the frame of a robot at `from`.
 inline Point from_polar(const Pose& from, const Polar& rel) {
-  const double a = from.heading + rel.angle;
-  return {from.x + rel.distance * std::cos(a), from.y + rel.distance * std::sin(a)};
+  const pmath::SinCos a = pmath::sin_cos(from.heading + rel.angle);
+  return {from.x + rel.distance * a.cos, from.y + rel.distance * a.sin};
 }
 
 /// Euclidean distance between two points.

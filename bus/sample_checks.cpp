@@ -44,7 +44,7 @@ ArenaBounds::ArenaBounds(double width, double height)
     : width_(width),
       height_(height),
       margin_(0.1 * std::max(width, height)),
-      max_distance_(2.0 * (std::hypot(width, height) + 2.0 * margin_)) {}
+      max_distance_(2.0 * (std::sqrt(width * width + height * height) + 2.0 * margin_)) {}
 
 bool ArenaBounds::contains(double x, double y) const {
   const double m = margin_;

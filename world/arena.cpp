@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "bus/portable_math.hpp"
+
 namespace pursuit::world {
 namespace {
 
@@ -171,7 +173,7 @@ NearestWall nearest_wall(const WorldParams& params, const bus::Point& p) {
   if (nearest_obstacle >= 0) {
     const bus::Rect& o = params.obstacles[nearest_obstacle];
     const bus::Point q{std::clamp(p.x, o.x, o.x + o.width), std::clamp(p.y, o.y, o.y + o.height)};
-    best = NearestWall{q, std::sqrt(best2), std::atan2(q.y - p.y, q.x - p.x)};
+    best = NearestWall{q, std::sqrt(best2), bus::pmath::atan2(q.y - p.y, q.x - p.x)};
   }
   return best;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "bus/geometry.hpp"
+#include "bus/portable_math.hpp"
 #include "world/arena.hpp"
 
 namespace pursuit::world {
@@ -72,8 +73,9 @@ Motion kinematics(const WorldParams& params, const RobotTruth& robot, const Robo
     m.heading_cos = robot.heading_cos;
     m.heading_sin = robot.heading_sin;
   } else {
-    m.heading_cos = std::cos(m.heading);
-    m.heading_sin = std::sin(m.heading);
+    const bus::pmath::SinCos sc = bus::pmath::sin_cos(m.heading);
+    m.heading_cos = sc.cos;
+    m.heading_sin = sc.sin;
   }
   if (speed > 0.0) {
     // The travel direction is the heading rotated by (along_cos, along_sin).

@@ -38,7 +38,7 @@ std::string WorldParams::check() const {
            key("capture_distance") + " (" + num(capture_distance) +
            "), else a round could start captured";
   }
-  if (min_start_separation > std::hypot(arena_width, arena_height) - diameter) {
+  if (min_start_separation > std::sqrt(arena_width * arena_width + arena_height * arena_height) - diameter) {
     return key("min_start_separation") + " (" + num(min_start_separation) +
            ") does not fit in the arena";
   }

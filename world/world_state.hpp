@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "bus/messages.hpp"
+#include "bus/portable_math.hpp"
 
 namespace pursuit::world {
 
@@ -46,8 +47,9 @@ inline void heading_vector(const RobotTruth& robot, double* c, double* s) {
     *c = robot.heading_cos;
     *s = robot.heading_sin;
   } else {
-    *c = std::cos(robot.pose.heading);
-    *s = std::sin(robot.pose.heading);
+    const bus::pmath::SinCos sc = bus::pmath::sin_cos(robot.pose.heading);
+    *c = sc.cos;
+    *s = sc.sin;
   }
 }
 

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -83,6 +85,32 @@ TEST_F(GoldenRoundsTest, PaperProfileSeedOneIsUnchanged) { expect_golden("paper-
 
 TEST_F(GoldenRoundsTest, ObstaclesSeedTwoIsUnchanged) {
   expect_golden("obstacles-seed2", "--seed 2 --config examples/obstacles.toml");
+}
+
+// A host whose CPU has no FMA and no AVX2 runs the same experiment to the same bits. glibc picks its
+// libm code by CPU, and GLIBC_TUNABLES makes this machine pick the code such a host gets; with
+// libm's sin, cos and atan2 the run below differed from round 9 on (bus/portable_math.hpp).
+TEST_F(GoldenRoundsTest, AHostWithoutFmaGivesTheSameRun) {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  const std::string flags((std::istreambuf_iterator<char>(cpuinfo)), std::istreambuf_iterator<char>());
+  if (flags.find(" fma") == std::string::npos) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
+  const std::string flags_of_run = "--mode inprocess --rounds 30 --seed 3 --eval-rounds 0 --record none --no-plot --no-progress";
+  std::string outputs[2];
+  for (int without_fma = 0; without_fma < 2; ++without_fma) {
+    const fs::path out = dir_ / (without_fma ? "without-fma" : "default");
+    const std::string cmd = std::string("cd ") + PURSUIT_SOURCE_DIR + " && " +
+                            (without_fma ? "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA " : "") + PURSUIT_BIN_DIR +
+                            "/pursuit run " + flags_of_run + " --out " + out.string() + " --qtable-dir " +
+                            (out / "q").string() + " > " + (dir_ / "run.out").string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << pursuit::testing::read_file(dir_ / "run.out");
+    outputs[without_fma] = pursuit::testing::read_file(out / "rounds.csv");
+    for (int chaser = 1; chaser <= 3; ++chaser) {
+      outputs[without_fma] += pursuit::testing::read_file(out / "q" / ("chaser-" + std::to_string(chaser) + ".qtable"));
+    }
+  }
+  ASSERT_GT(outputs[0].size(), 1000u);
+  EXPECT_TRUE(outputs[0] == outputs[1]) << "rounds.csv or a Q-table differs without FMA; see " << dir_;
 }
 
 }  // namespace

@@ -45,7 +45,7 @@ WorldParams hash_params() {
 TEST(DeterminismTest, TenThousandCyclesGiveTheKnownHash) {
   const uint64_t h = run_cycles(hash_params(), 20240601, 10000);
   // The one value: a change here means the world's physics or sampling changed (on purpose or not).
-  EXPECT_EQ(h, 0xe0ad4b3a66c4e3e1ull) << std::hex << "0x" << h;
+  EXPECT_EQ(h, 0x3e9a9c48de422f33ull) << std::hex << "0x" << h;
 }
 
 TEST(DeterminismTest, SameSeedSameHashDifferentSeedDifferentHash) {
