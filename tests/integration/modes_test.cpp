@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -69,7 +70,8 @@ class ModesTest : public ::testing::Test {
   int run(const std::string& mode, const std::string& args) {
     const int domain = domain_;
     const fs::path out = dir_ / mode;
-    const std::string cmd = std::string(PURSUIT_BIN_DIR) + "/pursuit run --mode " + mode + " --out " +
+    const std::string env = mode == "distributed" ? distributed_env_ : "";
+    const std::string cmd = env + std::string(PURSUIT_BIN_DIR) + "/pursuit run --mode " + mode + " --out " +
                             out.string() + " --qtable-dir " + (out / "q").string() + " --domain " +
                             std::to_string(domain) + " --no-progress --no-plot " + args + " > " +
                             (dir_ / (mode + ".out")).string() + " 2>&1";
@@ -103,6 +105,7 @@ class ModesTest : public ::testing::Test {
   fs::path dir_;
   int domain_ = 0;
   bool expect_recording_ = true;
+  std::string distributed_env_;  // "NAME=VALUE " before the distributed run's command
 };
 
 TEST_F(ModesTest, DistributedEqualsInProcess) {
@@ -132,6 +135,22 @@ TEST_F(ModesTest, DistributedBestEffortWithDataSharingEqualsInProcess) {
   expect_same_rounds("--rounds 6 --seed 13 --eval-rounds 2 --set world.max_cycles=120 --set run.checkpoints=\\\"3,6\\\" "
                      "--set bus.profile=best_effort --set bus.data_sharing=true");
   EXPECT_TRUE(summary("distributed")["deterministic"].get<bool>()) << "a deadline expired: a sample was lost";
+}
+
+// Robots on computers of other CPUs: the world and every robot of the distributed run take the libm
+// code of a CPU without FMA and AVX2 (GLIBC_TUNABLES), the in-process run this CPU's. With libm's
+// trigonometry the two differed from round 9 on; the run's math is bus/portable_math.hpp now.
+TEST_F(ModesTest, DistributedOnCpusWithoutFmaEqualsInProcess) {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  const std::string flags((std::istreambuf_iterator<char>(cpuinfo)), std::istreambuf_iterator<char>());
+  if (flags.find(" fma") == std::string::npos) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
+  distributed_env_ = "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA ";
+  expect_recording_ = false;
+  expect_same_rounds("--rounds 12 --seed 3 --eval-rounds 0 --record none");
+  for (int chaser = 2; chaser <= 3; ++chaser) {
+    const std::string table = "chaser-" + std::to_string(chaser) + ".qtable";
+    EXPECT_EQ(read(dir_ / "inprocess" / "q" / table), read(dir_ / "distributed" / "q" / table)) << table << " differs";
+  }
 }
 
 }  // namespace
