@@ -36,6 +36,8 @@ pursuit_fuzz_target(sweep 8192 sweep_fuzz.cpp ${PROJECT_SOURCE_DIR}/tools/sweep.
                     ${PROJECT_SOURCE_DIR}/tools/rounds_csv.cpp ${PROJECT_SOURCE_DIR}/tools/statistics.cpp
                     LIBS pursuit_config tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 pursuit_fuzz_target(qtable 4096 qtable_fuzz.cpp LIBS pursuit_agents)
+# Eight doubles: the portable elementary functions every run's results come from.
+pursuit_fuzz_target(math 64 math_fuzz.cpp LIBS pursuit_bus)
 
 # Writes the wire and Q-table seeds (see make_corpus.cpp); not a test.
 add_executable(fuzz_make_corpus make_corpus.cpp)
