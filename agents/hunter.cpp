@@ -84,7 +84,7 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
   // Fuse the escapee and place every teammate: its report, else its forecast.
   estimate_.begin_cycle(o.cycle);
   if (seen) estimate_.add_own(o.pose, seen->distance, seen->angle);
-  std::array<bus::Point, bus::kMaxChasers> chasers{};
+  bus::Point* const chasers = team_.data();  // only the first chaser_count are this cycle's
   int chaser_count = 0;
   chasers[chaser_count++] = bus::position(o.pose);
   NearestTeammate nearest;
@@ -149,7 +149,7 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
     f.target_position = fix.position;
     if (params_.state_spread && chaser_count > 1) {
       f.slot_known = true;
-      f.slot_offset = slot_offset(chasers[0], chasers.data() + 1, chaser_count - 1, fix.position);
+      f.slot_offset = slot_offset(chasers[0], chasers + 1, chaser_count - 1, fix.position);
     }
   }
   const uint32_t state = discretizer_.index(f);
@@ -158,7 +158,7 @@ HunterStep Hunter::step(const bus::Observation& o, const HeldReports& reports) {
 
   // The reward of the previous move (Table 1 plus the formation term), fed to the pending decision.
   const double formation =
-      formation_.update(o.cycle, chasers.data(), chaser_count, fix.known, fix.position);
+      formation_.update(o.cycle, chasers, chaser_count, fix.known, fix.position);
   if (prev_.valid && learner_.pending()) {
     out.rewarded = true;
     out.reward = reward_items(reward_facts(prev_, o, seen != nullptr, known, f.target_distance),

@@ -104,6 +104,9 @@ class Hunter {
   std::array<TeammateForecast, bus::kMaxChasers> forecasts_;
   int mate_count_ = 0;
   PreviousCycle prev_;
+  // Where this chaser and its teammates are, this cycle: scratch kept across cycles, because a
+  // fresh zeroed array on every step was a measurable part of it.
+  std::array<bus::Point, bus::kMaxChasers> team_{};
 };
 
 }  // namespace pursuit::agents

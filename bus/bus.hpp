@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 
@@ -72,21 +73,29 @@ struct Liveliness {
 struct Origin {
   std::array<uint8_t, 16> bytes{};
   bool known() const {
-    for (uint8_t b : bytes) {
-      if (b != 0) return true;
-    }
-    return false;
+    const Words w = words();
+    return (w.head | w.tail) != 0;
   }
   /// True if both are known and written by the same participant (any of its writers).
   bool same_participant(const Origin& other) const {
     if (!known() || !other.known()) return false;
-    for (int i = 0; i < 12; ++i) {
-      if (bytes[i] != other.bytes[i]) return false;
-    }
-    return true;
+    return std::memcmp(bytes.data(), other.bytes.data(), 12) == 0;
   }
   bool operator==(const Origin& other) const { return bytes == other.bytes; }
   bool operator!=(const Origin& other) const { return bytes != other.bytes; }
+
+ private:
+  // The 16 bytes as two words (every sample asks known(): a loop over bytes cost more).
+  struct Words {
+    uint64_t head = 0;
+    uint64_t tail = 0;
+  };
+  Words words() const {
+    Words w;
+    std::memcpy(&w.head, bytes.data(), 8);
+    std::memcpy(&w.tail, bytes.data() + 8, 8);
+    return w;
+  }
 };
 
 /// One participant's view of the message bus.

@@ -102,7 +102,7 @@ LocalNetwork::~LocalNetwork() = default;
 LocalBus& LocalNetwork::attach(int32_t self) {
   endpoints_.push_back(std::make_unique<LocalBus>(*this, self));
   readers_stale_ = true;
-  endpoints_.back()->index_ = static_cast<uint32_t>(endpoints_.size());
+  endpoints_.back()->set_index(static_cast<uint32_t>(endpoints_.size()));
   return *endpoints_.back();
 }
 
@@ -344,6 +344,21 @@ Origin LocalBus::writer(Topic topic, int32_t key) const {
   return o;
 }
 
+void LocalBus::set_index(uint32_t index) {
+  index_ = index;
+  for (int t = 0; t < kTopicCount; ++t) {
+    const Topic topic = static_cast<Topic>(t);
+    for (int slot = 0; slot < kMaxRobots + 1; ++slot) {
+      writers_[t][slot] = writer(topic, per_robot(topic) ? slot - 1 : 0);  // slot s is robot s - 1
+    }
+  }
+}
+
+Origin LocalBus::writer_of(Topic topic, int32_t key) const {
+  const int slot = per_robot(topic) ? robot_slot(key) : 0;
+  return slot >= 0 ? writers_[static_cast<int>(topic)][slot] : writer(topic, key);
+}
+
 template <class T>
 void LocalBus::call(const Handler<T>& handler, const T& msg, const Origin& origin) {
   const Origin before = current_;
@@ -352,17 +367,17 @@ void LocalBus::call(const Handler<T>& handler, const T& msg, const Origin& origi
   current_ = before;
 }
 
-void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg, writer(Topic::kExperiment, 0)); }
-void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg, writer(Topic::kStatus, 0)); }
+void LocalBus::publish(const Experiment& msg) { network_.enqueue(Topic::kExperiment, 0, msg, writer_of(Topic::kExperiment, 0)); }
+void LocalBus::publish(const RobotStatus& msg) { network_.enqueue(Topic::kStatus, 0, msg, writer_of(Topic::kStatus, 0)); }
 void LocalBus::publish(const Observation& msg) {
-  network_.enqueue(Topic::kObservation, msg.robot_id, msg, writer(Topic::kObservation, msg.robot_id));
+  network_.enqueue(Topic::kObservation, msg.robot_id, msg, writer_of(Topic::kObservation, msg.robot_id));
 }
-void LocalBus::publish(const TeamReport& msg) { network_.enqueue(Topic::kReport, msg.robot_id, msg, writer(Topic::kReport, msg.robot_id)); }
-void LocalBus::publish(const Action& msg) { network_.enqueue(Topic::kAction, msg.robot_id, msg, writer(Topic::kAction, msg.robot_id)); }
-void LocalBus::publish(const WorldState& msg) { network_.enqueue(Topic::kState, 0, msg, writer(Topic::kState, 0)); }
-void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound, 0, msg, writer(Topic::kRound, 0)); }
-void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg, writer(Topic::kControl, 0)); }
-void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg, writer(Topic::kHuman, 0)); }
+void LocalBus::publish(const TeamReport& msg) { network_.enqueue(Topic::kReport, msg.robot_id, msg, writer_of(Topic::kReport, msg.robot_id)); }
+void LocalBus::publish(const Action& msg) { network_.enqueue(Topic::kAction, msg.robot_id, msg, writer_of(Topic::kAction, msg.robot_id)); }
+void LocalBus::publish(const WorldState& msg) { network_.enqueue(Topic::kState, 0, msg, writer_of(Topic::kState, 0)); }
+void LocalBus::publish(const RoundResult& msg) { network_.enqueue(Topic::kRound, 0, msg, writer_of(Topic::kRound, 0)); }
+void LocalBus::publish(const Control& msg) { network_.enqueue(Topic::kControl, 0, msg, writer_of(Topic::kControl, 0)); }
+void LocalBus::publish(const HumanInput& msg) { network_.enqueue(Topic::kHuman, 0, msg, writer_of(Topic::kHuman, 0)); }
 
 void LocalBus::subscribe(Handler<Experiment> h) { network_.readers_stale_ = true; experiment_ = std::move(h); }
 void LocalBus::subscribe(Handler<RobotStatus> h) { network_.readers_stale_ = true; status_ = std::move(h); }

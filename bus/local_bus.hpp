@@ -145,10 +145,17 @@ class LocalBus final : public Bus, private FaultSink {
   void lost(const Lost& lost) override;
   /// True if this endpoint has a handler for (topic, slot) (slot ignored for shared topics).
   bool reads(Topic topic, int slot) const;
+  /// Fills writers_ once the attach order is known.
+  void set_index(uint32_t index);
+  /// writer(topic, key) from the table (a bad robot id, which has no slot, is worked out).
+  Origin writer_of(Topic topic, int32_t key) const;
 
   LocalNetwork& network_;
   int32_t self_;
   uint32_t index_ = 0;  // 1-based attach order: the participant part of its origins
+  // writer(topic, key) of every (topic, robot slot), made once: building the 16 bytes on each
+  // publish cost a store-forwarding stall per sample.
+  std::array<std::array<Origin, kMaxRobots + 1>, kTopicCount> writers_{};
   Origin current_;      // of the sample being delivered
   Origin from_;         // of the sample fault injection delivers next
   Counters counters_;
