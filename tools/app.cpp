@@ -39,7 +39,26 @@ extern "C" void on_stop_signal(int) {
   g_signals = g_signals + 1;
   if (bus::DdsBus* b = g_bus.load()) b->request_stop();
 }
+volatile std::sig_atomic_t g_decided_exit = 0;
+
+extern "C" void on_abort_after_decision(int) {
+  static const char kLine[] =
+      "abort in the DDS teardown after this process's outcome was decided: exiting with that outcome "
+      "(a Fast DDS 2.9.1 assert; docs/dds.md)\n";
+  const ssize_t written = write(STDERR_FILENO, kLine, sizeof kLine - 1);  // async-signal-safe
+  (void)written;
+  _exit(g_decided_exit);
+}
 }  // namespace
+
+int decided_exit(int code) {
+  g_decided_exit = code;
+  struct sigaction sa {};
+  sa.sa_handler = on_abort_after_decision;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGABRT, &sa, nullptr);
+  return code;
+}
 
 void setup_logging(const std::string& name, const std::string& log_file) {
   std::vector<spdlog::sink_ptr> sinks;

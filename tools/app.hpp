@@ -23,6 +23,12 @@ void setup_logging(const std::string& name, const std::string& log_file = "");
 void stop_on_signals(bus::DdsBus* bus);
 /// True once SIGINT or SIGTERM arrived.
 bool stop_signalled();
+/// Returns `code`, the process's outcome, now decided (its results written and its bye said, or
+/// its failure logged). From here on an abort exits with `code` after one line on stderr: one can
+/// only come from a Fast DDS thread as the participants wind down. Fast DDS 2.9.1 (Debian builds
+/// it with its asserts) can fail an assert in PDP::check_remote_participant_liveliness while peers
+/// leave; once it made a finished 14-process run count as failed (docs/dds.md).
+int decided_exit(int code);
 /// A robot's main loop: spins `bus` until `finished()`. After SIGINT or SIGTERM it goes on for at
 /// most `grace`, so that a world signalled at the same moment (a Slurm job cancelled or out of
 /// time signals every task) can end the experiment and the robot save and say bye as at a normal

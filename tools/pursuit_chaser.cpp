@@ -47,19 +47,19 @@ int main(int argc, char** argv) {
     tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
-      return EXIT_FAILURE;
+      return tools::decided_exit(EXIT_FAILURE);
     }
     if (!node.finished()) {
       // Stopped by a signal: keep what was learned.
       const std::string err = node.save();
       if (!err.empty()) {
         spdlog::error("{}", err);
-        return EXIT_FAILURE;
+        return tools::decided_exit(EXIT_FAILURE);
       }
       spdlog::warn("stopped by signal; Q-table saved");
-      return 130;
+      return tools::decided_exit(130);
     }
-    return EXIT_SUCCESS;
+    return tools::decided_exit(EXIT_SUCCESS);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;

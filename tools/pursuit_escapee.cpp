@@ -33,13 +33,13 @@ int main(int argc, char** argv) {
     tools::spin_robot(dds, [&] { return node.finished(); });
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
-      return EXIT_FAILURE;
+      return tools::decided_exit(EXIT_FAILURE);
     }
     if (!node.finished()) {
       spdlog::warn("stopped by signal before the experiment ended");
-      return 130;
+      return tools::decided_exit(130);
     }
-    return EXIT_SUCCESS;
+    return tools::decided_exit(EXIT_SUCCESS);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;

@@ -75,9 +75,9 @@ int main(int argc, char** argv) {
     if (recorder) recorder->close();  // throws, naming the file, if it cannot be completed
     if (!node.error().empty()) {
       spdlog::error("{}", node.error());
-      return EXIT_FAILURE;
+      return tools::decided_exit(EXIT_FAILURE);
     }
-    return stopping ? 130 : EXIT_SUCCESS;
+    return tools::decided_exit(stopping ? 130 : EXIT_SUCCESS);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return EXIT_FAILURE;
