@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -54,13 +55,31 @@ Outcome run_bounded(const std::vector<std::string>& argv, const fs::path& log, i
 class Intruder {
  public:
   Intruder(int domain, const std::vector<std::string>& extra) {
-    std::vector<std::string> argv{bin("pursuit-dds-probe"), "--mode", "intrude", "--domain", std::to_string(domain),
-                                  "--seconds", "120"};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    child_ = std::make_unique<Child>(argv);
+    argv_ = {bin("pursuit-dds-probe"), "--mode", "intrude", "--domain", std::to_string(domain), "--seconds", "120"};
+    argv_.insert(argv_.end(), extra.begin(), extra.end());
+    child_ = std::make_unique<Child>(argv_);
   }
   /// True once the probe has set up its endpoints.
   bool ready() { return !line_starting("ready", 20000).empty(); }
+  /// ready(), starting the probe once more if its first start did not get there. Seen once in CI
+  /// (debug build, loaded machine): a secured probe printed nothing for 20 s, where it is ready
+  /// in 0.2 s; a hung start of Fast DDS 2.9.1's secured participant tells nothing about whether
+  /// access control lets it through, which is what the tests ask. The hung start is reported.
+  bool ready_or_restart() {
+    if (ready()) return true;
+    std::fprintf(stderr, "the intruder did not get ready within 20 s (%s): starting it once more\n",
+                 describe().c_str());
+    child_.reset();  // SIGTERM, then SIGKILL
+    seen_.clear();
+    child_ = std::make_unique<Child>(argv_);
+    return ready();
+  }
+  /// Whether the probe still runs, and what it printed (for a failure's message).
+  std::string describe() {
+    const int status = child_->wait_exit(1);
+    const std::string state = status == -1 ? "still running" : "exited with wait status " + std::to_string(status);
+    return state + "; its stdout: [" + seen_ + "]";
+  }
   /// Stops it and returns what it saw: {"received", "matched", "written", "refused"}.
   nlohmann::json findings() {
     kill(child_->pid(), SIGTERM);
@@ -77,12 +96,15 @@ class Intruder {
     while (std::chrono::steady_clock::now() < end) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
       const std::string line = child_->read_line(static_cast<int>(std::max<long>(1, left.count())));
+      if (!line.empty()) seen_ += line + "\n";
       if (line.rfind(prefix, 0) == 0) return line;
     }
     return "";
   }
 
+  std::vector<std::string> argv_;
   std::unique_ptr<Child> child_;
+  std::string seen_;  // every line read so far
 };
 
 // Only the files of `domain` among `files`.
@@ -160,7 +182,7 @@ TEST_F(SecurityTest, CertifiedChaserTwoCannotWriteChaserOnesTopics) {
   Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--seconds", "0", "--write",
                             "report:1", "--write", "action:1", "--write", "report:2", "--write", "action:2", "--read",
                             "obs:1", "--read", "obs:2", "--read", "report:1"});
-  ASSERT_TRUE(chaser2.ready());
+  ASSERT_TRUE(chaser2.ready_or_restart()) << chaser2.describe();
   const nlohmann::json f = chaser2.findings();
   ASSERT_TRUE(f.is_object());
   EXPECT_TRUE(refused(f, "write report:1")) << f;
@@ -183,8 +205,8 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
                              "action:1", "--write", "round", "--write", "control", "--write", "status"});
   Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--write", "report:1", "--write",
                             "action:1", "--read", "round"});
-  ASSERT_TRUE(stranger.ready());
-  ASSERT_TRUE(chaser2.ready());
+  ASSERT_TRUE(stranger.ready()) << stranger.describe();
+  ASSERT_TRUE(chaser2.ready_or_restart()) << chaser2.describe();
 
   // Known Fast DDS 2.9.1 flake, measured here: about 1 secured start in 6 never matches the world's
   // observation writers with the robots' readers (the hand-shake waits for ever). A start that
