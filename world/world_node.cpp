@@ -18,6 +18,8 @@ namespace {
 
 // How often the hand-shake re-checks that every robot's observation topic has a reader.
 constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
+// A robot alive again but not yet matched both ways for this long is logged (once).
+constexpr bus::Nanos kHalfMatchedWarn = 2000 * bus::kMillis;
 // While robots have not said bye, the last result goes out again this often: a robot whose reader
 // was matched again after the result was sent (discovery dropped it under packet loss) never got
 // it, and a reliable, volatile writer does not send old samples to a reader matched late.
@@ -729,6 +731,8 @@ void WorldNode::on_liveliness(const bus::Liveliness& change) {
   if (change.alive) {
     if (!(dead_ & bit) || (revived_ & bit)) return;
     revived_ |= bit;
+    revived_at_[static_cast<std::size_t>(slot)] = bus_.now();
+    match_told_ &= ~bit;
     log_->info("{}: its action writer is alive again", robot_name(change.robot_id));
     return;
   }
@@ -799,8 +803,18 @@ void WorldNode::poll_rejoin() {
   for (int slot = 0; slot < params_.robot_count(); ++slot) {
     const uint32_t bit = 1u << slot;
     if (!(dead_ & bit) || !(revived_ & bit)) continue;
-    if (bus_.matched_readers(bus::Topic::kObservation, id_of(slot)) < 1 ||
-        bus_.matched_writers(bus::Topic::kAction, id_of(slot)) < 1) {
+    const int readers = bus_.matched_readers(bus::Topic::kObservation, id_of(slot));
+    const int writers = bus_.matched_writers(bus::Topic::kAction, id_of(slot));
+    if (readers < 1 || writers < 1) {
+      // Say once which half of the match is missing, when it outlasts a lease: over DDS a robot
+      // whose participant was dropped on one side only can stay half matched (docs/failures.md).
+      const bus::Nanos waited = bus_.now() - revived_at_[static_cast<std::size_t>(slot)];
+      if (!(match_told_ & bit) && waited > kHalfMatchedWarn) {
+        match_told_ |= bit;
+        log_->warn("{}: alive again {} ms ago, but {} reader(s) of our pursuit/obs/{} and {} writer(s) of its "
+                   "pursuit/action/{} matched",
+                   robot_name(id_of(slot)), waited / bus::kMillis, readers, id_of(slot), writers, id_of(slot));
+      }
       continue;
     }
     dead_ &= ~bit;

@@ -245,6 +245,8 @@ class WorldNode {
   // Robots lost (liveliness) and not back yet; the rejoin wait.
   uint32_t dead_ = 0;
   uint32_t revived_ = 0;  // lost robots whose writer is alive again or that said ready again
+  std::array<bus::Nanos, bus::kMaxRobots> revived_at_{};  // when each revived robot's writer came back
+  uint32_t match_told_ = 0;  // revived robots whose missing match was logged
   // Robots taken back because a writer of theirs matched again, before any action of their trusted
   // participant: that writer may be a restarted process whose ready is still on its way.
   uint32_t unconfirmed_ = 0;
