@@ -10,7 +10,7 @@
 
 namespace pursuit::bus {
 
-constexpr double kPi = 3.14159265358979323846;
+using pmath::kPi;  // the double nearest pi, defined once
 constexpr double kTwoPi = 2.0 * kPi;
 
 /// Wraps an angle into (-pi, pi].

@@ -239,6 +239,9 @@ inline double expm1_taylor(double y) {
 
 }  // namespace detail
 
+/// The double nearest pi: the one pi of every angle in a run (bus/geometry.hpp uses it too).
+using detail::kPi;
+
 /// sin x and cos x, computed together.
 struct SinCos {
   double sin = 0.0;

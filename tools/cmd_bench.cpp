@@ -410,8 +410,8 @@ int run_bench(const BenchOptions& o) {
     // (b) distributed: 3, 6 and 12 chasers (n + 2 processes), both reliable per-cycle profiles,
     // each for the full `seconds` (at half of it, about 2 s, the 6- and 12-chaser ratios moved by up
     // to 0.1 between sittings of the same code), each against the bare Fast DDS pattern with as
-    // many robots (chasers + escapee) for about as long, twice: configured as Pursuit's bus is (explains where the difference goes), and with
-    // data-sharing forced the other way. The lean baseline, the limit, is the faster of the two:
+    // many robots (chasers + escapee) for about as long, twice: configured as Pursuit's bus is
+    // (explains where the difference goes), and with data-sharing forced the other way. The lean baseline, the limit, is the faster of the two:
     // what the middleware does for this pattern on this host at its best.
     const bool pursuit_data_sharing = load_config("").bus.data_sharing;
     const std::string as_pursuit = pursuit_data_sharing ? "auto" : "off";

@@ -639,7 +639,7 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
       ready_ |= bit;
       report.ready = true;
       if (dead_ & bit) {
-        revived_ |= bit;  // a restarted process; back once its observation reader matched
+        revive(slot);  // a restarted process; back once its observation reader matched
         if (phase_ == Phase::kHandshake) dead_ &= ~bit;
       }
       if (phase_ == Phase::kHandshake && handshake_complete()) end_handshake();
@@ -730,9 +730,7 @@ void WorldNode::on_liveliness(const bus::Liveliness& change) {
   const uint32_t bit = 1u << slot;
   if (change.alive) {
     if (!(dead_ & bit) || (revived_ & bit)) return;
-    revived_ |= bit;
-    revived_at_[static_cast<std::size_t>(slot)] = bus_.now();
-    match_told_ &= ~bit;
+    revive(slot);
     log_->info("{}: its action writer is alive again", robot_name(change.robot_id));
     return;
   }
@@ -797,6 +795,13 @@ void WorldNode::robot_lost(int slot) {
   }
 }
 
+void WorldNode::revive(int slot) {
+  const uint32_t bit = 1u << slot;
+  revived_ |= bit;
+  revived_at_[static_cast<std::size_t>(slot)] = bus_.now();
+  match_told_ &= ~bit;
+}
+
 void WorldNode::poll_rejoin() {
   rejoin_poll_timer_ = 0;
   if (phase_ != Phase::kBetween || !between_rounds_) return;
@@ -806,8 +811,9 @@ void WorldNode::poll_rejoin() {
     const int readers = bus_.matched_readers(bus::Topic::kObservation, id_of(slot));
     const int writers = bus_.matched_writers(bus::Topic::kAction, id_of(slot));
     if (readers < 1 || writers < 1) {
-      // Say once which half of the match is missing, when it outlasts a lease: over DDS a robot
-      // whose participant was dropped on one side only can stay half matched (docs/failures.md).
+      // Say once which half of the match is missing, when it lasts kHalfMatchedWarn: over DDS a
+      // robot whose participant was dropped on one side only can stay half matched
+      // (docs/failures.md).
       const bus::Nanos waited = bus_.now() - revived_at_[static_cast<std::size_t>(slot)];
       if (!(match_told_ & bit) && waited > kHalfMatchedWarn) {
         match_told_ |= bit;

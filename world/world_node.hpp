@@ -172,6 +172,9 @@ class WorldNode {
   void on_lost(const bus::Lost& lost);
   void on_liveliness(const bus::Liveliness& change);
   void robot_lost(int slot);
+  /// A lost robot shows life again (its writer alive, or a ready from its restart): waited for in
+  /// poll_rejoin until it is matched both ways.
+  void revive(int slot);
   void poll_rejoin();
   void rejoin_timeout();
   void cut_round_degraded();
@@ -245,7 +248,7 @@ class WorldNode {
   // Robots lost (liveliness) and not back yet; the rejoin wait.
   uint32_t dead_ = 0;
   uint32_t revived_ = 0;  // lost robots whose writer is alive again or that said ready again
-  std::array<bus::Nanos, bus::kMaxRobots> revived_at_{};  // when each revived robot's writer came back
+  std::array<bus::Nanos, bus::kMaxRobots> revived_at_{};  // when each robot was last revived
   uint32_t match_told_ = 0;  // revived robots whose missing match was logged
   // Robots taken back because a writer of theirs matched again, before any action of their trusted
   // participant: that writer may be a restarted process whose ready is still on its way.

@@ -160,9 +160,9 @@ TEST(PortableMathTest, SymmetriesHoldToTheBit) {
     ASSERT_EQ(pm::atan2(-y, x), -pm::atan2(y, x)) << y << ", " << x;
   }
   // Exact where the tables are exact.
-  EXPECT_EQ(pm::sin(pm::detail::kPi / 2), 1.0);
+  EXPECT_EQ(pm::sin(pm::kPi / 2), 1.0);
   EXPECT_EQ(pm::cos(0.0), 1.0);
-  EXPECT_EQ(pm::atan2(1.0, 1.0), pm::detail::kPio2 / 2);
+  EXPECT_EQ(pm::atan2(1.0, 1.0), pm::kPi / 4);
 }
 
 // The bits every build of this code must give, on any host: a compiler that fused a multiply and

@@ -48,7 +48,7 @@ void check_one(double x, double y) {
   if (std::isnan(want)) {
     require(std::isnan(a), "atan2 NaN where C99 says NaN");
   } else {
-    require(std::fabs(a) <= pm::detail::kPi, "atan2 in [-pi, pi]");
+    require(std::fabs(a) <= pm::kPi, "atan2 in [-pi, pi]");
     require(std::signbit(a) == std::signbit(want), "atan2's sign");
     require(ulps(a, want) <= 4.0, "atan2 near libm's");
     require(same(pm::atan2(-y, x), -a), "atan2 odd in y");

@@ -11,11 +11,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 
+#include "tests/support/cpu.hpp"
 #include "tests/support/files.hpp"
 
 namespace {
@@ -43,16 +42,21 @@ class GoldenRoundsTest : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
 
+  // `pursuit run FLAGS` from the source folder into `out` (Q-tables in out/q), `env` before it;
+  // fails the test unless it exits 0.
+  void run_pursuit(const std::string& flags, const fs::path& out, const std::string& env = "") {
+    const std::string cmd = std::string("cd ") + PURSUIT_SOURCE_DIR + " && " + env + PURSUIT_BIN_DIR +
+                            "/pursuit run " + flags + " --out " + out.string() + " --qtable-dir " +
+                            (out / "q").string() + " > " + (dir_ / "run.out").string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << pursuit::testing::read_file(dir_ / "run.out");
+  }
+
   // Runs the fixed experiment `args` in-process and compares it with the golden files `name`.
   void expect_golden(const std::string& name, const std::string& args) {
     const fs::path out = dir_ / "run";
     const std::string flags = "--mode inprocess --rounds 200 --no-plot --no-progress " + args;
-    const std::string cmd = std::string("cd ") + PURSUIT_SOURCE_DIR + " && " + PURSUIT_BIN_DIR +
-                            "/pursuit run " + flags + " --out " + out.string() + " --qtable-dir " +
-                            (out / "q").string() + " > " + (dir_ / "run.out").string() + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0)
-        << pursuit::testing::read_file(dir_ / "run.out");
+    ASSERT_NO_FATAL_FAILURE(run_pursuit(flags, out));
     const fs::path golden = fs::path(PURSUIT_SOURCE_DIR) / "tests" / "data" / "golden";
     const std::string regenerate = "regenerate: pursuit run " + flags +
                                    " --out DIR --qtable-dir DIR/q, then copy DIR/rounds.csv to " +
@@ -91,19 +95,12 @@ TEST_F(GoldenRoundsTest, ObstaclesSeedTwoIsUnchanged) {
 // libm code by CPU, and GLIBC_TUNABLES makes this machine pick the code such a host gets; with
 // libm's sin, cos and atan2 the run below differed from round 9 on (bus/portable_math.hpp).
 TEST_F(GoldenRoundsTest, AHostWithoutFmaGivesTheSameRun) {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  const std::string flags((std::istreambuf_iterator<char>(cpuinfo)), std::istreambuf_iterator<char>());
-  if (flags.find(" fma") == std::string::npos) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
-  const std::string flags_of_run = "--mode inprocess --rounds 30 --seed 3 --eval-rounds 0 --record none --no-plot --no-progress";
+  if (!pursuit::testing::cpu_has_fma()) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
+  const std::string flags = "--mode inprocess --rounds 30 --seed 3 --eval-rounds 0 --record none --no-plot --no-progress";
   std::string outputs[2];
   for (int without_fma = 0; without_fma < 2; ++without_fma) {
     const fs::path out = dir_ / (without_fma ? "without-fma" : "default");
-    const std::string cmd = std::string("cd ") + PURSUIT_SOURCE_DIR + " && " +
-                            (without_fma ? "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA " : "") + PURSUIT_BIN_DIR +
-                            "/pursuit run " + flags_of_run + " --out " + out.string() + " --qtable-dir " +
-                            (out / "q").string() + " > " + (dir_ / "run.out").string() + " 2>&1";
-    const int rc = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << pursuit::testing::read_file(dir_ / "run.out");
+    ASSERT_NO_FATAL_FAILURE(run_pursuit(flags, out, without_fma ? pursuit::testing::kWithoutFmaEnv : ""));
     outputs[without_fma] = pursuit::testing::read_file(out / "rounds.csv");
     for (int chaser = 1; chaser <= 3; ++chaser) {
       outputs[without_fma] += pursuit::testing::read_file(out / "q" / ("chaser-" + std::to_string(chaser) + ".qtable"));

@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -17,6 +16,7 @@
 
 #include <sqlite3.h>
 
+#include "tests/support/cpu.hpp"
 #include "tests/support/domains.hpp"
 #include "tools/launcher.hpp"
 
@@ -141,10 +141,8 @@ TEST_F(ModesTest, DistributedBestEffortWithDataSharingEqualsInProcess) {
 // code of a CPU without FMA and AVX2 (GLIBC_TUNABLES), the in-process run this CPU's. With libm's
 // trigonometry the two differed from round 9 on; the run's math is bus/portable_math.hpp now.
 TEST_F(ModesTest, DistributedOnCpusWithoutFmaEqualsInProcess) {
-  std::ifstream cpuinfo("/proc/cpuinfo");
-  const std::string flags((std::istreambuf_iterator<char>(cpuinfo)), std::istreambuf_iterator<char>());
-  if (flags.find(" fma") == std::string::npos) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
-  distributed_env_ = "GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA ";
+  if (!pursuit::testing::cpu_has_fma()) GTEST_SKIP() << "this CPU has no FMA: both runs would take the same libm code";
+  distributed_env_ = pursuit::testing::kWithoutFmaEnv;
   expect_recording_ = false;
   expect_same_rounds("--rounds 12 --seed 3 --eval-rounds 0 --record none");
   for (int chaser = 2; chaser <= 3; ++chaser) {
