@@ -197,16 +197,19 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   const auto shm_all_before = pursuit::tools::fastdds_shm_files();
   ASSERT_EQ(pursuit_run("inprocess", "inprocess", domain).exit_code, 0);
 
-  // On the run's domain before it starts: a participant with no certificate that reads and forges
-  // every kind of sample, and chaser 2's identity trying to speak for chaser 1.
+  // On the run's domain before it starts: chaser 2's identity trying to speak for chaser 1, and a
+  // participant with no certificate that reads and forges every kind of sample. Chaser 2's probe
+  // is set up first: once in CI (debug build) it hung making its refused writers while the
+  // stranger was there, and again when restarted; alone it has not (the test above, and 30 of 30
+  // starts of the release build with the same flags).
+  Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--write", "report:1", "--write",
+                            "action:1", "--read", "round"});
+  ASSERT_TRUE(chaser2.ready_or_restart()) << chaser2.describe();
   Intruder stranger(domain, {"--read", "experiment", "--read", "status", "--read", "obs:1", "--read", "report:1",
                              "--read", "action:1", "--read", "state", "--read", "round", "--read", "control",
                              "--write", "experiment", "--write", "obs:1", "--write", "report:1", "--write",
                              "action:1", "--write", "round", "--write", "control", "--write", "status"});
-  Intruder chaser2(domain, {"--security", sec().string(), "--identity", "chaser2", "--write", "report:1", "--write",
-                            "action:1", "--read", "round"});
   ASSERT_TRUE(stranger.ready()) << stranger.describe();
-  ASSERT_TRUE(chaser2.ready_or_restart()) << chaser2.describe();
 
   // Known Fast DDS 2.9.1 flake, measured here: about 1 secured start in 6 never matches the world's
   // observation writers with the robots' readers (the hand-shake waits for ever). A start that
@@ -216,8 +219,12 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   int handshake_retries = 0;
   for (int attempt = 0;; ++attempt) {
     secured_name = attempt == 0 ? "secured" : "secured-retry" + std::to_string(attempt);
+    // 10 ms between cycles (180 cycles: about 2 s more) leaves chaser 2's probe, which the world
+    // does not wait for, time to finish its secured match and read a round result: once in CI it
+    // had not when the run was over. The pause changes no result.
     secured = pursuit_run(secured_name, "distributed", domain,
-                          {"--security", sec().string(), "--set", "run.ready_timeout_ms=15000"});
+                          {"--security", sec().string(), "--set", "run.ready_timeout_ms=15000", "--set",
+                           "run.sleep_ms=10"});
     const bool stuck_handshake = secured.exit_code != 0 &&
                                  secured.output.find("robots never became ready") != std::string::npos;
     if (!stuck_handshake || attempt == 2) break;
