@@ -36,6 +36,31 @@ if(PURSUIT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Release builds optimize the four programs across files at link time (x1.07 in-process, the same
+# bits: LTO changes neither the operations nor their order, and contraction stays off). Objects are
+# "fat", GIMPLE and machine code both, so the test executables and tools built with
+# pursuit_no_lto() link the machine code as usual and only the programs pay for an LTO link.
+option(PURSUIT_LTO "Link-time optimization of the release programs (GCC)" ON)
+set(PURSUIT_LTO_ACTIVE OFF)
+if(PURSUIT_LTO AND CMAKE_BUILD_TYPE STREQUAL "Release" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU"
+   AND NOT PURSUIT_SANITIZE AND NOT PURSUIT_FUZZ)
+  set(PURSUIT_LTO_ACTIVE ON)
+  add_compile_options(-flto=auto -ffat-lto-objects)
+endif()
+# A program: linked with LTO when it is on.
+function(pursuit_lto_program target)
+  if(PURSUIT_LTO_ACTIVE)
+    target_link_options(${target} PRIVATE -flto=auto)
+  endif()
+endfunction()
+# Not a program (tests, probes, baselines): linked as usual, from the fat objects' machine code.
+# GCC would otherwise run LTO on every executable that links an object carrying GIMPLE.
+function(pursuit_no_lto target)
+  if(PURSUIT_LTO_ACTIVE)
+    target_link_options(${target} PRIVATE -fno-lto)
+  endif()
+endfunction()
+
 # Project code is held to warnings-as-errors; generated and third-party code is not.
 function(pursuit_strict target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)

@@ -1,5 +1,10 @@
 include(GoogleTest)
 
+# Test code is compiled and linked without LTO (its GIMPLE would only slow the build).
+if(PURSUIT_LTO_ACTIVE)
+  add_compile_options(-fno-lto)
+endif()
+
 # Shared scenario builders and process helpers for tests.
 file(GLOB PURSUIT_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(pursuit_test_support STATIC ${PURSUIT_TEST_SUPPORT})
@@ -15,6 +20,7 @@ function(pursuit_add_tests name)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} pursuit_test_support GTest::gtest_main)
   pursuit_strict(${name})
+  pursuit_no_lto(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 

@@ -24,6 +24,7 @@ pursuit_strict(pursuit_app)
 add_executable(pursuit-escapee pursuit_escapee.cpp)
 target_link_libraries(pursuit-escapee PRIVATE pursuit_app CLI11::CLI11)
 pursuit_strict(pursuit-escapee)
+pursuit_lto_program(pursuit-escapee)
 
 file(GLOB PURSUIT_EXPERIMENT_EXTRAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sweep.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/bench.cpp ${CMAKE_CURRENT_SOURCE_DIR}/slurm.cpp)
@@ -43,10 +44,12 @@ pursuit_strict(pursuit_run)
 add_executable(pursuit-chaser pursuit_chaser.cpp)
 target_link_libraries(pursuit-chaser PRIVATE pursuit_app CLI11::CLI11)
 pursuit_strict(pursuit-chaser)
+pursuit_lto_program(pursuit-chaser)
 
 add_executable(pursuit-world pursuit_world.cpp)
 target_link_libraries(pursuit-world PRIVATE pursuit_run CLI11::CLI11)
 pursuit_strict(pursuit-world)
+pursuit_lto_program(pursuit-world)
 
 # The web view (pursuit view): its page files are embedded at build time, served with Debian's
 # cpp-httplib (a compiled library: its pkg-config flags must match how it was built).
@@ -71,5 +74,6 @@ file(GLOB PURSUIT_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_executable(pursuit pursuit_main.cpp ${PURSUIT_COMMAND_SOURCES})
 target_link_libraries(pursuit PRIVATE pursuit_run pursuit_web CLI11::CLI11)
 pursuit_strict(pursuit)
+pursuit_lto_program(pursuit)
 # `pursuit run` starts these from its own folder.
 add_dependencies(pursuit pursuit-world pursuit-chaser pursuit-escapee)

@@ -37,6 +37,7 @@ namespace fs = std::filesystem;
 
 constexpr uint64_t kSeed = 1;          // fixed: the same work every time
 constexpr uint64_t kPaperRounds = 10000;  // the paper's longest experiment
+constexpr const char* kPaperProfile = "profile:paper";  // `pursuit run`'s default config
 
 struct BenchOptions {
   bool json = false;
@@ -68,11 +69,13 @@ std::string kind_of(const std::string& process) {
 }
 
 /// One run; distributed over `hosts` (one per process, UDP only) when given, else on this host.
+/// `profile` is the bus's per-cycle profile (distributed only); `config` the experiment file or
+/// built-in profile, empty for every key at its default (the literal reading).
 Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& profile,
-                 const fs::path& dir, NetHosts* hosts = nullptr) {
+                 const fs::path& dir, NetHosts* hosts = nullptr, const std::string& config = "") {
   Measured m;
   try {
-    ExperimentConfig c = load_config("");
+    ExperimentConfig c = load_config(config);
     c.world.chasers = chasers;
     c.run.seed = kSeed;
     c.run.rounds = static_cast<uint32_t>(rounds);
@@ -397,6 +400,18 @@ int run_bench(const BenchOptions& o) {
           } else {
             problems.push_back("10,000 rounds: " + full.error);
           }
+          // The same under the default config of `pursuit run` (profile:paper, the readings that
+          // reproduce the paper): its chasers learn to capture sooner, so its rounds are shorter.
+          say("in-process, the paper's 10,000 rounds, profile:paper ...");
+          const Measured paper = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000-paper", nullptr,
+                                         std::string(kPaperProfile));
+          keep_rss(paper);
+          if (paper.ok) {
+            j["ten_thousand_rounds_paper_profile_s"] = paper.wall_s;
+            j["ten_thousand_rounds_paper_profile_cycles"] = paper.cycles;
+          } else {
+            problems.push_back("10,000 rounds, profile:paper: " + paper.error);
+          }
         }
         if (!j.contains("ten_thousand_rounds_s")) {
           j["ten_thousand_rounds_s"] = estimate;
@@ -567,6 +582,10 @@ int run_bench(const BenchOptions& o) {
                    meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 30, true)},
                   {"ten_thousand_rounds_under_5_s",  // issue 13's
                    meets(j.contains("ten_thousand_rounds_s") ? j["ten_thousand_rounds_s"] : nlohmann::json(), 5, true)},
+                  {"ten_thousand_rounds_paper_profile_under_5_s",
+                   meets(j.contains("ten_thousand_rounds_paper_profile_s") ? j["ten_thousand_rounds_paper_profile_s"]
+                                                                           : nlohmann::json(),
+                         5, true)},
                   {"recording_costs_at_most_10pct",
                    meets(j.contains("recording") ? j["recording"]["speed_recorded_to_unrecorded"] : nlohmann::json(), 0.9,
                          false)}};
@@ -624,16 +643,22 @@ int run_bench(const BenchOptions& o) {
                   fmt_ratio(mem["world"]).c_str(), fmt_ratio(mem["chaser"]).c_str(), fmt_ratio(mem["escapee"]).c_str(),
                   fmt_ratio(mem["inprocess"]).c_str());
       if (j.contains("ten_thousand_rounds_s")) {
-        std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s)\n", j["ten_thousand_rounds_s"].get<double>(),
-                    j["ten_thousand_rounds_method"].get<std::string>().c_str());
+        std::printf("  the paper's 10,000 rounds in-process: %.1f s (%s; every key at its default)\n",
+                    j["ten_thousand_rounds_s"].get<double>(), j["ten_thousand_rounds_method"].get<std::string>().c_str());
+      }
+      if (j.contains("ten_thousand_rounds_paper_profile_s")) {
+        std::printf("  the paper's 10,000 rounds in-process, profile:paper: %.1f s (%llu cycles)\n",
+                    j["ten_thousand_rounds_paper_profile_s"].get<double>(),
+                    static_cast<unsigned long long>(j["ten_thousand_rounds_paper_profile_cycles"].get<uint64_t>()));
       }
       std::printf("  targets: in-process >= 500,000/s: %s, >= 1,000,000/s: %s; distributed best-effort >= 70%% of baseline: %s; "
-                  "10,000 rounds < 30 s: %s, < 5 s: %s\n",
+                  "10,000 rounds < 30 s: %s, < 5 s: %s (profile:paper: %s)\n",
                   j["targets"]["inprocess_at_least_500000_cycles_per_s"].dump().c_str(),
                   j["targets"]["inprocess_at_least_1000000_cycles_per_s"].dump().c_str(),
                   j["targets"]["distributed_best_effort_at_least_70pct_of_baseline"].dump().c_str(),
                   j["targets"]["ten_thousand_rounds_under_30_s"].dump().c_str(),
-                  j["targets"]["ten_thousand_rounds_under_5_s"].dump().c_str());
+                  j["targets"]["ten_thousand_rounds_under_5_s"].dump().c_str(),
+                  j["targets"]["ten_thousand_rounds_paper_profile_under_5_s"].dump().c_str());
       if (!o.inprocess_only) {
         std::string met, missed;
         for (const auto& [k, v] : j["targets"].items()) {

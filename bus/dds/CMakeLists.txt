@@ -31,3 +31,4 @@ add_executable(pursuit-dds-baseline baseline_main.cpp)
 target_link_libraries(pursuit-dds-baseline PRIVATE pursuit_bus_dds pursuit_idl fastrtps fastcdr CLI11::CLI11
                       nlohmann_json::nlohmann_json)
 pursuit_strict(pursuit-dds-baseline)
+pursuit_no_lto(pursuit-dds-baseline)

@@ -3,6 +3,7 @@
 add_executable(pursuit-dds-probe probe_main.cpp)
 target_link_libraries(pursuit-dds-probe PRIVATE pursuit_bus_dds)
 pursuit_strict(pursuit-dds-probe)
+pursuit_no_lto(pursuit-dds-probe)
 
 pursuit_add_tests(pursuit_dds_tests pursuit_bus_dds)
 if(TARGET pursuit_dds_tests)
