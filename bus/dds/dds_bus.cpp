@@ -221,6 +221,11 @@ struct DdsBus::Impl final : FaultSink {
     if (lost_handler) lost_handler(l);
   }
   void poll_liveliness();
+  /// Called on each pass of spin(): a pass that comes more than half the participant lease after
+  /// the one before means peers may have dropped this participant meanwhile; then reannounce().
+  void watch_for_stall();
+  /// Sends a new discovery sample for every writer and reader (set_qos with its own QoS).
+  void reannounce(Nanos stalled);
 
   void wake() {
     {
@@ -241,6 +246,9 @@ struct DdsBus::Impl final : FaultSink {
   Nanos next_liveliness_poll = 0;
   std::shared_ptr<spdlog::logger> log;
   uint64_t delivered = 0;
+  Nanos last_spin_pass = 0;  // steady ns of spin()'s previous pass (0: none in this spin)
+  Nanos lease_ns = 0;        // the participant's lease, read once (0: not yet)
+  uint64_t reannouncements = 0;
   Origin current;  // the writer of the sample being handled (Bus::origin)
   Origin from_;    // the writer of the sample fault injection hands on next
 
@@ -715,9 +723,49 @@ void DdsBus::cancel_timer(TimerId id) {
 
 Counters& DdsBus::counters() { return impl_->counters; }
 
+void DdsBus::Impl::watch_for_stall() {
+  const Nanos now = steady_ns();
+  const Nanos before = last_spin_pass;
+  last_spin_pass = now;
+  if (before == 0 || participant == nullptr) return;
+  if (lease_ns == 0) {
+    // The participant's own lease: bus.liveliness_ms's, or Fast DDS's when that is 0.
+    const Duration_t d = participant->get_qos().wire_protocol().builtin.discovery_config.leaseDuration;
+    lease_ns = d == eprosima::fastrtps::c_TimeInfinite ? INT64_MAX
+                                                      : static_cast<Nanos>(d.seconds) * 1'000'000'000 + d.nanosec;
+  }
+  if (now - before > lease_ns / 2) reannounce(now - before);
+}
+
+void DdsBus::Impl::reannounce(Nanos stalled) {
+  // A participant frozen past its lease is dropped by its peers with every endpoint they knew of
+  // it; they find the participant again from its next announcement, but in Fast DDS 2.9.1 they
+  // may never get its readers back (the frozen side still counts them as acknowledged, so it
+  // sends nothing). An updated QoS is a new discovery sample, which every peer must acknowledge.
+  int told = 0;
+  int refused = 0;
+  for (auto& [key, ep] : endpoints) {
+    if (ep->writer != nullptr) {
+      const fdds::DataWriterQos q = ep->writer->get_qos();
+      (ep->writer->set_qos(q) == ReturnCode_t::RETCODE_OK ? told : refused)++;
+    }
+    if (ep->reader != nullptr) {
+      const fdds::DataReaderQos q = ep->reader->get_qos();
+      (ep->reader->set_qos(q) == ReturnCode_t::RETCODE_OK ? told : refused)++;
+    }
+  }
+  reannouncements++;
+  log->info("spin() was held up {} ms, over half the participant lease of {} ms (the process stopped, or a "
+            "slow handler): announced {} endpoint(s) again in case peers dropped them{}",
+            stalled / kMillis, lease_ns / kMillis, told,
+            refused == 0 ? "" : " (" + std::to_string(refused) + " refused by Fast DDS)");
+}
+
 bool DdsBus::spin(const std::function<bool()>& done) {
   Impl& im = *impl_;
+  im.last_spin_pass = 0;  // time between two spins is the caller's, not a stall
   while (true) {
+    im.watch_for_stall();
     if (stop_requested()) return false;
     if (done()) return true;
     im.poll_liveliness();
@@ -729,6 +777,7 @@ bool DdsBus::spin(const std::function<bool()>& done) {
 }
 
 uint64_t DdsBus::delivered() const { return impl_->delivered; }
+uint64_t DdsBus::reannouncements() const { return impl_->reannouncements; }
 const DdsOptions& DdsBus::options() const { return impl_->opt; }
 
 }  // namespace pursuit::bus

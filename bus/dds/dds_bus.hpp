@@ -77,6 +77,11 @@ class DdsBus final : public Bus {
 
   /// Samples delivered to handlers so far (benchmarks, tests).
   uint64_t delivered() const;
+  /// Times spin() found itself held up for over half the participant lease (the process was
+  /// stopped, or a handler took that long) and announced every endpoint again: peers whose lease
+  /// of this participant ran out may have dropped what they knew of its readers and writers, and
+  /// Fast DDS 2.9.1 does not always learn them again on its own (docs/failures.md).
+  uint64_t reannouncements() const;
   /// The options in force.
   const DdsOptions& options() const;
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -244,6 +245,44 @@ TEST(DdsBusTest, MatchedWritersCountsOnlyOtherParticipantsWritingWhatWeRead) {
   EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 1);
   EXPECT_EQ(world.matched_writers(Topic::kAction, 3), 0);
   EXPECT_EQ(world.matched_writers(Topic::kControl), 0);
+}
+
+TEST(DdsBusTest, AStalledSpinAnnouncesEveryEndpointAgainAndKeepsItsMatches) {
+  const int domain = random_domain();
+  DdsOptions wo = options(domain, kWorldId);
+  wo.liveliness_ms = 400;
+  DdsOptions co = options(domain, 2);
+  co.liveliness_ms = 400;
+  DdsBus world(wo);
+  DdsBus chaser(co);
+  std::vector<uint32_t> got;
+  chaser.subscribe(2, [&](const Observation& m) { got.push_back(m.cycle); });
+  chaser.matched_readers(Topic::kAction, 2);  // makes its action writer
+  world.subscribe(2, [](const Action&) {});
+  ASSERT_TRUE(spin_until(world, [&] {
+    return world.matched_readers(Topic::kObservation, 2) == 1 && world.matched_writers(Topic::kAction, 2) == 1;
+  }));
+  ASSERT_TRUE(spin_until(chaser, [&] { return chaser.matched_readers(Topic::kAction, 2) == 1; }));
+  EXPECT_EQ(chaser.reannouncements(), 0u) << "passes of spin a few ms apart are no stall";
+
+  // A handler that holds spin() for over half the lease looks to it as a stopped process does.
+  bool slept = false;
+  chaser.set_timer(0, [&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    slept = true;
+  });
+  ASSERT_TRUE(spin_until(chaser, [&] { return slept && chaser.reannouncements() == 1; }));
+
+  // Announced again, nothing was unmatched: samples go on both ways.
+  Observation o = sample_observation();
+  o.robot_id = 2;
+  o.cycle = 7;
+  world.publish(o);
+  ASSERT_TRUE(spin_until(chaser, [&] { return !got.empty(); }));
+  EXPECT_EQ(got, std::vector<uint32_t>{7});
+  EXPECT_EQ(world.matched_readers(Topic::kObservation, 2), 1);
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 1);
+  EXPECT_EQ(chaser.reannouncements(), 1u);
 }
 
 TEST(DdsBusTest, ListenerDispatchDeliversOnTheSpinThread) {

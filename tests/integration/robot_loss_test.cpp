@@ -264,6 +264,12 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
   // loaded machine without letting the old lease pass.
   EXPECT_LT(latency, 3.0) << "the loss took " << latency << " s to notice";
   EXPECT_NE(world_log.find("chaser 2 is back"), std::string::npos) << world_log;
+  if (how.victim == Victim::kFreezeChaser) {
+    // Thawed, it saw its own stall and announced its endpoints again: the world had dropped them
+    // with its participant, and Fast DDS 2.9.1 did not always learn its readers back on its own.
+    EXPECT_NE(read(fs::path(out_) / "chaser.2.log").find("endpoint(s) again"), std::string::npos)
+        << read(fs::path(out_) / "chaser.2.log");
+  }
   if (how.victim == Victim::kKillChaser) {
     EXPECT_NE(read(log_).find("chaser.2 exited with 137 (signal 9): restarting it"), std::string::npos)
         << read(log_);
