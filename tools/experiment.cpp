@@ -432,6 +432,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       std::size_t index = 0;
       uint32_t restarts = 0;
       std::optional<Clock::time_point> crashed_at;
+      bool udp_only = false;  // restarted after a signal with bus.transport=udp (below)
     };
     // A restart waits until the peers dropped the dead participant (its lease, twice): a new one
     // that came up beside it, on the same participant id and ports, was seen never to join.
@@ -463,9 +464,18 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         r.restarts++;
         // It rejoins with its last saved table: never --fresh again, that would discard it.
         r.argv.erase(std::remove(r.argv.begin(), r.argv.end(), std::string("--fresh")), r.argv.end());
-        spdlog::warn("{} exited with {}{}: restarting it ({} of run.restarts = {})", r.name, c.exit_code,
+        // Killed by a signal, it may have died holding a lock of its Fast DDS shared-memory port,
+        // which its successor opens again (the same participant id, so the same port): such a
+        // successor was seen to hear nobody and never join (1 restart in 20 on 2026-12-18). So it
+        // comes back on UDP only; its peers reach it there as they would on another machine.
+        const bool to_udp = c.exit_code > 128 && config.bus.transport == "default" && !r.udp_only;
+        if (to_udp) {
+          r.argv.insert(r.argv.end(), {"--set", "bus.transport=udp"});
+          r.udp_only = true;
+        }
+        spdlog::warn("{} exited with {}{}: restarting it ({} of run.restarts = {}{})", r.name, c.exit_code,
                      c.exit_code > 128 ? " (signal " + std::to_string(c.exit_code - 128) + ")" : std::string(),
-                     r.restarts, config.launch.restarts);
+                     r.restarts, config.launch.restarts, r.udp_only ? "; over UDP only" : "");
         replaced.insert(r.index);
         r.index = spawn(r.name, r.argv, (out / (r.name + ".log")).string());
       }
