@@ -69,9 +69,9 @@ std::string kind_of(const std::string& process) {
 }
 
 /// One run; distributed over `hosts` (one per process, UDP only) when given, else on this host.
-/// `profile` is the bus's per-cycle profile (distributed only); `config` the experiment file or
+/// `bus_profile` is the per-cycle QoS profile (distributed only); `config` the experiment file or
 /// built-in profile, empty for every key at its default (the literal reading).
-Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& profile,
+Measured measure(const std::string& mode, int chasers, uint64_t rounds, const std::string& bus_profile,
                  const fs::path& dir, NetHosts* hosts = nullptr, const std::string& config = "") {
   Measured m;
   try {
@@ -86,7 +86,7 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
     c.chaser.save_every = 0;
     RunOptions o;
     if (mode == "distributed") {
-      c.bus.profile = profile;
+      c.bus.profile = bus_profile;
       c.bus.domain = random_domain();
     }
     if (hosts != nullptr) {
@@ -390,27 +390,25 @@ int run_bench(const BenchOptions& o) {
         const double cycles_per_round = static_cast<double>(inproc.cycles) / static_cast<double>(std::max<uint64_t>(1, inproc.rounds));
         const double estimate = kPaperRounds * cycles_per_round / inproc.cycles_per_s;
         if (!o.quick && estimate < 60.0) {
-          say("in-process, the paper's 10,000 rounds ...");
-          const Measured full = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000");
-          keep_rss(full);
+          // Twice: with every key at its default (the figure the targets were set on), and with
+          // `pursuit run`'s default config, profile:paper, whose chasers capture sooner.
+          const auto paper_rounds = [&](const std::string& config, const std::string& sub, const std::string& what) {
+            say("in-process, the paper's 10,000 rounds" + what + " ...");
+            const Measured m = measure("inprocess", 3, kPaperRounds, "", dir / sub, nullptr, config);
+            keep_rss(m);
+            if (!m.ok) problems.push_back("10,000 rounds" + what + ": " + m.error);
+            return m;
+          };
+          const Measured full = paper_rounds("", "inprocess-10000", "");
           if (full.ok) {
             j["ten_thousand_rounds_s"] = full.wall_s;
             j["ten_thousand_rounds_method"] = "measured";
             j["ten_thousand_rounds_cycles"] = full.cycles;
-          } else {
-            problems.push_back("10,000 rounds: " + full.error);
           }
-          // The same under the default config of `pursuit run` (profile:paper, the readings that
-          // reproduce the paper): its chasers learn to capture sooner, so its rounds are shorter.
-          say("in-process, the paper's 10,000 rounds, profile:paper ...");
-          const Measured paper = measure("inprocess", 3, kPaperRounds, "", dir / "inprocess-10000-paper", nullptr,
-                                         std::string(kPaperProfile));
-          keep_rss(paper);
+          const Measured paper = paper_rounds(kPaperProfile, "inprocess-10000-paper", ", profile:paper");
           if (paper.ok) {
             j["ten_thousand_rounds_paper_profile_s"] = paper.wall_s;
             j["ten_thousand_rounds_paper_profile_cycles"] = paper.cycles;
-          } else {
-            problems.push_back("10,000 rounds, profile:paper: " + paper.error);
           }
         }
         if (!j.contains("ten_thousand_rounds_s")) {
@@ -426,8 +424,9 @@ int run_bench(const BenchOptions& o) {
     // each for the full `seconds` (at half of it, about 2 s, the 6- and 12-chaser ratios moved by up
     // to 0.1 between sittings of the same code), each against the bare Fast DDS pattern with as
     // many robots (chasers + escapee) for about as long, twice: configured as Pursuit's bus is
-    // (explains where the difference goes), and with data-sharing forced the other way. The lean baseline, the limit, is the faster of the two:
-    // what the middleware does for this pattern on this host at its best.
+    // (explains where the difference goes), and with data-sharing forced the other way. The lean
+    // baseline, the limit, is the faster of the two: what the middleware does for this pattern on
+    // this host at its best.
     const bool pursuit_data_sharing = load_config("").bus.data_sharing;
     const std::string as_pursuit = pursuit_data_sharing ? "auto" : "off";
     j["distributed_data_sharing"] = pursuit_data_sharing;

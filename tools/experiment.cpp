@@ -466,10 +466,10 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         r.argv.erase(std::remove(r.argv.begin(), r.argv.end(), std::string("--fresh")), r.argv.end());
         // Killed by a signal, it may have died holding a lock of its Fast DDS shared-memory port,
         // which its successor opens again (the same participant id, so the same port): such a
-        // successor was seen to hear nobody and never join (1 restart in 20 on 2026-12-18). So it
-        // comes back on UDP only; its peers reach it there as they would on another machine.
-        const bool to_udp = c.exit_code > 128 && config.bus.transport == "default" && !r.udp_only;
-        if (to_udp) {
+        // successor was seen to hear nobody and never join (2 restarts in 50 on 2026-12-18,
+        // docs/failures.md). So it comes back on UDP only; its peers reach it there as they would
+        // on another machine.
+        if (c.exit_code > 128 && config.bus.transport == "default" && !r.udp_only) {
           r.argv.insert(r.argv.end(), {"--set", "bus.transport=udp"});
           r.udp_only = true;
         }

@@ -744,15 +744,10 @@ void DdsBus::Impl::reannounce(Nanos stalled) {
   // sends nothing). An updated QoS is a new discovery sample, which every peer must acknowledge.
   int told = 0;
   int refused = 0;
+  const auto count = [&](ReturnCode_t rc) { rc == ReturnCode_t::RETCODE_OK ? told++ : refused++; };
   for (auto& [key, ep] : endpoints) {
-    if (ep->writer != nullptr) {
-      const fdds::DataWriterQos q = ep->writer->get_qos();
-      (ep->writer->set_qos(q) == ReturnCode_t::RETCODE_OK ? told : refused)++;
-    }
-    if (ep->reader != nullptr) {
-      const fdds::DataReaderQos q = ep->reader->get_qos();
-      (ep->reader->set_qos(q) == ReturnCode_t::RETCODE_OK ? told : refused)++;
-    }
+    if (ep->writer != nullptr) count(ep->writer->set_qos(fdds::DataWriterQos(ep->writer->get_qos())));
+    if (ep->reader != nullptr) count(ep->reader->set_qos(fdds::DataReaderQos(ep->reader->get_qos())));
   }
   reannouncements++;
   log->info("spin() was held up {} ms, over half the participant lease of {} ms (the process stopped, or a "
