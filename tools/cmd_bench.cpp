@@ -85,9 +85,10 @@ Measured measure(const std::string& mode, int chasers, uint64_t rounds, const st
     c.launch.fresh = true;
     c.chaser.save_every = 0;
     RunOptions o;
+    std::optional<DomainLease> lease;  // a domain no other run on the host holds, for this run only
     if (mode == "distributed") {
       c.bus.profile = bus_profile;
-      c.bus.domain = random_domain();
+      c.bus.domain = lease.emplace().domain();
     }
     if (hosts != nullptr) {
       // Hosts share no memory: UDP is the only way between them (as between machines).
@@ -178,10 +179,11 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
       (dir / ("baseline-" + profile + "-" + std::to_string(robots) + "-ds-" + data_sharing + ".log")).string();
   fs::remove(log, ec);
   ProcessGroup group;
+  const DomainLease lease;
   // Robots are the chasers and the escapee; like Pursuit's escapee, the last one sends no reports.
   std::vector<std::string> common{"--robots", std::to_string(robots), "--reporters", std::to_string(robots - 1),
                                   "--cycles", std::to_string(cycles), "--profile", profile, "--domain",
-                                  std::to_string(random_domain())};
+                                  std::to_string(lease.domain())};
   const auto with = [&](std::vector<std::string> argv) {
     argv.insert(argv.end(), common.begin(), common.end());
     return argv;
@@ -202,7 +204,7 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
     b.error = "pursuit-dds-baseline did not finish in 3 minutes: see " + log;
     return b;
   }
-  group.clean_shm();
+  group.clean_shm(lease.domain());
   const auto j = last_json_line(log);
   if (group.child(0).exit_code != 0 || !j || !j->contains("cycles_per_s")) {
     b.error = "pursuit-dds-baseline failed (exit " + std::to_string(group.child(0).exit_code) + "): see " + log;

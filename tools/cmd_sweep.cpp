@@ -17,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -427,7 +429,31 @@ struct RunSlot {
   std::size_t child = 0;
   int exit_code = -1;  // -1: never ran (stopped first)
   std::unique_ptr<RoundsTail> counter;
+  std::optional<DomainLease> domain;  // a distributed run's, held by the sweep while it runs
 };
+
+// A distributed run is over: a run that ended by a signal may not have cleaned its domain's port
+// files (its robots, told by their parent's death, leave a moment later), so the sweep waits a
+// bounded while for them and removes what nobody holds; then gives the domain back.
+void release_domain(RunSlot* slot, int exit_code) {
+  if (!slot->domain) return;
+  if (exit_code >= 128) {
+    const int d = slot->domain->domain();
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    const auto any_held = [d] {
+      const std::set<std::string> in_use = shm_files_in_use();
+      for (const std::string& f : domain_port_files(d)) {
+        if (in_use.count(f)) return true;
+      }
+      return false;
+    };
+    while (any_held() && std::chrono::steady_clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling the robots' exit
+    }
+    remove_unused_port_files(d);
+  }
+  slot->domain.reset();
+}
 
 int run_sweep(const SweepOptions& o) {
   if (!o.collect.empty()) return collect_sweep(o.collect);
@@ -505,7 +531,12 @@ int run_sweep(const SweepOptions& o) {
         fs::remove(fs::path(r.dir) / "rounds.csv", ec);  // --fresh restarts it; do not count the old one
         fs::remove(fs::path(out) / "exit" / std::to_string(next + 1), ec);
         try {
-          slot.child = group.spawn(r.condition + "/seed-" + std::to_string(r.seed), r.argv, r.log);
+          std::vector<std::string> argv = r.argv;
+          if (spec.mode == "distributed") {
+            // Leased here rather than by the run, so that the sweep knows whose files are whose.
+            argv.insert(argv.end(), {"--domain", std::to_string(slot.domain.emplace().domain())});
+          }
+          slot.child = group.spawn(r.condition + "/seed-" + std::to_string(r.seed), argv, r.log);
           slot.state = RunSlot::State::kRunning;
           ++running;
         } catch (const std::exception& e) {
@@ -529,6 +560,7 @@ int run_sweep(const SweepOptions& o) {
         s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
         write_exit_code(out, i + 1, s.exit_code);
+        release_domain(&s, s.exit_code);
         --running;
         ++finished_now;
         if (s.exit_code != 0) {
@@ -575,10 +607,10 @@ int run_sweep(const SweepOptions& o) {
       if (s.state == RunSlot::State::kRunning) {
         s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
+        release_domain(&s, s.exit_code);
       }
     }
   }
-  group.clean_shm();
 
   std::vector<int> codes;
   for (const RunSlot& slot : slots) codes.push_back(slot.state == RunSlot::State::kPending ? -1 : slot.exit_code);

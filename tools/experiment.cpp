@@ -17,7 +17,6 @@
 #include <fstream>
 #include <memory>
 #include <optional>
-#include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -276,11 +275,6 @@ bool announce_view(const fs::path& log) {
 }
 
 }  // namespace
-
-int32_t random_domain() {
-  std::random_device rd;
-  return static_cast<int32_t>(1 + rd() % 200);
-}
 
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
   ExperimentConfig config = config_in;

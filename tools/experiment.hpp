@@ -67,7 +67,4 @@ RunResult run_experiment(const ExperimentConfig& config, const RunOptions& optio
 /// Used by pursuit-world and by the in-process runner.
 class ResultsWriter;
 
-/// A fresh random DDS domain id in [1, 200], drawn from the OS (not the experiment seed).
-int32_t random_domain();
-
 }  // namespace pursuit::tools

@@ -31,18 +31,79 @@ bool is_fastdds_file(const std::string& name) {
          name.rfind("fast_datasharing_", 0) == 0;
 }
 
+bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// What a Fast DDS file in /dev/shm is, from its name (Fast DDS 2.9.1, SharedMemGlobal.hpp,
+// SharedMemManager.hpp, DataSharingPayloadPool.hpp, GuidUtils.hpp).
+struct ShmName {
+  enum class Kind { kOther, kPort, kSegment, kDataSharing };
+  Kind kind = Kind::kOther;
+  long port = -1;       // kPort: fastrtps_port<P>, fastrtps_port<P>_el / _sl, sem.fastrtps_port<P>_mutex
+  std::string segment;  // kSegment: "fastrtps_<id>", the segment's own name (its lock adds "_el")
+  int pid16 = -1;       // kDataSharing: the writer's process id, low 16 bits
+};
+
+ShmName parse_shm_name(const std::string& name) {
+  ShmName n;
+  std::string rest;
+  if (starts_with(name, "sem.fastrtps_port") && ends_with(name, "_mutex")) {
+    rest = name.substr(17, name.size() - 17 - 6);
+  } else if (starts_with(name, "fastrtps_port")) {
+    rest = name.substr(13);
+    if (ends_with(rest, "_el") || ends_with(rest, "_sl")) rest.resize(rest.size() - 3);
+  }
+  if (!rest.empty()) {
+    if (rest.size() <= 6 && rest.find_first_not_of("0123456789") == std::string::npos) {
+      n.kind = ShmName::Kind::kPort;
+      n.port = std::strtol(rest.c_str(), nullptr, 10);
+    }
+    return n;
+  }
+  if (starts_with(name, "fastrtps_")) {
+    // A segment's id is 16 hex digits (SharedMemSegment::Id::to_string).
+    std::string id = name.substr(9);
+    if (ends_with(id, "_el")) id.resize(id.size() - 3);
+    if (id.size() == 16 && id.find_first_not_of("0123456789abcdef") == std::string::npos) {
+      n.kind = ShmName::Kind::kSegment;
+      n.segment = "fastrtps_" + id;
+    }
+    return n;
+  }
+  if (starts_with(name, "fast_datasharing_")) {
+    // fast_datasharing_<12 bytes of GUID prefix, "01.0f.78.fd.39.5b...">_<entity id>
+    unsigned bytes[6];
+    if (std::sscanf(name.c_str() + 17, "%2x.%2x.%2x.%2x.%2x.%2x", &bytes[0], &bytes[1], &bytes[2], &bytes[3],
+                    &bytes[4], &bytes[5]) == 6) {
+      n.kind = ShmName::Kind::kDataSharing;
+      n.pid16 = static_cast<int>(bytes[4] | (bytes[5] << 8));
+    }
+  }
+  return n;
+}
+
+// Whether `n` is a port file of DDS `domain` (>= 0): ports 7400 + 250 * domain + [0, 250).
+bool is_port_of_domain(const ShmName& n, int domain) {
+  const long lo = 7400 + 250L * domain;
+  return domain >= 0 && n.kind == ShmName::Kind::kPort && n.port >= lo && n.port < lo + 250;
+}
+
+// Whether `name` is held now: a segment also while its pair (the segment, its lock) is.
+bool held(const std::string& name, const std::set<std::string>& in_use) {
+  if (in_use.count(name)) return true;
+  const ShmName n = parse_shm_name(name);
+  return n.kind == ShmName::Kind::kSegment && (in_use.count(n.segment) || in_use.count(n.segment + "_el"));
+}
+
 }  // namespace
 
 std::set<std::string> domain_port_files(int domain) {
   std::set<std::string> out;
-  const long lo = 7400 + 250L * domain;
-  const long hi = lo + 250;
   for (const std::string& name : fastdds_shm_files()) {
-    for (const std::string prefix : {"fastrtps_port", "sem.fastrtps_port"}) {
-      if (name.rfind(prefix, 0) != 0) continue;
-      const long port = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-      if (port >= lo && port < hi) out.insert(name);
-    }
+    if (is_port_of_domain(parse_shm_name(name), domain)) out.insert(name);
   }
   return out;
 }
@@ -94,7 +155,10 @@ std::set<std::string> shm_files_in_use() {
   return out;
 }
 
-std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
+namespace {
+
+// The lease: a domain and its lock file's descriptor (flocked), or std::nullopt.
+std::optional<std::pair<int32_t, int>> lease_with_fd(std::chrono::milliseconds timeout) {
   namespace fs = std::filesystem;
   static std::mutex mutex;  // std::random_device and the attempts, for threads of one process
   std::lock_guard<std::mutex> lock(mutex);
@@ -115,7 +179,7 @@ std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
       if (fd < 0) continue;
       opened_any = true;
       // Per open file description: a second lease of the same domain in this process fails too.
-      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return domain;  // fd never closed: held until exit
+      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return std::make_pair(domain, fd);
       ::close(fd);
     }
     if (!opened_any) return std::nullopt;
@@ -124,12 +188,49 @@ std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
   return std::nullopt;
 }
 
-int32_t lease_domain() {
-  if (const std::optional<int32_t> d = try_lease_domain(std::chrono::seconds(10))) return *d;
+int32_t random_domain_with_warning() {
   std::random_device rd;
   const int domain = 1 + static_cast<int>(rd() % 200);
   std::fprintf(stderr, "warning: no DDS domain lease (see $PURSUIT_DOMAIN_LOCKS); using random domain %d\n", domain);
   return domain;
+}
+
+}  // namespace
+
+std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
+  const auto lease = lease_with_fd(timeout);
+  if (!lease) return std::nullopt;
+  return lease->first;  // the descriptor is never closed: held until exit
+}
+
+int32_t lease_domain() {
+  if (const std::optional<int32_t> d = try_lease_domain(std::chrono::seconds(10))) return *d;
+  return random_domain_with_warning();
+}
+
+DomainLease::DomainLease() {
+  if (const auto lease = lease_with_fd(std::chrono::seconds(10))) {
+    domain_ = lease->first;
+    fd_ = lease->second;
+  } else {
+    domain_ = random_domain_with_warning();
+  }
+}
+
+DomainLease::~DomainLease() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+DomainLease::DomainLease(DomainLease&& other) noexcept : domain_(other.domain_), fd_(other.fd_) { other.fd_ = -1; }
+
+DomainLease& DomainLease::operator=(DomainLease&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    domain_ = other.domain_;
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
 }
 
 std::string executable_dir() {
@@ -268,18 +369,30 @@ void ProcessGroup::stop_all(std::chrono::milliseconds grace) {
   wait_all(std::chrono::milliseconds(2000));
 }
 
-int ProcessGroup::clean_shm(int domain) { return remove_unused_shm_files(shm_before_, domain); }
+int ProcessGroup::clean_shm(int domain) { return remove_unused_shm_files(shm_before_, domain, pids()); }
 
-std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain) {
-  // Every port file of the domain counts as new: it is removed only if unused at both looks.
-  std::set<std::string> older = before;
-  if (domain >= 0) {
-    for (const std::string& f : domain_port_files(domain)) older.erase(f);
-  }
-  std::set<std::string> unused;
+std::vector<pid_t> ProcessGroup::pids() const {
+  std::vector<pid_t> out;
+  for (const Child& c : children_) out.push_back(c.pid);
+  return out;
+}
+
+std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids) {
+  std::set<int> pid16;
+  for (const pid_t p : pids) pid16.insert(static_cast<int>(p & 0xffff));
   const std::set<std::string> in_use = shm_files_in_use();
+  std::set<std::string> unused;
   for (const std::string& f : fastdds_shm_files()) {
-    if (!older.count(f) && !in_use.count(f)) unused.insert(f);
+    if (held(f, in_use)) continue;
+    const ShmName n = parse_shm_name(f);
+    bool ours = false;
+    switch (n.kind) {
+      case ShmName::Kind::kPort: ours = is_port_of_domain(n, domain); break;
+      case ShmName::Kind::kDataSharing: ours = !before.count(f) && pid16.count(n.pid16); break;
+      case ShmName::Kind::kSegment: ours = !before.count(f); break;
+      case ShmName::Kind::kOther: break;
+    }
+    if (ours) unused.insert(f);
   }
   return unused;
 }
@@ -289,36 +402,21 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   const std::set<std::string> in_use = shm_files_in_use();
   int removed = 0;
   for (const std::string& f : candidates) {
-    if (in_use.count(f)) continue;
+    if (held(f, in_use)) continue;
     if (unlink(("/dev/shm/" + f).c_str()) == 0) removed++;
   }
   return removed;
 }
 
-namespace {
-
-// The second look of both removals, kShmSettleMs after the first.
-int remove_if_still_unused(const std::set<std::string>& candidates) {
+int remove_unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids) {
+  const std::set<std::string> candidates = unused_shm_files(before, domain, pids);
   if (candidates.empty()) return 0;
   // A starting process maps its new files within moments of making them: look again.
   std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
   return remove_still_unused(candidates);
 }
 
-}  // namespace
-
-int remove_unused_shm_files(const std::set<std::string>& before, int domain) {
-  return remove_if_still_unused(unused_shm_files(before, domain));
-}
-
-int remove_unused_port_files(int domain) {
-  const std::set<std::string> in_use = shm_files_in_use();
-  std::set<std::string> unused;
-  for (const std::string& f : domain_port_files(domain)) {
-    if (!in_use.count(f)) unused.insert(f);
-  }
-  return remove_if_still_unused(unused);
-}
+int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdds_shm_files(), domain, {}); }
 
 DomainShmSweep::~DomainShmSweep() {
   try {

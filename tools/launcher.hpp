@@ -38,12 +38,12 @@ class ProcessGroup {
   bool wait_all(std::chrono::milliseconds timeout);
   /// SIGTERM to all running children, SIGKILL to those still running after `grace`.
   void stop_all(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
-  /// Removes the Fast DDS files in /dev/shm that appeared since this group was made and that no
-  /// live process holds open (remove_unused_shm_files). Returns the count. With `domain`, also
-  /// the port files of that DDS domain that no live process holds, whenever they were made: on a
-  /// domain shared with another run, a live peer writing to a port of this run's departed
-  /// participants makes its file again, a file the other run counts as older than itself.
-  int clean_shm(int domain = -1);
+  /// Removes the Fast DDS files in /dev/shm that are this group's (its children's, on DDS
+  /// `domain`) and that no live process holds at two looks kShmSettleMs apart
+  /// (remove_unused_shm_files with the children's pids). Returns the count.
+  int clean_shm(int domain);
+  /// The process ids of every child ever spawned, running or not.
+  std::vector<pid_t> pids() const;
 
   const std::vector<Child>& children() const { return children_; }
   const Child& child(std::size_t i) const { return children_[i]; }
@@ -58,30 +58,37 @@ std::set<std::string> fastdds_shm_files();
 /// The shared-memory port files of DDS `domain` now in /dev/shm (fastrtps_port<P> and
 /// sem.fastrtps_port<P>_mutex, P in [7400 + 250 * domain, 7400 + 250 * (domain + 1))).
 std::set<std::string> domain_port_files(int domain);
-/// Removes the Fast DDS files in /dev/shm that are not in `before` and that no live process holds
-/// open, looking twice, kShmSettleMs apart: a process of another run that is starting right now
-/// creates its files a moment before it maps them, and a file unused at the first look but used at
-/// the second is left alone. (Removing such a file cut a starting robot off its shared-memory port,
-/// and it never joined.) Returns the count. A
-/// process that joined a domain calls it after its participant is gone: writing to peers' ports
-/// re-creates their files after they left.
-/// With `domain` (>= 0), every port file of that DDS domain counts as new whenever it was made: a
-/// process that outlived peers of its domain (a viewer, the last run on a shared domain)
-/// re-created their port files by writing to them, under names its `before` already held.
-int remove_unused_shm_files(const std::set<std::string>& before, int domain = -1);
+/// Which Fast DDS files in /dev/shm are garbage of a departed group of processes, told by their
+/// names (Fast DDS 2.9.1) and by who holds them now, never by age alone: on a shared host another
+/// run's files come and go all the time, and one never held at all is a port's mutex
+/// (`sem.fastrtps_port<P>_mutex`, opened only while a port is opened). A sweep that took such
+/// a file from a run on another domain let two of its starting processes initialise one port at
+/// once, and its robots never joined. So a file is a candidate only if no live process holds it
+/// and it is
+///  - a port file (`fastrtps_port<P>`, its `_el`/`_sl` locks, its mutex) of DDS `domain` (>= 0),
+///    whenever it was made: a participant that outlived its peers re-creates their port files by
+///    writing to them, under names `before` may already hold; or
+///  - a data-sharing pool (`fast_datasharing_<GUID prefix>_<entity>`) not in `before` whose GUID
+///    prefix names one of `pids` (its bytes 4-5 are the writer's process id, low 16 bits); or
+///  - a transport segment (`fastrtps_<id>` and its lock `fastrtps_<id>_el`) not in `before` whose
+///    pair nobody holds: its owner opens and locks the `_el` file before it makes the segment and
+///    holds it until the segment is gone, so an unheld pair is a dead process's (Fast DDS's own
+///    test of a zombie segment, as `fastdds shm clean` does).
+/// Any other name is left alone. ...
+std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids);
+/// ... and, later, the removal of those of `candidates` that still nobody holds (a segment: nor
+/// its pair). Returns the count.
+int remove_still_unused(const std::set<std::string>& candidates);
+/// Both looks, kShmSettleMs apart: a file unused at the first but taken up by the second is kept.
+/// A process that joined a domain calls it after its participant is gone. Returns the count.
+int remove_unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids);
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
-/// Its two looks: the files not in `before` that no live process holds now (with `domain`, every
-/// port file of that domain counts as not in `before`) ...
-std::set<std::string> unused_shm_files(const std::set<std::string>& before, int domain = -1);
-/// ... and, later, the removal of those of `candidates` that still nobody holds. Returns the count.
-int remove_still_unused(const std::set<std::string>& candidates);
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
 /// Removes the port files of DDS `domain` (domain_port_files) that no live process holds, at two
-/// looks kShmSettleMs apart, and nothing else: not the files that other runs' starting processes
-/// make (segments with random names) and map a moment later, which a sweep of every new unused
-/// file took from them under load, so that they never joined. Returns the count.
+/// looks kShmSettleMs apart, and nothing else (remove_unused_shm_files with every file as old and
+/// no process). Returns the count.
 int remove_unused_port_files(int domain);
 
 /// For a process that joins a DDS domain: made before its participant, gone after it, it removes
@@ -108,6 +115,29 @@ int32_t lease_domain();
 /// The lease alone: a held domain, or std::nullopt if the folder cannot be used or every domain
 /// stayed held for `timeout`. Each call in a process leases another domain. Thread-safe.
 std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout);
+
+/// A domain leased as lease_domain() does, but given back when this object goes: for a process
+/// that runs many experiments one after another (`pursuit bench`, a local sweep), which would
+/// otherwise hold a domain per run until it exits and run out of them.
+class DomainLease {
+ public:
+  /// Leases a domain, waiting at most 10 s; falls back to a random id with a warning on stderr,
+  /// as lease_domain() does.
+  DomainLease();
+  ~DomainLease();
+  DomainLease(DomainLease&& other) noexcept;
+  DomainLease& operator=(DomainLease&& other) noexcept;
+  DomainLease(const DomainLease&) = delete;
+  DomainLease& operator=(const DomainLease&) = delete;
+
+  int32_t domain() const { return domain_; }
+  /// Whether the domain is held (false: the random fallback).
+  bool held() const { return fd_ >= 0; }
+
+ private:
+  int32_t domain_ = 0;
+  int fd_ = -1;  // the lock file, flocked; closing it gives the domain back
+};
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
 /// The full path of program `name` found on $PATH or in /usr/sbin and /sbin (where iproute2 and

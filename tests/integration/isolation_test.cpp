@@ -217,7 +217,7 @@ TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
                            std::chrono::seconds(30)))
         << read(view_log);
     view.stop_all();
-    view.clean_shm();
+    view.clean_shm(domain_);
   }
 
   std::string out;
@@ -282,7 +282,7 @@ TEST_F(IsolationTest, ARogueInsideTheExperimentSteersNothingAndIsCounted) {
   RecordProperty("links", s["counters"]["links"].dump());
   EXPECT_NE(s["reproducible"].get<std::string>().find("rejected"), std::string::npos) << s["reproducible"];
   EXPECT_FALSE(s["stopped"].get<bool>()) << "the stop for experiment 0 stopped the run";
-  rogue.clean_shm();
+  rogue.clean_shm(domain_);
   expect_no_files_left();
 }
 

@@ -107,16 +107,6 @@ class Intruder {
   std::string seen_;  // every line read so far
 };
 
-// Only the files of `domain` among `files`.
-std::set<std::string> of_domain_only(const std::set<std::string>& files, int domain) {
-  const std::set<std::string> of_domain = pursuit::tools::domain_port_files(domain);
-  std::set<std::string> out;
-  for (const std::string& f : files) {
-    if (of_domain.count(f)) out.insert(f);
-  }
-  return out;
-}
-
 bool refused(const nlohmann::json& findings, const std::string& what) {
   for (const auto& r : findings["refused"]) {
     if (r.get<std::string>() == what) return true;
@@ -236,7 +226,7 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   // The probes outlived the run and kept announcing themselves to its participants' shared-memory
   // ports, which re-creates those files; what the probes made is theirs to clear, as the launcher
   // does for its children.
-  pursuit::tools::remove_still_unused(of_domain_only(pursuit::tools::unused_shm_files(shm_all_before), domain));
+  pursuit::tools::remove_still_unused(pursuit::tools::unused_shm_files(shm_all_before, domain, {}));
   ASSERT_EQ(secured.exit_code, 0) << secured.output;
 
   const std::string a = read(dir_ / "inprocess" / "rounds.csv");

@@ -3,6 +3,8 @@
 // --collect of a local sweep folder gives back the aggregate the sweep wrote. (The Slurm backend on
 // a real Slurm: slurm_test.cpp.)
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,9 +13,11 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include "tests/support/files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -110,6 +114,43 @@ TEST_F(SweepBackendTest, CollectOfALocalSweepGivesItsAggregate) {
             std::string::npos)
       << out;
   EXPECT_NE(read_file(out_dir / "aggregate.csv").find("\ndefault,12,1,"), std::string::npos);
+}
+
+// A local distributed sweep: the sweep leases each run's domain (two at a time, two domains), the
+// runs give the rounds the in-process sweep gives, and nothing of those domains is left in /dev/shm.
+TEST_F(SweepBackendTest, ADistributedSweepRunsEachRunOnADomainOfItsOwnAndCleansIt) {
+  std::string out;
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + (dir_ / "inprocess").string(), &out), 0) << out;
+  std::ofstream(sweep_, std::ios::app) << "mode = \"distributed\"\n";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + (dir_ / "distributed").string(), &out), 0)
+      << out;
+  std::set<int> domains;
+  for (const std::string seed : {"1", "2"}) {
+    const std::string log = read_file(dir_ / "distributed" / "logs" / ("default-seed-" + seed + ".log"));
+    const auto at = log.find("domain ");
+    ASSERT_NE(at, std::string::npos) << log;
+    domains.insert(std::atoi(log.c_str() + at + 7));
+    const fs::path rounds = fs::path("default") / ("seed-" + seed) / "rounds.csv";
+    EXPECT_EQ(read_file(dir_ / "distributed" / rounds), read_file(dir_ / "inprocess" / rounds)) << rounds;
+  }
+  EXPECT_EQ(domains.size(), 2u) << "two runs at once shared a domain";
+  // The sweep gave its domains back; a domain is looked at only while this test holds it again
+  // (a test or run beside this one may have leased it meanwhile, and its files are its own).
+  int looked = 0;
+  for (const int d : domains) {
+    const char* env = std::getenv("PURSUIT_DOMAIN_LOCKS");
+    const fs::path lock = (env && *env ? fs::path(env) : fs::temp_directory_path() / "pursuit-domains") /
+                          (std::to_string(d) + ".lock");
+    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      if (fd >= 0) ::close(fd);
+      continue;
+    }
+    ++looked;
+    for (const std::string& f : pursuit::tools::domain_port_files(d)) ADD_FAILURE() << "left in /dev/shm: " << f;
+    ::close(fd);
+  }
+  RecordProperty("domains_looked_at", looked);
 }
 
 }  // namespace

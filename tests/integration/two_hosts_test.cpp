@@ -65,9 +65,9 @@ class TwoHostsTest : public ::testing::Test {
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
     // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
     for (const std::string& f : pursuit::tools::domain_port_files(domain_)) fs::remove("/dev/shm/" + f);
-    // The discovery server is a participant of domain 0 with files of its own: those that appeared
-    // since SetUp and that no live process holds.
-    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_);
+    // The discovery server is a participant of domain 0 with files of its own: domain 0's port
+    // files and the transport segments that appeared since SetUp, where no live process holds them.
+    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_, 0, {});
     if (!HasFailure()) fs::remove_all(dir_);
   }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "tools/launcher.hpp"
 
@@ -39,6 +40,42 @@ TEST(DomainLeaseTest, EveryLeaseIsAnotherDomainAndAnotherProcessGetsNoneOfThem) 
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  unsetenv("PURSUIT_DOMAIN_LOCKS");
+  fs::remove_all(dir);
+}
+
+// `pursuit bench` and a local sweep run experiment after experiment: each holds its domain while
+// it runs and gives it back, so that a long bench or sweep never runs out of domains.
+TEST(DomainLeaseTest, ADomainLeaseIsGivenBackWhenItGoes) {
+  const fs::path dir = fs::temp_directory_path() / ("pursuit-lease-test-back-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  std::vector<DomainLease> leases;
+  std::set<int32_t> held;
+  for (int i = 0; i < 200; ++i) {
+    leases.emplace_back();
+    ASSERT_TRUE(leases.back().held());
+    EXPECT_TRUE(held.insert(leases.back().domain()).second) << "domain " << leases.back().domain() << " leased twice";
+  }
+  // Every domain is held: another process gets none ...
+  const auto other_gets = [] {
+    const pid_t child = fork();
+    if (child == 0) {
+      const auto d = try_lease_domain(std::chrono::milliseconds(200));
+      _exit(d ? *d : 0);
+    }
+    int status = 0;
+    waitpid(child, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  EXPECT_EQ(other_gets(), 0);
+  // ... until one lease goes: then that very domain, and a moved-from lease gives nothing back.
+  const int32_t freed = leases[17].domain();
+  DomainLease moved = std::move(leases[17]);
+  EXPECT_EQ(other_gets(), 0) << "a move gave the domain back";
+  { const DomainLease gone = std::move(moved); }
+  EXPECT_EQ(other_gets(), freed);
+  leases.clear();
   unsetenv("PURSUIT_DOMAIN_LOCKS");
   fs::remove_all(dir);
 }

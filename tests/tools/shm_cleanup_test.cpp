@@ -1,15 +1,22 @@
-// Cleaning /dev/shm after a run never takes a file from a process that is starting beside it: a
-// new Fast DDS file is made a moment before it is mapped, so a file is removed only if no live
-// process holds it at two looks kShmSettleMs apart. (Removing such a file cut a starting robot off
-// its shared-memory port, and it never joined: the CI failures of WebViewLiveTest and StopTest.)
+// Cleaning /dev/shm after a run takes only the run's own garbage. Files are told apart by their
+// names and by who holds them, never by age alone: on a shared host other runs' files appear all
+// the time, and a port's mutex (sem.fastrtps_port<P>_mutex) is held by nobody between the moments
+// a port is opened. (A bench that swept every new unused file took a starting run's mutexes, and
+// that run's robots never joined: the CI failure of IsolationTest.CtlConfirms... beside BenchTest.)
+// A file a starting process takes up between the sweep's two looks is kept too (the CI failures of
+// WebViewLiveTest and StopTest).
 
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <random>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "tests/support/domains.hpp"
 #include "tools/launcher.hpp"
@@ -26,113 +33,174 @@ std::string make_file(const std::string& name) {
   return path;
 }
 
+bool exists(const std::string& name) { return fs::exists("/dev/shm/" + name); }
+
 // A shared-memory port file name of DDS domain `d` (`offset` past the domain's first port).
 std::string port_file(int d, int offset) { return "fastrtps_port" + std::to_string(7400 + 250 * d + offset); }
+// The named mutex Fast DDS takes while it opens that port: no process holds it otherwise.
+std::string port_mutex(int d, int offset) { return "sem." + port_file(d, offset) + "_mutex"; }
 
-// The names of `files` this test made: fastrtps_test<what><pid>.
-std::set<std::string> ours(const std::set<std::string>& files, const std::string& pid) {
+// A transport segment's name as Fast DDS makes them (fastrtps_<16 hex digits>), never seen before.
+std::string segment_name() {
+  std::random_device rd;
+  char id[17];
+  std::snprintf(id, sizeof id, "%08x%08x", rd(), rd());
+  return std::string("fastrtps_") + id;
+}
+
+// A data-sharing pool of a writer in process `pid` (its GUID prefix's bytes 4-5), never seen before.
+std::string pool_name(pid_t pid) {
+  std::random_device rd;
+  char name[96];
+  std::snprintf(name, sizeof name, "fast_datasharing_01.0f.78.fd.%02x.%02x.%02x.%02x.00.00.00.00_0.0.%x.3",
+                static_cast<unsigned>(pid & 0xff), static_cast<unsigned>((pid >> 8) & 0xff), rd() & 0xff,
+                rd() & 0xff, rd() & 0xffff);
+  return name;
+}
+
+// Those of `names` that are in `found` (other tests' files come and go meanwhile: only this
+// test's names are looked at).
+std::set<std::string> only(const std::set<std::string>& found, const std::vector<std::string>& names) {
   std::set<std::string> out;
-  for (const std::string& f : files) {
-    const bool tail = f.size() >= pid.size() && f.compare(f.size() - pid.size(), pid.size(), pid) == 0;
-    if (f.rfind("fastrtps_test", 0) == 0 && tail) out.insert(f);
+  for (const std::string& f : names) {
+    if (found.count(f)) out.insert(f);
   }
   return out;
 }
 
-TEST(ShmCleanupTest, AFileTakenUpWhileItLooksIsKeptAndGarbageGoes) {
+// A segment's owner opens and locks its "_el" file before it makes the segment, and holds it until
+// the segment is gone: a pair goes only when nobody holds either file, at both looks.
+TEST(ShmCleanupTest, ASegmentGoesOnlyWhenNeitherItNorItsLockIsHeldAtBothLooks) {
+  const std::string old = segment_name();
+  make_file(old);
   const std::set<std::string> before = fastdds_shm_files();
-  const std::string pid = std::to_string(::getpid());
-  const std::string garbage = make_file("fastrtps_testgarbage" + pid);
-  const std::string held = make_file("fastrtps_testheld" + pid);
-  const std::string starting = make_file("fastrtps_teststarting" + pid);
-  const int held_fd = ::open(held.c_str(), O_RDONLY);
-  ASSERT_GE(held_fd, 0);
-  // The first look; then "a process starting beside the run" takes up its new file; the second.
-  // Only this test's files are passed on: other tests' files may be new and unused right now.
-  const std::set<std::string> candidates = ours(unused_shm_files(before), pid);
-  EXPECT_TRUE(candidates.count("fastrtps_teststarting" + pid));
-  EXPECT_FALSE(candidates.count("fastrtps_testheld" + pid)) << "held: not even a candidate";
-  const int starting_fd = ::open(starting.c_str(), O_RDONLY);
-  ASSERT_GE(starting_fd, 0);
-  const int removed = remove_still_unused(candidates);
-  EXPECT_FALSE(fs::exists(garbage)) << "a file nobody holds is removed";
-  EXPECT_TRUE(fs::exists(held)) << "a file a live process holds is kept";
-  EXPECT_TRUE(fs::exists(starting)) << "a file taken up between the two looks is kept";
-  EXPECT_EQ(removed, 1);
-  ::close(held_fd);
-  ::close(starting_fd);
-  for (const std::string& p : {held, starting}) fs::remove(p);
+  const std::string garbage = segment_name();    // a dead process's pair
+  const std::string locked = segment_name();     // an owner that holds only the lock
+  const std::string starting = segment_name();   // taken up between the looks
+  for (const std::string& s : {garbage, locked, starting}) {
+    make_file(s);
+    make_file(s + "_el");
+  }
+  const int lock_fd = ::open(("/dev/shm/" + locked + "_el").c_str(), O_RDONLY);
+  ASSERT_GE(lock_fd, 0);
+  const std::vector<std::string> names{old, garbage, garbage + "_el", locked, locked + "_el", starting,
+                                       starting + "_el"};
+
+  const std::set<std::string> candidates = only(unused_shm_files(before, -1, {}), names);
+  EXPECT_EQ(candidates, (std::set<std::string>{garbage, garbage + "_el", starting, starting + "_el"}))
+      << "an older segment and one whose lock is held are no candidates";
+  const int start_fd = ::open(("/dev/shm/" + starting).c_str(), O_RDONLY);
+  ASSERT_GE(start_fd, 0);
+  EXPECT_EQ(remove_still_unused(candidates), 2);
+  EXPECT_FALSE(exists(garbage) || exists(garbage + "_el")) << "an unheld pair is removed";
+  EXPECT_TRUE(exists(locked) && exists(locked + "_el")) << "a segment whose lock is held is kept";
+  EXPECT_TRUE(exists(starting) && exists(starting + "_el")) << "a pair taken up between the two looks is kept";
+  EXPECT_TRUE(exists(old)) << "a file older than the group is not its to judge";
+  ::close(lock_fd);
+  ::close(start_fd);
+  for (const std::string& f : names) fs::remove("/dev/shm/" + f);
 }
 
-// Three port files made as if left by departed participants: an unused one of a leased domain, one
-// of the same domain a live process (this test) holds, and an unused one of another domain. Offsets
-// lie beyond any participant a test of this suite starts (10 + 2 * participant id).
+// Port files as if left by departed participants of a leased domain (an unused port, its unused
+// mutex, a port a live process holds) and of another domain (a port, and its mutex, which nobody
+// holds while its run goes on). Offsets lie beyond any participant a test of this suite starts
+// (10 + 2 * participant id).
 struct DomainFiles {
   explicit DomainFiles(int first_offset)
       : domain(pursuit::testing::lease_domain()),
         stale(port_file(domain, first_offset)),
+        stale_mutex(port_mutex(domain, first_offset)),
         held(port_file(domain, first_offset + 1)),
-        elsewhere(port_file((domain + 1) % 233, first_offset + 2)) {
-    for (const std::string& f : {stale, held, elsewhere}) make_file(f);
+        elsewhere(port_file((domain + 1) % 233, first_offset + 2)),
+        elsewhere_mutex(port_mutex((domain + 1) % 233, first_offset + 2)) {
+    for (const std::string& f : all()) make_file(f);
     held_fd = ::open(("/dev/shm/" + held).c_str(), O_RDONLY);
   }
   ~DomainFiles() {
     if (held_fd >= 0) ::close(held_fd);
-    for (const std::string& f : {stale, held, elsewhere}) fs::remove("/dev/shm/" + f);
+    for (const std::string& f : all()) fs::remove("/dev/shm/" + f);
   }
-  // What a removal by domain must leave: the stale file gone, the other two kept.
+  std::vector<std::string> all() const { return {stale, stale_mutex, held, elsewhere, elsewhere_mutex}; }
+  // What a removal by domain must leave: the unused two of the domain gone, the others kept.
   void expect_only_stale_removed() const {
-    EXPECT_FALSE(fs::exists("/dev/shm/" + stale)) << "the domain's unused port file is removed";
-    EXPECT_TRUE(fs::exists("/dev/shm/" + held)) << "a port file a live process holds is kept";
-    EXPECT_TRUE(fs::exists("/dev/shm/" + elsewhere)) << "another domain's file is not this process's to judge";
+    EXPECT_FALSE(exists(stale)) << "the domain's unused port file is removed";
+    EXPECT_FALSE(exists(stale_mutex)) << "the domain's port mutex is removed";
+    EXPECT_TRUE(exists(held)) << "a port file a live process holds is kept";
+    EXPECT_TRUE(exists(elsewhere)) << "another domain's file is not this process's to judge";
+    EXPECT_TRUE(exists(elsewhere_mutex)) << "another domain's port mutex was taken: its run's starting "
+                                            "processes could open one port at once";
   }
 
   int domain;
-  std::string stale, held, elsewhere;
+  std::string stale, stale_mutex, held, elsewhere, elsewhere_mutex;
   int held_fd = -1;
 };
 
 // A viewer or the last run on a shared domain outlives peers and re-creates their port files by
 // writing to them, under names that were already there when it started: counted by domain, such a
-// file goes once nobody holds it, while another domain's file and a held one stay.
+// file goes once nobody holds it, while another domain's files and a held one stay.
 TEST(ShmCleanupTest, PortFilesOfTheDomainGoWhenUnusedWhateverTheirAge) {
   const DomainFiles files(240);
   ASSERT_GE(files.held_fd, 0);
-  const std::set<std::string> before = fastdds_shm_files();  // all three were there "at start"
-  EXPECT_EQ(domain_port_files(files.domain).count(files.stale), 1u);
-  EXPECT_EQ(domain_port_files(files.domain).count(files.elsewhere), 0u);
+  const std::set<std::string> before = fastdds_shm_files();  // all were there "at start"
+  EXPECT_EQ(only(domain_port_files(files.domain), files.all()),
+            (std::set<std::string>{files.stale, files.stale_mutex, files.held}));
 
-  // Judged by age alone, none of the three is a candidate; by domain, the unused one of the
-  // domain is. (Only these three names are looked at: other tests' files come and go meanwhile.)
-  const auto mine = [&](const std::set<std::string>& found) {
-    std::set<std::string> out;
-    for (const std::string& f : {files.stale, files.held, files.elsewhere}) {
-      if (found.count(f)) out.insert(f);
-    }
-    return out;
-  };
-  EXPECT_TRUE(mine(unused_shm_files(before)).empty()) << "by age alone, nothing here is ours";
-  const std::set<std::string> candidates = mine(unused_shm_files(before, files.domain));
-  EXPECT_EQ(candidates, std::set<std::string>{files.stale}) << "held and other-domain files are no candidates";
-  EXPECT_EQ(remove_still_unused(candidates), 1);
+  EXPECT_TRUE(only(unused_shm_files(before, -1, {}), files.all()).empty()) << "without a domain, no port is ours";
+  // Even as new files, another domain's are never candidates.
+  EXPECT_TRUE(only(unused_shm_files({}, -1, {}), files.all()).empty()) << "by age alone, nothing here is ours";
+  const std::set<std::string> candidates = only(unused_shm_files(before, files.domain, {}), files.all());
+  EXPECT_EQ(candidates, (std::set<std::string>{files.stale, files.stale_mutex}))
+      << "held and other-domain files are no candidates";
+  EXPECT_EQ(remove_still_unused(candidates), 2);
   files.expect_only_stale_removed();
 }
 
 // What `pursuit ctl`, `human` and `view` do on their way out: such a tool outlives the run it
 // talked to, and the run's port files it mapped (or made again) would outlive them both. A new
-// segment of another run's starting process (made, not yet mapped) is not the sweep's to judge.
+// segment of another run's starting process is not the sweep's to judge.
 TEST(ShmCleanupTest, ASweepRemovesTheDomainsUnusedPortFilesWhenItGoes) {
-  const DomainFiles files(243);
+  const DomainFiles files(245);
   ASSERT_GE(files.held_fd, 0);
-  std::string starting;
+  const std::string starting = segment_name();
   {
     const DomainShmSweep sweep(files.domain);
-    starting = make_file("fastrtps_teststarting" + std::to_string(::getpid()));  // made while it lives
-    EXPECT_TRUE(fs::exists("/dev/shm/" + files.stale)) << "nothing goes while the process is on the domain";
+    make_file(starting);  // made while it lives, not yet mapped
+    EXPECT_TRUE(exists(files.stale)) << "nothing goes while the process is on the domain";
   }
   files.expect_only_stale_removed();
-  EXPECT_TRUE(fs::exists(starting)) << "a starting process's new segment was taken";
-  fs::remove(starting);
+  EXPECT_TRUE(exists(starting)) << "a starting process's new segment was taken";
+  fs::remove("/dev/shm/" + starting);
+}
+
+// The flake this guards against: a group (a bench's baseline, a sweep, `pursuit run`) ends while
+// another run starts beside it on another domain. The group takes its own: its domain's port
+// files, its children's data-sharing pools and the unheld segments that appeared meanwhile; never
+// the other run's port mutexes or a pool of a process that is not its child.
+TEST(ShmCleanupTest, AGroupTakesItsOwnFilesAndNoneOfARunBesideIt) {
+  ProcessGroup group;
+  const std::size_t child = group.spawn("true", {"/bin/true"}, "/dev/null");
+  ASSERT_TRUE(group.wait_all(std::chrono::seconds(30)));
+  const pid_t pid = group.child(child).pid;
+  const int domain = pursuit::testing::lease_domain();
+  const int other = pursuit::testing::lease_domain();
+
+  const std::string segment = segment_name();
+  const std::vector<std::string> own{port_file(domain, 246), port_mutex(domain, 246), pool_name(pid), segment,
+                                     segment + "_el"};
+  // The other run's: a mutex nobody holds between port openings, and a pool just made, not yet
+  // mapped, by a writer that is not the group's child (another process id, low 16 bits).
+  const std::vector<std::string> beside{port_mutex(other, 246), pool_name(static_cast<pid_t>((pid + 1) & 0xffff))};
+  for (const auto* names : {&own, &beside}) {
+    for (const std::string& f : *names) make_file(f);
+  }
+  const int removed = group.clean_shm(domain);
+  for (const std::string& f : own) EXPECT_FALSE(exists(f)) << "the group's own file is left: " << f;
+  for (const std::string& f : beside) EXPECT_TRUE(exists(f)) << "another run's file was taken: " << f;
+  EXPECT_GE(removed, static_cast<int>(own.size()));
+  for (const auto* names : {&own, &beside}) {
+    for (const std::string& f : *names) fs::remove("/dev/shm/" + f);
+  }
 }
 
 }  // namespace
