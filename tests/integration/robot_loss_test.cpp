@@ -113,6 +113,7 @@ enum class Victim { kKillChaser, kFreezeChaser, kKillWorld };
 struct LossCase {
   const char* name;
   Victim victim;
+  const char* transport = "udp";  // bus.transport of the run
 };
 
 class RobotLossTest : public ::testing::TestWithParam<LossCase> {
@@ -142,6 +143,7 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
     log_ = (dir_ / "pursuit.out").string();
     const std::string domain = std::to_string(domain_);
     const std::string rounds_text = std::to_string(rounds);
+    const std::string transport = std::string("bus.transport=") + GetParam().transport;
     pid_ = fork();
     ASSERT_GE(pid_, 0);
     if (pid_ == 0) {
@@ -149,15 +151,16 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
       const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 1);
       dup2(fd, 2);
-      // Paced (2 ms a cycle), so that the loss lands inside a round on any machine. Over UDP: a
-      // process killed while it writes into a peer's Fast DDS shared-memory port can wedge that port
-      // (seen in about 1 of 4 runs: the world then heard no one, or a restarted chaser never
-      // received the experiment); docs/failures.md says so. This tests our detection and restart.
+      // Paced (2 ms a cycle), so that the loss lands inside a round on any machine. The first
+      // cases run over UDP: they test our detection and restart, not Fast DDS's shared memory. A
+      // process killed while it writes into a peer's shared-memory port can wedge that port (once
+      // seen in about 1 of 4 runs: the world then heard no one, or a restarted chaser never received
+      // the experiment; docs/failures.md). The _shm cases run the default transport, as users do:
+      // a killed chaser comes back over UDP, a thawed one announces its endpoints again.
       execl(exe.c_str(), exe.c_str(), "run", "--rounds", rounds_text.c_str(), "--seed", "6", "--eval-rounds", "0",
             "--out", out_.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
             "--no-plot", "--record", "none", "--set", "world.max_cycles=60", "--set", "run.sleep_ms=2",
-            "--set", "bus.transport=udp",
-            static_cast<char*>(nullptr));
+            "--set", transport.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
     setpgid(pid_, pid_);
@@ -273,6 +276,11 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
   if (how.victim == Victim::kKillChaser) {
     EXPECT_NE(read(log_).find("chaser.2 exited with 137 (signal 9): restarting it"), std::string::npos)
         << read(log_);
+    if (std::string(how.transport) == "default") {
+      // Its successor would reopen the dead one's shared-memory port (same participant id), which
+      // may be wedged: it comes back over UDP (docs/failures.md).
+      EXPECT_NE(read(log_).find("over UDP only"), std::string::npos) << read(log_);
+    }
     // The restarted chaser joined again (its log is appended to) and went on to the bye.
     const std::string chaser_log = read(fs::path(out_) / "chaser.2.log");
     const auto first = chaser_log.find("joined experiment");
@@ -298,7 +306,9 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
 INSTANTIATE_TEST_SUITE_P(Failures, RobotLossTest,
                          ::testing::Values(LossCase{"kill_chaser", Victim::kKillChaser},
                                            LossCase{"freeze_chaser", Victim::kFreezeChaser},
-                                           LossCase{"kill_world", Victim::kKillWorld}),
+                                           LossCase{"kill_world", Victim::kKillWorld},
+                                           LossCase{"kill_chaser_shm", Victim::kKillChaser, "default"},
+                                           LossCase{"freeze_chaser_shm", Victim::kFreezeChaser, "default"}),
                          [](const ::testing::TestParamInfo<LossCase>& i) { return std::string(i.param.name); });
 
 }  // namespace
