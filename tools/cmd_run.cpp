@@ -105,9 +105,9 @@ int run(const RunFlags& f) {
   ExperimentConfig config = run_flags_config(f);
   if (config.launch.mode == "distributed") {
     // A domain per run that no concurrent run on this machine holds (a lease held until this
-    // process exits), so runs side by side never mix (experiment ids also guard that).
-    config.bus.domain =
-        f.domain >= 0 ? static_cast<int32_t>(std::min<int64_t>(f.domain, 1000000)) : lease_domain();
+    // process exits), so runs side by side never mix (experiment ids also guard that); the
+    // config's own bus.domain if it is free, so a domain picked for a shared network is kept.
+    config.bus.domain = run_domain(f.domain, config.bus.domain);
   }
   const RunOptions options = run_flags_options(f, config);
   const RunResult result = run_experiment(config, options);
@@ -144,7 +144,7 @@ void add_run_flags(CLI::App& sub, RunFlags& fr) {
   f->counts.emplace_back(
       sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)"),
       &f->eval_rounds);
-  f->counts.emplace_back(sub.add_option("--domain", f->domain, "DDS domain id (default: a random free one)"),
+  f->counts.emplace_back(sub.add_option("--domain", f->domain, "DDS domain id (default: bus.domain if no other run here holds it, else a random free one)"),
                          &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");

@@ -92,11 +92,8 @@ ExperimentConfig checked_config(const SlurmRunFlags& f) {
 // Inside the job: the experiment itself.
 int run_in_job(const SlurmRunFlags& f) {
   ExperimentConfig config = checked_config(f);
-  if (f.run.domain >= 0) {
-    config.bus.domain = static_cast<int32_t>(std::min<int64_t>(f.run.domain, 232));
-  } else {
-    config.bus.domain = lease_domain();  // no other run on this node holds it (its ports are ours)
-  }
+  // No other run on this node holds it (its ports are ours).
+  config.bus.domain = run_domain(f.run.domain >= 0 ? std::min<int64_t>(f.run.domain, 232) : -1, config.bus.domain);
   const std::string ip = f.server_ip.empty() ? this_node_ip() : f.server_ip;
   // One port per leased domain, so two jobs' servers on one node never collide.
   const int port = f.server_port > 0 ? f.server_port : 11811 + config.bus.domain;

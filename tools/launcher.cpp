@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -22,6 +23,7 @@
 #include <random>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 namespace pursuit::tools {
 namespace {
@@ -157,30 +159,54 @@ std::set<std::string> shm_files_in_use() {
 
 namespace {
 
-// The lease: a domain and its lock file's descriptor (flocked), or std::nullopt.
-std::optional<std::pair<int32_t, int>> lease_with_fd(std::chrono::milliseconds timeout) {
-  namespace fs = std::filesystem;
+std::mutex& lease_mutex() {
   static std::mutex mutex;  // std::random_device and the attempts, for threads of one process
-  std::lock_guard<std::mutex> lock(mutex);
+  return mutex;
+}
+
+// The folder of the lock files, made if missing.
+std::filesystem::path lock_dir() {
+  namespace fs = std::filesystem;
   std::error_code ec;
   const char* env = std::getenv("PURSUIT_DOMAIN_LOCKS");
   const fs::path dir = env && *env ? fs::path(env) : fs::temp_directory_path(ec) / "pursuit-domains";
   fs::create_directories(dir, ec);
   fs::permissions(dir, fs::perms::all | fs::perms::sticky_bit, ec);  // shared by every user's runs
+  return dir;
+}
+
+// Domain `domain`'s lock file, opened and flocked: its descriptor; -1 if it cannot be opened,
+// -2 if another open file description holds it.
+int lock_domain(const std::filesystem::path& dir, int32_t domain) {
+  const std::string path = (dir / (std::to_string(domain) + ".lock")).string();
+  // Read-only: flock needs no write access, so another user's lock file serves as well.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
+  if (fd < 0) return -1;
+  // Per open file description: a second lease of the same domain in this process fails too.
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return fd;
+  ::close(fd);
+  return -2;
+}
+
+// The lease: a domain and its lock file's descriptor (flocked), or std::nullopt.
+std::optional<std::pair<int32_t, int>> lease_with_fd(std::chrono::milliseconds timeout) {
+  std::lock_guard<std::mutex> lock(lease_mutex());
+  const std::filesystem::path dir = lock_dir();
+  // Every domain once per pass, in a random order: random draws with repeats missed the one free
+  // domain of 200 in 400 draws about one time in seven.
+  std::vector<int32_t> order(200);
+  for (int32_t d = 1; d <= 200; ++d) order[static_cast<std::size_t>(d - 1)] = d;
   std::random_device rd;
+  std::mt19937 shuffle_rng(rd());
   const auto give_up = std::chrono::steady_clock::now() + timeout;
   bool opened_any = false;
   do {
-    for (int attempt = 0; attempt < 400; ++attempt) {
-      const int domain = 1 + static_cast<int>(rd() % 200);
-      const std::string path = (dir / (std::to_string(domain) + ".lock")).string();
-      // Read-only: flock needs no write access, so another user's lock file serves as well.
-      const int fd = ::open(path.c_str(), O_RDONLY | O_CREAT | O_CLOEXEC, 0666);
-      if (fd < 0) continue;
+    std::shuffle(order.begin(), order.end(), shuffle_rng);
+    for (const int32_t domain : order) {
+      const int fd = lock_domain(dir, domain);
+      if (fd == -1) continue;
       opened_any = true;
-      // Per open file description: a second lease of the same domain in this process fails too.
-      if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return std::make_pair(domain, fd);
-      ::close(fd);
+      if (fd >= 0) return std::make_pair(domain, fd);
     }
     if (!opened_any) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));  // every domain held: poll again
@@ -206,6 +232,21 @@ std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout) {
 int32_t lease_domain() {
   if (const std::optional<int32_t> d = try_lease_domain(std::chrono::seconds(10))) return *d;
   return random_domain_with_warning();
+}
+
+bool hold_domain(int32_t domain) {
+  std::lock_guard<std::mutex> lock(lease_mutex());
+  return lock_domain(lock_dir(), domain) >= 0;  // the descriptor is never closed: held until exit
+}
+
+int32_t run_domain(int64_t flag, int32_t configured) {
+  if (flag >= 0) return static_cast<int32_t>(std::min<int64_t>(flag, 1000000));  // the config check bounds it
+  if (configured == 0) return lease_domain();
+  if (hold_domain(configured)) return configured;
+  const int32_t leased = lease_domain();
+  std::fprintf(stderr, "warning: bus.domain = %d is held by another run on this machine: using domain %d\n",
+               configured, leased);
+  return leased;
 }
 
 DomainLease::DomainLease() {

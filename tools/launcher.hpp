@@ -116,6 +116,16 @@ int32_t lease_domain();
 /// stayed held for `timeout`. Each call in a process leases another domain. Thread-safe.
 std::optional<int32_t> try_lease_domain(std::chrono::milliseconds timeout);
 
+/// Holds domain `domain` as a lease does (a flock on its lock file, until this process exits), if
+/// no other process holds it; false if one does or the folder cannot be used.
+bool hold_domain(int32_t domain);
+/// The DDS domain of a distributed run that this process launches: `flag` (--domain) if >= 0, as
+/// is (the caller holds it, or knows why not); else `configured` (bus.domain) if not 0 and free
+/// on this machine, then held (a run's saved config.toml names the domain it ran on, and
+/// rerunning it takes the same one if it can); else a leased one (lease_domain), with a warning
+/// on stderr if `configured` was held by another process.
+int32_t run_domain(int64_t flag, int32_t configured);
+
 /// A domain leased as lease_domain() does, but given back when this object goes: for a process
 /// that runs many experiments one after another (`pursuit bench`, a local sweep), which would
 /// otherwise hold a domain per run until it exits and run out of them.

@@ -31,7 +31,10 @@ struct DdsOptions {
   /// The [bus] keys (bus/params.hpp convention).
   template <class V>
   void visit(V& v) {
-    v("domain", domain, "DDS domain id (pick one per experiment on a shared network)", 0, 232);
+    v("domain", domain,
+      "DDS domain id (pick one per experiment on a shared network; pursuit run takes it if no other "
+      "run on the machine holds it, and leases a free one if it is 0 or held)",
+      0, 232);
     v("profile", profile, "QoS of per-cycle topics: reliable | lossy (reliable, for links that drop packets) | best_effort");
     v("transport", transport, "default (shared memory + UDPv4) | udp | shm");
     v("data_sharing", data_sharing,

@@ -80,5 +80,35 @@ TEST(DomainLeaseTest, ADomainLeaseIsGivenBackWhenItGoes) {
   fs::remove_all(dir);
 }
 
+// pursuit run's domain: --domain as given; else the config's bus.domain if no other process holds
+// it (then held), else a leased one; 0 means lease one.
+TEST(DomainLeaseTest, ARunTakesItsConfiguredDomainIfItIsFreeAndLeasesAnotherIfNot) {
+  const fs::path dir = fs::temp_directory_path() / ("pursuit-lease-test-run-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  EXPECT_EQ(run_domain(9, 42), 9) << "--domain wins";
+  const int32_t leased = run_domain(-1, 0);
+  EXPECT_GE(leased, 1);
+  EXPECT_LE(leased, 200);
+  EXPECT_EQ(run_domain(-1, 42), 42) << "a free configured domain is taken";
+  // ... and held: another process configured for it gets another one, and so does one whose
+  // domain a lease already holds.
+  const auto in_other_process = [](int32_t configured) {
+    const pid_t child = fork();
+    if (child == 0) _exit(run_domain(-1, configured));
+    int status = 0;
+    waitpid(child, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  const int other = in_other_process(42);
+  EXPECT_NE(other, 42);
+  EXPECT_GE(other, 1);
+  const int other_of_lease = in_other_process(leased);
+  EXPECT_NE(other_of_lease, leased);
+  EXPECT_GE(other_of_lease, 1);
+  unsetenv("PURSUIT_DOMAIN_LOCKS");
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace pursuit::tools
