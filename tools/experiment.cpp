@@ -279,6 +279,12 @@ bool announce_view(const fs::path& log) {
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
   ExperimentConfig config = config_in;
   config.launch.mode = "inprocess";
+  if (config.run.start_paused && !options.view) {
+    // Nothing else could send the run command: it would wait for ever.
+    throw ConfigError(
+        "run.start_paused = true: an in-process run takes controls only from its web page; add --view (Run on the "
+        "page starts it), or run --mode distributed and start it with pursuit ctl run");
+  }
   std::string text;
   prepare_out_dir(config, options, &text);
   const uint64_t id = experiment_id(text);
@@ -479,6 +485,12 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     const std::string view_line = exe + "/pursuit view --domain " + std::to_string(config.bus.domain);
     std::fprintf(stderr, "domain %d, experiment %s; watch it with:\n  %s\n", config.bus.domain,
                  format_experiment_id(id).c_str(), view_line.c_str());
+    if (config.run.start_paused) {
+      std::string run_line = exe + "/pursuit ctl run --domain " + std::to_string(config.bus.domain);
+      for (const std::string& a : secured) run_line += " " + a;
+      std::fprintf(stderr, "run.start_paused: it holds before the first round; start it with:\n  %s\n",
+                   run_line.c_str());
+    }
     const fs::path view_log = out / "view.log";
     bool view_announced = !options.view;
     if (options.view) {

@@ -20,6 +20,7 @@ struct WorldRunParams {
   uint32_t ready_timeout_ms = 30000;  // hand-shake bound; also bounds the wait for byes
   uint32_t action_deadline_ms = 2000;
   uint32_t sleep_ms = 0;  // pacing between cycles so a person can watch; 0 = as fast as possible
+  bool start_paused = false;  // hold before the first round until a run (or resume) command
   std::string on_robot_lost = "degrade";   // degrade | stop | ignore: what a lost robot does
   uint32_t rejoin_timeout_ms = 60000;      // degrade: how long the run waits for a lost robot
   std::string escapee_strategy = "back";  // back | random | human; set from [escapee] strategy
@@ -40,6 +41,9 @@ struct WorldRunParams {
       "how long the world waits for a cycle's actions before counting missing ones as stop", 1u,
       3'600'000u);
     v("sleep_ms", sleep_ms, "pause between cycles, ms (0 = as fast as possible)", 0u, 60'000u);
+    v("start_paused", start_paused,
+      "hold before the first round, once every robot is ready, until a run (or resume) command: "
+      "pursuit ctl run, or Run on the web page (the paper's window starts that way)");
     v("on_robot_lost", on_robot_lost,
       "a robot that dies or freezes (bus.liveliness_ms): degrade (end its round as degraded, wait "
       "for it, go on) | stop (end the run, results kept) | ignore (wait out action deadlines)");

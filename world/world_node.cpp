@@ -57,6 +57,7 @@ WorldNode::WorldNode(bus::Bus& bus, const WorldParams& params, const WorldRunPar
       log_(world_logger()) {
   summary_.experiment_id = experiment_id;
   sleep_ms_ = run.sleep_ms;
+  paused_ = run.start_paused;
 }
 
 template <class F>
@@ -187,6 +188,15 @@ void WorldNode::end_handshake() {
   if (sink_ != nullptr) sink_->on_started();
   if (stop_requested_ || run_.rounds == 0) {
     end_run_between_rounds();
+    return;
+  }
+  if (paused_) {
+    // run.start_paused (or a pause during the hand-shake): the first round begins on run or
+    // resume (go_on), or a step, as the paper's window starts on its Run button.
+    between_rounds_ = true;
+    phase_ = Phase::kBetween;
+    log_->info("paused before the first round: waiting for run (pursuit ctl run, or Run on the web page)");
+    publish_state();
     return;
   }
   begin_round();

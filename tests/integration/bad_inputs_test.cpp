@@ -80,6 +80,13 @@ TEST_F(BadInputsTest, NegativeCountsAreErrorsNamingTheFlag) {
   }
 }
 
+TEST_F(BadInputsTest, AnInProcessRunStartedPausedWithoutItsPageIsRefused) {
+  // Nothing but the page could send it the run command: it would wait for ever.
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--set", "run.start_paused=true"});
+  expect_refused(o, "run.start_paused = true: an in-process run takes controls only from its web page");
+  EXPECT_FALSE(fs::exists(out()));
+}
+
 TEST_F(BadInputsTest, FolderAsConfigIsAnError) {
   const Outcome o = run({"--mode", "inprocess", "--out", out(), "--config", dir_.string()});
   expect_refused(o, dir_.string() + ": not a regular file");

@@ -193,6 +193,32 @@ TEST_F(IsolationTest, CtlConfirmsEveryCommandOfTheControlArea) {
   expect_no_files_left();
 }
 
+// The paper's window starts on Run: a run with run.start_paused holds, every robot ready, until
+// `pursuit ctl run`, and then plays the rounds the same seed plays in one process.
+TEST_F(IsolationTest, ARunStartedPausedBeginsOnCtlRunAndEqualsItsInProcessRun) {
+  runs_.reserve(1);
+  const std::vector<std::string> args{"--rounds", "4", "--eval-rounds", "0", "--set", "world.max_cycles=80"};
+  std::vector<std::string> paused = args;
+  paused.insert(paused.end(), {"--set", "run.start_paused=true"});
+  SharedRun& a = start("a", 44, paused);
+  ASSERT_TRUE(wait_until([&] { return read(a.out / "world.log").find("paused before the first round") !=
+                                      std::string::npos; },
+                         std::chrono::seconds(120)))
+      << read(a.log) << read(a.out / "world.log");
+  EXPECT_NE(read(a.log).find("pursuit ctl run --domain " + std::to_string(domain_)), std::string::npos)
+      << "pursuit run says how to start it\n" << read(a.log);
+  EXPECT_LE(a.rows(), 1) << "a round was played before run";
+  EXPECT_TRUE(a.alive());
+  std::string out;
+  EXPECT_EQ(pursuit("ctl run --domain " + std::to_string(domain_) + " --timeout-ms 20000", &out), 0) << out;
+  EXPECT_NE(out.find("run: done"), std::string::npos) << out;
+  ASSERT_TRUE(wait_until([&] { return a.reap(); }, std::chrono::seconds(120))) << read(a.log);
+  ASSERT_EQ(a.rc, 0) << read(a.log);
+  EXPECT_EQ(read(a.out / "rounds.csv"), inprocess_rounds(a, 44, args))
+      << "a run started paused differs from the same seed unpaused (see " << dir_ << ")";
+  expect_no_files_left();
+}
+
 TEST_F(IsolationTest, CtlStopsOnlyTheExperimentItNamesAndRefusesToGuess) {
   runs_.reserve(2);
   // Paced, so that both are still running when the stops come.

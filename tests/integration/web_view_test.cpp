@@ -247,9 +247,11 @@ class WebViewInprocessTest : public ::testing::Test {
             "--no-progress", "--no-plot", "--set", "world.max_cycles=200", "--set",
             "run.sleep_ms=" + std::to_string(sleep_ms)};
   }
-  // Starts a run with --view 0 and reads the port it prints.
-  std::unique_ptr<Child> start_watched(const std::string& out, int64_t rounds, int sleep_ms) {
+  // Starts a run with --view 0 (and `extra`) and reads the port it prints.
+  std::unique_ptr<Child> start_watched(const std::string& out, int64_t rounds, int sleep_ms,
+                                       const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv = run_argv(out, rounds, sleep_ms);
+    argv.insert(argv.end(), extra.begin(), extra.end());
     argv.push_back("--view");
     argv.push_back("0");
     auto run = std::make_unique<Child>(argv);
@@ -298,6 +300,24 @@ TEST_F(WebViewInprocessTest, PauseStepResumeAndStopFromThePage) {
   ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "stop"})").status, 200);
   EXPECT_EQ(run->wait_exit(30000), 0) << "pursuit run did not end cleanly within 30 s of Stop";
   EXPECT_TRUE(fs::exists(dir_ / "run" / "summary.json"));
+}
+
+// The paper's window starts on Run: started paused, the run shows the arena held before round 1,
+// and Run on the page plays the rounds an unpaused run plays.
+TEST_F(WebViewInprocessTest, AStartPausedRunBeginsOnRunFromThePage) {
+  Child plain(run_argv("plain", 15, 0));
+  ASSERT_EQ(plain.wait_exit(120000), 0);
+  auto run = start_watched("paused", 15, 0, {"--set", "run.start_paused=true"});
+  ASSERT_GT(port_, 0);
+  json s;
+  ASSERT_TRUE(wait_for([&] { s = state(); return s.is_object() && s["paused"] == true; }, 30000))
+      << "the page never showed the run held: " << s.dump();
+  EXPECT_EQ(s["round"], 0) << s.dump();
+  EXPECT_FALSE(fs::exists(dir_ / "paused" / "summary.json"));
+  ASSERT_EQ(http_post(port_, "/api/control", R"({"command": "run"})").status, 200);
+  ASSERT_EQ(run->wait_exit(120000), 0) << "the run did not play to its end after Run";
+  EXPECT_EQ(read(dir_ / "paused" / "rounds.csv"), read(dir_ / "plain" / "rounds.csv"))
+      << "a run started paused plays other rounds";
 }
 
 TEST_F(WebViewInprocessTest, WatchingDoesNotChangeTheResults) {

@@ -459,6 +459,49 @@ TEST_F(WorldNodeTest, PauseHoldsBeforeTheNextCycleAndResumeGoesOn) {
   EXPECT_EQ(world->summary().deadline_expiries, 0u);
 }
 
+// The paper's window starts on Run: with run.start_paused the world holds once every robot is
+// ready, before the first round, and run (as resume or a step would) begins it; the rounds are
+// those of a run that never held.
+TEST_F(WorldNodeTest, StartPausedHoldsBeforeTheFirstRoundUntilRun) {
+  run.start_paused = true;
+  start();
+  EXPECT_FALSE(run_to_end());  // idle: every robot ready, no round begun
+  EXPECT_TRUE(world->paused());
+  EXPECT_EQ(robot(1).observations.size(), 0u);
+  ASSERT_FALSE(states.empty()) << "a paused world says so";
+  EXPECT_TRUE(states.back().paused);
+  EXPECT_EQ(states.back().round, 0u);
+  control(Command::kRun);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->error(), "");
+  EXPECT_FALSE(world->paused());
+
+  WorldRig unpaused;
+  unpaused.start();
+  ASSERT_TRUE(unpaused.run_to_end());
+  ASSERT_EQ(sink.rounds.size(), unpaused.sink.rounds.size());
+  ASSERT_EQ(sink.rounds.size(), 2u);
+  for (std::size_t i = 0; i < sink.rounds.size(); ++i) {
+    EXPECT_EQ(sink.rounds[i].state_hash, unpaused.sink.rounds[i].state_hash) << "round " << i + 1;
+    EXPECT_EQ(sink.rounds[i].cycles, unpaused.sink.rounds[i].cycles) << "round " << i + 1;
+  }
+  EXPECT_EQ(world->summary().training_rounds, 2u);
+  EXPECT_EQ(world->summary().deadline_expiries, 0u);
+  EXPECT_EQ(world->summary().controls_ignored, 0u);
+}
+
+// A stop while it holds before the first round ends the run with no round played.
+TEST_F(WorldNodeTest, StopWhileStartPausedEndsTheRunWithNoRound) {
+  run.start_paused = true;
+  start();
+  EXPECT_FALSE(run_to_end());
+  control(Command::kStop);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().training_rounds, 0u);
+  EXPECT_TRUE(sink.rounds.empty());
+  EXPECT_EQ(robot(1).observations.size(), 0u);
+}
+
 TEST_F(WorldNodeTest, StepWhilePausedAdvancesExactlyOneCycle) {
   params.max_cycles = 50;  // the steps stay inside the round
   build();
