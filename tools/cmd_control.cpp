@@ -172,25 +172,32 @@ int run_ctl(const CtlFlags& f) {
   const bus::Topic answer = c.command == bus::Command::kStop   ? bus::Topic::kRound
                             : c.command == bus::Command::kSave ? bus::Topic::kStatus
                                                                : bus::Topic::kState;
-  // The world and every robot read pursuit/control. A command written before the world's reader is
-  // matched is lost (volatile), and the first reader to match may be a robot's: wait for them all.
-  const int readers = joined->config.world.chasers + 2;
-  // The world answers on the round and state topics; a save, every robot on its status writer.
-  const int answerers = c.command == bus::Command::kSave ? joined->config.world.chasers + 1 : 1;
+  // The world answers on the round and state topics; a save, the robots on their status writers.
+  // The command goes out once an answer writer and a reader of pursuit/control are matched. That
+  // reader may be a robot's, not the world's (a command written before the world's reader matched
+  // is lost: volatile), so it goes out again every kResendMs until it is seen done; the world obeys
+  // a repeat (same writer, same sequence) once. Waiting instead for every reader of the topic
+  // failed whenever a robot was lost, and on a secured domain about one time in twenty.
   if (!spin_for(dds, f.timeout_ms, [&] {
-        return dds.matched_readers(bus::Topic::kControl) >= readers && dds.matched_writers(answer) >= answerers;
+        return dds.matched_readers(bus::Topic::kControl) >= 1 && dds.matched_writers(answer) >= 1;
       })) {
-    spdlog::error("only {} of the {} readers of pursuit/control (world and robots) and {} of the {} writer(s) "
-                  "of the answer matched within {} ms",
-                  dds.matched_readers(bus::Topic::kControl), readers, dds.matched_writers(answer), answerers,
-                  f.timeout_ms);
+    spdlog::error("no reader of pursuit/control or no writer of the answer ({}) matched within {} ms",
+                  bus::topic_name(answer, 0), f.timeout_ms);
     return EXIT_FAILURE;
   }
-  dds.publish(c);
   // A stop is also confirmed by the world leaving (its writers unmatched): its last result may
   // have gone out just before the command arrived, when the run ended on its own.
   const auto world_gone = [&] { return c.command == bus::Command::kStop && dds.matched_writers(answer) == 0; };
-  spin_for(dds, f.timeout_ms, [&] { return confirmed || running || world_gone(); });
+  constexpr bus::Nanos kResendMs = 250;
+  bus::Nanos next_send = dds.now();
+  spin_for(dds, f.timeout_ms, [&] {
+    if (confirmed || running || world_gone()) return true;
+    if (dds.now() >= next_send) {
+      dds.publish(c);
+      next_send = dds.now() + kResendMs * bus::kMillis;
+    }
+    return false;
+  });
   if (confirmed || world_gone()) {
     std::printf("%s: done%s\n", w.c_str(), confirmed ? "" : " (the world has left)");
     return EXIT_SUCCESS;

@@ -881,6 +881,20 @@ void WorldNode::request_stop() {
   on_control(stop);
 }
 
+bool WorldNode::repeated_control(const bus::Origin& from, const bus::Control& c) {
+  if (!from.known()) return false;
+  for (auto& [origin, sequence] : control_seen_) {
+    if (origin != from) continue;
+    if (sequence == c.sequence) return true;
+    sequence = c.sequence;
+    return false;
+  }
+  constexpr std::size_t kControllers = 32;
+  if (control_seen_.size() == kControllers) control_seen_.erase(control_seen_.begin());
+  control_seen_.emplace_back(from, c.sequence);
+  return false;
+}
+
 void WorldNode::on_control(const bus::Control& c) {
   if (phase_ == Phase::kFinished || phase_ == Phase::kIdle) return;
   if (c.sender == bus::kWorldId) return;  // our own relay coming back
@@ -896,6 +910,7 @@ void WorldNode::on_control(const bus::Control& c) {
     summary_.controls_ignored++;
     return;
   }
+  if (repeated_control(bus_.origin(), c)) return;
   switch (c.command) {
     case bus::Command::kRun:
     case bus::Command::kResume:

@@ -277,6 +277,11 @@ class WorldNode {
   bus::EscapeeStrategy strategy_ = bus::EscapeeStrategy::kBack;
   uint32_t sleep_ms_ = 0;
   uint32_t relay_sequence_ = 0;
+  // The last control sequence of each controller's writer: a controller repeats a command until
+  // it sees it done, and a repeat is obeyed once (a few tools at most; the oldest goes first).
+  std::vector<std::pair<bus::Origin, uint32_t>> control_seen_;
+  /// True if `c` (from the writer `from`) repeats the last command that writer sent; records it.
+  bool repeated_control(const bus::Origin& from, const bus::Control& c);
 
   WorldSummary summary_;
 };

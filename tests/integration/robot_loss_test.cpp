@@ -29,6 +29,7 @@
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/polling.hpp"
+#include "tests/support/processes.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -36,20 +37,7 @@ namespace fs = std::filesystem;
 
 std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
-// The pid of the live process whose command line holds every one of `parts`, or -1.
-pid_t find_process(const std::vector<std::string>& parts) {
-  for (const auto& entry : fs::directory_iterator("/proc")) {
-    const std::string name = entry.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmdline = read(entry.path() / "cmdline");
-    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
-    bool all = !cmdline.empty();
-    for (const std::string& p : parts) all = all && cmdline.find(p) != std::string::npos;
-    if (all) return static_cast<pid_t>(std::stol(name));
-  }
-  return -1;
-}
-
+using pursuit::testing::find_process;
 using pursuit::testing::wait_until;
 
 // Seconds since midnight of a log line's "[HH:MM:SS.mmm]" stamp (spdlog's pattern here), or -1.

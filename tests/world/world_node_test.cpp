@@ -71,11 +71,13 @@ struct WorldRig {
 
   ScriptedRobot& robot(int32_t id) { return *robots[slot_of(id, params.chasers)]; }
 
-  void control(Command command, uint64_t experiment = kExperiment) {
+  void control(Command command, uint64_t experiment = kExperiment) { control_as(command, ++sequence, experiment); }
+  // A control with the given sequence number (a controller repeating itself sends the same one).
+  void control_as(Command command, uint32_t seq, uint64_t experiment = kExperiment) {
     bus::Control c;
     c.experiment_id = experiment;
     c.sender = bus::kFirstToolId;
-    c.sequence = ++sequence;
+    c.sequence = seq;
     c.command = command;
     tool->publish(c);
   }
@@ -526,6 +528,30 @@ TEST_F(WorldNodeTest, StepWhilePausedAdvancesExactlyOneCycle) {
   ASSERT_TRUE(run_to_end());
   EXPECT_EQ(world->summary().training_rounds, 2u);
   EXPECT_EQ(world->summary().controls_ignored, 0u);
+}
+
+// pursuit ctl sends its command again until it sees it done (its first copy may reach only a
+// robot's reader): the world obeys a repeat of one writer's sequence once, and the next sequence
+// again.
+TEST_F(WorldNodeTest, ARepeatedControlIsObeyedOnce) {
+  params.max_cycles = 50;
+  build();
+  robot(bus::kEscapeeId).script = [this](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 2) control(Command::kPause);
+    r.answer(o);
+  };
+  start();
+  EXPECT_FALSE(run_to_end());
+  ASSERT_EQ(world->state().cycle, 3u);
+  for (int copy = 0; copy < 3; ++copy) control_as(Command::kStep, 500);
+  EXPECT_FALSE(run_to_end());
+  EXPECT_EQ(world->state().cycle, 4u) << "three copies of one step stepped more than once";
+  control_as(Command::kStep, 501);
+  EXPECT_FALSE(run_to_end());
+  EXPECT_EQ(world->state().cycle, 5u) << "the next sequence is a new command";
+  control(Command::kResume);
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().training_rounds, 2u);
 }
 
 TEST_F(WorldNodeTest, StepWhileRunningChangesNothing) {
