@@ -178,6 +178,12 @@ int run_ctl(const CtlFlags& f) {
   // is lost: volatile), so it goes out again every kResendMs until it is seen done; the world obeys
   // a repeat (same writer, same sequence) once. Waiting instead for every reader of the topic
   // failed whenever a robot was lost, and on a secured domain about one time in twenty.
+  if (c.command == bus::Command::kSave) {
+    // Every robot answers a save on its own status writer, once: wait for them all to be matched
+    // (bounded by half the timeout, so that a lost robot does not stop the save of the others).
+    const int robots = joined->config.world.chasers + 1;
+    spin_for(dds, f.timeout_ms / 2, [&] { return dds.matched_writers(answer) >= robots; });
+  }
   if (!spin_for(dds, f.timeout_ms, [&] {
         return dds.matched_readers(bus::Topic::kControl) >= 1 && dds.matched_writers(answer) >= 1;
       })) {
