@@ -642,7 +642,12 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     Progress progress(options.progress, config.run.rounds);
     RoundsTail tail(out / "rounds.csv");
     bool signalled = false;
+    std::set<long> server_ports;  // the server's own shared-memory ports, looked up while it lives
     while (group.poll() && group.child(step).running) {
+      if (group.child(server).running) {
+        const std::set<long> now = ports_owned_by(group.child(server).pid);
+        server_ports.insert(now.begin(), now.end());
+      }
       if (stop_signalled() && !signalled) {
         // srun passes the signal to every task: the world ends the experiment, the robots save.
         signalled = true;
@@ -656,12 +661,18 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     }
     progress.done();
     const bool server_died = !group.child(server).running;
+    if (!server_died) {
+      const std::set<long> now = ports_owned_by(group.child(server).pid);
+      server_ports.insert(now.begin(), now.end());
+    }
     group.stop_all();  // the discovery server, once every task is over
     group.clean_shm(config.bus.domain);
     // The server's participant is on domain 0 whatever the run's, and a server stopped by a signal
     // leaves its shared-memory port files there. (A UDP-only server, tried instead, once lost a
-    // chaser's discovery under load: "Writer ... has no associated participant. Skipping".)
-    remove_unused_port_files(0);
+    // chaser's discovery under load: "Writer ... has no associated participant. Skipping".) Only
+    // its own ports: every job's server on this node is on domain 0, and another's port mutex,
+    // held by nobody between port openings, must not be taken while that server starts.
+    remove_unused_ports(server_ports);
     const Child& s = group.child(step);
     result.processes.push_back(ProcessStat{"srun", s.max_rss_kb, s.exit_code});
     if (server_died) {

@@ -459,6 +459,39 @@ int remove_unused_shm_files(const std::set<std::string>& before, int domain, con
 
 int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdds_shm_files(), domain, {}); }
 
+std::set<long> ports_owned_by(pid_t pid) {
+  std::set<long> ports;
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
+  DIR* fds = opendir(fd_dir.c_str());
+  if (!fds) return ports;
+  while (dirent* f = readdir(fds)) {
+    char target[PATH_MAX];
+    const std::string link = fd_dir + "/" + f->d_name;
+    const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+    if (n <= 0) continue;
+    target[n] = '\0';
+    const std::string name = target;
+    if (!starts_with(name, "/dev/shm/fastrtps_port") || !ends_with(name, "_el")) continue;
+    const ShmName parsed = parse_shm_name(name.substr(9));
+    if (parsed.kind == ShmName::Kind::kPort) ports.insert(parsed.port);
+  }
+  closedir(fds);
+  return ports;
+}
+
+int remove_unused_ports(const std::set<long>& ports) {
+  if (ports.empty()) return 0;
+  const std::set<std::string> in_use = shm_files_in_use();
+  std::set<std::string> candidates;
+  for (const std::string& f : fastdds_shm_files()) {
+    const ShmName n = parse_shm_name(f);
+    if (n.kind == ShmName::Kind::kPort && ports.count(n.port) && !held(f, in_use)) candidates.insert(f);
+  }
+  if (candidates.empty()) return 0;
+  std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));  // the second look
+  return remove_still_unused(candidates);
+}
+
 DomainShmSweep::~DomainShmSweep() {
   try {
     remove_unused_port_files(domain_);

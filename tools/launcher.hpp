@@ -91,6 +91,15 @@ std::set<std::string> shm_files_in_use();
 /// no process). Returns the count.
 int remove_unused_port_files(int domain);
 
+/// The shared-memory ports process `pid` owns now: those whose exclusive lock
+/// (`fastrtps_port<P>_el`) it holds open. Empty if it is gone.
+std::set<long> ports_owned_by(pid_t pid);
+/// Removes the files of `ports` (fastrtps_port<P>, its locks, its mutex) that no live process
+/// holds, at two looks kShmSettleMs apart, and nothing else. Returns the count. For a process that
+/// shares its domain with others it did not start (a discovery server on domain 0): its own ports
+/// are known, and another's mutex, held by nobody between port openings, is never taken.
+int remove_unused_ports(const std::set<long>& ports);
+
 /// For a process that joins a DDS domain: made before its participant, gone after it, it removes
 /// on the way out the domain's unused port files (remove_unused_port_files). A participant that
 /// outlives peers of its domain (`pursuit ctl` after the run it stopped) maps their port files, or

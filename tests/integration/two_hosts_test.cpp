@@ -61,13 +61,29 @@ class TwoHostsTest : public ::testing::Test {
   }
   void TearDown() override {
     if (!made_) return;
+    // The discovery server is a participant of domain 0, which other tests' servers share: note
+    // the ports it owns before it goes, to remove those and no other.
+    std::set<long> server_ports;
+    if (server_started_) {
+      std::string pids;
+      pursuit::tools::run_program_output({pursuit::tools::find_program("ip"), "netns", "pids", a_},
+                                         std::chrono::seconds(10), &pids);
+      std::istringstream in(pids);
+      for (pid_t pid = 0; in >> pid;) {
+        const std::set<long> owned = pursuit::tools::ports_owned_by(pid);
+        server_ports.insert(owned.begin(), owned.end());
+      }
+    }
     sh("ip netns pids " + a_ + " 2>/dev/null | xargs -r kill -9; ip netns pids " + b_ +
        " 2>/dev/null | xargs -r kill -9; ip netns del " + a_ + "; ip netns del " + b_ + " 2>/dev/null");
     // Its processes are gone: what is left of its domain's shared-memory ports is garbage.
     for (const std::string& f : pursuit::tools::domain_port_files(domain_)) fs::remove("/dev/shm/" + f);
-    // The discovery server is a participant of domain 0 with files of its own: domain 0's port
-    // files and the transport segments that appeared since SetUp, where no live process holds them.
-    if (server_started_) pursuit::tools::remove_unused_shm_files(shm_before_, 0, {});
+    // The server's own ports, and the transport segments that appeared since SetUp, where no live
+    // process holds them.
+    if (server_started_) {
+      pursuit::tools::remove_unused_ports(server_ports);
+      pursuit::tools::remove_unused_shm_files(shm_before_, -1, {});
+    }
     if (!HasFailure()) fs::remove_all(dir_);
   }
 

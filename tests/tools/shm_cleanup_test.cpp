@@ -203,5 +203,26 @@ TEST(ShmCleanupTest, AGroupTakesItsOwnFilesAndNoneOfARunBesideIt) {
   }
 }
 
+// A discovery server shares domain 0 with every other job's server on the node: the ports it owns
+// (their exclusive locks held open) are looked up while it lives, and only those are removed.
+TEST(ShmCleanupTest, OnlyThePortsAProcessOwnedAreRemoved) {
+  const int domain = pursuit::testing::lease_domain();
+  const std::vector<std::string> mine{port_file(domain, 248), port_file(domain, 248) + "_el", port_mutex(domain, 248)};
+  const std::string other_mutex = port_mutex(domain, 249);  // another server's, between openings
+  for (const std::string& f : mine) make_file(f);
+  make_file(other_mutex);
+  const int lock_fd = ::open(("/dev/shm/" + mine[1]).c_str(), O_RDONLY);
+  ASSERT_GE(lock_fd, 0);
+  const std::set<long> owned = ports_owned_by(::getpid());
+  EXPECT_EQ(owned.count(7400 + 250 * domain + 248), 1u);
+  EXPECT_EQ(owned.count(7400 + 250 * domain + 249), 0u);
+  ::close(lock_fd);  // the owner is gone
+  EXPECT_GE(remove_unused_ports(owned), 3);
+  for (const std::string& f : mine) EXPECT_FALSE(exists(f)) << "the owner's port file is left: " << f;
+  EXPECT_TRUE(exists(other_mutex)) << "another process's port mutex was taken";
+  fs::remove("/dev/shm/" + other_mutex);
+  for (const std::string& f : mine) fs::remove("/dev/shm/" + f);
+}
+
 }  // namespace
 }  // namespace pursuit::tools
