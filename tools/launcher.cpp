@@ -121,6 +121,28 @@ std::set<std::string> fastdds_shm_files() {
   return out;
 }
 
+namespace {
+
+// The /dev/shm files (names without the folder) that process `pid` (a /proc entry) holds open.
+std::vector<std::string> shm_descriptors(const std::string& pid) {
+  std::vector<std::string> out;
+  const std::string fd_dir = "/proc/" + pid + "/fd";
+  DIR* fds = opendir(fd_dir.c_str());
+  if (!fds) return out;
+  while (dirent* f = readdir(fds)) {
+    char target[PATH_MAX];
+    const std::string link = fd_dir + "/" + f->d_name;
+    const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
+    if (n <= 0) continue;
+    target[n] = '\0';
+    if (std::strncmp(target, "/dev/shm/", 9) == 0) out.emplace_back(target + 9);
+  }
+  closedir(fds);
+  return out;
+}
+
+}  // namespace
+
 std::set<std::string> shm_files_in_use() {
   std::set<std::string> out;
   DIR* proc = opendir("/proc");
@@ -129,18 +151,7 @@ std::set<std::string> shm_files_in_use() {
     const char* pid = p->d_name;
     if (*pid < '0' || *pid > '9') continue;
     // Open descriptors...
-    const std::string fd_dir = std::string("/proc/") + pid + "/fd";
-    if (DIR* fds = opendir(fd_dir.c_str())) {
-      while (dirent* f = readdir(fds)) {
-        char target[PATH_MAX];
-        const std::string link = fd_dir + "/" + f->d_name;
-        const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
-        if (n <= 0) continue;
-        target[n] = '\0';
-        if (std::strncmp(target, "/dev/shm/", 9) == 0) out.insert(target + 9);
-      }
-      closedir(fds);
-    }
+    for (std::string& f : shm_descriptors(pid)) out.insert(std::move(f));
     // ...and mappings (shared memory segments stay mapped after their descriptor is closed).
     std::ifstream maps(std::string("/proc/") + pid + "/maps");
     std::string line;
@@ -461,21 +472,11 @@ int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdd
 
 std::set<long> ports_owned_by(pid_t pid) {
   std::set<long> ports;
-  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd";
-  DIR* fds = opendir(fd_dir.c_str());
-  if (!fds) return ports;
-  while (dirent* f = readdir(fds)) {
-    char target[PATH_MAX];
-    const std::string link = fd_dir + "/" + f->d_name;
-    const ssize_t n = readlink(link.c_str(), target, sizeof target - 1);
-    if (n <= 0) continue;
-    target[n] = '\0';
-    const std::string name = target;
-    if (!starts_with(name, "/dev/shm/fastrtps_port") || !ends_with(name, "_el")) continue;
-    const ShmName parsed = parse_shm_name(name.substr(9));
+  for (const std::string& name : shm_descriptors(std::to_string(pid))) {
+    if (!ends_with(name, "_el")) continue;
+    const ShmName parsed = parse_shm_name(name);
     if (parsed.kind == ShmName::Kind::kPort) ports.insert(parsed.port);
   }
-  closedir(fds);
   return ports;
 }
 
