@@ -435,9 +435,9 @@ struct RunSlot {
 // A distributed run is over: a run that ended by a signal may not have cleaned its domain's port
 // files (its robots, told by their parent's death, leave a moment later), so the sweep waits a
 // bounded while for them and removes what nobody holds; then gives the domain back.
-void release_domain(RunSlot* slot, int exit_code) {
+void release_domain(RunSlot* slot) {
   if (!slot->domain) return;
-  if (exit_code >= 128) {
+  if (slot->exit_code >= 128) {
     const int d = slot->domain->domain();
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
     const auto any_held = [d] {
@@ -560,7 +560,7 @@ int run_sweep(const SweepOptions& o) {
         s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
         write_exit_code(out, i + 1, s.exit_code);
-        release_domain(&s, s.exit_code);
+        release_domain(&s);
         --running;
         ++finished_now;
         if (s.exit_code != 0) {
@@ -607,7 +607,7 @@ int run_sweep(const SweepOptions& o) {
       if (s.state == RunSlot::State::kRunning) {
         s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
-        release_domain(&s, s.exit_code);
+        release_domain(&s);
       }
     }
   }

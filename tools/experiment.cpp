@@ -643,11 +643,13 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     RoundsTail tail(out / "rounds.csv");
     bool signalled = false;
     std::set<long> server_ports;  // the server's own shared-memory ports, looked up while it lives
+    const auto note_server_ports = [&] {
+      if (!group.child(server).running) return;
+      const std::set<long> now = ports_owned_by(group.child(server).pid);
+      server_ports.insert(now.begin(), now.end());
+    };
     while (group.poll() && group.child(step).running) {
-      if (group.child(server).running) {
-        const std::set<long> now = ports_owned_by(group.child(server).pid);
-        server_ports.insert(now.begin(), now.end());
-      }
+      note_server_ports();
       if (stop_signalled() && !signalled) {
         // srun passes the signal to every task: the world ends the experiment, the robots save.
         signalled = true;
@@ -661,10 +663,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     }
     progress.done();
     const bool server_died = !group.child(server).running;
-    if (!server_died) {
-      const std::set<long> now = ports_owned_by(group.child(server).pid);
-      server_ports.insert(now.begin(), now.end());
-    }
+    note_server_ports();
     group.stop_all();  // the discovery server, once every task is over
     group.clean_shm(config.bus.domain);
     // The server's participant is on domain 0 whatever the run's, and a server stopped by a signal

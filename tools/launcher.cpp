@@ -269,6 +269,13 @@ DomainLease::DomainLease() {
   }
 }
 
+std::optional<DomainLease> DomainLease::hold(int32_t domain) {
+  std::lock_guard<std::mutex> lock(lease_mutex());
+  const int fd = lock_domain(lock_dir(), domain);
+  if (fd < 0) return std::nullopt;
+  return DomainLease(domain, fd);
+}
+
 DomainLease::~DomainLease() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -460,12 +467,20 @@ int remove_still_unused(const std::set<std::string>& candidates) {
   return removed;
 }
 
-int remove_unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids) {
-  const std::set<std::string> candidates = unused_shm_files(before, domain, pids);
+namespace {
+
+// The second look of every removal, kShmSettleMs after the first: a starting process maps its new
+// files within moments of making them.
+int remove_after_second_look(const std::set<std::string>& candidates) {
   if (candidates.empty()) return 0;
-  // A starting process maps its new files within moments of making them: look again.
   std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
   return remove_still_unused(candidates);
+}
+
+}  // namespace
+
+int remove_unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids) {
+  return remove_after_second_look(unused_shm_files(before, domain, pids));
 }
 
 int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdds_shm_files(), domain, {}); }
@@ -488,9 +503,7 @@ int remove_unused_ports(const std::set<long>& ports) {
     const ShmName n = parse_shm_name(f);
     if (n.kind == ShmName::Kind::kPort && ports.count(n.port) && !held(f, in_use)) candidates.insert(f);
   }
-  if (candidates.empty()) return 0;
-  std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));  // the second look
-  return remove_still_unused(candidates);
+  return remove_after_second_look(candidates);
 }
 
 DomainShmSweep::~DomainShmSweep() {

@@ -143,6 +143,9 @@ class DomainLease {
   /// Leases a domain, waiting at most 10 s; falls back to a random id with a warning on stderr,
   /// as lease_domain() does.
   DomainLease();
+  /// Domain `domain` held the same way, if no other process holds it; std::nullopt if one does or
+  /// the folder cannot be used.
+  static std::optional<DomainLease> hold(int32_t domain);
   ~DomainLease();
   DomainLease(DomainLease&& other) noexcept;
   DomainLease& operator=(DomainLease&& other) noexcept;
@@ -154,6 +157,8 @@ class DomainLease {
   bool held() const { return fd_ >= 0; }
 
  private:
+  DomainLease(int32_t domain, int fd) : domain_(domain), fd_(fd) {}
+
   int32_t domain_ = 0;
   int fd_ = -1;  // the lock file, flocked; closing it gives the domain back
 };

@@ -198,6 +198,8 @@ class WorldNode {
   /// Goodbye: the last result goes out again in kLastResultResend, and again, until the phase ends.
   void schedule_resend();
   void publish_state();
+  /// True if `c` (from the writer `from`) repeats the last command that writer sent; records it.
+  bool repeated_control(const bus::Origin& from, const bus::Control& c);
   void fail(const std::string& message);
   /// Runs a recorder call; a throw ends the run with an error naming the recording.
   template <class F>
@@ -280,8 +282,6 @@ class WorldNode {
   // The last control sequence of each controller's writer: a controller repeats a command until
   // it sees it done, and a repeat is obeyed once (a few tools at most; the oldest goes first).
   std::vector<std::pair<bus::Origin, uint32_t>> control_seen_;
-  /// True if `c` (from the writer `from`) repeats the last command that writer sent; records it.
-  bool repeated_control(const bus::Origin& from, const bus::Control& c);
 
   WorldSummary summary_;
 };

@@ -3,8 +3,6 @@
 // --collect of a local sweep folder gives back the aggregate the sweep wrote. (The Slurm backend on
 // a real Slurm: slurm_test.cpp.)
 
-#include <fcntl.h>
-#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -138,19 +136,13 @@ TEST_F(SweepBackendTest, ADistributedSweepRunsEachRunOnADomainOfItsOwnAndCleansI
   // (a test or run beside this one may have leased it meanwhile, and its files are its own).
   int looked = 0;
   for (const int d : domains) {
-    const char* env = std::getenv("PURSUIT_DOMAIN_LOCKS");
-    const fs::path lock = (env && *env ? fs::path(env) : fs::temp_directory_path() / "pursuit-domains") /
-                          (std::to_string(d) + ".lock");
-    const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      if (fd >= 0) ::close(fd);
-      continue;
-    }
+    const auto again = pursuit::tools::DomainLease::hold(d);
+    if (!again) continue;
     ++looked;
     for (const std::string& f : pursuit::tools::domain_port_files(d)) ADD_FAILURE() << "left in /dev/shm: " << f;
-    ::close(fd);
   }
   RecordProperty("domains_looked_at", looked);
+  EXPECT_GE(looked, 1) << "both domains were taken again before they could be looked at";
 }
 
 }  // namespace

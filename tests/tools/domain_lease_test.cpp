@@ -8,6 +8,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <set>
 #include <string>
 #include <vector>
@@ -18,11 +19,32 @@ namespace pursuit::tools {
 namespace {
 namespace fs = std::filesystem;
 
+// The exit code of `body` run in a forked child (another process, as a second run on the node).
+int in_child(const std::function<int()>& body) {
+  const pid_t child = fork();
+  if (child == 0) _exit(body());
+  int status = 0;
+  waitpid(child, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A private lock folder ($PURSUIT_DOMAIN_LOCKS) while it lives, so that a test takes no domain
+// from the tests running beside it.
+struct PrivateLocks {
+  explicit PrivateLocks(const std::string& tag)
+      : dir(fs::temp_directory_path() / ("pursuit-lease-test-" + tag + std::to_string(getpid()))) {
+    fs::remove_all(dir);
+    setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  }
+  ~PrivateLocks() {
+    unsetenv("PURSUIT_DOMAIN_LOCKS");
+    fs::remove_all(dir);
+  }
+  fs::path dir;
+};
+
 TEST(DomainLeaseTest, EveryLeaseIsAnotherDomainAndAnotherProcessGetsNoneOfThem) {
-  // A private lock folder, so this test takes no domain from the tests running beside it.
-  const fs::path dir = fs::temp_directory_path() / ("pursuit-lease-test-" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  const PrivateLocks locks("");
   std::set<int32_t> held;
   for (int i = 0; i < 199; ++i) {
     const int32_t d = lease_domain();
@@ -35,21 +57,13 @@ TEST(DomainLeaseTest, EveryLeaseIsAnotherDomainAndAnotherProcessGetsNoneOfThem) 
     if (!held.count(d)) free_domain = d;
   }
   // Another process (a second run on the node) can only get the one domain left.
-  const pid_t child = fork();
-  if (child == 0) _exit(lease_domain() == free_domain ? 0 : 1);
-  int status = 0;
-  ASSERT_EQ(waitpid(child, &status, 0), child);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  unsetenv("PURSUIT_DOMAIN_LOCKS");
-  fs::remove_all(dir);
+  EXPECT_EQ(in_child([] { return lease_domain(); }), free_domain);
 }
 
 // `pursuit bench` and a local sweep run experiment after experiment: each holds its domain while
 // it runs and gives it back, so that a long bench or sweep never runs out of domains.
 TEST(DomainLeaseTest, ADomainLeaseIsGivenBackWhenItGoes) {
-  const fs::path dir = fs::temp_directory_path() / ("pursuit-lease-test-back-" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  const PrivateLocks locks("back-");
   std::vector<DomainLease> leases;
   std::set<int32_t> held;
   for (int i = 0; i < 200; ++i) {
@@ -59,14 +73,10 @@ TEST(DomainLeaseTest, ADomainLeaseIsGivenBackWhenItGoes) {
   }
   // Every domain is held: another process gets none ...
   const auto other_gets = [] {
-    const pid_t child = fork();
-    if (child == 0) {
+    return in_child([] {
       const auto d = try_lease_domain(std::chrono::milliseconds(200));
-      _exit(d ? *d : 0);
-    }
-    int status = 0;
-    waitpid(child, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      return d ? *d : 0;
+    });
   };
   EXPECT_EQ(other_gets(), 0);
   // ... until one lease goes: then that very domain, and a moved-from lease gives nothing back.
@@ -75,17 +85,16 @@ TEST(DomainLeaseTest, ADomainLeaseIsGivenBackWhenItGoes) {
   EXPECT_EQ(other_gets(), 0) << "a move gave the domain back";
   { const DomainLease gone = std::move(moved); }
   EXPECT_EQ(other_gets(), freed);
+  // A given domain is held the same way: the free one, not one a lease holds.
+  EXPECT_TRUE(DomainLease::hold(freed).has_value());
+  EXPECT_FALSE(DomainLease::hold(leases[0].domain()).has_value());
   leases.clear();
-  unsetenv("PURSUIT_DOMAIN_LOCKS");
-  fs::remove_all(dir);
 }
 
 // pursuit run's domain: --domain as given; else the config's bus.domain if no other process holds
 // it (then held), else a leased one; 0 means lease one.
 TEST(DomainLeaseTest, ARunTakesItsConfiguredDomainIfItIsFreeAndLeasesAnotherIfNot) {
-  const fs::path dir = fs::temp_directory_path() / ("pursuit-lease-test-run-" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  setenv("PURSUIT_DOMAIN_LOCKS", dir.c_str(), 1);
+  const PrivateLocks locks("run-");
   EXPECT_EQ(run_domain(9, 42), 9) << "--domain wins";
   const int32_t leased = run_domain(-1, 0);
   EXPECT_GE(leased, 1);
@@ -94,11 +103,7 @@ TEST(DomainLeaseTest, ARunTakesItsConfiguredDomainIfItIsFreeAndLeasesAnotherIfNo
   // ... and held: another process configured for it gets another one, and so does one whose
   // domain a lease already holds.
   const auto in_other_process = [](int32_t configured) {
-    const pid_t child = fork();
-    if (child == 0) _exit(run_domain(-1, configured));
-    int status = 0;
-    waitpid(child, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return in_child([configured] { return run_domain(-1, configured); });
   };
   const int other = in_other_process(42);
   EXPECT_NE(other, 42);
@@ -106,8 +111,6 @@ TEST(DomainLeaseTest, ARunTakesItsConfiguredDomainIfItIsFreeAndLeasesAnotherIfNo
   const int other_of_lease = in_other_process(leased);
   EXPECT_NE(other_of_lease, leased);
   EXPECT_GE(other_of_lease, 1);
-  unsetenv("PURSUIT_DOMAIN_LOCKS");
-  fs::remove_all(dir);
 }
 
 }  // namespace
