@@ -73,7 +73,9 @@ std::string DdsOptions::check() const {
     return "bus.liveliness_ms (" + std::to_string(liveliness_ms) +
            ") must be 0 (not watched) or at least 50: a shorter lease mistakes scheduling delays for deaths";
   }
-  if (participant_id < -1 || participant_id > 119) return "participant id must be -1 (auto) or 0..119";
+  if (participant_id < -1 || participant_id > kMaxParticipantId) {
+    return "participant id must be -1 (auto) or 0.." + std::to_string(kMaxParticipantId);
+  }
   return "";
 }
 

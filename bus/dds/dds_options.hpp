@@ -9,6 +9,9 @@
 
 namespace pursuit::bus {
 
+/// The largest Fast DDS participant id (its ports stay below 65536 on domain 0).
+constexpr int32_t kMaxParticipantId = 119;
+
 /// Options of one DdsBus (one DomainParticipant).
 struct DdsOptions {
   int32_t domain = 0;                 // DDS domain id
@@ -25,7 +28,7 @@ struct DdsOptions {
 
   // Per process, set by the main from its flags (not part of the shared [bus] section).
   int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
-  int32_t participant_id = -1;  // Fast DDS participant id (fixes its ports); -1 = first free
+  int32_t participant_id = -1;  // Fast DDS participant id (fixes its ports); -1 = first free (participant.hpp)
   SecurityOptions security;     // the [security] section and this process's identity; dir "" = off
 
   /// The [bus] keys (bus/params.hpp convention).

@@ -6,6 +6,8 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <fstream>
 #include <memory>
@@ -42,7 +44,29 @@ void secure(fdds::DomainParticipantQos& pqos, const DdsOptions& opt) {
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
+// Whether /dev/shm holds Fast DDS's lock file of shared-memory port `port` (boost's shared
+// folder on Linux; the name is SharedMemGlobal's "fastrtps_port<P>" with RobustExclusiveLock's "_el").
+bool shm_port_lock_exists(uint32_t port) {
+  struct stat st {};
+  return ::stat(("/dev/shm/fastrtps_port" + std::to_string(port) + "_el").c_str(), &st) == 0;
+}
+
 }  // namespace
+
+int32_t first_participant_id_without_port_locks(int32_t domain, const std::function<bool(uint32_t)>& has_lock) {
+  // RTPS well-known ports, Fast DDS's defaults (PB 7400, DG 250, PG 2, d1 10, d3 11), which the
+  // profiles file does not change: metatraffic unicast and user unicast of each participant id.
+  constexpr uint32_t kBase = 7400, kDomainGain = 250, kIdGain = 2, kMeta = 10, kUser = 11;
+  if (domain < 0) return -1;
+  const uint32_t first = kBase + kDomainGain * static_cast<uint32_t>(domain);
+  for (int32_t id = 0; id <= kMaxParticipantId; ++id) {
+    const uint32_t meta = first + kMeta + kIdGain * static_cast<uint32_t>(id);
+    const uint32_t user = first + kUser + kIdGain * static_cast<uint32_t>(id);
+    if (user > 65535) break;
+    if (!has_lock(meta) && !has_lock(user)) return id;
+  }
+  return -1;
+}
 
 eprosima::fastrtps::Duration_t to_duration(Nanos ns) {
   ns = std::max<Nanos>(ns, 0);
@@ -70,6 +94,11 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& opt, const std::str
   }
   pqos.name(name);
   pqos.wire_protocol().participant_id = opt.participant_id;
+  if (opt.participant_id < 0 && opt.transport != "udp") {
+    // Past every port a live or a killed participant locked (see the header); Fast DDS still moves
+    // on from there if a port is busy, as it does from id 0.
+    pqos.wire_protocol().participant_id = first_participant_id_without_port_locks(opt.domain, shm_port_lock_exists);
+  }
 
   // Transports are chosen here, not in XML, so one [bus] key switches them.
   pqos.transport().use_builtin_transports = false;

@@ -7,6 +7,7 @@
 #include <fastrtps/rtps/common/Time_t.h>
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "bus/bus.hpp"
@@ -24,6 +25,16 @@ eprosima::fastrtps::Duration_t to_duration(Nanos ns);
 /// into the participant factory and returns its path. Throws std::runtime_error naming the file if
 /// it cannot be read or is not a Fast DDS profiles file.
 std::string load_qos_profiles(const DdsOptions& options);
+
+/// Fast DDS 2.9.1 resets a shared-memory port that a killed process left (a "zombie": its
+/// `fastrtps_port<P>_el` lock file is there and nobody holds it) by unlinking it and making a new
+/// one, but peers that had it open keep sending into the old one: a newcomer that lands there (the
+/// first free port) hears nothing from them, for good (docs/failures.md). So a participant on
+/// shared memory starts its port search at the first participant id whose two unicast ports have
+/// no lock file at all: neither a live participant's nor a dead one's. `has_lock(port)` says
+/// whether `fastrtps_port<port>_el` exists; the ports are Fast DDS's (RTPS well-known port
+/// formula). Returns -1 (Fast DDS's own choice) if every id up to the domain's last is taken.
+int32_t first_participant_id_without_port_locks(int32_t domain, const std::function<bool(uint32_t)>& has_lock);
 
 /// The participant QoS of `options` under `name`: the file's pursuit_participant profile, the
 /// participant id, the transports (bus.transport), the lease (bus.liveliness_ms), discovery

@@ -1,6 +1,7 @@
 // DdsBus in one process (two participants): options and QoS file errors, rejected samples,
 // faults over real DDS, timers, request_stop, matched readers.
 #include "bus/dds/dds_bus.hpp"
+#include "bus/dds/participant.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,9 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <set>
+#include <string>
+#include <utility>
 #include <stdexcept>
 #include <thread>
 
@@ -304,6 +308,55 @@ TEST(DdsBusTest, ListenerDispatchDeliversOnTheSpinThread) {
   world.publish(sample_observation());
   ASSERT_TRUE(spin_until(chaser, [&] { return got == 1; }));
   EXPECT_TRUE(same_thread);
+}
+
+// The RTPS unicast ports of participant `id` on `domain` (metatraffic, user), as Fast DDS makes them.
+std::pair<uint32_t, uint32_t> unicast_ports(int domain, int id) {
+  const uint32_t first = 7400 + 250 * static_cast<uint32_t>(domain) + 2 * static_cast<uint32_t>(id);
+  return {first + 10, first + 11};
+}
+std::string lock_file(uint32_t port) { return "/dev/shm/fastrtps_port" + std::to_string(port) + "_el"; }
+bool exists(const std::string& path) { return std::ifstream(path).good(); }
+
+TEST(DdsBusTest, ParticipantIdsStartPastEveryPortLockFile) {
+  std::set<uint32_t> locks;
+  auto has = [&locks](uint32_t port) { return locks.count(port) > 0; };
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 0);
+  locks.insert(unicast_ports(7, 0).first);   // a participant's metatraffic port
+  locks.insert(unicast_ports(7, 1).second);  // another's user port
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 2);
+  locks.insert(unicast_ports(8, 2).first);  // another domain's: not ours
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 2);
+  // Domain 232's ports reach 65535 at id 62; with every one of them taken Fast DDS chooses.
+  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t port) { return port != 65535 && port != 65534; }), 62);
+  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t) { return true; }), -1);
+  EXPECT_EQ(first_participant_id_without_port_locks(0, [](uint32_t) { return true; }), -1);
+}
+
+// A process killed by SIGKILL leaves its ports' lock files unheld. Fast DDS 2.9.1 lets a newcomer
+// take such a port (it resets it), and peers that had it open then never reach the newcomer; so a
+// participant on shared memory starts past it, and leaves the dead one's files as they were.
+TEST(DdsBusTest, AParticipantOnSharedMemoryStaysOffTheUnheldPortsOfAKilledOne) {
+  const int domain = random_domain();
+  const auto [meta0, user0] = unicast_ports(domain, 0);
+  const auto [meta1, user1] = unicast_ports(domain, 1);
+  for (uint32_t port : {meta0, user0, meta1, user1}) ASSERT_FALSE(exists(lock_file(port))) << lock_file(port);
+  for (uint32_t port : {meta0, user0}) std::ofstream(lock_file(port)) << "";  // the dead one's, unheld
+  {
+    DdsBus bus(options(domain, kFirstToolId));
+    EXPECT_TRUE(exists(lock_file(meta1))) << "it should listen on participant 1's metatraffic port";
+    EXPECT_TRUE(exists(lock_file(user1))) << "it should listen on participant 1's user port";
+  }
+  EXPECT_FALSE(exists(lock_file(meta1))) << "a participant that closes removes its lock files";
+  for (uint32_t port : {meta0, user0}) {
+    EXPECT_TRUE(exists(lock_file(port))) << "the dead one's port was not to be touched";
+    std::remove(lock_file(port).c_str());
+  }
+  // And over UDP alone nothing of this applies: Fast DDS's own first free id.
+  DdsOptions udp = options(domain, kFirstToolId);
+  udp.transport = "udp";
+  DdsBus bus(udp);
+  EXPECT_FALSE(exists(lock_file(meta0)));
 }
 
 }  // namespace

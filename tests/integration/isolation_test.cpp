@@ -221,13 +221,14 @@ TEST_F(IsolationTest, ARunStartedPausedBeginsOnCtlRunAndEqualsItsInProcessRun) {
 }
 
 // A run waits for a lost chaser (nothing restarts it here): `pursuit ctl stop` still stops it. ctl
-// once waited for every reader of pursuit/control, the dead chaser's too, and gave up. Over UDP:
-// after a kill -9 on shared memory a newcomer may not reach the run at all (docs/failures.md).
+// once waited for every reader of pursuit/control, the dead chaser's too, and gave up. On the
+// default transport: a newcomer once took the killed chaser's shared-memory port, where the world
+// never reached it, about 1 time in 10 (docs/failures.md).
 TEST_F(IsolationTest, CtlStopsARunThatWaitsForALostRobot) {
   runs_.reserve(1);
   SharedRun& a = start("a", 45,
                        {"--rounds", "2000", "--eval-rounds", "0", "--set", "world.max_cycles=60", "--set",
-                        "run.sleep_ms=2", "--set", "run.restarts=0", "--set", "bus.transport=udp"});
+                        "run.sleep_ms=2", "--set", "run.restarts=0"});
   ASSERT_TRUE(wait_until([&] { return a.rows() >= 2; }, std::chrono::seconds(120))) << read(a.log);
   std::string out;
   const pid_t chaser = pursuit::testing::find_process({"pursuit-chaser", "--id 2 ", a.out.string() + "/config.toml"});
@@ -236,9 +237,7 @@ TEST_F(IsolationTest, CtlStopsARunThatWaitsForALostRobot) {
   ASSERT_TRUE(wait_until([&] { return read(a.out / "world.log").find("lost robot(s) to come back") != std::string::npos; },
                          std::chrono::seconds(30)))
       << read(a.out / "world.log");
-  EXPECT_EQ(pursuit("ctl stop --domain " + std::to_string(domain_) + " --timeout-ms 20000 --set bus.transport=udp", &out),
-            0)
-      << out;
+  EXPECT_EQ(pursuit("ctl stop --domain " + std::to_string(domain_) + " --timeout-ms 20000", &out), 0) << out;
   EXPECT_NE(out.find("stop: done"), std::string::npos) << out;
   ASSERT_TRUE(wait_until([&] { return a.reap(); }, std::chrono::seconds(60))) << read(a.log);
   const nlohmann::json s = nlohmann::json::parse(read(a.out / "summary.json"));
