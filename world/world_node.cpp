@@ -163,6 +163,9 @@ bool WorldNode::handshake_complete() const {
   // after the first relay had gone out, and a secured run never confirmed a save. Made here, it
   // is matched by every robot's reader before cycle 0.
   matched = bus_.matched_readers(bus::Topic::kControl) >= params_.robot_count() && matched;
+  // The round results' writer is made here too (the world waits for no reader of it): a watcher
+  // that joined early, such as a run held by run.start_paused, matches it before round 1 ends.
+  bus_.matched_readers(bus::Topic::kRound);
   return matched && ready_ == all_robots_mask();
 }
 

@@ -7,7 +7,8 @@
 //                pursuit/action/3 (an echo probe answers), then prints round trips/s as JSON;
 //   --mode intrude  the hostile participant of the security tests: reads every --read KIND[:ID]
 //                and writes every --write KIND[:ID] (a sample each 20 ms), prints "ready" once set
-//                up, and at SIGTERM or after --seconds prints JSON: samples received, the most
+//                up, "matched read KIND[:ID]" once a reader of its first matches a remote writer
+//                (a test's condition to go on), and at SIGTERM or after --seconds prints JSON: samples received, the most
 //                remote readers any of its writers matched, and the endpoints DDS refused it.
 //   --mode rogue  a hostile participant inside a running experiment (--experiment HEX, joined to its
 //                partition, no security): every 20 ms it sends what issue 11's tester sent, with the
@@ -296,10 +297,18 @@ void send_every_20ms(DdsBus& bus, double seconds, const std::function<void()>& s
 int run_intrude(DdsBus& bus, const Args& a) {
   uint64_t received = 0;
   std::vector<std::string> refused;
+  struct Reader {
+    std::string text;  // as given: KIND[:ID]
+    Topic kind;
+    int32_t id;
+    bool announced = false;
+  };
+  std::vector<Reader> readers;
   for (const std::string& r : a.reads) {
     const auto [kind, id] = parse_endpoint(r);
     try {
       with_type(kind, [&, id = id](auto m) { count_into<decltype(m)>(bus, id, &received); });
+      readers.push_back({r, kind, id});
     } catch (const std::runtime_error&) {
       refused.push_back("read " + r);  // access control: Fast DDS refused the reader
     }
@@ -318,6 +327,12 @@ int run_intrude(DdsBus& bus, const Args& a) {
   uint32_t cycle = 0;
   send_every_20ms(bus, a.seconds, [&] {
     ++cycle;
+    for (Reader& r : readers) {
+      if (r.announced || bus.matched_writers(r.kind, r.id) < 1) continue;
+      r.announced = true;
+      std::printf("matched read %s\n", r.text.c_str());
+      std::fflush(stdout);
+    }
     for (const auto& [kind, id] : writers) {
       matched = std::max(matched, bus.matched_readers(kind, id));
       with_type(kind, [&, id = id](auto m) { publish_forged<decltype(m)>(bus, id, cycle); });

@@ -23,6 +23,7 @@
 #include "tests/dds/process.hpp"
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/polling.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -69,11 +70,17 @@ class Intruder {
     if (ready()) return true;
     std::fprintf(stderr, "the intruder did not get ready within 20 s (%s): starting it once more\n",
                  describe().c_str());
+    return restart();
+  }
+  /// Stops the probe and starts a new one; true once that one is ready.
+  bool restart() {
     child_.reset();  // SIGTERM, then SIGKILL
     seen_.clear();
     child_ = std::make_unique<Child>(argv_);
     return ready();
   }
+  /// True once the probe printed a line starting with `prefix` (within `timeout_ms`).
+  bool said(const std::string& prefix, int timeout_ms) { return !line_starting(prefix, timeout_ms).empty(); }
   /// Whether the probe still runs, and what it printed (for a failure's message).
   std::string describe() {
     const int status = child_->wait_exit(1);
@@ -133,14 +140,70 @@ class SecurityTest : public ::testing::Test {
   }
 
   // `pursuit run` of a short experiment in `mode` into dir_/<name>; `extra` adds flags.
-  Outcome pursuit_run(const std::string& name, const std::string& mode, int domain,
-                      const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> run_argv(const std::string& name, const std::string& mode, int domain,
+                                    const std::vector<std::string>& extra) const {
     std::vector<std::string> argv{bin("pursuit"), "run", "--mode", mode, "--out", (dir_ / name).string(),
                                   "--qtable-dir", (dir_ / name / "q").string(), "--domain", std::to_string(domain),
                                   "--no-progress", "--no-plot", "--chasers", "2", "--rounds", "3", "--seed", "21",
                                   "--eval-rounds", "0", "--record", "none", "--set", "world.max_cycles=60"};
     argv.insert(argv.end(), extra.begin(), extra.end());
-    return run_bounded(argv, dir_ / (name + ".out"), 120000);
+    return argv;
+  }
+  Outcome pursuit_run(const std::string& name, const std::string& mode, int domain,
+                      const std::vector<std::string>& extra = {}) {
+    return run_bounded(run_argv(name, mode, domain, extra), dir_ / (name + ".out"), 120000);
+  }
+
+  // A secured run that starts paused (run.start_paused), every robot ready, and is let go by
+  // `pursuit ctl run` once `watcher` (a probe the world does not wait for) has matched its round
+  // results: a condition, where a pause between cycles only made it likely. Fast DDS 2.9.1's
+  // secured hand-shake between two participants sometimes stalls for good (docs/dds.md); the
+  // watcher and ctl are each a new participant, so a watcher unmatched after 15 s is started again
+  // and a ctl that did not get its command done is run again, each at most twice, and counted.
+  struct Retries {
+    int watcher = 0;
+    int ctl = 0;
+  };
+  Outcome secured_run_started_by_ctl(const std::string& name, int domain, Intruder& watcher, Retries* retries) {
+    const fs::path log = dir_ / (name + ".out");
+    std::vector<std::string> argv =
+        run_argv(name, "distributed", domain,
+                 {"--security", sec().string(), "--set", "run.ready_timeout_ms=15000", "--set", "run.start_paused=true",
+                  // A lease of 3 s, not 0.8: twice in 37 runs on a loaded machine (release build)
+                  // a secured chaser went unheard for 0.8 s, was taken for dead and its round was
+                  // played again, so the run was rightly not reproducible; this test is about
+                  // access control, not about deaths (docs/dds.md).
+                  "--set", "bus.liveliness_ms=3000"});
+    Outcome o;
+    int status = -1;
+    {
+      Child run(argv, log.string());
+      auto over = [&] { return status != -1 || (status = run.wait_exit(1)) != -1; };
+      const bool held = pursuit::testing::wait_until(
+          [&] { return over() || read(dir_ / name / "world.log").find("paused before the first round") != std::string::npos; },
+          std::chrono::seconds(60));
+      if (held && !over()) {
+        bool watched = watcher.said("matched read round", 15000);
+        for (int restart = 0; !watched && restart < 2 && !over(); ++restart) {
+          std::fprintf(stderr, "chaser 2's probe has not matched the round results in 15 s: starting it again\n");
+          retries->watcher++;
+          watched = watcher.restart() && watcher.said("matched read round", 15000);
+        }
+        EXPECT_TRUE(watched) << "chaser 2's probe never matched the round results: " << watcher.describe();
+        for (int attempt = 0; attempt < 3 && !over(); ++attempt) {
+          const Outcome ctl = run_bounded({bin("pursuit"), "ctl", "run", "--domain", std::to_string(domain), "--security",
+                                           sec().string(), "--timeout-ms", "20000"},
+                                          dir_ / (name + ".ctl" + std::to_string(attempt) + ".out"), 40000);
+          if (ctl.exit_code == 0) break;
+          std::fprintf(stderr, "ctl run did not get through (%s): trying again\n", ctl.output.c_str());
+          retries->ctl++;
+        }
+      }
+      if (!pursuit::testing::wait_until(over, std::chrono::seconds(120))) ADD_FAILURE() << "the secured run did not end";
+    }
+    o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    o.output = read(log);
+    return o;
   }
 
   fs::path sec() const { return root_ / "sec"; }
@@ -207,20 +270,20 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   std::string secured_name = "secured";
   Outcome secured;
   int handshake_retries = 0;
+  Retries retries;
   for (int attempt = 0;; ++attempt) {
     secured_name = attempt == 0 ? "secured" : "secured-retry" + std::to_string(attempt);
-    // 10 ms between cycles (180 cycles: about 2 s more) leaves chaser 2's probe, which the world
-    // does not wait for, time to finish its secured match and read a round result: once in CI it
-    // had not when the run was over. The pause changes no result.
-    secured = pursuit_run(secured_name, "distributed", domain,
-                          {"--security", sec().string(), "--set", "run.ready_timeout_ms=15000", "--set",
-                           "run.sleep_ms=10"});
+    // Chaser 2's probe, which the world does not wait for, must have matched the run's round
+    // results before the first round: once in CI it had not when the run was over.
+    secured = secured_run_started_by_ctl(secured_name, domain, chaser2, &retries);
     const bool stuck_handshake = secured.exit_code != 0 &&
                                  secured.output.find("robots never became ready") != std::string::npos;
     if (!stuck_handshake || attempt == 2) break;
     handshake_retries++;
   }
   RecordProperty("secured_handshake_retries", handshake_retries);
+  RecordProperty("secured_watcher_restarts", retries.watcher);
+  RecordProperty("secured_ctl_retries", retries.ctl);
   const nlohmann::json s = stranger.findings();
   const nlohmann::json c = chaser2.findings();
   // The probes outlived the run and kept announcing themselves to its participants' shared-memory
