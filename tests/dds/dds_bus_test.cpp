@@ -352,11 +352,11 @@ TEST(DdsBusTest, AParticipantOnSharedMemoryStaysOffTheUnheldPortsOfAKilledOne) {
     EXPECT_TRUE(exists(lock_file(port))) << "the dead one's port was not to be touched";
     std::remove(lock_file(port).c_str());
   }
-  // And over UDP alone nothing of this applies: Fast DDS's own first free id.
+  // Over UDP alone there is no shared-memory port to keep off: none is made.
   DdsOptions udp = options(domain, kFirstToolId);
   udp.transport = "udp";
   DdsBus bus(udp);
-  EXPECT_FALSE(exists(lock_file(meta0)));
+  for (uint32_t port : {meta0, user0, meta1, user1}) EXPECT_FALSE(exists(lock_file(port))) << lock_file(port);
 }
 
 }  // namespace
