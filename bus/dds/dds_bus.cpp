@@ -250,6 +250,7 @@ struct DdsBus::Impl final : FaultSink {
   Nanos lease_ns = 0;        // the participant's lease, read once (0: not yet)
   uint64_t reannouncements = 0;
   Origin current;  // the writer of the sample being handled (Bus::origin)
+  int32_t chosen_id = -1;  // the participant id participant_qos chose and holds for us, or -1
   Origin from_;    // the writer of the sample fault injection hands on next
 
   fdds::DomainParticipant* participant = nullptr;
@@ -281,6 +282,7 @@ void DdsBus::Impl::start() {
   const std::string qos_path = qos_file_path(opt);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   const fdds::DomainParticipantQos pqos = participant_qos(opt, "pursuit." + std::to_string(opt.self_id));
+  if (opt.participant_id < 0) chosen_id = pqos.wire_protocol().participant_id;  // ours to give back
 
   // No participant listener: with the default mask it would swallow on_data_available (2.9 trap).
   participant = factory->create_participant(static_cast<fdds::DomainId_t>(opt.domain), pqos, nullptr,
@@ -351,6 +353,8 @@ void DdsBus::Impl::teardown() {
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
     participant = nullptr;
   }
+  release_participant_id(chosen_id);
+  chosen_id = -1;
   endpoints.clear();  // listeners last: no reader can call them any more
 }
 

@@ -11,6 +11,8 @@
 #include <algorithm>
 #include <fstream>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -51,9 +53,19 @@ bool shm_port_lock_exists(uint32_t port) {
   return ::stat(("/dev/shm/fastrtps_port" + std::to_string(port) + "_el").c_str(), &st) == 0;
 }
 
+// The participant ids this process's participants hold (participant_qos chose them).
+std::mutex g_held_mutex;
+std::set<int32_t> g_held;
+
 }  // namespace
 
-int32_t first_participant_id_without_port_locks(int32_t domain, const std::function<bool(uint32_t)>& has_lock) {
+void release_participant_id(int32_t id) {
+  const std::lock_guard<std::mutex> lock(g_held_mutex);
+  g_held.erase(id);
+}
+
+int32_t first_participant_id_without_port_locks(int32_t domain, const std::function<bool(uint32_t)>& has_lock,
+                                                const std::function<bool(int32_t)>& held_here) {
   // RTPS well-known ports, Fast DDS's defaults (PB 7400, DG 250, PG 2, d1 10, d3 11), which the
   // profiles file does not change: metatraffic unicast and user unicast of each participant id.
   constexpr uint32_t kBase = 7400, kDomainGain = 250, kIdGain = 2, kMeta = 10, kUser = 11;
@@ -63,7 +75,7 @@ int32_t first_participant_id_without_port_locks(int32_t domain, const std::funct
     const uint32_t meta = first + kMeta + kIdGain * static_cast<uint32_t>(id);
     const uint32_t user = first + kUser + kIdGain * static_cast<uint32_t>(id);
     if (user > 65535) break;
-    if (!has_lock(meta) && !has_lock(user)) return id;
+    if (!has_lock(meta) && !has_lock(user) && !(held_here && held_here(id))) return id;
   }
   return -1;
 }
@@ -97,7 +109,11 @@ fdds::DomainParticipantQos participant_qos(const DdsOptions& opt, const std::str
   if (opt.participant_id < 0 && opt.transport != "udp") {
     // Past every port a live or a killed participant locked (see the header); Fast DDS still moves
     // on from there if a port is busy, as it does from id 0.
-    pqos.wire_protocol().participant_id = first_participant_id_without_port_locks(opt.domain, shm_port_lock_exists);
+    const std::lock_guard<std::mutex> lock(g_held_mutex);
+    const int32_t id = first_participant_id_without_port_locks(
+        opt.domain, shm_port_lock_exists, [](int32_t held) { return g_held.count(held) > 0; });
+    if (id >= 0) g_held.insert(id);
+    pqos.wire_protocol().participant_id = id;
   }
 
   // Transports are chosen here, not in XML, so one [bus] key switches them.

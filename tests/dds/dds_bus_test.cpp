@@ -321,16 +321,18 @@ bool exists(const std::string& path) { return std::ifstream(path).good(); }
 TEST(DdsBusTest, ParticipantIdsStartPastEveryPortLockFile) {
   std::set<uint32_t> locks;
   auto has = [&locks](uint32_t port) { return locks.count(port) > 0; };
-  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 0);
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 0);
   locks.insert(unicast_ports(7, 0).first);   // a participant's metatraffic port
   locks.insert(unicast_ports(7, 1).second);  // another's user port
-  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 2);
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 2);
   locks.insert(unicast_ports(8, 2).first);  // another domain's: not ours
-  EXPECT_EQ(first_participant_id_without_port_locks(7, has), 2);
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 2);
+  EXPECT_EQ(first_participant_id_without_port_locks(7, has, [](int32_t id) { return id == 2; }), 3)
+      << "an id this process holds is taken whatever its ports say";
   // Domain 232's ports reach 65535 at id 62; with every one of them taken Fast DDS chooses.
-  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t port) { return port != 65535 && port != 65534; }), 62);
-  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t) { return true; }), -1);
-  EXPECT_EQ(first_participant_id_without_port_locks(0, [](uint32_t) { return true; }), -1);
+  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t port) { return port != 65535 && port != 65534; }, nullptr), 62);
+  EXPECT_EQ(first_participant_id_without_port_locks(232, [](uint32_t) { return true; }, nullptr), -1);
+  EXPECT_EQ(first_participant_id_without_port_locks(0, [](uint32_t) { return true; }, nullptr), -1);
 }
 
 // A process killed by SIGKILL leaves its ports' lock files unheld. Fast DDS 2.9.1 lets a newcomer
@@ -357,6 +359,27 @@ TEST(DdsBusTest, AParticipantOnSharedMemoryStaysOffTheUnheldPortsOfAKilledOne) {
   udp.transport = "udp";
   DdsBus bus(udp);
   for (uint32_t port : {meta0, user0, meta1, user1}) EXPECT_FALSE(exists(lock_file(port))) << lock_file(port);
+}
+
+// An id this process holds is never chosen again, even where its ports have no lock file (a
+// participant whose ports moved off its id; here the files are removed by hand). Fast DDS refuses a
+// second participant of an id in one process, and cleaning up the refused one crashed the first.
+TEST(DdsBusTest, AnIdThisProcessHoldsIsNotChosenAgain) {
+  const int domain = random_domain();
+  DdsBus first(options(domain, kWorldId));
+  const auto [meta0, user0] = unicast_ports(domain, 0);
+  const auto [meta1, user1] = unicast_ports(domain, 1);
+  ASSERT_TRUE(exists(lock_file(meta0))) << "the first participant should have id 0's ports";
+  for (uint32_t port : {meta0, user0}) std::remove(lock_file(port).c_str());
+  DdsBus second(options(domain, kFirstToolId));
+  EXPECT_TRUE(exists(lock_file(meta1))) << "the second should have id 1's ports, id 0 being the first's";
+  Experiment e;
+  e.experiment_id = 77;
+  int got = 0;
+  second.subscribe(Handler<Experiment>([&](const Experiment& m) { got += m.experiment_id == 77 ? 1 : 0; }));
+  ASSERT_TRUE(spin_until(first, [&] { return first.matched_readers(Topic::kExperiment) >= 1; }));
+  first.publish(e);
+  EXPECT_TRUE(spin_until(second, [&] { return got >= 1; })) << "the two participants should talk";
 }
 
 }  // namespace
