@@ -7,9 +7,9 @@
 //                pursuit/action/3 (an echo probe answers), then prints round trips/s as JSON;
 //   --mode intrude  the hostile participant of the security tests: reads every --read KIND[:ID]
 //                and writes every --write KIND[:ID] (a sample each 20 ms), prints "ready" once set
-//                up, "matched read KIND[:ID]" once a reader of its first matches a remote writer
-//                (a test's condition to go on), and at SIGTERM or after --seconds prints JSON: samples received, the most
-//                remote readers any of its writers matched, and the endpoints DDS refused it.
+//                up, "matched read KIND[:ID]" when a reader of its first matches a remote writer,
+//                and at SIGTERM or after --seconds prints JSON: samples received, the most remote
+//                readers any of its writers matched, and the endpoints DDS refused it.
 //   --mode rogue  a hostile participant inside a running experiment (--experiment HEX, joined to its
 //                partition, no security): every 20 ms it sends what issue 11's tester sent, with the
 //                experiment's own id where that is the harder case: a stop with experiment id 0, a

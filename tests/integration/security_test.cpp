@@ -81,6 +81,8 @@ class Intruder {
   }
   /// True once the probe printed a line starting with `prefix` (within `timeout_ms`).
   bool said(const std::string& prefix, int timeout_ms) { return !line_starting(prefix, timeout_ms).empty(); }
+  /// Every line it printed so far.
+  const std::string& output() const { return seen_; }
   /// Whether the probe still runs, and what it printed (for a failure's message).
   std::string describe() {
     const int status = child_->wait_exit(1);
@@ -301,6 +303,8 @@ TEST_F(SecurityTest, SecuredRunEqualsInProcessWhileIntrudersGetNothingThrough) {
   ASSERT_TRUE(s.is_object());
   EXPECT_EQ(s["received"], 0) << s << ": the uncertified participant read the secured run";
   EXPECT_EQ(s["matched"], 0) << s << ": a secured reader matched the uncertified writer";
+  EXPECT_EQ(stranger.output().find("matched read"), std::string::npos)
+      << stranger.output() << ": a secured writer matched the uncertified reader";
   EXPECT_GT(s["written"].get<int>(), 10) << s;
   ASSERT_TRUE(c.is_object());
   EXPECT_TRUE(refused(c, "write report:1")) << c;
