@@ -464,12 +464,13 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
         r.restarts++;
         // It rejoins with its last saved table: never --fresh again, that would discard it.
         r.argv.erase(std::remove(r.argv.begin(), r.argv.end(), std::string("--fresh")), r.argv.end());
-        // Killed by a signal, it may have died holding a lock of its Fast DDS shared-memory port,
-        // which its successor opens again (the same participant id, so the same port): such a
-        // successor was seen to hear nobody and never join (2 restarts in 50 on 2026-12-18,
-        // docs/failures.md). So it comes back on UDP only; its peers reach it there as they would
-        // on another machine.
-        if (c.exit_code > 128 && config.bus.transport == "default" && !r.udp_only) {
+        // Its successor would listen on the same Fast DDS shared-memory port again (the first
+        // free one), which its peers still have open as the old one: after a kill such a successor
+        // was seen to hear nobody and never join (2 restarts in 50 on 2026-12-18), and after an
+        // exit of its own too (an escapee that took a stalled world for lost, in CI on
+        // 2026-12-21; docs/failures.md). So it comes back on UDP only; its peers reach it there as
+        // they would on another machine.
+        if (config.bus.transport == "default" && !r.udp_only) {
           r.argv.insert(r.argv.end(), {"--set", "bus.transport=udp"});
           r.udp_only = true;
         }
