@@ -96,7 +96,7 @@ std::pair<int, int> count_rows(const std::string& csv) {
   return {train, cut_short};
 }
 
-enum class Victim { kKillChaser, kFreezeChaser, kKillWorld };
+enum class Victim { kKillChaser, kFreezeChaser, kKillWorld, kFreezeWorld };
 
 struct LossCase {
   const char* name;
@@ -196,7 +196,7 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
   saved_group_ = pid_;
   ASSERT_TRUE(wait_until([&] { return rows() >= 4; }, std::chrono::seconds(90))) << read(log_);
   const std::vector<std::string> who =
-      how.victim == Victim::kKillWorld
+      how.victim == Victim::kKillWorld || how.victim == Victim::kFreezeWorld
           ? std::vector<std::string>{"pursuit-world", out_ + "/config.toml"}
           : std::vector<std::string>{"pursuit-chaser", "--id 2 ", out_ + "/config.toml"};
   const pid_t victim = find_process(who);
@@ -210,6 +210,19 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
                                     std::chrono::seconds(20));
     kill(victim, SIGCONT);
     ASSERT_TRUE(noticed) << "a frozen chaser was not noticed within 20 s\n" << read(fs::path(out_) / "world.log");
+  } else if (how.victim == Victim::kFreezeWorld) {
+    ASSERT_EQ(kill(victim, SIGSTOP), 0);
+    // Frozen until every robot has taken it for lost and left, then thawed: the launcher restarts
+    // them and they must come back to the world that was only slow.
+    const auto all_left = [&] {
+      for (const std::string robot : {"chaser.1", "chaser.2", "chaser.3", "escapee"}) {
+        if (read(log_).find(robot + " exited with") == std::string::npos) return false;
+      }
+      return true;
+    };
+    const bool left = wait_until(all_left, std::chrono::seconds(30));
+    kill(victim, SIGCONT);
+    ASSERT_TRUE(left) << "the robots did not all leave a frozen world within 30 s\n" << read(log_);
   } else {
     ASSERT_EQ(kill(victim, SIGKILL), 0);
   }
@@ -247,6 +260,27 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
   }
 
   EXPECT_EQ(rc, 0) << read(log_) << "\n" << world_log;
+  if (how.victim == Victim::kFreezeWorld) {
+    // Each robot left (on its own, or now and then on a Fast DDS 2.9.1 assertion as it dropped the
+    // world: seen once in 12 debug runs) and was restarted; on the default transport over UDP: its
+    // successor would listen on the old process's shared-memory port again, and once in CI such
+    // an escapee never saw the experiment (docs/failures.md).
+    const std::string out = read(log_);
+    const auto count = [&out](const std::string& what) {
+      int n = 0;
+      for (auto at = out.find(what); at != std::string::npos; at = out.find(what, at + 1)) n++;
+      return n;
+    };
+    EXPECT_EQ(count("restarting it"), 4) << out;
+    EXPECT_EQ(count("over UDP only"), count("restarting it")) << out;
+    const nlohmann::json s = nlohmann::json::parse(read(fs::path(out_) / "summary.json"));
+    EXPECT_EQ(s["rounds"].get<int>(), kRounds) << s.dump(2);
+    const auto [train, degraded] = count_rows(read(fs::path(out_) / "rounds.csv"));
+    EXPECT_EQ(train, kRounds);
+    EXPECT_GE(degraded, 1);
+    expect_clean();
+    return;
+  }
   const std::string lost = line_with(world_log, "chaser 2 lost at round");
   ASSERT_FALSE(lost.empty()) << world_log;
   const double latency = stamp_of(lost) - hit_at;
@@ -296,7 +330,8 @@ INSTANTIATE_TEST_SUITE_P(Failures, RobotLossTest,
                                            LossCase{"freeze_chaser", Victim::kFreezeChaser},
                                            LossCase{"kill_world", Victim::kKillWorld},
                                            LossCase{"kill_chaser_shm", Victim::kKillChaser, "default"},
-                                           LossCase{"freeze_chaser_shm", Victim::kFreezeChaser, "default"}),
+                                           LossCase{"freeze_chaser_shm", Victim::kFreezeChaser, "default"},
+                                           LossCase{"freeze_world_shm", Victim::kFreezeWorld, "default"}),
                          [](const ::testing::TestParamInfo<LossCase>& i) { return std::string(i.param.name); });
 
 }  // namespace
