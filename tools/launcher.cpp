@@ -25,6 +25,8 @@
 #include <thread>
 #include <vector>
 
+#include "bus/dds/dds_options.hpp"
+
 namespace pursuit::tools {
 namespace {
 
@@ -87,10 +89,11 @@ ShmName parse_shm_name(const std::string& name) {
   return n;
 }
 
-// Whether `n` is a port file of DDS `domain` (>= 0): ports 7400 + 250 * domain + [0, 250).
+// Whether `n` is a port file of DDS `domain` (>= 0): one of the domain's ports (bus::first_port).
 bool is_port_of_domain(const ShmName& n, int domain) {
-  const long lo = 7400 + 250L * domain;
-  return domain >= 0 && n.kind == ShmName::Kind::kPort && n.port >= lo && n.port < lo + 250;
+  if (domain < 0 || n.kind != ShmName::Kind::kPort) return false;
+  const long lo = bus::first_port(domain);
+  return n.port >= lo && n.port < lo + static_cast<long>(bus::kPortsPerDomain);
 }
 
 // Whether `name` is held now: a segment also while its pair (the segment, its lock) is.

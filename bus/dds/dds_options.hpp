@@ -12,6 +12,23 @@ namespace pursuit::bus {
 /// The largest Fast DDS participant id (its ports stay below 65536 on domain 0).
 constexpr int32_t kMaxParticipantId = 119;
 
+/// RTPS well-known ports as Fast DDS numbers them (its defaults, which the profiles file keeps):
+/// domain d owns [kPortBase + kPortsPerDomain * d, that + kPortsPerDomain).
+constexpr uint32_t kPortBase = 7400;
+constexpr uint32_t kPortsPerDomain = 250;
+constexpr uint32_t first_port(int32_t domain) {
+  return kPortBase + kPortsPerDomain * static_cast<uint32_t>(domain);
+}
+/// Participant `id`'s unicast ports on `domain` (domain, id >= 0): discovery and user data.
+struct UnicastPorts {
+  uint32_t metatraffic = 0;
+  uint32_t user = 0;
+};
+constexpr UnicastPorts unicast_ports(int32_t domain, int32_t id) {
+  const uint32_t p = first_port(domain) + 2 * static_cast<uint32_t>(id);
+  return {p + 10, p + 11};
+}
+
 /// Options of one DdsBus (one DomainParticipant).
 struct DdsOptions {
   int32_t domain = 0;                 // DDS domain id

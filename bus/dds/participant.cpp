@@ -66,16 +66,11 @@ void release_participant_id(int32_t id) {
 
 int32_t first_participant_id_without_port_locks(int32_t domain, const std::function<bool(uint32_t)>& has_lock,
                                                 const std::function<bool(int32_t)>& held_here) {
-  // RTPS well-known ports, Fast DDS's defaults (PB 7400, DG 250, PG 2, d1 10, d3 11), which the
-  // profiles file does not change: metatraffic unicast and user unicast of each participant id.
-  constexpr uint32_t kBase = 7400, kDomainGain = 250, kIdGain = 2, kMeta = 10, kUser = 11;
   if (domain < 0) return -1;
-  const uint32_t first = kBase + kDomainGain * static_cast<uint32_t>(domain);
   for (int32_t id = 0; id <= kMaxParticipantId; ++id) {
-    const uint32_t meta = first + kMeta + kIdGain * static_cast<uint32_t>(id);
-    const uint32_t user = first + kUser + kIdGain * static_cast<uint32_t>(id);
-    if (user > 65535) break;
-    if (!has_lock(meta) && !has_lock(user) && !(held_here && held_here(id))) return id;
+    const UnicastPorts ports = unicast_ports(domain, id);
+    if (ports.user > 65535) break;
+    if (!has_lock(ports.metatraffic) && !has_lock(ports.user) && !(held_here && held_here(id))) return id;
   }
   return -1;
 }

@@ -8,12 +8,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <set>
-#include <string>
-#include <utility>
 #include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "tests/dds/samples.hpp"
@@ -310,22 +310,17 @@ TEST(DdsBusTest, ListenerDispatchDeliversOnTheSpinThread) {
   EXPECT_TRUE(same_thread);
 }
 
-// The RTPS unicast ports of participant `id` on `domain` (metatraffic, user), as Fast DDS makes them.
-std::pair<uint32_t, uint32_t> unicast_ports(int domain, int id) {
-  const uint32_t first = 7400 + 250 * static_cast<uint32_t>(domain) + 2 * static_cast<uint32_t>(id);
-  return {first + 10, first + 11};
-}
 std::string lock_file(uint32_t port) { return "/dev/shm/fastrtps_port" + std::to_string(port) + "_el"; }
-bool exists(const std::string& path) { return std::ifstream(path).good(); }
+bool exists(const std::string& path) { return std::filesystem::exists(path); }
 
 TEST(DdsBusTest, ParticipantIdsStartPastEveryPortLockFile) {
   std::set<uint32_t> locks;
   auto has = [&locks](uint32_t port) { return locks.count(port) > 0; };
   EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 0);
-  locks.insert(unicast_ports(7, 0).first);   // a participant's metatraffic port
-  locks.insert(unicast_ports(7, 1).second);  // another's user port
+  locks.insert(unicast_ports(7, 0).metatraffic);   // a participant's metatraffic port
+  locks.insert(unicast_ports(7, 1).user);  // another's user port
   EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 2);
-  locks.insert(unicast_ports(8, 2).first);  // another domain's: not ours
+  locks.insert(unicast_ports(8, 2).metatraffic);  // another domain's: not ours
   EXPECT_EQ(first_participant_id_without_port_locks(7, has, nullptr), 2);
   EXPECT_EQ(first_participant_id_without_port_locks(7, has, [](int32_t id) { return id == 2; }), 3)
       << "an id this process holds is taken whatever its ports say";
