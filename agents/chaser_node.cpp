@@ -254,7 +254,7 @@ void ChaserNode::on_observation(const bus::Observation& obs) {
   // The world moved on while we waited (a late report or a slow peer): decide the old cycle now so
   // that learning stays in step, then take the new one.
   if (waiting_) try_pass_barrier(true);
-  obs_ = obs;
+  bus::assign_observation(obs_, obs);
   have_obs_ = true;
 
   if (obs.round_over) {

@@ -10,13 +10,20 @@ namespace {
 
 // A FIFO that reallocates only when it grows, and keeps a retired buffer alive until the sample
 // being delivered is done with (handlers publish while a reference to the front is held).
+// A sample's copy into the queue: whole, except an observation's unused percepts.
+template <class T>
+void copy_sample(T& to, const T& from) {
+  to = from;
+}
+void copy_sample(Observation& to, const Observation& from) { assign_observation(to, from); }
+
 template <class T>
 class Ring {
  public:
   Ring() : buf_(new T[kInitial]), cap_(kInitial) {}
   void push(const T& msg) {
     if (count_ == cap_) grow();
-    buf_[(head_ + count_) & (cap_ - 1)] = msg;
+    copy_sample(buf_[(head_ + count_) & (cap_ - 1)], msg);
     count_++;
   }
   const T& front() const { return buf_[head_]; }

@@ -4,8 +4,11 @@
 // All types are fixed-size (bounded arrays) so that LocalBus never allocates per message.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <string>
+#include <type_traits>
 
 namespace pursuit::bus {
 
@@ -138,6 +141,22 @@ struct Observation {
   uint32_t training_round = 0;
   uint32_t eval_index = 0;  // 0 in training rounds
 };
+
+/// Copies `from` into `to` as far as any reader looks: every field, but only the first
+/// percept_count percepts (the rest of `to`'s array keeps what it held). Readers go by
+/// percept_count, and a sample is copied several times per cycle (LocalBus's queue, the chaser's
+/// cycle), so this copies a third of the bytes with three chasers.
+inline void assign_observation(Observation& to, const Observation& from) {
+  static_assert(std::is_trivially_copyable_v<Observation> && std::is_standard_layout_v<Observation>);
+  constexpr std::size_t head = offsetof(Observation, percepts);
+  constexpr std::size_t tail = head + sizeof(Observation::percepts);
+  const auto* src = reinterpret_cast<const unsigned char*>(&from);
+  auto* dst = reinterpret_cast<unsigned char*>(&to);
+  const std::size_t used = from.percept_count < kMaxPercepts ? from.percept_count : kMaxPercepts;
+  std::memcpy(dst, src, head);
+  std::memcpy(dst + head, src + head, used * sizeof(Percept));
+  std::memcpy(dst + tail, src + tail, sizeof(Observation) - tail);
+}
 
 /// The key a robot splits its per-round random streams by: (training round, 0) in training,
 /// (checkpoint, 1-based evaluation index) in evaluation. Independent of the wire round number.

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstddef>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -127,6 +129,114 @@ TEST(LocalBusTest, UnreadSamplesAreNotQueued) {
   world.publish(Observation{});
   EXPECT_FALSE(net.run([] { return false; }));
   EXPECT_EQ(net.delivered(), 0u);
+}
+
+// An observation with n percepts, every field and percept set from `base` so that two differ.
+Observation observation(int32_t robot, uint32_t cycle, int n, double base) {
+  Observation o;
+  o.experiment_id = 0x1234567890abcdefull + static_cast<uint64_t>(base);
+  o.round = 7;
+  o.cycle = cycle;
+  o.robot_id = robot;
+  o.pose = {base + 1, base + 2, 0.5};
+  o.speed = base + 3;
+  o.percept_count = static_cast<uint8_t>(n);
+  for (int i = 0; i < n && i < kMaxPercepts; ++i) {
+    o.percepts[static_cast<std::size_t>(i)] = {i + 2, Role::kChaser, kFarField, base + 10 * i, 0.01 * i};
+  }
+  o.wall_distance = base + 4;
+  o.wall_angle = -0.25;
+  o.wall_ahead = base + 5;
+  o.wall_contact = Contact::kFirst;
+  o.teammate_contact = Contact::kRepeated;
+  o.escapee_contact = true;
+  o.round_over = true;
+  o.captured = true;
+  o.captor = 3;
+  o.evaluation = true;
+  o.escapee_strategy = 2;
+  o.training_round = 11;
+  o.eval_index = 13;
+  return o;
+}
+
+void expect_same_as_read(const Observation& got, const Observation& want) {
+  EXPECT_EQ(got.experiment_id, want.experiment_id);
+  EXPECT_EQ(got.round, want.round);
+  EXPECT_EQ(got.cycle, want.cycle);
+  EXPECT_EQ(got.robot_id, want.robot_id);
+  EXPECT_EQ(got.pose.x, want.pose.x);
+  EXPECT_EQ(got.pose.y, want.pose.y);
+  EXPECT_EQ(got.pose.heading, want.pose.heading);
+  EXPECT_EQ(got.speed, want.speed);
+  ASSERT_EQ(got.percept_count, want.percept_count);
+  for (int i = 0; i < want.percept_count; ++i) {
+    const Percept& g = got.percepts[static_cast<std::size_t>(i)];
+    const Percept& w = want.percepts[static_cast<std::size_t>(i)];
+    EXPECT_EQ(g.id, w.id);
+    EXPECT_EQ(g.role, w.role);
+    EXPECT_EQ(g.fields, w.fields);
+    EXPECT_EQ(g.distance, w.distance);
+    EXPECT_EQ(g.angle, w.angle);
+  }
+  EXPECT_EQ(got.wall_distance, want.wall_distance);
+  EXPECT_EQ(got.wall_angle, want.wall_angle);
+  EXPECT_EQ(got.wall_ahead, want.wall_ahead);
+  EXPECT_EQ(got.wall_contact, want.wall_contact);
+  EXPECT_EQ(got.teammate_contact, want.teammate_contact);
+  EXPECT_EQ(got.escapee_contact, want.escapee_contact);
+  EXPECT_EQ(got.round_over, want.round_over);
+  EXPECT_EQ(got.captured, want.captured);
+  EXPECT_EQ(got.captor, want.captor);
+  EXPECT_EQ(got.evaluation, want.evaluation);
+  EXPECT_EQ(got.escapee_strategy, want.escapee_strategy);
+  EXPECT_EQ(got.training_round, want.training_round);
+  EXPECT_EQ(got.eval_index, want.eval_index);
+}
+
+TEST(ObservationTest, AssignCopiesEveryFieldAndOnlyTheUsedPercepts) {
+  const Observation from = observation(2, 9, 3, 100.0);
+  Observation to = observation(-1, 1, kMaxPercepts, 500.0);
+  assign_observation(to, from);
+  expect_same_as_read(to, from);
+  // Past percept_count the array keeps what it held: no reader looks there.
+  EXPECT_EQ(to.percepts[3].distance, 530.0);
+  EXPECT_EQ(to.percepts[static_cast<std::size_t>(kMaxPercepts - 1)].id, kMaxPercepts + 1);
+  // Every byte outside the percept array is the source's (a field added later is copied too).
+  constexpr std::size_t head = offsetof(Observation, percepts);
+  constexpr std::size_t tail = head + sizeof(Observation::percepts);
+  EXPECT_EQ(std::memcmp(&to, &from, head), 0);
+  EXPECT_EQ(std::memcmp(reinterpret_cast<const char*>(&to) + tail, reinterpret_cast<const char*>(&from) + tail,
+                        sizeof(Observation) - tail),
+            0);
+}
+
+TEST(ObservationTest, AssignOfACountPastTheArrayCopiesTheArrayAndNoMore) {
+  Observation from = observation(1, 0, kMaxPercepts, 1.0);
+  from.percept_count = 200;  // a corrupt count (the checks reject it; the copy must still stay inside)
+  Observation to;
+  assign_observation(to, from);
+  EXPECT_EQ(to.percept_count, 200);
+  EXPECT_EQ(to.percepts[static_cast<std::size_t>(kMaxPercepts - 1)].distance,
+            from.percepts[static_cast<std::size_t>(kMaxPercepts - 1)].distance);
+  EXPECT_EQ(to.eval_index, from.eval_index);
+}
+
+TEST(LocalBusTest, AnObservationArrivesWholeAfterALongerOneInTheSameQueueSlot) {
+  LocalNetwork net;
+  LocalBus& world = net.attach(kWorldId);
+  LocalBus& robot = net.attach(2);
+  std::vector<Observation> got;
+  robot.subscribe(2, Handler<Observation>([&](const Observation& o) { got.push_back(o); }));
+  // The queue's 16 slots are reused in turn: the 17th sample lands where the first, longer one was.
+  std::vector<Observation> sent;
+  for (uint32_t c = 0; c < 17; ++c) sent.push_back(observation(2, c, c == 0 ? kMaxPercepts : 2, 10.0 * c));
+  for (const Observation& o : sent) {
+    world.publish(o);
+    ASSERT_TRUE(net.run([&] { return got.size() == static_cast<std::size_t>(o.cycle) + 1; }));
+  }
+  ASSERT_EQ(got.size(), sent.size());
+  for (std::size_t i = 0; i < sent.size(); ++i) expect_same_as_read(got[i], sent[i]);
 }
 
 TEST(LocalBusTest, InvalidRobotIdIsNeverDelivered) {
