@@ -145,7 +145,12 @@ struct Baseline {
   std::string error;
   double cycles_per_s = 0.0;
   bool data_shared = false;  // its observation writers used data-sharing
+  std::string retried_after;  // the error of a first run that failed, when this is its retry
 };
+
+std::string baseline_log(const fs::path& dir, const std::string& profile, int robots, const std::string& data_sharing) {
+  return (dir / ("baseline-" + profile + "-" + std::to_string(robots) + "-ds-" + data_sharing + ".log")).string();
+}
 
 std::optional<nlohmann::json> last_json_line(const std::string& path) {
   std::ifstream in(path);
@@ -175,8 +180,7 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const std::string log =
-      (dir / ("baseline-" + profile + "-" + std::to_string(robots) + "-ds-" + data_sharing + ".log")).string();
+  const std::string log = baseline_log(dir, profile, robots, data_sharing);
   fs::remove(log, ec);
   ProcessGroup group;
   const DomainLease lease;
@@ -217,12 +221,32 @@ Baseline run_baseline_once(int robots, uint64_t cycles, const std::string& profi
 }
 
 // A short calibration (200 cycles) first, so a slow baseline still takes about `seconds`.
-Baseline run_baseline(int robots, double seconds, const std::string& profile, const std::string& data_sharing,
-                      const fs::path& dir) {
+Baseline run_baseline_attempt(int robots, double seconds, const std::string& profile, const std::string& data_sharing,
+                              const fs::path& dir) {
   const Baseline calib = run_baseline_once(robots, 200, profile, data_sharing, dir);
   if (!calib.ok) return calib;
   const auto cycles = std::clamp<uint64_t>(static_cast<uint64_t>(calib.cycles_per_s * seconds), 200, 200000);
   return run_baseline_once(robots, cycles, profile, data_sharing, dir);
+}
+
+// The bare pattern is a reference, not the thing measured: a run that fails is run once more (Fast
+// DDS 2.9.1 aborts a participant now and then on its assertion in
+// PDP::check_remote_participant_liveliness, more often with many processes). The failed run's log
+// is kept beside the retry's as *.failed.log, and the retry says what the first run said.
+Baseline run_baseline(int robots, double seconds, const std::string& profile, const std::string& data_sharing,
+                      const fs::path& dir) {
+  const Baseline first = run_baseline_attempt(robots, seconds, profile, data_sharing, dir);
+  if (first.ok) return first;
+  const std::string log = baseline_log(dir, profile, robots, data_sharing);
+  const std::string kept = log.substr(0, log.size() - 4) + ".failed.log";
+  std::error_code ec;
+  fs::rename(log, kept, ec);
+  Baseline again = run_baseline_attempt(robots, seconds, profile, data_sharing, dir);
+  again.retried_after = first.error;
+  if (const auto at = again.retried_after.find(log); !ec && at != std::string::npos) {
+    again.retried_after.replace(at, log.size(), kept);
+  }
+  return again;
 }
 
 std::string stamp() {
@@ -366,6 +390,7 @@ int run_bench(const BenchOptions& o) {
   j["cores"] = std::thread::hardware_concurrency();
   j["target_seconds_per_measurement"] = seconds;
   std::vector<std::string> problems;
+  std::vector<std::string> notes;  // worth a look, not a failure of the bench
   std::map<std::string, double> rss;  // kind -> peak over the 3-chaser runs
   auto keep_rss = [&](const Measured& m) {
     for (const auto& [k, v] : m.rss_mb) rss[k] = std::max(rss[k], v);
@@ -448,6 +473,7 @@ int run_bench(const BenchOptions& o) {
         bool deterministic = true;
         bool as_shared = false;
         bool lean_shared = false;
+        int baseline_retries = 0;
         for (int k = 0; k < repeats; ++k) {
           const std::string rep = repeats > 1 ? " (" + std::to_string(k + 1) + "/" + std::to_string(repeats) + ")" : "";
           say("distributed, " + what + rep + " ...");
@@ -463,7 +489,15 @@ int run_bench(const BenchOptions& o) {
           say("bare Fast DDS pattern, " + std::to_string(n + 1) + " robots, " + profile + ", data-sharing " + other + rep + " ...");
           const Baseline flipped = run_baseline(n + 1, seconds, profile, other, dir / "baseline");
           if (!flipped.ok) problems.push_back("baseline " + what + ", data-sharing " + other + ": " + flipped.error);
-          const Baseline& lean = (flipped.ok && (!as.ok || flipped.cycles_per_s > as.cycles_per_s)) ? flipped : as;
+          for (const Baseline* b : {&as, &flipped}) {
+            if (b->retried_after.empty()) continue;
+            baseline_retries++;
+            notes.push_back("baseline " + what + rep + " run again after: " + b->retried_after);
+          }
+          // The lean figure is the faster of the two baselines: a repetition with one of them
+          // missing has none (the other alone would make its ratio look better than it is).
+          const bool both = as.ok && flipped.ok;
+          const Baseline& lean = both && flipped.cycles_per_s > as.cycles_per_s ? flipped : as;
           if (d.ok) {
             rates.push_back(d.cycles_per_s);
             deterministic = deterministic && d.deterministic;
@@ -473,11 +507,11 @@ int run_bench(const BenchOptions& o) {
             as_shared = as.data_shared;
           }
           if (flipped.ok) flipped_rates.push_back(flipped.cycles_per_s);
-          if (lean.ok) lean_rates.push_back(lean.cycles_per_s);
-          if (d.ok && lean.ok) to_lean.push_back(d.cycles_per_s / lean.cycles_per_s);
+          if (both) lean_rates.push_back(lean.cycles_per_s);
+          if (d.ok && both) to_lean.push_back(d.cycles_per_s / lean.cycles_per_s);
           if (d.ok && as.ok) to_baseline.push_back(d.cycles_per_s / as.cycles_per_s);
-          if (as.ok && lean.ok) baseline_to_lean.push_back(as.cycles_per_s / lean.cycles_per_s);
-          if (lean.ok) lean_shared = lean.data_shared;
+          if (both) baseline_to_lean.push_back(as.cycles_per_s / lean.cycles_per_s);
+          if (both) lean_shared = lean.data_shared;
         }
         const auto med_or_null = [&](const std::vector<double>& v) {
           return v.empty() ? nlohmann::json() : nlohmann::json(median(v));
@@ -499,7 +533,9 @@ int run_bench(const BenchOptions& o) {
                               {"baseline_to_lean", med_or_null(baseline_to_lean)},
                               {"baseline_data_sharing", as_rates.empty() ? nlohmann::json() : nlohmann::json(as_shared)},
                               {"lean_data_sharing", lean_rates.empty() ? nlohmann::json() : nlohmann::json(lean_shared)},
-                              {"data_sharing_flipped_cycles_per_s", med_or_null(flipped_rates)}};
+                              {"data_sharing_flipped_cycles_per_s", med_or_null(flipped_rates)},
+                              {"lean_repeats", lean_rates.size()},
+                              {"baseline_retries", baseline_retries}};
         distributed.push_back(row);
       }
     }
@@ -605,6 +641,7 @@ int run_bench(const BenchOptions& o) {
     }
   }
   j["problems"] = problems;
+  j["notes"] = notes;
   j["out"] = dir.string();
 
   if (o.json) {
@@ -698,6 +735,7 @@ int run_bench(const BenchOptions& o) {
         }
       }
     }
+    for (const std::string& n : notes) std::printf("  note: %s\n", n.c_str());
     for (const std::string& p : problems) std::printf("  problem: %s\n", p.c_str());
     std::printf("  run folders: %s\n", dir.c_str());
   }
