@@ -274,6 +274,34 @@ bool announce_view(const fs::path& log) {
   return false;
 }
 
+// A world that was killed wrote no summary.json: rebuild what its rounds.csv holds, marked stopped
+// and not reproducible, its error saying `why` and who rebuilt it. Nothing if the world wrote one.
+void rebuild_missing_summary(const fs::path& out, const ExperimentConfig& config, const std::string& text, uint64_t id,
+                             const std::string& why, const std::string& by, double wall_seconds) {
+  if (fs::exists(out / "summary.json")) return;
+  std::ifstream in(out / "rounds.csv", std::ios::binary);
+  std::stringstream csv;
+  csv << in.rdbuf();
+  world::WorldSummary s;
+  std::string rebuilt;
+  try {
+    s = summary_from_rounds(csv.str(), (out / "rounds.csv").string(), id);
+    rebuilt = "(" + std::to_string(s.training_rounds) + " training rounds; no checkpoints)";
+  } catch (const RoundsCsvError& e) {
+    s = world::WorldSummary{};
+    s.experiment_id = id;
+    rebuilt = "(which could not be read: " + std::string(e.what()) + ")";
+  }
+  s.stopped = true;
+  s.deterministic = false;
+  s.error = why + ": summary.json rebuilt by " + by + " from rounds.csv " + rebuilt;
+  try {
+    write_json_atomically(out / "summary.json", summary_json(s, config, text, wall_seconds, 0.0));
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+  }
+}
+
 }  // namespace
 
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
@@ -530,31 +558,11 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     const int removed = group.clean_shm(config.bus.domain);
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
     const Child& w = group.child(world);
-    if (w.exit_code != 0 && !fs::exists(out / "summary.json")) {
-      // A world that was killed wrote no summary: rebuild what rounds.csv holds, marked stopped.
-      std::ifstream in(out / "rounds.csv", std::ios::binary);
-      std::stringstream csv;
-      csv << in.rdbuf();
-      world::WorldSummary s;
-      std::string rebuilt;
-      try {
-        s = summary_from_rounds(csv.str(), (out / "rounds.csv").string(), id);
-        rebuilt = "(" + std::to_string(s.training_rounds) + " training rounds; no checkpoints)";
-      } catch (const RoundsCsvError& e) {
-        s = world::WorldSummary{};
-        s.experiment_id = id;
-        rebuilt = "(which could not be read: " + std::string(e.what()) + ")";
-      }
-      s.stopped = true;
-      s.deterministic = false;
-      s.error = "the world exited with " + std::to_string(w.exit_code) +
-                (w.exit_code > 128 ? " (signal " + std::to_string(w.exit_code - 128) + ")" : std::string()) +
-                ": summary.json rebuilt by pursuit run from rounds.csv " + rebuilt;
-      try {
-        write_json_atomically(out / "summary.json", summary_json(s, config, text, seconds_since(start), 0.0));
-      } catch (const std::exception& e) {
-        spdlog::error("{}", e.what());
-      }
+    if (w.exit_code != 0) {
+      rebuild_missing_summary(out, config, text, id,
+                              "the world exited with " + std::to_string(w.exit_code) +
+                                  (w.exit_code > 128 ? " (signal " + std::to_string(w.exit_code - 128) + ")" : std::string()),
+                              "pursuit run", seconds_since(start));
     }
     for (std::size_t k = 0; k < group.children().size(); ++k) {
       const Child& c = group.children()[k];
@@ -682,6 +690,9 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     if (s.exit_code != 0) {
       spdlog::error("srun exited with {}: see {} and the task logs in {}", s.exit_code, (out / "srun.log").string(),
                     out.string());
+      // srun does not say which task failed; if it was the world, it wrote no summary.
+      rebuild_missing_summary(out, config, text, id, "the Slurm step exited with " + std::to_string(s.exit_code),
+                              "pursuit slurm-run", seconds_since(start));
       result.exit_code = s.exit_code == 130 ? 130 : EXIT_FAILURE;
     } else if (server_died) {
       result.exit_code = EXIT_FAILURE;

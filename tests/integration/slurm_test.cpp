@@ -19,6 +19,8 @@
 #include <string>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 #include "tools/launcher.hpp"
@@ -246,6 +248,48 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   const std::set<std::string> in_use = pursuit::tools::shm_files_in_use();
   for (const std::string& f : server_files) {
     EXPECT_TRUE(!fs::exists("/dev/shm/" + f) || in_use.count(f)) << "the discovery server left " << f;
+  }
+}
+
+// A world killed inside the Slurm step writes no summary.json; slurm-run, seeing the step fail,
+// rebuilds one from rounds.csv (as pursuit run does), marked stopped, its error saying so. The
+// robots lose the world, save their tables and end.
+TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
+  const fs::path out = dir_ / "killed";
+  int rc = 0;
+  const std::string submitted = cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 "
+                                                 "--set world.max_cycles=80 --fresh --no-plot --out " +
+                                                     out.string() + " --qtable-dir " + (out / "q").string() +
+                                                     " --domain " + std::to_string(domain_),
+                                             &rc);
+  ASSERT_EQ(rc, 0) << submitted;
+  const std::vector<std::string> jobs = job_ids(submitted);
+  ASSERT_EQ(jobs.size(), 1u) << submitted;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  auto rows = [&] {
+    const std::string csv = read_file(out / "rounds.csv");
+    return std::count(csv.begin(), csv.end(), '\n');
+  };
+  while (rows() < 4 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
+  }
+  ASSERT_GE(rows(), 4) << cluster_.logs();
+  // The world task, found by its --out (this test's folder only).
+  const std::string world = "[p]ursuit-world .*--out " + fs::absolute(out).string() + "( |$)";
+  ASSERT_EQ(sh("pkill -KILL -f -- '" + world + "'"), 0) << "no world process: " << world;
+  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(60))) << cluster_.logs();
+  const std::string text = read_file(out / "summary.json");
+  ASSERT_FALSE(text.empty()) << read_file(out / ("slurm-" + jobs[0] + ".out"));
+  const nlohmann::json summary = nlohmann::json::parse(text);
+  EXPECT_TRUE(summary["stopped"].get<bool>()) << text;
+  EXPECT_FALSE(summary["deterministic"].get<bool>()) << text;
+  const std::string error = summary["error"].get<std::string>();
+  EXPECT_NE(error.find("the Slurm step exited with"), std::string::npos) << error;
+  EXPECT_NE(error.find("rebuilt by pursuit slurm-run from rounds.csv"), std::string::npos) << error;
+  // What rounds.csv held when the world died: every row but the header is a training round.
+  EXPECT_EQ(summary["rounds"].get<long>(), rows() - 1) << text;
+  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
+    EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
   }
 }
 
