@@ -63,7 +63,8 @@ OUT/logs/. At the end: OUT/runs.csv (per run and checkpoint), OUT/aggregate.csv 
 checkpoint: mean eval and train rates across seeds, 95% t-intervals, pooled Wilson interval),
 OUT/curves.csv (trailing-100-round training capture rate across seeds), OUT/capture_rate.png and
 OUT/checkpoints.png. A failed run is reported with its log and the sweep goes on; the exit code is
-then 1.
+then 1. --resume --out OUT keeps the runs that finished and runs the others again; a run stopped
+part-way (its summary.json marked stopped) is not finished.
 
 --backend slurm writes the same folder plus OUT/slurm/sweep.sbatch (an array job, task i runs line
 i of OUT/commands.txt; --throttle N runs at most N at once, --time is per task, requeued on node
@@ -295,18 +296,18 @@ int collect_sweep(const std::string& out) {
     } else {
       ++missing;
       std::fprintf(stderr,
-                   "pursuit sweep: task %zu (%s seed %llu) has not finished (not run yet, running, or killed by "
-                   "a time limit or node failure)%s%s\n",
+                   "pursuit sweep: task %zu (%s seed %llu) has not finished (not run yet, running, stopped, or "
+                   "killed by a time limit or node failure)%s%s\n",
                    t.task, t.condition.c_str(), static_cast<unsigned long long>(t.seed),
                    slurm.empty() ? "" : ": see ", slurm.empty() ? "" : slurm.back().c_str());
     }
   }
   const int rc = write_results(out, tasks, codes, failed, missing, -1.0);
   if (failed + missing > 0) {
-    std::fprintf(stderr,
-                 "pursuit sweep: to rerun what has no results: pursuit sweep SWEEP.toml --backend slurm --resume "
-                 "--out %s\n",
-                 out.c_str());
+    std::error_code ec;
+    const bool on_slurm = fs::is_directory(fs::path(out) / "slurm", ec);
+    std::fprintf(stderr, "pursuit sweep: to rerun what has no results: pursuit sweep SWEEP.toml%s --resume --out %s\n",
+                 on_slurm ? " --backend slurm" : "", out.c_str());
   }
   return rc;
 }
@@ -424,7 +425,7 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
 
 // Where one planned run stands.
 struct RunSlot {
-  enum class State { kPending, kRunning, kDone, kSkipped };
+  enum class State { kPending, kRunning, kDone, kSkipped, kStopped };
   State state = State::kPending;
   std::size_t child = 0;
   int exit_code = -1;  // -1: never ran (stopped first)
@@ -522,7 +523,8 @@ int run_sweep(const SweepOptions& o) {
       const SweepRun& r = plan[next];
       RunSlot& slot = slots[next];
       slot.counter = std::make_unique<RoundsTail>((fs::path(r.dir) / "rounds.csv").string());
-      if (o.resume && fs::is_regular_file(fs::path(r.dir) / "summary.json")) {
+      // Kept on --resume: a run that finished (not one stopped part-way, whose summary says so).
+      if (o.resume && run_exit_code(out, next + 1, r.dir) == 0) {
         write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
         slot.exit_code = 0;
@@ -557,13 +559,18 @@ int run_sweep(const SweepOptions& o) {
     for (std::size_t i = 0; i < slots.size(); ++i) {
       RunSlot& s = slots[i];
       if (s.state == RunSlot::State::kRunning && !group.child(s.child).running) {
-        s.state = RunSlot::State::kDone;
         s.exit_code = group.child(s.child).exit_code;
+        // 130: the run was stopped by a signal of its own (not finished, not failed).
+        s.state = s.exit_code == 130 ? RunSlot::State::kStopped : RunSlot::State::kDone;
         write_exit_code(out, i + 1, s.exit_code);
         release_domain(&s);
         --running;
         ++finished_now;
-        if (s.exit_code != 0) {
+        if (s.state == RunSlot::State::kStopped) {
+          end_line();
+          std::fprintf(stderr, "pursuit sweep: run %s seed %llu was stopped by a signal (not finished): see %s\n",
+                       plan[i].condition.c_str(), static_cast<unsigned long long>(plan[i].seed), plan[i].log.c_str());
+        } else if (s.exit_code != 0) {
           ++failed;
           end_line();
           std::fprintf(stderr, "pursuit sweep: run %s seed %llu failed (exit %d): see %s\n", plan[i].condition.c_str(),
@@ -573,7 +580,7 @@ int run_sweep(const SweepOptions& o) {
       if (s.counter && s.state != RunSlot::State::kPending) {
         rounds_done += s.state == RunSlot::State::kSkipped ? s.counter->train() : s.counter->update();
       }
-      if (s.state == RunSlot::State::kDone || s.state == RunSlot::State::kSkipped) ++done;
+      if (s.state != RunSlot::State::kPending && s.state != RunSlot::State::kRunning) ++done;
     }
     const auto now = std::chrono::steady_clock::now();
     if (now - last_print >= std::chrono::milliseconds(tty ? 500 : 30000)) {
@@ -603,19 +610,32 @@ int run_sweep(const SweepOptions& o) {
   if (stopped) {
     std::fprintf(stderr, "pursuit sweep: stopping the running runs\n");
     group.stop_all();
-    for (RunSlot& s : slots) {
-      if (s.state == RunSlot::State::kRunning) {
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      RunSlot& s = slots[i];
+      if (s.state != RunSlot::State::kRunning) continue;
+      s.exit_code = group.child(s.child).exit_code;
+      release_domain(&s);
+      if (s.exit_code == 0 && run_finished(plan[i].dir)) {
+        // It ended on its own between the last poll and the stop.
         s.state = RunSlot::State::kDone;
-        s.exit_code = group.child(s.child).exit_code;
-        release_domain(&s);
+        write_exit_code(out, i + 1, 0);
+      } else {
+        // Stopped part-way: what it did is in its folder, but it is not finished (no exit file,
+        // so --collect says so and --resume runs it again).
+        s.state = RunSlot::State::kStopped;
       }
     }
   }
 
   std::vector<int> codes;
-  for (const RunSlot& slot : slots) codes.push_back(slot.state == RunSlot::State::kPending ? -1 : slot.exit_code);
+  std::size_t unfinished = 0;
+  for (const RunSlot& slot : slots) {
+    const bool finished = slot.state == RunSlot::State::kDone || slot.state == RunSlot::State::kSkipped;
+    codes.push_back(finished ? slot.exit_code : -1);
+    if (!finished) ++unfinished;
+  }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const int rc = write_results(out, p.tasks, codes, failed, 0, elapsed);
+  const int rc = write_results(out, p.tasks, codes, failed, unfinished, elapsed);
   return (rc != 0 || stopped) ? 1 : 0;
 }
 
@@ -642,7 +662,8 @@ Command add_sweep_command(CLI::App& sub) {
   sub.add_flag("--dry-run", o->dry_run,
                "check every condition's config and print the run commands (slurm: the sbatch scripts), run nothing");
   sub.add_flag("--resume", o->resume,
-               "keep runs whose folder already holds summary.json (same --out); slurm: resubmit only the others");
+               "keep runs that finished (a summary.json not marked stopped, same --out) and run the others again; "
+               "slurm: resubmit only those");
   sub.footer(kSweepFormat);
   return [o] { return run_sweep(*o); };
 }

@@ -426,6 +426,10 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
   if (!error.empty()) {
     spdlog::error("{}", error);
     result.exit_code = EXIT_FAILURE;
+  } else if (stopping) {
+    // Stopped by a signal before its end, as a distributed run's world says with 130: results
+    // kept, but not the run asked for (a sweep reruns it on --resume).
+    result.exit_code = 130;
   }
   return finish(options, result);
 }

@@ -451,16 +451,32 @@ std::vector<PlannedTask> read_plan_tsv(const std::string& path) {
   return out;
 }
 
-int task_exit_code(const std::string& out_dir, const PlannedTask& t) {
-  std::ifstream in(fs::path(out_dir) / "exit" / std::to_string(t.task));
+bool run_finished(const std::string& dir) {
+  bool ok = false;
+  const std::string text = read_text((fs::path(dir) / "summary.json").string(), &ok);
+  if (!ok) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    return j.is_object() && !j.value("stopped", false);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir) {
+  std::ifstream in(fs::path(out_dir) / "exit" / std::to_string(task));
   if (in) {
     int code = -1;
-    if (in >> code) return code;
-    return 1;  // an exit file that does not hold a number: the task wrote it and then died
+    if (!(in >> code)) return 1;  // an exit file that does not hold a number: the task wrote it and then died
+    if (code == 130) return -1;   // stopped by a signal (scancel, a time limit): not finished
+    if (code != 0) return code;
   }
-  std::error_code ec;
-  return fs::is_regular_file(fs::path(t.dir) / "summary.json", ec) ? 0 : -1;
+  // Exit 0, or no exit file (a local run): done if its results are whole. A run stopped by a
+  // signal exits 0 in older builds and writes a summary marked stopped: not finished either.
+  return run_finished(dir) ? 0 : -1;
 }
+
+int task_exit_code(const std::string& out_dir, const PlannedTask& t) { return run_exit_code(out_dir, t.task, t.dir); }
 
 std::optional<int64_t> toml_integer_at(const std::string& toml_text, const std::string& dotted_key) {
   try {

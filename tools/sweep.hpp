@@ -74,8 +74,15 @@ void write_plan_tsv(const std::string& path, const std::vector<SweepRun>& plan,
                     const std::vector<uint64_t>& expected_rounds);
 /// Reads plan.tsv; throws SweepError naming the file and line.
 std::vector<PlannedTask> read_plan_tsv(const std::string& path);
-/// How task `t` of the sweep in `out_dir` ended: the code in out_dir/exit/<task> if there
-/// is one, else 0 if its folder holds summary.json (a local run), else -1 (not finished).
+/// Whether the run folder `dir` holds its results: a summary.json that parses and was not marked
+/// `stopped` (a run stopped by a signal, a time limit or a lost robot keeps what it did, but is not
+/// the run that was asked for).
+bool run_finished(const std::string& dir);
+/// How run `task` (1-based) of the sweep in `out_dir`, in folder `dir`, ended: a failure's code
+/// from out_dir/exit/<task> (> 0); 0 if that file says 0 or is missing and run_finished(dir); else
+/// -1 (not finished: not run yet, running, stopped or killed).
+int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir);
+/// run_exit_code of a planned task.
 int task_exit_code(const std::string& out_dir, const PlannedTask& t);
 
 /// The integer at `dotted_key` ("run.rounds") of TOML text, if the text parses and it is there.

@@ -1,6 +1,7 @@
 // Ctrl-C on a distributed `pursuit run` ends the experiment through the world: rounds on disk,
 // summary.json written and marked stopped, every chaser's Q-table saved, every robot's bye
-// received, exit code 130, and no Fast DDS file of the run left in /dev/shm.
+// received, exit code 130, and no Fast DDS file of the run left in /dev/shm. An in-process run
+// stopped by Ctrl-C ends the same way, also with 130.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -30,10 +31,12 @@ std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 // How a stop reaches the run: SIGINT to `pursuit run` (Ctrl-C on its own), or SIGTERM to its whole
 // process group (a batch system's kill, or Ctrl-C at a terminal: every process gets it, and the
 // world gets it twice, once from the group and once passed on by `pursuit run`).
+// The in-process mode stops the same way, with the same exit code.
 struct StopCase {
   const char* name;
   int signal;
   bool group;
+  const char* mode = "distributed";
 };
 
 class StopTest : public ::testing::TestWithParam<StopCase> {};
@@ -57,7 +60,7 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
-    execl(exe.c_str(), exe.c_str(), "run", "--rounds", "100000", "--seed", "4", "--eval-rounds", "0",
+    execl(exe.c_str(), exe.c_str(), "run", "--mode", how.mode, "--rounds", "100000", "--seed", "4", "--eval-rounds", "0",
           "--out", out.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
           "--no-plot", "--set", "world.max_cycles=50", static_cast<char*>(nullptr));
     _exit(127);
@@ -114,7 +117,8 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, StopTest,
-                         ::testing::Values(StopCase{"interrupt", SIGINT, false}, StopCase{"group_term", SIGTERM, true}),
+                         ::testing::Values(StopCase{"interrupt", SIGINT, false}, StopCase{"group_term", SIGTERM, true},
+                                           StopCase{"interrupt_inprocess", SIGINT, false, "inprocess"}),
                          [](const ::testing::TestParamInfo<StopCase>& i) { return std::string(i.param.name); });
 
 }  // namespace

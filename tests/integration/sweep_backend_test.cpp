@@ -3,11 +3,14 @@
 // --collect of a local sweep folder gives back the aggregate the sweep wrote. (The Slurm backend on
 // a real Slurm: slurm_test.cpp.)
 
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +18,7 @@
 #include <string>
 
 #include "tests/support/files.hpp"
+#include "tests/support/polling.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -112,6 +116,61 @@ TEST_F(SweepBackendTest, CollectOfALocalSweepGivesItsAggregate) {
             std::string::npos)
       << out;
   EXPECT_NE(read_file(out_dir / "aggregate.csv").find("\ndefault,12,1,"), std::string::npos);
+}
+
+// A sweep stopped by Ctrl-C while its runs play: the stopped runs keep what they did, but they are
+// not finished. The sweep says so and leaves them out of the aggregate, --collect names them, and
+// --resume runs them again, to the aggregate an uninterrupted sweep gives. (The stopped sweep asks
+// for a million rounds, so that the stop comes while its runs play; it is resumed with the tiny
+// sweep's 12, the same runs in the same folders.)
+TEST_F(SweepBackendTest, AStoppedSweepIsNotFinishedAndResumeRunsItsRunsAgain) {
+  const fs::path long_sweep = dir_ / "long.toml";
+  std::ofstream(long_sweep) << "[sweep]\nname = \"tiny\"\nseeds = [1, 2]\nrounds = 1000000\neval_rounds = 4\n"
+                               "set = [\"run.checkpoints=\\\"6,12\\\"\", \"world.max_cycles=40\"]\n";
+  std::string out;
+  const fs::path whole = dir_ / "whole", stopped = dir_ / "stopped";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + whole.string(), &out), 0) << out;
+
+  const fs::path log = dir_ / "stopped.txt";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cmd = std::string("exec ") + PURSUIT_BIN_DIR + "/pursuit sweep " + long_sweep.string() +
+                            " --jobs 2 --out " + stopped.string() + " > " + log.string() + " 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto rows = [&](const std::string& seed) {
+    const std::string csv = read_file(stopped / "default" / ("seed-" + seed) / "rounds.csv");
+    return std::count(csv.begin(), csv.end(), '\n');
+  };
+  const bool playing = pursuit::testing::wait_until([&] { return rows("1") >= 2 && rows("2") >= 2; },
+                                                    std::chrono::seconds(60));
+  kill(pid, SIGINT);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(playing) << read_file(log);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << read_file(log);
+  out = read_file(log);
+  EXPECT_NE(out.find("0 runs, 0 failed, 2 not finished"), std::string::npos) << out;
+  for (const std::string seed : {"1", "2"}) {
+    const std::string summary = read_file(stopped / "default" / ("seed-" + seed) / "summary.json");
+    EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << seed << ": " << summary;
+  }
+  EXPECT_EQ(read_file(stopped / "aggregate.csv").find("\ndefault,"), std::string::npos)
+      << "stopped runs were aggregated: " << read_file(stopped / "aggregate.csv");
+
+  EXPECT_EQ(pursuit("sweep --collect " + stopped.string(), &out), 1) << out;
+  EXPECT_NE(out.find("task 1 (default seed 1) has not finished"), std::string::npos) << out;
+  EXPECT_NE(out.find("pursuit sweep SWEEP.toml --resume --out " + stopped.string()), std::string::npos) << out;
+
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --resume --out " + stopped.string(), &out), 0) << out;
+  EXPECT_NE(out.find("2 runs, 0 failed"), std::string::npos) << out;
+  EXPECT_EQ(read_file(stopped / "aggregate.csv"), read_file(whole / "aggregate.csv"));
+  for (const std::string seed : {"1", "2"}) {
+    const fs::path rounds = fs::path("default") / ("seed-" + seed) / "rounds.csv";
+    EXPECT_EQ(read_file(stopped / rounds), read_file(whole / rounds)) << rounds;
+  }
 }
 
 // A local distributed sweep: the sweep leases each run's domain (two at a time, two domains), the

@@ -134,6 +134,22 @@ TEST_F(SlurmScriptTest, PlanRoundTripsAndExitCodesSayHowTasksEnded) {
   fs::create_directories(dir_ / "exit");
   std::ofstream(dir_ / "exit" / "1") << "3\n";
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 3);  // the task's own word wins
+  // A run stopped part-way keeps its results but has not finished: by its summary's word (a
+  // stop that exited 0, as older builds did), or by its exit code 130 (a signal's stop).
+  std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "0\n";
+  std::ofstream(fs::path(plan[0].dir) / "summary.json", std::ios::trunc) << R"({"stopped": true, "rounds": 7})";
+  EXPECT_FALSE(run_finished(plan[0].dir));
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
+  std::ofstream(fs::path(plan[0].dir) / "summary.json", std::ios::trunc) << R"({"stopped": false, "rounds": 50})";
+  EXPECT_TRUE(run_finished(plan[0].dir));
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 0);
+  std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "130\n";
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
+  // A summary cut short (a crash while it was written) is no result either.
+  std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "0\n";
+  std::ofstream(fs::path(plan[0].dir) / "summary.json", std::ios::trunc) << R"({"stopped": fal)";
+  EXPECT_FALSE(run_finished(plan[0].dir));
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
 
   std::ofstream(dir_ / "bad.tsv") << "task\tcondition\tseed\trounds\tdir\tlog\n1\ta\tx\t0\t/d\t/l\n";
   try {
