@@ -48,6 +48,10 @@ def load_run(d, last):
     if not os.path.exists(sj):
         return None
     j = json.load(open(sj))
+    if j.get("stopped", False):
+        # Stopped part-way (Ctrl-C, scancel, a lost robot): not the run asked for.
+        print(f"summarise: {d}: stopped before its end, left out", file=sys.stderr)
+        return None
     ev = {cp["rounds"]: cp["eval"]["rate"] for cp in j.get("checkpoints", [])
           if cp.get("eval") and cp["eval"].get("rounds", 0) > 0}
     with open(os.path.join(d, "rounds.csv")) as f:

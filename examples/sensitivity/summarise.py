@@ -37,6 +37,10 @@ def main():
             if not os.path.exists(sj):
                 continue
             j = json.load(open(sj))
+            if j.get("stopped", False):
+                # Stopped part-way (Ctrl-C, scancel, a lost robot): not the run asked for.
+                print(f"summarise: {d}: stopped before its end, left out", file=sys.stderr)
+                continue
             tr = [r for r in csv.DictReader(open(os.path.join(d, "rounds.csv"))) if r["phase"] == "train"]
             tail = tr[-last:]
             caps = [int(r["cycles"]) for r in tail if r["captured"] == "1"]
