@@ -536,6 +536,8 @@ RunOutcome read_run(const std::string& dir, const std::string& condition, uint64
   } else {
     try {
       const nlohmann::json j = nlohmann::json::parse(summary_text);
+      // A run stopped part-way is not one of the runs asked for, whatever its exit code said.
+      if (j.value("stopped", false)) r.error = summary_path + ": the run was stopped before its end";
       r.cycles_per_second = j.value("cycles_per_second", 0.0);
       if (j.contains("checkpoints") && j.at("checkpoints").is_array()) {
         for (const nlohmann::json& c : j.at("checkpoints")) {

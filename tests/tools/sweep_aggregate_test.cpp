@@ -89,6 +89,17 @@ TEST_F(SweepFolderTest, ReadRunNotesMissingAndBadFiles) {
   EXPECT_TRUE(bad.checkpoints.empty());
 }
 
+TEST_F(SweepFolderTest, AStoppedRunIsNoResultWhateverItsExitCode) {
+  // Its checkpoint is there (it was reached before the stop), but the run is not one of the seeds.
+  const fs::path dir = make_run("adv", 1, {{100, 90, 90}}, "1");
+  std::string text = pursuit::testing::read_file(dir / "summary.json");
+  text.insert(1, "\"stopped\":true,");
+  write(dir / "summary.json", text);
+  const RunOutcome stopped = read_run(dir.string(), "adv", 1, 0);
+  EXPECT_NE(stopped.error.find("stopped before its end"), std::string::npos) << stopped.error;
+  EXPECT_TRUE(aggregate_checkpoints({stopped}).empty());
+}
+
 TEST_F(SweepFolderTest, AbsentEvalBlockIsNotARateOfZero) {
   write(root_ / "r" / "summary.json",
         "{\"checkpoints\":[{\"rounds\":100,\"train\":{\"captures\":7,\"rounds\":100},\"eval\":{\"captures\":0,"
