@@ -14,6 +14,8 @@
 #include <unistd.h>
 #include <vector>
 
+#include "tools/launcher.hpp"
+
 namespace pursuit::tools {
 namespace {
 std::atomic<bus::DdsBus*> g_bus{nullptr};
@@ -78,6 +80,7 @@ void stop_on_signals(bus::DdsBus* bus) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  stop_on_hangup(sa);
 }
 
 bool stop_signalled() { return g_signals > 0; }

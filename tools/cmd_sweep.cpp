@@ -83,6 +83,7 @@ void install_signals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  stop_on_hangup(sa);
 }
 
 std::string now_stamp() {
@@ -185,11 +186,20 @@ int prepare(const SweepOptions& o, Prepared* p) {
 
 // The sweep folder both backends start from: logs/, sweep.toml, commands.txt (one line per run,
 // the single source of what runs) and plan.tsv (what each line is). Returns 0 or the exit code.
-int write_folder(const SweepOptions& o, const Prepared& p) {
+// The sweep folder, held in *hold for as long as the caller keeps it: one sweep at a time in a
+// folder (two would run the same runs into the same run folders, each reading the other's files
+// as its own).
+int write_folder(const SweepOptions& o, const Prepared& p, std::optional<FolderHold>* hold) {
   std::error_code ec;
   fs::create_directories(fs::path(p.out) / "logs", ec);
   if (ec) {
     std::fprintf(stderr, "pursuit sweep: %s: %s\n", p.out.c_str(), ec.message().c_str());
+    return 2;
+  }
+  try {
+    hold->emplace(p.out);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "pursuit sweep: --out %s\n", e.what());
     return 2;
   }
   fs::copy_file(o.file, fs::path(p.out) / "sweep.toml", fs::copy_options::overwrite_existing, ec);
@@ -282,6 +292,10 @@ int collect_sweep(const std::string& out) {
     std::fprintf(stderr, "pursuit sweep --collect: %s\n", e.what());
     return 2;
   }
+  if (rebase_plan(&tasks, out)) {
+    std::fprintf(stderr, "pursuit sweep --collect: plan.tsv names run folders outside %s (a copied or moved sweep "
+                 "folder): reading those inside it\n", out.c_str());
+  }
   std::vector<int> codes;
   std::size_t failed = 0, missing = 0;
   for (const PlannedTask& t : tasks) {
@@ -321,6 +335,10 @@ int sweep_status(const std::string& out) {
     std::fprintf(stderr, "pursuit sweep --status: %s\n", e.what());
     return 2;
   }
+  if (rebase_plan(&tasks, out)) {
+    std::fprintf(stderr, "pursuit sweep --status: plan.tsv names run folders outside %s (a copied or moved sweep "
+                 "folder): reading those inside it\n", out.c_str());
+  }
   std::size_t done = 0, failed = 0;
   uint64_t rounds = 0, total = 0;
   bool total_known = true;
@@ -357,7 +375,7 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
   }
   std::vector<std::size_t> array;
   for (const PlannedTask& t : p.tasks) {
-    if (!o.resume || task_exit_code(out, t) != 0) array.push_back(t.task);
+    if (!o.resume || task_exit_code(out, t) != 0 || !run_finished(t.dir)) array.push_back(t.task);
   }
   if (array.empty()) {
     std::printf("all %zu runs of %s have results; nothing to resubmit (pursuit sweep --collect %s)\n",
@@ -387,7 +405,8 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
     std::fprintf(stderr, "pursuit sweep: %s: not an executable (build the pursuit target)\n", exe.c_str());
     return 2;
   }
-  if (const int rc = write_folder(o, p)) return rc;
+  std::optional<FolderHold> hold;
+  if (const int rc = write_folder(o, p, &hold)) return rc;
   std::error_code ec;
   fs::create_directories(fs::path(out) / "slurm", ec);
   for (const auto& [path, text] : {std::pair{array_path, array_script}, std::pair{collect_path, collect_script}}) {
@@ -490,7 +509,8 @@ int run_sweep(const SweepOptions& o) {
     std::fprintf(stderr, "pursuit sweep: %s: not an executable (build the pursuit target)\n", exe.c_str());
     return 2;
   }
-  if (const int rc = write_folder(o, p)) return rc;
+  std::optional<FolderHold> hold;
+  if (const int rc = write_folder(o, p, &hold)) return rc;
   std::error_code ec;
 
   const unsigned jobs = o.jobs > 0 ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
@@ -524,7 +544,7 @@ int run_sweep(const SweepOptions& o) {
       RunSlot& slot = slots[next];
       slot.counter = std::make_unique<RoundsTail>((fs::path(r.dir) / "rounds.csv").string());
       // Kept on --resume: a run that finished (not one stopped part-way, whose summary says so).
-      if (o.resume && run_exit_code(out, next + 1, r.dir) == 0) {
+      if (o.resume && run_exit_code(out, next + 1, r.dir) == 0 && run_finished(r.dir)) {
         write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
         slot.exit_code = 0;

@@ -221,11 +221,33 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
   }
 }
 
-void prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
+// What a run writes into its folder, besides config.toml and the logs: an earlier run's copies go
+// before a new run starts, so that no file of it can pass for this run's (a summary.json of a
+// finished run beside the rounds.csv of one killed part-way, say).
+constexpr const char* kRunResultFiles[] = {"rounds.csv",        "summary.json",          "processes.json",
+                                           "capture_curve.csv", "capture_eval.csv",      "capture_rate.gp",
+                                           "capture_rate.png",  "recording.sqlite",      "recording.sqlite-wal",
+                                           "recording.sqlite-shm", "recording.sqlite-journal"};
+
+// The run folder, held for the run (returned: the caller keeps it until the run is over), cleared
+// of an earlier run's results, with this run's config.toml.
+[[nodiscard]] FolderHold prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
   preflight(config, options);
   fs::create_directories(options.out_dir);
+  std::optional<FolderHold> hold;
+  try {
+    hold.emplace(options.out_dir);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError("--out " + std::string(e.what()));
+  }
+  for (const char* name : kRunResultFiles) {
+    std::error_code ec;
+    fs::remove(fs::path(options.out_dir) / name, ec);
+    if (ec) throw ConfigError((fs::path(options.out_dir) / name).string() + ": cannot remove the earlier run's file: " + ec.message());
+  }
   *text = to_toml(config);
   write_file(fs::path(options.out_dir) / "config.toml", *text);
+  return std::move(*hold);
 }
 
 // The launcher's own facts of a run, beside the world's summary.json (which only the world, or for
@@ -314,7 +336,7 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
         "page starts it), or run --mode distributed and start it with pursuit ctl run");
   }
   std::string text;
-  prepare_out_dir(config, options, &text);
+  const FolderHold hold = prepare_out_dir(config, options, &text);
   const uint64_t id = experiment_id(text);
   const auto start = Clock::now();
 
@@ -438,7 +460,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   ExperimentConfig config = config_in;
   config.launch.mode = "distributed";
   std::string text;
-  prepare_out_dir(config, options, &text);
+  const FolderHold hold = prepare_out_dir(config, options, &text);
   const uint64_t id = experiment_id(text);
   const fs::path out(options.out_dir);
   const std::string cfg = (out / "config.toml").string();
@@ -604,7 +626,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   const auto colon = job.server.rfind(':');
   if (colon == std::string::npos) throw ConfigError("discovery server " + job.server + ": expected IP:PORT");
   std::string text;
-  prepare_out_dir(config, options, &text);
+  const FolderHold hold = prepare_out_dir(config, options, &text);
   const uint64_t id = experiment_id(text);
   const fs::path out(options.out_dir);
   const std::string cfg = fs::absolute(out / "config.toml").string();

@@ -295,6 +295,52 @@ DomainLease& DomainLease::operator=(DomainLease&& other) noexcept {
   return *this;
 }
 
+void stop_on_hangup(const struct sigaction& stop) {
+  struct sigaction now {};
+  if (sigaction(SIGHUP, nullptr, &now) == 0 && now.sa_handler == SIG_IGN) return;
+  sigaction(SIGHUP, &stop, nullptr);
+}
+
+FolderHold::FolderHold(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string path = (fs::path(dir) / ".pursuit.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return;  // a read-only folder fails later, with its own message
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    if (err != EWOULDBLOCK) return;  // no locks on this file system
+    std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+    throw std::runtime_error(dir + ": another run or sweep is writing into this folder" +
+                             (pid.empty() ? "" : " (pid " + pid + ")") + "; wait for it to end or pick another --out");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) == 0) {
+    [[maybe_unused]] const ssize_t w = ::pwrite(fd, pid.data(), pid.size(), 0);
+  }
+  fd_ = fd;
+}
+
+FolderHold::~FolderHold() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+FolderHold::FolderHold(FolderHold&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+
+FolderHold& FolderHold::operator=(FolderHold&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
 std::string executable_dir() {
   char buf[PATH_MAX];
   const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
@@ -378,6 +424,7 @@ std::size_t ProcessGroup::spawn(const std::string& name, const std::vector<std::
     const int null = open("/dev/null", O_RDONLY);
     if (null >= 0) dup2(null, STDIN_FILENO);
     signal(SIGINT, SIG_IGN);  // Ctrl-C goes to the launcher, which stops the children in order
+    signal(SIGHUP, SIG_IGN);  // and so does a closed terminal
     prctl(PR_SET_PDEATHSIG, SIGTERM);  // and if the launcher dies, they stop too
     signal(SIGTERM, SIG_DFL);
     execv(args[0], args.data());

@@ -3,6 +3,7 @@
 // watch, stop (SIGTERM, then SIGKILL after a grace period), and remove the Fast DDS shared-memory
 // files they left in /dev/shm, and only theirs.
 
+#include <signal.h>
 #include <sys/types.h>
 
 #include <chrono>
@@ -162,6 +163,27 @@ class DomainLease {
   int32_t domain_ = 0;
   int fd_ = -1;  // the lock file, flocked; closing it gives the domain back
 };
+/// A run's or a sweep's hold on its folder: an exclusive flock on dir/.pursuit.lock, which holds the
+/// holder's pid, so that two runs or two sweeps never write into one folder at once. Given back
+/// when this object goes, or by the kernel when the process ends, however it ends.
+class FolderHold {
+ public:
+  /// Holds `dir` (made if missing). Throws std::runtime_error, one line naming the folder and the
+  /// process that holds it, if another does. On a file system without locks (some network
+  /// mounts) it holds nothing and refuses nothing.
+  explicit FolderHold(const std::string& dir);
+  ~FolderHold();
+  FolderHold(FolderHold&& other) noexcept;
+  FolderHold& operator=(FolderHold&& other) noexcept;
+  FolderHold(const FolderHold&) = delete;
+  FolderHold& operator=(const FolderHold&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+/// Installs `stop` for SIGHUP: a closed terminal or ssh session stops a run as Ctrl-C does, unless
+/// the user asked for it to outlive the session (nohup: SIGHUP ignored, and left so).
+void stop_on_hangup(const struct sigaction& stop);
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
 /// The full path of program `name` found on $PATH or in /usr/sbin and /sbin (where iproute2 and

@@ -40,10 +40,21 @@ bool safe_name_char(char c) {
 }
 
 // A condition name becomes a folder and a CSV field: keep it to safe characters.
+// A condition's name is a folder of the sweep's and part of its runs' log names
+// (logs/<name>-seed-<S>.log): at most this long, so both stay inside a file name's 255 bytes.
+constexpr std::size_t kMaxConditionName = 200;
+
 void check_condition_name(const std::string& name, const std::string& origin, const std::string& key) {
   if (name.empty()) fail(origin, key, "must not be empty");
-  if (name == "." || name == ".." || name == "logs" || name == "plots" || name == "exit" || name == "slurm") {
-    fail(origin, key, "\"" + name + "\" is reserved");
+  // The sweep folder's own files and folders.
+  static const std::set<std::string> kReserved = {
+      ".",          "..",           "logs",          "plots",         "exit",          "slurm",
+      "runs.csv",   "aggregate.csv", "curves.csv",   "plan.tsv",      "sweep.toml",    "commands.txt",
+      "capture_rate.png", "checkpoints.png", ".pursuit.lock"};
+  if (kReserved.count(name)) fail(origin, key, "\"" + name + "\" is reserved");
+  if (name.size() > kMaxConditionName) {
+    fail(origin, key, "is " + std::to_string(name.size()) + " characters long; at most " +
+                          std::to_string(kMaxConditionName) + " (it names a folder and log files)");
   }
   for (char c : name) {
     if (!safe_name_char(c)) {
@@ -52,8 +63,28 @@ void check_condition_name(const std::string& name, const std::string& origin, co
   }
 }
 
+// Keys the sweep sets for each run itself: an override of one would make every seed the same run,
+// share one Q-table folder between runs, or wait for a person (and a `--set` wins over the flags).
+// run.rounds and run.eval_rounds only when the sweep gives them.
+void check_not_owned(std::string key, const SweepSpec& spec, const std::string& origin, const std::string& where) {
+  while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+  while (!key.empty() && std::isspace(static_cast<unsigned char>(key.front()))) key.erase(0, 1);
+  static const std::map<std::string, std::string> kOwned = {
+      {"run.seed", "each run's seed comes from sweep.seeds"},
+      {"run.mode", "the mode comes from sweep.mode"},
+      {"run.qtable_dir", "each run keeps its Q-tables in its own folder"},
+      {"run.fresh", "every run of a sweep starts with new Q-tables"},
+      {"run.start_paused", "nobody would start a sweep's paused runs"}};
+  std::string why;
+  if (const auto it = kOwned.find(key); it != kOwned.end()) why = it->second;
+  if (key == "run.rounds" && spec.rounds) why = "sweep.rounds gives it";
+  if (key == "run.eval_rounds" && spec.eval_rounds) why = "sweep.eval_rounds gives it";
+  if (!why.empty()) fail(origin, where, key + " is set by the sweep for each run (" + why + ")");
+}
+
 // An override must look like section.key=value; the experiment parser checks the rest.
-std::string check_override(const toml::node& node, const std::string& origin, const std::string& key) {
+std::string check_override(const toml::node& node, const SweepSpec& spec, const std::string& origin,
+                           const std::string& key) {
   const auto* s = node.as_string();
   if (!s) fail(origin, key, "must be a string \"section.key=value\"");
   const std::string text = s->get();
@@ -61,16 +92,18 @@ std::string check_override(const toml::node& node, const std::string& origin, co
   if (eq == std::string::npos || eq == 0 || text.substr(0, eq).find('.') == std::string::npos) {
     fail(origin, key, "\"" + text + "\" must be \"section.key=value\"");
   }
+  check_not_owned(text.substr(0, eq), spec, origin, key);
   return text;
 }
 
-std::vector<std::string> read_overrides(const toml::node* node, const std::string& origin, const std::string& key) {
+std::vector<std::string> read_overrides(const toml::node* node, const SweepSpec& spec, const std::string& origin,
+                                        const std::string& key) {
   std::vector<std::string> out;
   if (!node) return out;
   const toml::array* arr = node->as_array();
   if (!arr) fail(origin, key, "must be an array of \"section.key=value\" strings");
   for (std::size_t i = 0; i < arr->size(); ++i) {
-    out.push_back(check_override(*arr->get(i), origin, key + "[" + std::to_string(i) + "]"));
+    out.push_back(check_override(*arr->get(i), spec, origin, key + "[" + std::to_string(i) + "]"));
   }
   return out;
 }
@@ -129,7 +162,7 @@ std::string last_part(const std::string& key) {
   return dot == std::string::npos ? key : key.substr(dot + 1);
 }
 
-std::vector<SweepCondition> grid_conditions(const toml::table& grid, const std::string& origin) {
+std::vector<SweepCondition> grid_conditions(const toml::table& grid, const SweepSpec& spec, const std::string& origin) {
   struct Axis {
     std::string key;
     std::string label;
@@ -141,6 +174,7 @@ std::vector<SweepCondition> grid_conditions(const toml::table& grid, const std::
     const std::string key(k.str());
     const std::string where = "grid.\"" + key + "\"";
     if (key.find('.') == std::string::npos) fail(origin, where, "must be a quoted \"section.key\"");
+    check_not_owned(key, spec, origin, where);
     const toml::array* arr = v.as_array();
     if (!arr || arr->empty()) fail(origin, where, "must be a non-empty array of values");
     Axis axis{key, last_part(key), {}};
@@ -298,11 +332,11 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
     if (!seen_seeds.insert(s).second) fail(origin, key, "seed " + std::to_string(s) + " appears twice");
     spec.seeds.push_back(s);
   }
-  spec.set = read_overrides(sweep->get("set"), origin, "sweep.set");
   if (const toml::node* n = sweep->get("rounds")) spec.rounds = read_count(*n, origin, "sweep.rounds", 1);
   if (const toml::node* n = sweep->get("eval_rounds")) {
     spec.eval_rounds = read_count(*n, origin, "sweep.eval_rounds", 0);
   }
+  spec.set = read_overrides(sweep->get("set"), spec, origin, "sweep.set");
 
   const toml::node* conditions = root.get("condition");
   const toml::node* grid = root.get("grid");
@@ -324,13 +358,13 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
       if (!name) fail(origin, where + ".name", "missing (a string)");
       c.name = name->get();
       check_condition_name(c.name, origin, where + ".name");
-      c.set = read_overrides(t.get("set"), origin, where + ".set");
+      c.set = read_overrides(t.get("set"), spec, origin, where + ".set");
       spec.conditions.push_back(std::move(c));
     }
   } else if (grid) {
     const toml::table* t = grid->as_table();
     if (!t) fail(origin, "grid", "must be a table of \"section.key\" = [values]");
-    spec.conditions = grid_conditions(*t, origin);
+    spec.conditions = grid_conditions(*t, spec, origin);
   } else {
     spec.conditions.push_back(SweepCondition{"default", {}});
   }
@@ -341,6 +375,8 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
   }
   std::set<std::string> names;
   for (std::size_t i = 0; i < spec.conditions.size(); ++i) {
+    // A grid's names are made from its values: checked like a written one.
+    check_condition_name(spec.conditions[i].name, origin, "condition[" + std::to_string(i) + "].name");
     if (!names.insert(spec.conditions[i].name).second) {
       fail(origin, "condition[" + std::to_string(i) + "].name",
            "\"" + spec.conditions[i].name + "\" appears twice");
@@ -465,15 +501,42 @@ bool run_finished(const std::string& dir) {
 
 int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir) {
   std::ifstream in(fs::path(out_dir) / "exit" / std::to_string(task));
+  bool said_zero = false;
   if (in) {
     int code = -1;
     if (!(in >> code)) return 1;  // an exit file that does not hold a number: the task wrote it and then died
     if (code == 130) return -1;   // stopped by a signal (scancel, a time limit): not finished
     if (code != 0) return code;
+    said_zero = true;
   }
   // Exit 0, or no exit file (a local run): done if its results are whole. A run stopped by a
-  // signal exits 0 in older builds and writes a summary marked stopped: not finished either.
-  return run_finished(dir) ? 0 : -1;
+  // signal exits 0 in older builds and writes a summary marked stopped: not finished either. One
+  // that said 0 beside a summary.json that does not parse counts as done, so that reading it
+  // names the bad file (--resume runs it again: it is not run_finished).
+  if (run_finished(dir)) return 0;
+  std::error_code ec;
+  const fs::path summary = fs::path(dir) / "summary.json";
+  if (said_zero && fs::is_regular_file(summary, ec)) {
+    bool ok = false;
+    const std::string text = read_text(summary.string(), &ok);
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) return 0;
+  }
+  return -1;
+}
+
+bool rebase_plan(std::vector<PlannedTask>* tasks, const std::string& out_dir) {
+  std::error_code ec;
+  const fs::path here = fs::weakly_canonical(fs::absolute(out_dir, ec), ec);
+  bool moved = false;
+  for (PlannedTask& t : *tasks) {
+    const fs::path dir = here / t.condition / ("seed-" + std::to_string(t.seed));
+    if (fs::weakly_canonical(t.dir, ec) == dir) continue;
+    t.dir = dir.string();
+    t.log = (here / "logs" / (t.condition + "-seed-" + std::to_string(t.seed) + ".log")).string();
+    moved = true;
+  }
+  return moved;
 }
 
 int task_exit_code(const std::string& out_dir, const PlannedTask& t) { return run_exit_code(out_dir, t.task, t.dir); }

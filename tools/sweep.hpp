@@ -79,9 +79,15 @@ std::vector<PlannedTask> read_plan_tsv(const std::string& path);
 /// the run that was asked for).
 bool run_finished(const std::string& dir);
 /// How run `task` (1-based) of the sweep in `out_dir`, in folder `dir`, ended: a failure's code
-/// from out_dir/exit/<task> (> 0); 0 if that file says 0 or is missing and run_finished(dir); else
-/// -1 (not finished: not run yet, running, stopped or killed).
+/// from out_dir/exit/<task> (> 0); 0 if that file says 0 or is missing and run_finished(dir), or
+/// if it says 0 beside a summary.json that does not parse (for read_run to name); else -1 (not
+/// finished: not run yet, running, stopped or killed). --resume keeps a run only if it is 0 and
+/// run_finished.
 int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir);
+/// The folders of `tasks` (read from the plan.tsv of `out_dir`) made those of `out_dir` when they
+/// lie elsewhere, as in a sweep folder that was copied or moved: <out_dir>/<condition>/seed-<S>
+/// and <out_dir>/logs/<condition>-seed-<S>.log, the layout every sweep writes. True if it moved any.
+bool rebase_plan(std::vector<PlannedTask>* tasks, const std::string& out_dir);
 /// run_exit_code of a planned task.
 int task_exit_code(const std::string& out_dir, const PlannedTask& t);
 

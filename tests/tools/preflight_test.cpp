@@ -6,8 +6,13 @@
 
 #include "tests/support/files.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 #include <filesystem>
 #include <fstream>
@@ -122,6 +127,69 @@ TEST_F(PreflightTest, ValidInputsStillRun) {
   int files = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "q")) files += e.path().extension() == ".qtable" ? 1 : 100;
   EXPECT_EQ(files, 3);
+}
+
+// Two runs never write into one folder at once: a folder another process holds is refused before
+// anything in it is touched, naming that process.
+TEST_F(PreflightTest, AFolderAnotherRunHoldsIsRefusedNamingIt) {
+  int ready[2], release[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(release), 0);
+  const std::string lock = (dir_ / "run" / ".pursuit.lock").string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // Only system calls here: what FolderHold does in another run's process.
+    ::close(ready[0]);
+    ::close(release[1]);  // or the read below would never see the parent close its end
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+    const bool held = fd >= 0 && ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+    char text[32];
+    const int n = std::snprintf(text, sizeof text, "%d\n", static_cast<int>(::getpid()));
+    if (held && ::pwrite(fd, text, static_cast<std::size_t>(n), 0) != n) ::_exit(2);
+    const char c = held ? 'y' : 'n';
+    if (::write(ready[1], &c, 1) != 1) ::_exit(2);
+    char wait_for_it;
+    [[maybe_unused]] const ssize_t r = ::read(release[0], &wait_for_it, 1);  // until the parent closes it
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  ::close(release[0]);
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  ASSERT_EQ(c, 'y');
+  const std::string err = failed_start("inprocess");
+  EXPECT_EQ(err, "--out " + options_.out_dir + ": another run or sweep is writing into this folder (pid " +
+                     std::to_string(pid) + "); wait for it to end or pick another --out");
+  ::close(release[1]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  // Given back when that process ends: the run goes.
+  fs::remove(dir_ / "run" / "rounds.csv");
+  EXPECT_EQ(run_experiment(config_, options_).exit_code, 0);
+}
+
+// A new run into a folder (--fresh, or one without rounds.csv) first removes every result file an
+// earlier run left, so none of them can pass for this run's (a finished run's summary.json beside
+// the rounds.csv of one killed part-way).
+TEST_F(PreflightTest, AnEarlierRunsResultsGoBeforeANewRunStarts) {
+  fs::remove(dir_ / "run" / "rounds.csv");
+  for (const char* f : {"summary.json", "processes.json", "capture_eval.csv", "capture_rate.png",
+                        "recording.sqlite", "recording.sqlite-wal", "recording.sqlite-shm"}) {
+    write(dir_ / "run" / f, "OLD");
+  }
+  write(dir_ / "run" / "notes.txt", "the user's own file");
+  options_.record = "none";
+  ASSERT_EQ(run_experiment(config_, options_).exit_code, 0);
+  for (const char* f : {"capture_eval.csv", "capture_rate.png", "recording.sqlite", "recording.sqlite-wal",
+                        "recording.sqlite-shm"}) {
+    EXPECT_FALSE(fs::exists(dir_ / "run" / f)) << f << " of the earlier run is still there";
+  }
+  for (const char* f : {"summary.json", "processes.json", "rounds.csv"}) {
+    EXPECT_NE(read(dir_ / "run" / f), "OLD") << f;
+    EXPECT_TRUE(fs::exists(dir_ / "run" / f)) << f;
+  }
+  EXPECT_EQ(read(dir_ / "run" / "notes.txt"), "the user's own file");
 }
 
 TEST_F(PreflightTest, FullDiskForRoundsIsAnErrorNamingTheFile) {

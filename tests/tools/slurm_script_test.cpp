@@ -145,11 +145,22 @@ TEST_F(SlurmScriptTest, PlanRoundTripsAndExitCodesSayHowTasksEnded) {
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 0);
   std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "130\n";
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
-  // A summary cut short (a crash while it was written) is no result either.
+  // A summary cut short is no result: beside an exit code 0 it counts as done, so that reading it
+  // names the bad file, but it is not finished (--resume runs it again); alone, not finished.
   std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "0\n";
   std::ofstream(fs::path(plan[0].dir) / "summary.json", std::ios::trunc) << R"({"stopped": fal)";
   EXPECT_FALSE(run_finished(plan[0].dir));
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 0);
+  fs::remove(dir_ / "exit" / "1");
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
+
+  // A copied sweep folder: its plan names the original's folders; collecting the copy reads the copy's.
+  std::vector<PlannedTask> moved = tasks;
+  EXPECT_TRUE(rebase_plan(&moved, (dir_ / "copy").string()));
+  EXPECT_EQ(moved[2].dir, (fs::weakly_canonical(dir_) / "copy" / "b" / "seed-12").string());
+  EXPECT_EQ(moved[2].log, (fs::weakly_canonical(dir_) / "copy" / "logs" / "b-seed-12.log").string());
+  std::vector<PlannedTask> own = moved;
+  EXPECT_FALSE(rebase_plan(&own, (dir_ / "copy").string()));
 
   std::ofstream(dir_ / "bad.tsv") << "task\tcondition\tseed\trounds\tdir\tlog\n1\ta\tx\t0\t/d\t/l\n";
   try {

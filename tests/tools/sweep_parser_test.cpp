@@ -105,7 +105,7 @@ TEST(SweepParserTest, PlanBuildsOneChildRunPerConditionAndSeed) {
 [sweep]
 config = "base.toml"
 seeds = [1, 2]
-set = ["run.eval_rounds=50"]
+set = ["world.max_cycles=50"]
 rounds = 200
 eval_rounds = 20
 [[condition]]
@@ -122,12 +122,12 @@ name = "b"
   EXPECT_EQ(runs[1].dir, "/out/a/seed-2");
   EXPECT_EQ(runs[1].log, "/out/logs/a-seed-2.log");
   const std::vector<std::string> want{"/bin/pursuit", "run", "--mode", "inprocess", "--config", "/cfg/base.toml",
-                                      "--set", "run.eval_rounds=50", "--set", "chaser.advanced=true",
+                                      "--set", "world.max_cycles=50", "--set", "chaser.advanced=true",
                                       "--rounds", "200", "--eval-rounds", "20", "--seed", "2",
                                       "--out", "/out/a/seed-2", "--qtable-dir", "/out/a/seed-2/qtables",
                                       "--fresh", "--no-progress", "--no-plot", "--record", "none"};
   EXPECT_EQ(runs[1].argv, want);
-  EXPECT_EQ(runs[2].overrides, (std::vector<std::string>{"run.eval_rounds=50"}));
+  EXPECT_EQ(runs[2].overrides, (std::vector<std::string>{"world.max_cycles=50"}));
 }
 
 TEST(SweepParserTest, ShellLineQuotesOnlyWhatNeedsIt) {
@@ -153,6 +153,8 @@ TEST(SweepParserTest, BadFilesGiveOneLineErrorsNamingTheKey) {
       {"[sweep]\nseeds = [1]\n[[condition]]\nset = []\n", "condition[0].name: missing"},
       {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a/b\"\n", "condition[0].name:"},
       {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"logs\"\n", "condition[0].name: \"logs\" is reserved"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"runs.csv\"\n", "condition[0].name: \"runs.csv\" is reserved"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"plan.tsv\"\n", "condition[0].name: \"plan.tsv\" is reserved"},
       {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\n[[condition]]\nname = \"a\"\n",
        "condition[1].name: \"a\" appears twice"},
       {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\nsets = []\n", "condition[0].sets: unknown key"},
@@ -165,12 +167,39 @@ TEST(SweepParserTest, BadFilesGiveOneLineErrorsNamingTheKey) {
       {"[sweep]\nseeds = [1]\n[sweeps]\n", "bad.toml: sweeps: unknown table"},
       {"seeds = [1]\n", "bad.toml: seeds: unknown table"},
       {"[sweep\nseeds = [1]\n", "bad.toml:1:"},
+      // Keys the sweep sets for each run are not overridden (each seed would be the same run).
+      {"[sweep]\nseeds = [1, 2]\nset = [\"run.seed=7\"]\n",
+       "sweep.set[0]: run.seed is set by the sweep for each run (each run's seed comes from sweep.seeds)"},
+      {"[sweep]\nseeds = [1]\n[[condition]]\nname = \"a\"\nset = [\" run.qtable_dir =\\\"/x\\\"\"]\n",
+       "condition[0].set[0]: run.qtable_dir is set by the sweep"},
+      {"[sweep]\nseeds = [1]\n[grid]\n\"run.fresh\" = [false]\n", "grid.\"run.fresh\": run.fresh is set by the sweep"},
+      {"[sweep]\nseeds = [1]\nset = [\"run.mode=\\\"distributed\\\"\"]\n", "run.mode is set by the sweep"},
+      {"[sweep]\nseeds = [1]\nset = [\"run.start_paused=true\"]\n", "run.start_paused is set by the sweep"},
+      {"[sweep]\nseeds = [1]\nrounds = 20\nset = [\"run.rounds=50\"]\n", "(sweep.rounds gives it)"},
+      {"[sweep]\nseeds = [1]\neval_rounds = 5\n[grid]\n\"run.eval_rounds\" = [1, 2]\n",
+       "(sweep.eval_rounds gives it)"},
   };
   for (const Case& c : cases) {
     const std::string e = error_of(c.text);
     EXPECT_NE(e.find(c.want), std::string::npos) << "for:\n" << c.text << "got: " << e;
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
   }
+}
+
+TEST(SweepParserTest, ALongNameIsRefusedWrittenOrMadeByAGrid) {
+  const std::string written = error_of("[sweep]\nseeds = [1]\n[[condition]]\nname = \"" + std::string(201, 'a') + "\"\n");
+  EXPECT_NE(written.find("condition[0].name: is 201 characters long; at most 200"), std::string::npos) << written;
+  std::string values;
+  for (int i = 0; i < 3; ++i) values += std::string(i ? ", " : "") + "\"" + std::string(80, static_cast<char>('a' + i)) + "\"";
+  const std::string grid = error_of("[sweep]\nseeds = [1]\n[grid]\n\"escapee.strategy\" = [" + values + "]\n"
+                                    "\"world.obstacles_name\" = [\"" + std::string(150, 'z') + "\"]\n");
+  EXPECT_NE(grid.find("characters long"), std::string::npos) << grid;
+}
+
+TEST(SweepParserTest, RoundsMayVaryByConditionWhenTheSweepGivesNone) {
+  const SweepSpec s = parse_sweep("[sweep]\nseeds = [1]\n[grid]\n\"run.rounds\" = [100, 1000]\n", "g.toml", "/x");
+  ASSERT_EQ(s.conditions.size(), 2u);
+  EXPECT_EQ(s.conditions[1].set, (std::vector<std::string>{"run.rounds=1000"}));
 }
 
 TEST(SweepParserTest, TooManyRunsAreRefusedBeforeTheGridIsBuilt) {
