@@ -30,7 +30,8 @@ std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 
 // How a stop reaches the run: SIGINT to `pursuit run` (Ctrl-C on its own), or SIGTERM to its whole
 // process group (a batch system's kill, or Ctrl-C at a terminal: every process gets it, and the
-// world gets it twice, once from the group and once passed on by `pursuit run`).
+// world gets it twice, once from the group and once passed on by `pursuit run`), or SIGHUP to
+// `pursuit run` (its terminal or ssh session closed).
 // The in-process mode stops the same way, with the same exit code.
 struct StopCase {
   const char* name;
@@ -57,6 +58,7 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     setpgid(0, 0);  // its own process group, which its robots join
+    signal(SIGHUP, SIG_DFL);  // as in a terminal session (the test's runner may ignore it, as nohup does)
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
@@ -118,7 +120,8 @@ TEST_P(StopTest, AnyStopLeavesCompleteResultsMarkedStopped) {
 
 INSTANTIATE_TEST_SUITE_P(Signals, StopTest,
                          ::testing::Values(StopCase{"interrupt", SIGINT, false}, StopCase{"group_term", SIGTERM, true},
-                                           StopCase{"interrupt_inprocess", SIGINT, false, "inprocess"}),
+                                           StopCase{"interrupt_inprocess", SIGINT, false, "inprocess"},
+                                           StopCase{"hangup", SIGHUP, false}),
                          [](const ::testing::TestParamInfo<StopCase>& i) { return std::string(i.param.name); });
 
 }  // namespace
