@@ -2,6 +2,8 @@
 
 #include <sstream>
 
+#include "agents/action_set.hpp"
+#include "agents/discretizer.hpp"
 #include "bus/params.hpp"
 
 namespace pursuit::agents {
@@ -77,7 +79,22 @@ std::string ChaserParams::check() const {
     out << "chaser.epsilon_end (" << epsilon_end << ") must be <= chaser.epsilon_start ("
         << epsilon_start << ")";
   }
-  if (out.tellp() == 0) return cooperation.check();
+  if (out.tellp() == 0) {
+    // The state features multiply: a table too large to hold is one line here, not an
+    // out-of-memory error when the chasers start.
+    const Discretizer discretizer(StateLayout::from(*this));
+    uint64_t states = 1;
+    for (const uint32_t r : discretizer.radix()) states *= r;
+    const uint64_t entries = states * ActionSet(advanced).count();
+    if (entries > kMaxQTableEntries) {
+      out << "chaser: the state features (target_sectors " << target_sectors << ", mate_sectors " << mate_sectors
+          << ", state_position " << state_position << ", state_spread/state_mate_speed/state_escapee_wall) make "
+          << states << " states, a Q-table of " << entries << " values; at most " << kMaxQTableEntries
+          << " (1 GiB): use fewer sectors or features";
+      return out.str();
+    }
+    return cooperation.check();
+  }
   return out.str();
 }
 

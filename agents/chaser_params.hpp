@@ -55,6 +55,9 @@ struct ChaserReadings {
   FormationReading formation = FormationReading::kTeam;
 };
 
+/// The most values a Q-table may hold (states x actions: 1 GiB of doubles); check() refuses more.
+inline constexpr uint64_t kMaxQTableEntries = uint64_t{1} << 27;
+
 /// Everything a chaser learns with; [chaser] in the experiment file.
 struct ChaserParams {
   // Q-learning (the paper's Section V: alpha 0.1, gamma 0.9).

@@ -88,6 +88,7 @@ std::string make_dirs(const std::string& dir) {
 // Writes and removes a file of `bytes` zero bytes in `dir`, the way a save writes a table: the
 // folder takes a table now, not only at the final save.
 std::string probe_writable(const std::string& dir, std::size_t bytes) {
+  const std::string zeros(bytes, '\0');  // before the file exists: a failure here leaves none behind
   std::string name = dir + "/.qtable-probe-XXXXXX";
   std::vector<char> templ(name.begin(), name.end());
   templ.push_back('\0');
@@ -95,7 +96,7 @@ std::string probe_writable(const std::string& dir, std::size_t bytes) {
   if (fd < 0) return sys_error(dir, "Q-table folder is not writable");
   ::close(fd);
   name.assign(templ.data());
-  const std::string failed = bus::write_file_atomically(name, std::string(bytes, '\0'));
+  const std::string failed = bus::write_file_atomically(name, zeros);
   ::unlink(name.c_str());
   return failed.empty() ? "" : dir + ": cannot write a Q-table into the folder (" + failed + ")";
 }

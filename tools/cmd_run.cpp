@@ -31,16 +31,6 @@ void check_counts(const RunFlags& f) {
   }
 }
 
-// A run folder that already holds results is not truncated unless --fresh says to start anew.
-void check_out_dir(const std::string& out, bool fresh) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fresh && fs::exists(fs::path(out) / "rounds.csv", ec)) {
-    throw ConfigError("--out " + out +
-                      ": already holds rounds.csv of a run; pass --fresh to replace it, or pick another folder");
-  }
-}
-
 std::string default_out(uint64_t seed) {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};

@@ -240,11 +240,7 @@ constexpr const char* kRunResultFiles[] = {"rounds.csv",        "summary.json", 
   } catch (const std::runtime_error& e) {
     throw ConfigError("--out " + std::string(e.what()));
   }
-  for (const char* name : kRunResultFiles) {
-    std::error_code ec;
-    fs::remove(fs::path(options.out_dir) / name, ec);
-    if (ec) throw ConfigError((fs::path(options.out_dir) / name).string() + ": cannot remove the earlier run's file: " + ec.message());
-  }
+  clear_run_results(options.out_dir);
   *text = to_toml(config);
   write_file(fs::path(options.out_dir) / "config.toml", *text);
   return std::move(*hold);
@@ -726,6 +722,22 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   }
   result.wall_seconds = seconds_since(start);
   return finish(options, result);
+}
+
+void check_out_dir(const std::string& out, bool fresh) {
+  std::error_code ec;
+  if (!fresh && fs::exists(fs::path(out) / "rounds.csv", ec)) {
+    throw ConfigError("--out " + out +
+                      ": already holds rounds.csv of a run; pass --fresh to replace it, or pick another folder");
+  }
+}
+
+void clear_run_results(const std::string& dir) {
+  for (const char* name : kRunResultFiles) {
+    std::error_code ec;
+    fs::remove(fs::path(dir) / name, ec);
+    if (ec) throw ConfigError((fs::path(dir) / name).string() + ": cannot remove the earlier run's file: " + ec.message());
+  }
 }
 
 RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options) {

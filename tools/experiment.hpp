@@ -63,6 +63,14 @@ RunResult run_slurm_job(const ExperimentConfig& config, const RunOptions& option
 /// Either, as config.launch.mode says.
 RunResult run_experiment(const ExperimentConfig& config, const RunOptions& options);
 
+/// A run folder that already holds results (rounds.csv) is not truncated unless `fresh` says to
+/// start anew: throws ConfigError naming the folder.
+void check_out_dir(const std::string& out, bool fresh);
+/// Removes every result file an earlier run left in `dir` (rounds.csv, summary.json, the recording,
+/// the plots; not config.toml, the logs or the user's own files), so that none can pass for the
+/// next run's; throws ConfigError naming a file that cannot be removed.
+void clear_run_results(const std::string& dir);
+
 /// The world side of a run: writes rounds.csv as rounds finish and summary.json at the end.
 /// Used by pursuit-world and by the in-process runner.
 class ResultsWriter;

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "tools/app.hpp"
+#include "tools/experiment.hpp"
 #include "tools/recording.hpp"
 #include "tools/results.hpp"
 #include "world/world_node.hpp"
@@ -24,10 +25,13 @@ int main(int argc, char** argv) {
   std::string log_file;
   std::string record = "eval";
   std::string security_dir;
+  bool fresh = false;
   app.add_option("--config", config_path, "experiment file (TOML); default: every default");
   app.add_option("--set", sets, "KEY=VALUE override of any config key");
   app.add_option("--domain", domain, "DDS domain id (overrides bus.domain)");
-  app.add_option("--out", out, "folder for rounds.csv and summary.json");
+  app.add_option("--out", out, "folder for rounds.csv and summary.json; one that already holds rounds.csv is refused "
+                 "unless --fresh");
+  app.add_flag("--fresh", fresh, "replace the results of an earlier run in --out (as run.fresh = true does)");
   app.add_option("--log", log_file, "also log to this file");
   app.add_option("--record", record, "rounds kept in --out/recording.sqlite: eval (default), all, none, every:K");
   tools::add_security_flag(app, &security_dir);
@@ -41,7 +45,11 @@ int main(int argc, char** argv) {
     std::string why;
     const std::optional<tools::RecordPolicy> policy = tools::RecordPolicy::parse(record, &why);
     if (!policy) throw tools::ConfigError("--record: " + why);
+    // By hand (the world on its own machine), a second run into a folder must not truncate the
+    // first's results; under pursuit run the folder was cleared and is held by the launcher.
+    tools::check_out_dir(out, fresh || config.launch.fresh);
     std::filesystem::create_directories(out);
+    tools::clear_run_results(out);
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
     options.security = config.security;

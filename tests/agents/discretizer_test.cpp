@@ -297,5 +297,20 @@ TEST(ChaserParamsTest, CheckNamesTheBadKey) {
   EXPECT_NE(p.check().find("chaser.target_near"), std::string::npos);
 }
 
+// State features multiply: a table past 2^27 values (1 GiB) is refused up front, naming the
+// features, rather than failing to allocate when the chasers start; the largest under it is fine.
+TEST(ChaserParamsTest, ATableTooLargeToHoldIsRefusedNamingTheFeatures) {
+  ChaserParams p;
+  p.target_sectors = 64;
+  p.mate_sectors = 64;
+  p.state_position = 16;
+  p.state_spread = p.state_mate_speed = p.state_escapee_wall = true;
+  const std::string err = p.check();
+  EXPECT_NE(err.find("2038431744 states"), std::string::npos) << err;
+  EXPECT_NE(err.find("at most 134217728"), std::string::npos) << err;
+  p.state_position = 1;  // 7,962,624 states x 9 actions: under the limit
+  EXPECT_EQ(p.check(), "");
+}
+
 }  // namespace
 }  // namespace pursuit::agents

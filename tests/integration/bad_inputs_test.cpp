@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "tests/dds/process.hpp"
+#include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 
 namespace {
@@ -120,6 +121,26 @@ TEST_F(BadInputsTest, ExistingResultsAreKeptUnlessFresh) {
                              "--set", "world.max_cycles=20"});
   EXPECT_EQ(fresh.exit_code, 0) << fresh.output;
   EXPECT_EQ(read(fs::path(out()) / "rounds.csv").rfind("round,", 0), 0u);
+}
+
+// The world started by hand (on its own machine) keeps an earlier run's results the same way: it
+// refuses a folder holding rounds.csv before it opens a participant, unless --fresh.
+TEST_F(BadInputsTest, AWorldStartedByHandKeepsExistingResultsUnlessFresh) {
+  fs::create_directories(out());
+  std::ofstream(fs::path(out()) / "rounds.csv") << "earlier results\n";
+  const std::string log = (dir_ / "world.out").string();
+  int status = 0;
+  {
+    pursuit::bus::testing::Child world({std::string(PURSUIT_BIN_DIR) + "/pursuit-world", "--out", out(), "--domain",
+                                        std::to_string(pursuit::testing::lease_domain())},
+                                       log);
+    status = world.wait_exit(20000);
+  }
+  ASSERT_NE(status, -1) << "pursuit-world did not refuse within 20 s\n" << read(log);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << read(log);
+  EXPECT_NE(read(log).find("--out " + out() + ": already holds rounds.csv of a run; pass --fresh"), std::string::npos)
+      << read(log);
+  EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "earlier results\n");
 }
 
 TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
