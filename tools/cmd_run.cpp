@@ -17,6 +17,7 @@
 #include "tools/launcher.hpp"
 #include "tools/profiles.hpp"
 #include "tools/run_flags.hpp"
+#include "tools/text.hpp"
 
 namespace pursuit::tools {
 namespace {
@@ -31,6 +32,26 @@ void check_counts(const RunFlags& f) {
   }
 }
 
+// A count or seed as a person writes it: decimal digits, in range. (CLI11 alone reads "010" as
+// octal 8, "0x10" as 16, and clamps 2^64 - 1 to 2^63 - 1, all silently.)
+const CLI::Validator kDecimal(
+    [](std::string& s) -> std::string {
+      const std::size_t digits = s.size() - (!s.empty() && s[0] == '-' ? 1 : 0);
+      if (digits == 0 || s.find_first_not_of("0123456789", s.size() - digits) != std::string::npos) {
+        return "\"" + s + "\" is not a decimal integer";
+      }
+      if (digits > 1 && s[s.size() - digits] == '0') return "\"" + s + "\": no leading zeros (is it octal?)";
+      const std::string kMax = "9223372036854775807";  // int64's largest
+      if (digits > kMax.size() || (digits == kMax.size() && s.compare(s.size() - digits, digits, kMax) > 0)) {
+        return "\"" + s + "\" is too large (at most " + kMax + ")";
+      }
+      return "";
+    },
+    "INT");
+// A folder named on the command line: "" would silently mean the default.
+const CLI::Validator kNonEmpty([](std::string& s) -> std::string { return s.empty() ? "must not be empty" : ""; },
+                               "PATH");
+
 std::string default_out(uint64_t seed) {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -44,6 +65,8 @@ std::string default_out(uint64_t seed) {
 
 ExperimentConfig run_flags_config(const RunFlags& f) {
   check_counts(f);
+  // Checked here, before any process starts: each would refuse it on its own, one log each.
+  if (f.domain > 232) throw ConfigError("--domain " + std::to_string(f.domain) + ": must be 0..232 (a DDS domain id)");
   // Flags are overrides like any --set, applied after the file and in this order.
   std::vector<std::string> sets;
   if (!f.mode.empty()) sets.push_back("run.mode=" + f.mode);
@@ -53,7 +76,7 @@ ExperimentConfig run_flags_config(const RunFlags& f) {
   if (f.no_formation) sets.push_back("chaser.use_formation=false");
   if (!f.escapee.empty()) sets.push_back("escapee.strategy=" + f.escapee);
   if (f.chasers >= 0) sets.push_back("world.chasers=" + std::to_string(f.chasers));
-  if (!f.qtable_dir.empty()) sets.push_back("run.qtable_dir=\"" + f.qtable_dir + "\"");
+  if (!f.qtable_dir.empty()) sets.push_back("run.qtable_dir=" + toml_string(f.qtable_dir));
   if (f.fresh) sets.push_back("run.fresh=true");
   if (f.eval_rounds >= 0) sets.push_back("run.eval_rounds=" + std::to_string(f.eval_rounds));
   for (const std::string& s : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(s);
@@ -114,27 +137,34 @@ void add_run_flags(CLI::App& sub, RunFlags& fr) {
                  "(every key at its default, the literal reading)");
   sub.add_option("--mode", f->mode, "distributed (default: a process per robot over DDS) | inprocess")
       ->check(CLI::IsMember({"distributed", "inprocess"}));
-  f->counts.emplace_back(sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)"), &f->rounds);
-  f->counts.emplace_back(sub.add_option("--seed", f->seed, "seed of every random stream (run.seed)"), &f->seed);
+  f->counts.emplace_back(sub.add_option("--rounds", f->rounds, "training rounds (run.rounds)")->check(kDecimal),
+                         &f->rounds);
+  f->counts.emplace_back(
+      sub.add_option("--seed", f->seed, "seed of every random stream (run.seed)")->check(kDecimal), &f->seed);
   sub.add_option("--out", f->out,
                  "run folder (default runs/<time>-<seed>); one that already holds rounds.csv is refused "
-                 "unless --fresh");
+                 "unless --fresh")
+      ->check(kNonEmpty);
   sub.add_option("--set", f->sets, "KEY=VALUE: any config key (pursuit config --keys lists them)");
   sub.add_flag("--no-advanced", f->no_advanced, "simple action set only (chaser.advanced=false)");
   sub.add_flag("--no-formation", f->no_formation, "no formation reward (chaser.use_formation=false)");
   sub.add_option("--escapee", f->escapee, "escapee strategy")->check(CLI::IsMember({"back", "random", "human"}));
-  f->counts.emplace_back(sub.add_option("--chasers", f->chasers, "number of chasers (world.chasers)"),
+  f->counts.emplace_back(sub.add_option("--chasers", f->chasers, "number of chasers (world.chasers)")->check(kDecimal),
                          &f->chasers);
   sub.add_option("--loss", f->loss, "injected loss: KIND=P or KIND:FROM-TO=P (KIND obs|report|action|state)");
   sub.add_option("--delay", f->delay, "injected delay in cycles: KIND=C or KIND:FROM-TO=C");
   sub.add_option("--dup", f->dup, "injected duplication: KIND=P or KIND:FROM-TO=P");
-  sub.add_option("--qtable-dir", f->qtable_dir, "folder of the Q-table files (run.qtable_dir)");
+  sub.add_option("--qtable-dir", f->qtable_dir, "folder of the Q-table files (run.qtable_dir)")->check(kNonEmpty);
   sub.add_flag("--fresh", f->fresh,
                "start new Q-tables (old files are kept as backups) and replace the results of --out");
   f->counts.emplace_back(
-      sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)"),
+      sub.add_option("--eval-rounds", f->eval_rounds, "greedy evaluation rounds at each checkpoint (run.eval_rounds)")
+          ->check(kDecimal),
       &f->eval_rounds);
-  f->counts.emplace_back(sub.add_option("--domain", f->domain, "DDS domain id (default: bus.domain if no other run here holds it, else a random free one)"),
+  f->counts.emplace_back(sub.add_option("--domain", f->domain,
+                                        "DDS domain id, 0..232 (default: bus.domain if no other run here holds it, "
+                                        "else a random free one)")
+                             ->check(kDecimal),
                          &f->domain);
   sub.add_flag("--no-progress", f->no_progress, "no progress line");
   sub.add_flag("--no-plot", f->no_plot, "do not draw capture_rate.png");

@@ -127,15 +127,6 @@ std::string float_text(double x) {
   return s;
 }
 
-std::string toml_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 // One grid value: its `--set` text and its part of the condition name.
 struct GridValue {
   std::string set_text;

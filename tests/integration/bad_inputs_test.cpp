@@ -79,6 +79,26 @@ TEST_F(BadInputsTest, NegativeCountsAreErrorsNamingTheFlag) {
     expect_refused(o, flag + " -1: must be 0 or more");
     EXPECT_FALSE(fs::exists(out())) << flag;
   }
+  const Outcome domain = run({"--out", out(), "--domain", "5000"});
+  expect_refused(domain, "--domain 5000: must be 0..232");
+  EXPECT_FALSE(fs::exists(out()));
+}
+
+// Counts and seeds are decimal: CLI11 alone reads "010" as octal 8 and clamps 2^64 - 1, silently.
+TEST_F(BadInputsTest, CountsAreDecimalAndInRange) {
+  const std::pair<const char*, const char*> cases[] = {{"010", "no leading zeros"},
+                                                       {"0x10", "is not a decimal integer"},
+                                                       {"18446744073709551615", "is too large"},
+                                                       {"", "is not a decimal integer"}};
+  for (const auto& [value, why] : cases) {
+    const Outcome o = run({"--mode", "inprocess", "--out", out(), "--seed", value});
+    EXPECT_NE(o.exit_code, 0) << o.output;
+    EXPECT_NE(o.output.find(std::string("--seed: \"") + value + "\"" ), std::string::npos) << o.output;
+    EXPECT_NE(o.output.find(why), std::string::npos) << o.output;
+    EXPECT_FALSE(fs::exists(out())) << value;
+  }
+  const Outcome empty = run({"--mode", "inprocess", "--out", ""});
+  EXPECT_NE(empty.output.find("--out: must not be empty"), std::string::npos) << empty.output;
 }
 
 TEST_F(BadInputsTest, AnInProcessRunStartedPausedWithoutItsPageIsRefused) {
