@@ -374,8 +374,11 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
     }
   }
   std::vector<std::size_t> array;
-  for (const PlannedTask& t : p.tasks) {
-    if (!o.resume || task_exit_code(out, t) != 0 || !run_finished(t.dir)) array.push_back(t.task);
+  for (std::size_t i = 0; i < p.tasks.size(); ++i) {
+    const PlannedTask& t = p.tasks[i];
+    const bool kept = o.resume && task_exit_code(out, t) == 0 && run_finished(t.dir) &&
+                      run_matches(p.plan[i], run_fingerprint(p.plan[i], p.spec));
+    if (!kept) array.push_back(t.task);
   }
   if (array.empty()) {
     std::printf("all %zu runs of %s have results; nothing to resubmit (pursuit sweep --collect %s)\n",
@@ -407,6 +410,13 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
   }
   std::optional<FolderHold> hold;
   if (const int rc = write_folder(o, p, &hold)) return rc;
+  for (const std::size_t task : array) {
+    const SweepRun& r = p.plan[task - 1];
+    if (const std::string e = write_run_fingerprint(r, run_fingerprint(r, p.spec)); !e.empty()) {
+      std::fprintf(stderr, "pursuit sweep: %s\n", e.c_str());
+      return 2;
+    }
+  }
   std::error_code ec;
   fs::create_directories(fs::path(out) / "slurm", ec);
   for (const auto& [path, text] : {std::pair{array_path, array_script}, std::pair{collect_path, collect_script}}) {
@@ -543,8 +553,18 @@ int run_sweep(const SweepOptions& o) {
       const SweepRun& r = plan[next];
       RunSlot& slot = slots[next];
       slot.counter = std::make_unique<RoundsTail>((fs::path(r.dir) / "rounds.csv").string());
-      // Kept on --resume: a run that finished (not one stopped part-way, whose summary says so).
-      if (o.resume && run_exit_code(out, next + 1, r.dir) == 0 && run_finished(r.dir)) {
+      // Kept on --resume: a run that finished (not one stopped part-way, whose summary says so),
+      // and is still the run the sweep file asks for.
+      const std::string fingerprint = run_fingerprint(r, spec);
+      const bool finished = o.resume && run_exit_code(out, next + 1, r.dir) == 0 && run_finished(r.dir);
+      if (finished && !run_matches(r, fingerprint)) {
+        end_line();
+        std::fprintf(stderr,
+                     "pursuit sweep: %s seed %llu: finished, but its sweep-run.txt is missing or is not "
+                     "what the sweep file now asks: running it again\n",
+                     r.condition.c_str(), static_cast<unsigned long long>(r.seed));
+      }
+      if (finished && run_matches(r, fingerprint)) {
         write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
         slot.exit_code = 0;
@@ -552,6 +572,10 @@ int run_sweep(const SweepOptions& o) {
       } else {
         fs::remove(fs::path(r.dir) / "rounds.csv", ec);  // --fresh restarts it; do not count the old one
         fs::remove(fs::path(out) / "exit" / std::to_string(next + 1), ec);
+        if (const std::string e = write_run_fingerprint(r, fingerprint); !e.empty()) {
+          end_line();
+          std::fprintf(stderr, "pursuit sweep: %s\n", e.c_str());
+        }
         try {
           std::vector<std::string> argv = r.argv;
           if (spec.mode == "distributed") {

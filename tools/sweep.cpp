@@ -391,6 +391,32 @@ SweepSpec load_sweep(const std::string& path) {
   return spec;
 }
 
+std::string run_fingerprint(const SweepRun& r, const SweepSpec& spec) {
+  std::vector<std::string> argv(r.argv.begin() + (r.argv.empty() ? 0 : 1), r.argv.end());
+  std::string text = shell_line(argv) + "\n";
+  if (!spec.config.empty() && !is_profile(spec.config)) {
+    bool ok = false;
+    const std::string config = read_text(spec.config, &ok);
+    text += "--- " + spec.config + (ok ? "\n" + config : " (unreadable)\n");
+  }
+  return text;
+}
+
+std::string write_run_fingerprint(const SweepRun& r, const std::string& fingerprint) {
+  std::error_code ec;
+  fs::create_directories(r.dir, ec);
+  const fs::path path = fs::path(r.dir) / "sweep-run.txt";
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << fingerprint;
+  return out.flush() ? "" : path.string() + ": cannot write";
+}
+
+bool run_matches(const SweepRun& r, const std::string& fingerprint) {
+  bool ok = false;
+  const std::string text = read_text((fs::path(r.dir) / "sweep-run.txt").string(), &ok);
+  return ok && text == fingerprint;
+}
+
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe) {
   std::vector<SweepRun> runs;
   for (const SweepCondition& c : spec.conditions) {

@@ -57,6 +57,16 @@ struct SweepRun {
   std::vector<std::string> overrides;  // common then condition overrides (for validation)
 };
 
+/// What makes run `r` of `spec` the run it is: its command line (but the program's path) and the
+/// text of its base config file (a profile's name stands for itself). Kept as
+/// <run dir>/sweep-run.txt when the run starts or is submitted: --resume keeps a finished run only
+/// if it is still the same (a sweep file edited since would otherwise keep its old runs).
+std::string run_fingerprint(const SweepRun& r, const SweepSpec& spec);
+/// Writes run_fingerprint into r.dir; "" or why not, naming the file.
+std::string write_run_fingerprint(const SweepRun& r, const std::string& fingerprint);
+/// Whether r.dir holds `fingerprint` (false when the file is missing or differs).
+bool run_matches(const SweepRun& r, const std::string& fingerprint);
+
 /// The runs of `spec` in order (condition-major, then seed), writing under `out_dir`.
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe);
 /// One row of a sweep folder's plan.tsv: what task `task` (1-based, = its line of commands.txt)

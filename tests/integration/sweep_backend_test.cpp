@@ -173,6 +173,34 @@ TEST_F(SweepBackendTest, AStoppedSweepIsNotFinishedAndResumeRunsItsRunsAgain) {
   }
 }
 
+// --resume keeps a finished run only while the sweep file still asks for it: after an edit (here
+// world.max_cycles) the runs are run again, to what a fresh sweep of the new file gives; with no
+// edit they are kept as they are.
+TEST_F(SweepBackendTest, ResumeAfterTheSweepFileChangedRunsTheRunsAgain) {
+  std::string out;
+  const fs::path edited = dir_ / "edited", fresh = dir_ / "fresh";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + edited.string(), &out), 0) << out;
+  const fs::path rounds = edited / "default" / "seed-1" / "rounds.csv";
+  const auto first_write = fs::last_write_time(rounds);
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --resume --out " + edited.string(), &out), 0) << out;
+  EXPECT_EQ(out.find("running it again"), std::string::npos) << out;
+  EXPECT_EQ(fs::last_write_time(rounds), first_write) << "an unchanged finished run was run again";
+
+  std::ofstream(sweep_, std::ios::trunc) << "[sweep]\nname = \"tiny\"\nseeds = [1, 2]\nrounds = 12\neval_rounds = 4\n"
+                                            "set = [\"run.checkpoints=\\\"6,12\\\"\", \"world.max_cycles=30\"]\n";
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --resume --out " + edited.string(), &out), 0) << out;
+  EXPECT_NE(out.find("default seed 1: finished, but its sweep-run.txt is missing or is not what the sweep file now "
+                     "asks: running it again"),
+            std::string::npos)
+      << out;
+  ASSERT_EQ(pursuit("sweep " + sweep_.string() + " --jobs 2 --out " + fresh.string(), &out), 0) << out;
+  for (const std::string seed : {"1", "2"}) {
+    const fs::path r = fs::path("default") / ("seed-" + seed) / "rounds.csv";
+    EXPECT_EQ(read_file(edited / r), read_file(fresh / r)) << r;
+  }
+  EXPECT_EQ(read_file(edited / "aggregate.csv"), read_file(fresh / "aggregate.csv"));
+}
+
 // A local distributed sweep: the sweep leases each run's domain (two at a time, two domains), the
 // runs give the rounds the in-process sweep gives, and nothing of those domains is left in /dev/shm.
 TEST_F(SweepBackendTest, ADistributedSweepRunsEachRunOnADomainOfItsOwnAndCleansIt) {
