@@ -34,6 +34,7 @@
 #include "tools/rounds_csv.hpp"
 #include "tools/slurm.hpp"
 #include "tools/web_view.hpp"
+#include "world/rounds.hpp"
 #include "world/world_node.hpp"
 
 namespace pursuit::tools {
@@ -210,6 +211,13 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
     if (!err.empty()) throw ConfigError("chaser " + std::to_string(i) + ": " + err);
   }
   announce_tables(config);
+  // An arena with no room for the robots fails its first round: say so before anything is written.
+  if (config.run.rounds > 0) {
+    world::WorldState state;
+    if (!world::start_round(config.world, state, 1, world::training_start_rng(config.run.seed, 1))) {
+      throw ConfigError(no_room_text(config.world));
+    }
+  }
   // A run that ends before its first checkpoint is never evaluated: say so before it runs.
   const std::vector<uint32_t> checkpoints = config.run.checkpoint_rounds();
   if (config.run.eval_rounds > 0 && !checkpoints.empty() &&

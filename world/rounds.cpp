@@ -1,5 +1,7 @@
 #include "world/rounds.hpp"
 
+#include <sstream>
+
 #include "bus/geometry.hpp"
 #include "world/arena.hpp"
 
@@ -49,6 +51,15 @@ bool start_round(const WorldParams& params, WorldState& state, uint32_t round, b
     if (!placed) return false;
   }
   return true;
+}
+
+std::string no_room_text(const WorldParams& params) {
+  std::ostringstream out;
+  out << "no valid start positions: world.chasers (" << params.chasers << ") robots and the escapee of "
+      << "world.robot_radius (" << params.robot_radius << ") do not fit in the " << params.arena_width << " x "
+      << params.arena_height << " arena with world.min_start_separation (" << params.min_start_separation << ")";
+  if (!params.obstacles.empty()) out << " and world.obstacles (" << params.obstacles.size() << ")";
+  return out.str();
 }
 
 }  // namespace pursuit::world

@@ -3,6 +3,7 @@
 // Rate, Used Steps).
 
 #include <cstdint>
+#include <string>
 
 #include "bus/random.hpp"
 #include "world/world_params.hpp"
@@ -30,6 +31,8 @@ inline bus::Rng evaluation_start_rng(uint64_t seed, uint32_t checkpoint, uint32_
 /// min_start_separation from the escapee, headings uniform. Returns false if no such placement
 /// was found within a bounded number of draws (a map too crowded for its robots).
 bool start_round(const WorldParams& params, WorldState& state, uint32_t round, bus::Rng rng);
+/// Why start_round found no room, naming every key that takes room.
+std::string no_room_text(const WorldParams& params);
 
 /// Counts of finished rounds, as the paper's Environment area shows them.
 struct RoundStats {

@@ -247,9 +247,7 @@ void WorldNode::begin_round() {
           : training_start_rng(run_.seed, schedule_.training_round());
   if (!start_round(params_, state_, round_, rng)) {
     publish_last_marker();
-    fail("no valid start positions for round " + std::to_string(round_) +
-         ": the arena is too crowded for world.chasers (" + std::to_string(params_.chasers) +
-         ") robots of world.robot_radius with world.min_start_separation");
+    fail("round " + std::to_string(round_) + ": " + no_room_text(params_));
     return;
   }
   record_ = RoundRecord{};

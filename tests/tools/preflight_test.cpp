@@ -192,6 +192,18 @@ TEST_F(PreflightTest, AnEarlierRunsResultsGoBeforeANewRunStarts) {
   EXPECT_EQ(read(dir_ / "run" / "notes.txt"), "the user's own file");
 }
 
+// An arena with no room for its robots (here an obstacle over all of it) fails before the run
+// folder is touched, naming the keys that take room, not at round 1 after the folder is written.
+TEST_F(PreflightTest, AnArenaWithNoRoomForTheRobotsFailsTheStart) {
+  config_ = parse_config("", "test", {"run.rounds=5", "run.eval_rounds=0", "world.max_cycles=20",
+                                      "world.obstacles=[{x=0,y=0,width=600,height=600}]"});
+  config_.launch.mode = "inprocess";
+  config_.launch.qtable_dir = (dir_ / "q").string();
+  const std::string err = failed_start("inprocess");
+  EXPECT_NE(err.find("no valid start positions: world.chasers (3) robots"), std::string::npos) << err;
+  EXPECT_NE(err.find("and world.obstacles (1)"), std::string::npos) << err;
+}
+
 TEST_F(PreflightTest, FullDiskForRoundsIsAnErrorNamingTheFile) {
   // /dev/full takes the open and fails every write, as a full disk does.
   const fs::path rounds = dir_ / "run" / "rounds.csv";
