@@ -504,7 +504,8 @@ void ChaserNode::finish_round(const bus::Observation* obs, bool captured, int32_
   finished_round_ = round_;
   rounds_done_++;
   if (!evaluation_) {
-    table_.set_rounds_trained(table_.rounds_trained() + 1);
+    // Saturating: a count that wrapped to 0 would restart the exploration schedule.
+    if (table_.rounds_trained() < UINT32_MAX) table_.set_rounds_trained(table_.rounds_trained() + 1);
     if (params_.save_every > 0 && table_.rounds_trained() % params_.save_every == 0) save();
   }
 }

@@ -157,7 +157,8 @@ std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t 
 }
 
 void JoinFlags::add(CLI::App& app, bool domain_required) {
-  auto* d = app.add_option("--domain", domain, "DDS domain id (default: bus.domain of --config)");
+  auto* d = app.add_option("--domain", domain, "DDS domain id, 0..232 (default: bus.domain of --config)")
+                ->check(CLI::Range(0, 232));
   if (domain_required) d->required();
   app.add_option("--experiment", experiment, "experiment id to join (0 = the only one on the domain)");
   app.add_option("--config", config_path, "experiment file, for the [bus] section before joining");

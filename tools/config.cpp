@@ -520,6 +520,17 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   check_params(c.run, origin);
   check_params(c.launch, origin);
   check_params(c.security, origin);
+  // A link names robots of this experiment (escapee -1, world 0, chasers 1..n): one to a robot
+  // that does not exist would inject nothing, silently.
+  for (const bus::LinkFault& link : c.faults.links) {
+    for (const int32_t id : {link.sender, link.receiver}) {
+      if (id < bus::kEscapeeId || id > c.world.chasers) {
+        throw ConfigError(origin + ": faults.links: robot " + std::to_string(id) +
+                          " is not in this experiment (escapee -1, world 0, chasers 1.." +
+                          std::to_string(c.world.chasers) + ")");
+      }
+    }
+  }
   c.run.faults = c.faults;
   c.run.escapee_strategy = c.escapee.strategy;  // one key, escapee.strategy, sets the initial strategy
   // Facts of the world some readings of the chaser need (not keys of [chaser]).

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   bool fresh = false;
   app.add_option("--config", config_path, "experiment file (TOML); default: every default");
   app.add_option("--set", sets, "KEY=VALUE override of any config key");
-  app.add_option("--domain", domain, "DDS domain id (overrides bus.domain)");
+  app.add_option("--domain", domain, "DDS domain id, 0..232 (overrides bus.domain)")->check(CLI::Range(0, 232));
   app.add_option("--out", out, "folder for rounds.csv and summary.json; one that already holds rounds.csv is refused "
                  "unless --fresh");
   app.add_flag("--fresh", fresh, "replace the results of an earlier run in --out (as run.fresh = true does)");

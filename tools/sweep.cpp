@@ -616,10 +616,14 @@ RunOutcome read_run(const std::string& dir, const std::string& condition, uint64
   } else {
     try {
       const nlohmann::json j = nlohmann::json::parse(summary_text);
+      if (!j.is_object()) throw std::runtime_error("not a JSON object");
       // A run stopped part-way is not one of the runs asked for, whatever its exit code said.
       if (j.value("stopped", false)) r.error = summary_path + ": the run was stopped before its end";
       r.cycles_per_second = j.value("cycles_per_second", 0.0);
-      if (j.contains("checkpoints") && j.at("checkpoints").is_array()) {
+      if (j.contains("checkpoints") && !j.at("checkpoints").is_array()) {
+        throw std::runtime_error("checkpoints is not an array");
+      }
+      if (j.contains("checkpoints")) {
         for (const nlohmann::json& c : j.at("checkpoints")) {
           Checkpoint cp;
           cp.rounds = c.at("rounds").get<uint64_t>();

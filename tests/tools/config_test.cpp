@@ -168,6 +168,14 @@ std::vector<std::string> many_link_faults() {
   return sets;
 }
 
+// A link to a robot the experiment does not have would inject nothing, silently.
+TEST(ConfigTest, ALinkFaultToARobotThatDoesNotExistIsNamed) {
+  const std::string err = error_of("", {"faults.links.report:9->1.loss=1"});
+  EXPECT_EQ(err, "exp.toml: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
+  EXPECT_EQ(error_of("", {"world.chasers=9", "faults.links.report:9->1.loss=1"}), "");
+  EXPECT_NE(error_of("", {"faults.links.obs:0->4.loss=1"}).find("robot 4 is not"), std::string::npos);
+}
+
 TEST(ConfigTest, ConfigLargerThanAnExperimentSampleIsAnErrorNamingTheLimit) {
   const std::string err = error_of("", many_link_faults());
   EXPECT_EQ(err.rfind("exp.toml: the effective config is ", 0), 0u) << err;

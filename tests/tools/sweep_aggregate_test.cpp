@@ -87,6 +87,11 @@ TEST_F(SweepFolderTest, ReadRunNotesMissingAndBadFiles) {
   const RunOutcome bad = read_run((root_ / "bad").string(), "a", 1, 0);
   EXPECT_NE(bad.error.find("summary.json"), std::string::npos);
   EXPECT_TRUE(bad.checkpoints.empty());
+  // Valid JSON of the wrong shape is no result either (it counted as a finished run with none).
+  write(root_ / "bad" / "summary.json", "{\"checkpoints\": 5}");
+  EXPECT_NE(read_run((root_ / "bad").string(), "a", 1, 0).error.find("checkpoints is not an array"), std::string::npos);
+  write(root_ / "bad" / "summary.json", "[1, 2]");
+  EXPECT_NE(read_run((root_ / "bad").string(), "a", 1, 0).error.find("not a JSON object"), std::string::npos);
 }
 
 TEST_F(SweepFolderTest, AStoppedRunIsNoResultWhateverItsExitCode) {
