@@ -5,6 +5,7 @@
 // Needs root and the packages (tools/setup installs them); skipped, saying which, otherwise.
 
 #include <unistd.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
@@ -23,6 +24,7 @@
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/processes.hpp"
 #include "tools/launcher.hpp"
 #include "tests/support/slurm_cluster.hpp"
 
@@ -256,6 +258,7 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
 // robots lose the world, save their tables and end.
 TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   const fs::path out = dir_ / "killed";
+  const std::set<std::string> shm_before = pursuit::tools::fastdds_shm_files();  // before the world's
   int rc = 0;
   const std::string submitted = cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 "
                                                  "--set world.max_cycles=80 --fresh --no-plot --out " +
@@ -275,9 +278,13 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   }
   ASSERT_GE(rows(), 4) << cluster_.logs();
   // The world task, found by its --out (this test's folder only).
-  const std::string world = "[p]ursuit-world .*--out " + fs::absolute(out).string() + "( |$)";
-  ASSERT_EQ(sh("pkill -KILL -f -- '" + world + "'"), 0) << "no world process: " << world;
+  const pid_t world_pid = pursuit::testing::find_process({"pursuit-world", "--out " + fs::absolute(out).string()});
+  ASSERT_GT(world_pid, 0) << "no world process";
+  ASSERT_EQ(kill(world_pid, SIGKILL), 0);
   ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(60))) << cluster_.logs();
+  // A killed world leaves its data-sharing pool in /dev/shm (slurmd, not slurm-run, started it, so
+  // slurm-run cannot tell it is its run's): this test removes what that process left.
+  pursuit::tools::remove_unused_shm_files(shm_before, domain_, {world_pid});
   const std::string text = read_file(out / "summary.json");
   ASSERT_FALSE(text.empty()) << read_file(out / ("slurm-" + jobs[0] + ".out"));
   const nlohmann::json summary = nlohmann::json::parse(text);

@@ -14,6 +14,7 @@ sleeps for ordering), and leaves its screenshots in the working folder (build/*/
 Usage: browser_test.py BIN_DIR [TestClass.test_name]
 """
 
+import atexit
 import json
 import math
 import os
@@ -80,8 +81,12 @@ def browser():
     from selenium.webdriver.chrome.service import Service
     opts = webdriver.ChromeOptions()
     opts.binary_location = "/usr/bin/chromium"
+    # A profile of its own, removed when this process ends: left to the driver, every session left
+    # a /tmp/org.chromium.Chromium.* folder behind.
+    profile = tempfile.mkdtemp(prefix="pursuit-chromium-")
+    atexit.register(shutil.rmtree, profile, True)
     for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1280,900",
-              "--disable-dev-shm-usage"):
+              "--disable-dev-shm-usage", "--user-data-dir=" + profile):
         opts.add_argument(a)
     # The driver from Debian's chromium-driver: nothing is downloaded.
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
