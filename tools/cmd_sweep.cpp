@@ -283,19 +283,28 @@ int write_results(const std::string& out, const std::vector<PlannedTask>& tasks,
   return (failed > 0 || missing > 0 || read_errors > 0) ? 1 : 0;
 }
 
+// The plan.tsv of sweep folder `out`, its run folders made those inside `out` (a copied or moved
+// folder names the original's). False after a one-line error naming `flag`.
+bool read_sweep_plan(const std::string& out, const char* flag, std::vector<PlannedTask>* tasks) {
+  try {
+    *tasks = read_plan_tsv((fs::path(out) / "plan.tsv").string());
+  } catch (const SweepError& e) {
+    std::fprintf(stderr, "pursuit sweep %s: %s\n", flag, e.what());
+    return false;
+  }
+  if (rebase_plan(tasks, out)) {
+    std::fprintf(stderr,
+                 "pursuit sweep %s: plan.tsv names run folders outside %s (a copied or moved sweep folder): reading "
+                 "those inside it\n",
+                 flag, out.c_str());
+  }
+  return true;
+}
+
 // pursuit sweep --collect DIR: the results of whatever finished; failed and missing runs named.
 int collect_sweep(const std::string& out) {
   std::vector<PlannedTask> tasks;
-  try {
-    tasks = read_plan_tsv((fs::path(out) / "plan.tsv").string());
-  } catch (const SweepError& e) {
-    std::fprintf(stderr, "pursuit sweep --collect: %s\n", e.what());
-    return 2;
-  }
-  if (rebase_plan(&tasks, out)) {
-    std::fprintf(stderr, "pursuit sweep --collect: plan.tsv names run folders outside %s (a copied or moved sweep "
-                 "folder): reading those inside it\n", out.c_str());
-  }
+  if (!read_sweep_plan(out, "--collect", &tasks)) return 2;
   std::vector<int> codes;
   std::size_t failed = 0, missing = 0;
   for (const PlannedTask& t : tasks) {
@@ -329,16 +338,7 @@ int collect_sweep(const std::string& out) {
 // pursuit sweep --status DIR: one progress line from the exit codes and rounds already written.
 int sweep_status(const std::string& out) {
   std::vector<PlannedTask> tasks;
-  try {
-    tasks = read_plan_tsv((fs::path(out) / "plan.tsv").string());
-  } catch (const SweepError& e) {
-    std::fprintf(stderr, "pursuit sweep --status: %s\n", e.what());
-    return 2;
-  }
-  if (rebase_plan(&tasks, out)) {
-    std::fprintf(stderr, "pursuit sweep --status: plan.tsv names run folders outside %s (a copied or moved sweep "
-                 "folder): reading those inside it\n", out.c_str());
-  }
+  if (!read_sweep_plan(out, "--status", &tasks)) return 2;
   std::size_t done = 0, failed = 0;
   uint64_t rounds = 0, total = 0;
   bool total_known = true;
@@ -375,10 +375,9 @@ int submit_sweep(const SweepOptions& o, const Prepared& p) {
   }
   std::vector<std::size_t> array;
   for (std::size_t i = 0; i < p.tasks.size(); ++i) {
-    const PlannedTask& t = p.tasks[i];
-    const bool kept = o.resume && task_exit_code(out, t) == 0 && run_finished(t.dir) &&
-                      run_matches(p.plan[i], run_fingerprint(p.plan[i], p.spec));
-    if (!kept) array.push_back(t.task);
+    if (!o.resume || on_resume(out, p.tasks[i].task, p.plan[i], p.spec) != OnResume::kKeep) {
+      array.push_back(p.tasks[i].task);
+    }
   }
   if (array.empty()) {
     std::printf("all %zu runs of %s have results; nothing to resubmit (pursuit sweep --collect %s)\n",
@@ -555,16 +554,15 @@ int run_sweep(const SweepOptions& o) {
       slot.counter = std::make_unique<RoundsTail>((fs::path(r.dir) / "rounds.csv").string());
       // Kept on --resume: a run that finished (not one stopped part-way, whose summary says so),
       // and is still the run the sweep file asks for.
-      const std::string fingerprint = run_fingerprint(r, spec);
-      const bool finished = o.resume && run_exit_code(out, next + 1, r.dir) == 0 && run_finished(r.dir);
-      if (finished && !run_matches(r, fingerprint)) {
+      const OnResume resume = o.resume ? on_resume(out, next + 1, r, spec) : OnResume::kRun;
+      if (resume == OnResume::kChanged) {
         end_line();
         std::fprintf(stderr,
                      "pursuit sweep: %s seed %llu: finished, but its sweep-run.txt is missing or is not "
                      "what the sweep file now asks: running it again\n",
                      r.condition.c_str(), static_cast<unsigned long long>(r.seed));
       }
-      if (finished && run_matches(r, fingerprint)) {
+      if (resume == OnResume::kKeep) {
         write_exit_code(out, next + 1, 0);
         slot.state = RunSlot::State::kSkipped;
         slot.exit_code = 0;
@@ -572,7 +570,7 @@ int run_sweep(const SweepOptions& o) {
       } else {
         fs::remove(fs::path(r.dir) / "rounds.csv", ec);  // --fresh restarts it; do not count the old one
         fs::remove(fs::path(out) / "exit" / std::to_string(next + 1), ec);
-        if (const std::string e = write_run_fingerprint(r, fingerprint); !e.empty()) {
+        if (const std::string e = write_run_fingerprint(r, run_fingerprint(r, spec)); !e.empty()) {
           end_line();
           std::fprintf(stderr, "pursuit sweep: %s\n", e.c_str());
         }

@@ -417,6 +417,11 @@ bool run_matches(const SweepRun& r, const std::string& fingerprint) {
   return ok && text == fingerprint;
 }
 
+OnResume on_resume(const std::string& out_dir, std::size_t task, const SweepRun& r, const SweepSpec& spec) {
+  if (run_exit_code(out_dir, task, r.dir) != 0 || !run_finished(r.dir)) return OnResume::kRun;
+  return run_matches(r, run_fingerprint(r, spec)) ? OnResume::kKeep : OnResume::kChanged;
+}
+
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe) {
   std::vector<SweepRun> runs;
   for (const SweepCondition& c : spec.conditions) {

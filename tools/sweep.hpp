@@ -67,6 +67,12 @@ std::string write_run_fingerprint(const SweepRun& r, const std::string& fingerpr
 /// Whether r.dir holds `fingerprint` (false when the file is missing or differs).
 bool run_matches(const SweepRun& r, const std::string& fingerprint);
 
+/// What --resume does with run `r` (task `task`, 1-based) of the sweep in `out_dir`: keeps it if it
+/// ended with 0, its results are whole (run_finished) and it is still the run `spec` asks for
+/// (run_matches); runs it again if it finished as another sweep file asked (kChanged); else runs it.
+enum class OnResume { kRun, kKeep, kChanged };
+OnResume on_resume(const std::string& out_dir, std::size_t task, const SweepRun& r, const SweepSpec& spec);
+
 /// The runs of `spec` in order (condition-major, then seed), writing under `out_dir`.
 std::vector<SweepRun> plan_runs(const SweepSpec& spec, const std::string& out_dir, const std::string& pursuit_exe);
 /// One row of a sweep folder's plan.tsv: what task `task` (1-based, = its line of commands.txt)

@@ -18,12 +18,12 @@
 #include <regex>
 #include <set>
 #include <string>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
+#include "tests/support/polling.hpp"
 #include "tests/support/processes.hpp"
 #include "tools/launcher.hpp"
 #include "tests/support/slurm_cluster.hpp"
@@ -76,6 +76,34 @@ class SlurmTest : public ::testing::Test {
       if (std::find(ids.begin(), ids.end(), (*it)[1].str()) == ids.end()) ids.push_back((*it)[1]);
     }
     return ids;
+  }
+
+  // Lines of `out`/rounds.csv, the header included.
+  static long rows(const fs::path& out) {
+    const std::string csv = read_file(out / "rounds.csv");
+    return static_cast<long>(std::count(csv.begin(), csv.end(), '\n'));
+  }
+
+  // Submits `pursuit slurm-run` of a run that would go on for a long time (1,000,000 rounds) into
+  // `out` on `domain`, and waits (bounded) until 3 rounds are on disk: the robots are in the
+  // experiment. Returns its job id, or "" after a failure it has reported.
+  std::string start_long_run(const fs::path& out, int domain) {
+    int rc = 0;
+    const std::string submitted =
+        cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 --set world.max_cycles=80 "
+                                      "--fresh --no-plot --out " +
+                         out.string() + " --qtable-dir " + (out / "q").string() + " --domain " + std::to_string(domain),
+                     &rc);
+    const std::vector<std::string> jobs = job_ids(submitted);
+    if (rc != 0 || jobs.size() != 1) {
+      ADD_FAILURE() << submitted;
+      return "";
+    }
+    if (!pursuit::testing::wait_until([&] { return rows(out) >= 4; }, std::chrono::seconds(60))) {
+      ADD_FAILURE() << "no 3 rounds within 60 s\n" << cluster_.logs();
+      return "";
+    }
+    return jobs[0];
   }
 
   pursuit::testing::SlurmCluster cluster_;
@@ -207,24 +235,8 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   // 30 s here): the world ends the experiment, the robots save and say bye, and the job is over
   // long before SIGKILL would come.
   const fs::path cancelled = dir_ / "cancelled";
-  const std::string long_run = cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 "
-                                                "--set world.max_cycles=80 --fresh --no-plot --out " +
-                                                    cancelled.string() + " --qtable-dir " +
-                                                    (cancelled / "q").string() + " --domain " +
-                                                    std::to_string(domain2_),
-                                                &rc);
-  ASSERT_EQ(rc, 0) << long_run;
-  const std::vector<std::string> long_job = job_ids(long_run);
-  ASSERT_EQ(long_job.size(), 1u) << long_run;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  auto rows = [&] {
-    const std::string csv = read_file(cancelled / "rounds.csv");
-    return std::count(csv.begin(), csv.end(), '\n');
-  };
-  while (rows() < 4 && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
-  }
-  ASSERT_GE(rows(), 4) << cluster_.logs();  // header and 3 rounds: the robots are in the experiment
+  const std::string long_job = start_long_run(cancelled, domain2_);
+  ASSERT_FALSE(long_job.empty());
   // The job's discovery server runs on domain 0 (whatever the run's domain) and maps its
   // shared-memory port files there. Found by its port, 11811 + domain (docs/cluster.md).
   const std::string pattern = "[f]ast-discovery-server .*-p " + std::to_string(11811 + domain2_) + "( |$)";
@@ -237,8 +249,8 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
     if (maps.find("/dev/shm/" + f) != std::string::npos) server_files.insert(f);
   }
   EXPECT_FALSE(server_files.empty()) << "the server maps no port file of domain 0";
-  cluster_.run("scancel " + long_job[0]);
-  EXPECT_TRUE(cluster_.wait_jobs_done(long_job, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
+  cluster_.run("scancel " + long_job);
+  EXPECT_TRUE(cluster_.wait_jobs_done({long_job}, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
   const std::string summary = read_file(cancelled / "summary.json");
   EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << read_file(cancelled / "world.log");
   EXPECT_EQ(read_file(cancelled / "world.log").find("not every robot said bye"), std::string::npos)
@@ -259,34 +271,18 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
 TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   const fs::path out = dir_ / "killed";
   const std::set<std::string> shm_before = pursuit::tools::fastdds_shm_files();  // before the world's
-  int rc = 0;
-  const std::string submitted = cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 "
-                                                 "--set world.max_cycles=80 --fresh --no-plot --out " +
-                                                     out.string() + " --qtable-dir " + (out / "q").string() +
-                                                     " --domain " + std::to_string(domain_),
-                                             &rc);
-  ASSERT_EQ(rc, 0) << submitted;
-  const std::vector<std::string> jobs = job_ids(submitted);
-  ASSERT_EQ(jobs.size(), 1u) << submitted;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  auto rows = [&] {
-    const std::string csv = read_file(out / "rounds.csv");
-    return std::count(csv.begin(), csv.end(), '\n');
-  };
-  while (rows() < 4 && std::chrono::steady_clock::now() < until) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));  // polling for rounds being written
-  }
-  ASSERT_GE(rows(), 4) << cluster_.logs();
+  const std::string job = start_long_run(out, domain_);
+  ASSERT_FALSE(job.empty());
   // The world task, found by its --out (this test's folder only).
   const pid_t world_pid = pursuit::testing::find_process({"pursuit-world", "--out " + fs::absolute(out).string()});
   ASSERT_GT(world_pid, 0) << "no world process";
   ASSERT_EQ(kill(world_pid, SIGKILL), 0);
-  ASSERT_TRUE(cluster_.wait_jobs_done(jobs, std::chrono::seconds(60))) << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << cluster_.logs();
   // A killed world leaves its data-sharing pool in /dev/shm (slurmd, not slurm-run, started it, so
   // slurm-run cannot tell it is its run's): this test removes what that process left.
   pursuit::tools::remove_unused_shm_files(shm_before, domain_, {world_pid});
   const std::string text = read_file(out / "summary.json");
-  ASSERT_FALSE(text.empty()) << read_file(out / ("slurm-" + jobs[0] + ".out"));
+  ASSERT_FALSE(text.empty()) << read_file(out / ("slurm-" + job + ".out"));
   const nlohmann::json summary = nlohmann::json::parse(text);
   EXPECT_TRUE(summary["stopped"].get<bool>()) << text;
   EXPECT_FALSE(summary["deterministic"].get<bool>()) << text;
@@ -294,7 +290,7 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   EXPECT_NE(error.find("the Slurm step exited with"), std::string::npos) << error;
   EXPECT_NE(error.find("rebuilt by pursuit slurm-run from rounds.csv"), std::string::npos) << error;
   // What rounds.csv held when the world died: every row but the header is a training round.
-  EXPECT_EQ(summary["rounds"].get<long>(), rows() - 1) << text;
+  EXPECT_EQ(summary["rounds"].get<long>(), rows(out) - 1) << text;
   for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
     EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
   }
