@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "bus/atomic_file.hpp"
@@ -47,7 +48,7 @@ uint64_t get_u64(const unsigned char* p) {
   return v;
 }
 
-std::string sys_error(const std::string& path, const char* what) {
+std::string sys_error(const std::string& path, const std::string& what) {
   return path + ": " + what + ": " + std::strerror(errno);
 }
 
@@ -244,6 +245,28 @@ std::string backup_qtable(const std::string& path, std::string* backup) {
     return "";
   }
   return path + ": cannot back up Q-table: no free .bak-<n> name";
+}
+
+std::string backup_team(const std::string& dir, int32_t chasers) {
+  std::vector<std::pair<std::string, std::string>> moved;  // (table, its backup)
+  for (int32_t id = 1; id <= chasers; ++id) {
+    const std::string path = qtable_path(dir, id);
+    if (!exists(path)) continue;
+    std::string backup;
+    std::string err = backup_qtable(path, &backup);
+    if (err.empty()) {
+      moved.emplace_back(path, backup);
+      continue;
+    }
+    err = "chaser " + std::to_string(id) + ": " + err;
+    for (auto it = moved.rbegin(); it != moved.rend(); ++it) {
+      if (::rename(it->second.c_str(), it->first.c_str()) != 0) {
+        return err + "; and " + sys_error(it->second, "cannot be moved back to " + it->first);
+      }
+    }
+    return err + "; no table was replaced";
+  }
+  return "";
 }
 
 std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64_t seed,

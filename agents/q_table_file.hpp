@@ -59,6 +59,10 @@ std::string decode_qtable(const unsigned char* data, std::size_t size, const std
 /// Renames `path` to the first free `<path>.bak-<n>` (n = 1, 2, ...): old tables are never deleted.
 /// "" on success (`*backup` = the new name), else a one-line error.
 std::string backup_qtable(const std::string& path, std::string* backup);
+/// Backs up the tables of chasers 1..`chasers` in `dir` that exist, all or none: when one cannot be
+/// moved, those already moved are put back, so that a fresh start never leaves a team of new and
+/// old tables. "" on success, else a one-line error naming the chaser and its file.
+std::string backup_team(const std::string& dir, int32_t chasers);
 
 /// Where chasers keep their tables, and whether this run starts them afresh.
 class QTableStore {

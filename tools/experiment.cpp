@@ -249,6 +249,13 @@ constexpr const char* kRunResultFiles[] = {"rounds.csv",        "summary.json", 
     throw ConfigError("--out " + std::string(e.what()));
   }
   clear_run_results(options.out_dir);
+  // A fresh start backs up the whole team's tables here, all or none, rather than each robot its
+  // own: one table that cannot be moved would otherwise leave new tables beside old ones. The robots
+  // then find no table and start new ones (a robot started by hand with --fresh backs up its own).
+  if (config.launch.fresh && !config.launch.qtable_dir.empty()) {
+    const std::string err = agents::backup_team(config.launch.qtable_dir, config.world.chasers);
+    if (!err.empty()) throw ConfigError(err);
+  }
   *text = to_toml(config);
   write_file(fs::path(options.out_dir) / "config.toml", *text);
   return std::move(*hold);

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/files.hpp"
+
 namespace pursuit::agents {
 namespace {
 
@@ -283,6 +285,36 @@ TEST_F(QTableFileTest, StoreCheckLoadsTheTableAndLeavesNothingBehind) {
   for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{"chaser-1.qtable", "chaser-2.qtable"}));  // no probe left
+}
+
+// A fresh start moves the whole team's tables to backups, and chasers without a table are skipped.
+TEST_F(QTableFileTest, BackupTeamMovesEveryTableThere) {
+  ASSERT_EQ(save_qtable(qtable_path(dir_, 3), table_, kSignature, 99), "");
+  const std::vector<char> one = read_bytes(qtable_path(dir_, 1));
+  EXPECT_EQ(backup_team(dir_, 3), "");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"chaser-1.qtable.bak-1", "chaser-3.qtable.bak-1"}));
+  EXPECT_EQ(read_bytes(qtable_path(dir_, 1) + ".bak-1"), one);
+  EXPECT_EQ(backup_team(dir_, 3), "");  // nothing left to move
+}
+
+// One table that cannot be moved (immutable) leaves every table where it was: a team of new and
+// old tables would train on nonsense, and the error names the chaser and the file.
+TEST_F(QTableFileTest, BackupTeamIsAllOrNone) {
+  for (int id = 2; id <= 3; ++id) ASSERT_EQ(save_qtable(qtable_path(dir_, id), table_, kSignature, 99), "");
+  const std::string stuck = qtable_path(dir_, 2);
+  if (!pursuit::testing::set_immutable(stuck, true)) GTEST_SKIP() << "cannot make " << stuck << " immutable here";
+  const std::vector<char> one = read_bytes(qtable_path(dir_, 1));
+  const std::string err = backup_team(dir_, 3);
+  pursuit::testing::set_immutable(stuck, false);
+  EXPECT_EQ(err, "chaser 2: " + stuck + ": cannot back up Q-table: Operation not permitted; no table was replaced");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}));
+  EXPECT_EQ(read_bytes(qtable_path(dir_, 1)), one);  // chaser 1's, moved first, is back as it was
 }
 
 TEST_F(QTableFileTest, StoreCheckRefusesAFileAsFolder) {

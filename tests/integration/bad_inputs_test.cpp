@@ -179,4 +179,29 @@ TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
   EXPECT_FALSE(fs::exists(out()));
 }
 
+// --fresh backs the team's tables up all or none, before any robot starts: one table that cannot be
+// moved (immutable here) used to leave the others' robots on new tables beside its old one.
+TEST_F(BadInputsTest, FreshWithATableThatCannotBeMovedReplacesNoTable) {
+  fs::create_directories(dir_ / "q");
+  for (int id = 1; id <= 3; ++id) {
+    std::ofstream(dir_ / "q" / ("chaser-" + std::to_string(id) + ".qtable")) << "table " << id;
+  }
+  const fs::path stuck = dir_ / "q" / "chaser-2.qtable";
+  if (!pursuit::testing::set_immutable(stuck, true)) GTEST_SKIP() << "cannot make " << stuck << " immutable here";
+  const Outcome o = run({"--mode", "distributed", "--out", out(), "--rounds", "2", "--eval-rounds", "0", "--fresh"});
+  pursuit::testing::set_immutable(stuck, false);
+  EXPECT_NE(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("chaser 2: " + stuck.string() + ": cannot back up Q-table: Operation not permitted; no "
+                          "table was replaced"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  for (int id = 1; id <= 3; ++id) {
+    const fs::path table = dir_ / "q" / ("chaser-" + std::to_string(id) + ".qtable");
+    EXPECT_EQ(read(table), "table " + std::to_string(id)) << table;
+    EXPECT_FALSE(fs::exists(table.string() + ".bak-1")) << table;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(out()) / "rounds.csv"));
+}
+
 }  // namespace

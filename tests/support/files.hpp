@@ -9,6 +9,10 @@ namespace pursuit::testing {
 /// The whole file at `path`, bytes as they are ("" if it cannot be read).
 std::string read_file(const std::filesystem::path& path);
 
+/// Sets or clears a file's immutable flag (chattr +i), under which not even root can rename or
+/// remove it. False when this file system or process cannot (it needs CAP_LINUX_IMMUTABLE).
+bool set_immutable(const std::filesystem::path& path, bool on);
+
 /// A fresh folder under the system's temp folder for one test, removed with all it holds at the end.
 class TempFolder {
  public:
