@@ -5,12 +5,14 @@
 
 #include <sys/stat.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <type_traits>
@@ -94,12 +96,33 @@ std::string format_bound(T v) {
 // type (a string key takes the text as written), and an error about it names the assignment.
 using Overrides = std::map<std::string, std::string>;
 
+// Who put the key at dotted `path` there: the --set assignment that did, else `origin` (the file).
+std::string origin_of(const Overrides* overrides, const std::string& path, const std::string& origin) {
+  if (overrides) {
+    const auto it = overrides->find(path);
+    if (it != overrides->end()) return "--set " + it->second;
+  }
+  return origin;
+}
+
+// Who made the table at dotted `prefix`: the first --set assignment of a key inside it when the
+// file has no such table, else `origin`.
+std::string origin_of_table(const Overrides* overrides, const std::string& prefix, const std::string& origin,
+                            bool in_file) {
+  if (in_file || !overrides) return origin;
+  for (const auto& [path, assignment] : *overrides) {
+    if (path.rfind(prefix + ".", 0) == 0) return "--set " + assignment;
+  }
+  return origin;
+}
+
 class Reader {
  public:
+  // `path` is the section's dotted path as --set writes it (`name` unless that is quoted).
   Reader(const toml::table* section, std::string name, std::string origin,
-         const Overrides* overrides = nullptr)
-      : section_(section), name_(std::move(name)), origin_(std::move(origin)),
-        overrides_(overrides) {}
+         const Overrides* overrides = nullptr, std::string path = "")
+      : section_(section), name_(std::move(name)), path_(path.empty() ? name_ : std::move(path)),
+        origin_(std::move(origin)), overrides_(overrides) {}
 
   template <class T>
   void operator()(const char* key, T& value, const char* /*help*/) {
@@ -139,7 +162,7 @@ class Reader {
     const toml::node* node = section_->get(key);
     if (!node) return false;
     if (overrides_) {
-      const auto it = overrides_->find(name_ + "." + key);
+      const auto it = overrides_->find(path_ + "." + key);
       if (it != overrides_->end()) overriding_ = &it->second;
     }
     if (!overriding_) line_ = static_cast<int>(node->source().begin.line);
@@ -206,6 +229,7 @@ class Reader {
 
   const toml::table* section_;
   std::string name_;
+  std::string path_;
   std::string origin_;
   const Overrides* overrides_ = nullptr;
   const std::string* overriding_ = nullptr;  // the assignment the value being read came from
@@ -338,21 +362,27 @@ void read_section(const toml::table& root, const char* name, P& params, const st
   seen->insert(reader.seen().begin(), reader.seen().end());
 }
 
+// An unknown key is named with where it came from: the file, or the --set that added it (`path`
+// is the section as --set writes it, `name` as errors print it).
 void check_unknown(const toml::table* section, const std::string& name, const std::set<std::string>& seen,
-                   const std::string& origin, const std::set<std::string>& subtables = {}) {
+                   const std::string& origin, const Overrides& overrides, const std::set<std::string>& subtables = {},
+                   const std::string& path = "") {
   if (!section) return;
   for (const auto& [k, v] : *section) {
     const std::string key(k.str());
     if (!seen.count(key) && !subtables.count(key)) {
       std::vector<std::string> known(seen.begin(), seen.end());
       for (std::string& k : known) k = name + "." + k;
-      throw ConfigError(origin + ": unknown key " + name + "." + key + did_you_mean(name + "." + key, known));
+      const std::string where = origin_of(&overrides, (path.empty() ? name : path) + "." + key, origin);
+      throw ConfigError(where + ": unknown key " + name + "." + key + did_you_mean(name + "." + key, known));
     }
   }
 }
 
+// `file_links` is the file's own [faults.links] (before --set), to tell which links came from --set;
+// `link_origins` gets, per link read, the file or the --set that wrote it.
 void read_faults(const toml::table& root, bus::FaultParams& faults, const std::string& origin,
-                 const Overrides& overrides) {
+                 const Overrides& overrides, const toml::table* file_links, std::vector<std::string>* link_origins) {
   const toml::node* node = root.get("faults");
   if (!node) return;
   const toml::table* section = node->as_table();
@@ -371,29 +401,34 @@ void read_faults(const toml::table& root, bus::FaultParams& faults, const std::s
     RuleParams rule{faults.*(k.rule)};
     Reader r(sub->as_table(), std::string("faults.") + k.name, origin, &overrides);
     rule.visit(r);
-    check_unknown(sub->as_table(), std::string("faults.") + k.name, r.seen(), origin);
+    check_unknown(sub->as_table(), std::string("faults.") + k.name, r.seen(), origin, overrides);
   }
   if (const toml::node* links = section->get("links")) {
     if (!links->as_table()) throw ConfigError(origin + ": faults.links must be a table of \"kind:from->to\"");
     for (const auto& [k, v] : *links->as_table()) {
       const std::string key(k.str());
       bus::LinkFault link;
+      const std::string path = "faults.links." + key;  // as --set writes it
+      const std::string where = origin_of_table(&overrides, path, origin, file_links && file_links->get(key));
       if (!parse_link_key(key, &link)) {
-        throw ConfigError(origin + ": faults.links.\"" + key + "\": expected \"obs|report|action|state:FROM->TO\"");
+        throw ConfigError(where + ": faults.links.\"" + key + "\": expected \"obs|report|action|state:FROM->TO\"");
       }
-      if (!v.as_table()) throw ConfigError(origin + ": faults.links.\"" + key + "\" must be a table");
+      if (!v.as_table()) throw ConfigError(where + ": faults.links.\"" + key + "\" must be a table");
       RuleParams rule{link.rule};
-      Reader r(v.as_table(), "faults.links.\"" + key + "\"", origin);
+      Reader r(v.as_table(), "faults.links.\"" + key + "\"", origin, &overrides, path);
       rule.visit(r);
-      check_unknown(v.as_table(), "faults.links.\"" + key + "\"", r.seen(), origin);
+      check_unknown(v.as_table(), "faults.links.\"" + key + "\"", r.seen(), origin, overrides, {}, path);
       faults.links.push_back(link);
+      if (link_origins) link_origins->push_back(where);
     }
   }
-  check_unknown(section, "faults", seen, origin, subtables);
+  check_unknown(section, "faults", seen, origin, overrides, subtables);
 }
 
 // Puts `value` (TOML syntax, or a bare string) at the dotted `path` of `root`.
-void apply_override(toml::table& root, const std::string& assignment, Overrides* applied) {
+// A key under a value that is not a table is the fault of whoever wrote that value: `origin` (the
+// file) or an earlier --set.
+void apply_override(toml::table& root, const std::string& assignment, Overrides* applied, const std::string& origin) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw ConfigError("--set " + assignment + ": expected KEY=VALUE");
@@ -407,13 +442,18 @@ void apply_override(toml::table& root, const std::string& assignment, Overrides*
   }
   if (parts.size() < 2) throw ConfigError("--set " + assignment + ": KEY must be section.key");
   toml::table* cur = &root;
+  std::string prefix;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    prefix += (i ? "." : "") + parts[i];
     toml::node* next = cur->get(parts[i]);
     if (!next) {
       cur->insert_or_assign(parts[i], toml::table{});
       next = cur->get(parts[i]);
     }
-    if (!next->as_table()) throw ConfigError("--set " + assignment + ": " + parts[i] + " is not a table");
+    if (!next->as_table()) {
+      throw ConfigError(origin_of(applied, prefix, origin) + ": " + prefix + " is not a table, so --set " + assignment +
+                        " cannot set a key in it");
+    }
     cur = next->as_table();
   }
   (*applied)[path] = assignment;
@@ -445,10 +485,25 @@ void describe_section(std::ostringstream& out, const char* name, P& params) {
   params.visit(d);
 }
 
+// A check across keys names the file and every --set of a key the message names.
 template <class P>
-void check_params(const P& params, const std::string& origin) {
+void check_params(const P& params, const std::string& origin, const Overrides& overrides) {
   const std::string err = params.check();
-  if (!err.empty()) throw ConfigError(origin + ": " + err);
+  if (err.empty()) return;
+  std::string where = origin;
+  const char* joint = " with ";
+  for (const auto& [path, assignment] : overrides) {
+    const auto at = err.find(path);
+    const auto end = at + path.size();
+    // The whole key: "world.near_range", not the start of "world.near_range_x".
+    if (at == std::string::npos || (end < err.size() && (std::isalnum(static_cast<unsigned char>(err[end])) ||
+                                                          err[end] == '_'))) {
+      continue;
+    }
+    where += joint + ("--set " + assignment);
+    joint = ", ";
+  }
+  throw ConfigError(where + ": " + err);
 }
 
 }  // namespace
@@ -479,14 +534,20 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
     throw ConfigError(origin + ":" + std::to_string(e.source().begin.line) + ": " +
                       std::string(e.description()));
   }
+  // The file's own links, before --set adds to them: a link error names whichever wrote the link.
+  std::optional<toml::table> file_links;
+  if (const toml::table* links = root.at_path("faults.links").as_table()) file_links = *links;
+  std::set<std::string> file_sections;
+  for (const auto& [k, v] : root) file_sections.insert(std::string(k.str()));
   Overrides applied;
-  for (const std::string& o : overrides) apply_override(root, o, &applied);
+  for (const std::string& o : overrides) apply_override(root, o, &applied, origin);
 
   static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run", "security"};
   for (const auto& [k, v] : root) {
     const std::string key(k.str());
     if (!kSections.count(key)) {
-      throw ConfigError(origin + ": unknown section [" + key + "]" +
+      throw ConfigError(origin_of_table(&applied, key, origin, file_sections.count(key) > 0) + ": unknown section [" +
+                        key + "]" +
                         did_you_mean(key, std::vector<std::string>(kSections.begin(), kSections.end())));
     }
   }
@@ -494,38 +555,40 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   ExperimentConfig c;
   std::set<std::string> seen;
   read_section(root, "world", c.world, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("world"), "world", seen, origin);
+  check_unknown(root.get_as<toml::table>("world"), "world", seen, origin, applied);
   seen.clear();
   read_section(root, "chaser", c.chaser, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("chaser"), "chaser", seen, origin);
+  check_unknown(root.get_as<toml::table>("chaser"), "chaser", seen, origin, applied);
   seen.clear();
   read_section(root, "escapee", c.escapee, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("escapee"), "escapee", seen, origin);
+  check_unknown(root.get_as<toml::table>("escapee"), "escapee", seen, origin, applied);
   seen.clear();
   read_section(root, "bus", c.bus, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("bus"), "bus", seen, origin);
+  check_unknown(root.get_as<toml::table>("bus"), "bus", seen, origin, applied);
   seen.clear();
   read_section(root, "run", c.run, origin, &seen, applied);
   read_section(root, "run", c.launch, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("run"), "run", seen, origin);
-  read_faults(root, c.faults, origin, applied);
+  check_unknown(root.get_as<toml::table>("run"), "run", seen, origin, applied);
+  std::vector<std::string> link_origins;
+  read_faults(root, c.faults, origin, applied, file_links ? &*file_links : nullptr, &link_origins);
   seen.clear();
   read_section(root, "security", c.security, origin, &seen, applied);
-  check_unknown(root.get_as<toml::table>("security"), "security", seen, origin);
+  check_unknown(root.get_as<toml::table>("security"), "security", seen, origin, applied);
 
-  check_params(c.world, origin);
-  check_params(c.chaser, origin);
-  check_params(c.escapee, origin);
-  check_params(c.bus, origin);
-  check_params(c.run, origin);
-  check_params(c.launch, origin);
-  check_params(c.security, origin);
+  check_params(c.world, origin, applied);
+  check_params(c.chaser, origin, applied);
+  check_params(c.escapee, origin, applied);
+  check_params(c.bus, origin, applied);
+  check_params(c.run, origin, applied);
+  check_params(c.launch, origin, applied);
+  check_params(c.security, origin, applied);
   // A link names robots of this experiment (escapee -1, world 0, chasers 1..n): one to a robot
   // that does not exist would inject nothing, silently.
-  for (const bus::LinkFault& link : c.faults.links) {
+  for (std::size_t n = 0; n < c.faults.links.size(); ++n) {
+    const bus::LinkFault& link = c.faults.links[n];
     for (const int32_t id : {link.sender, link.receiver}) {
       if (id < bus::kEscapeeId || id > c.world.chasers) {
-        throw ConfigError(origin + ": faults.links: robot " + std::to_string(id) +
+        throw ConfigError(link_origins[n] + ": faults.links: robot " + std::to_string(id) +
                           " is not in this experiment (escapee -1, world 0, chasers 1.." +
                           std::to_string(c.world.chasers) + ")");
       }

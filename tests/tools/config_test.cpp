@@ -36,7 +36,45 @@ TEST(ConfigTest, FileValuesAndOverridesApplyInOrder) {
 TEST(ConfigTest, UnknownKeyIsNamed) {
   EXPECT_EQ(error_of("[world]\nfar_rnage = 3\n"), "exp.toml: unknown key world.far_rnage (did you mean world.far_range?)");
   EXPECT_EQ(error_of("[wrld]\n"), "exp.toml: unknown section [wrld] (did you mean world?)");
-  EXPECT_EQ(error_of("", {"chaser.nope=1"}), "exp.toml: unknown key chaser.nope");
+  // An unknown key or section a --set added names the --set, not the file it was set over.
+  EXPECT_EQ(error_of("", {"chaser.nope=1"}), "--set chaser.nope=1: unknown key chaser.nope");
+  EXPECT_EQ(error_of("", {"faults.report.nope=1"}), "--set faults.report.nope=1: unknown key faults.report.nope");
+  EXPECT_EQ(error_of("", {"wrld.x=1"}), "--set wrld.x=1: unknown section [wrld] (did you mean world?)");
+  EXPECT_EQ(error_of("[wrld]\nx = 2\n", {"wrld.x=1"}), "exp.toml: unknown section [wrld] (did you mean world?)");
+}
+
+// A link fault set with --set is named by it, whatever is wrong with it; one from the file by the file.
+TEST(ConfigTest, LinkSetErrorNamesTheAssignment) {
+  EXPECT_EQ(error_of("", {"faults.links.report:1->2.loss=2"}),
+            "--set faults.links.report:1->2.loss=2: faults.links.\"report:1->2\".loss = 2.0 is out of range [0, 1]");
+  EXPECT_EQ(error_of("", {"faults.links.report:1->9.loss=0.2"}),
+            "--set faults.links.report:1->9.loss=0.2: faults.links: robot 9 is not in this experiment (escapee -1, "
+            "world 0, chasers 1..3)");
+  EXPECT_EQ(error_of("", {"faults.links.report:1-2.loss=0.2"}),
+            "--set faults.links.report:1-2.loss=0.2: faults.links.\"report:1-2\": expected "
+            "\"obs|report|action|state:FROM->TO\"");
+  EXPECT_EQ(error_of("", {"faults.links.report:1->2.lost=0.2"}),
+            "--set faults.links.report:1->2.lost=0.2: unknown key faults.links.\"report:1->2\".lost (did you mean "
+            "faults.links.\"report:1->2\".loss?)");
+  EXPECT_EQ(error_of("[faults.links.\"report:1->9\"]\nloss = 0.2\n", {"faults.links.report:1->2.loss=0.1"}),
+            "exp.toml: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
+}
+
+// A key under a value that is not a table is the fault of whoever wrote that value.
+TEST(ConfigTest, SetUnderANonTableNamesWhatMadeIt) {
+  EXPECT_EQ(error_of("world = 3\n", {"world.far_range=5"}),
+            "exp.toml: world is not a table, so --set world.far_range=5 cannot set a key in it");
+  EXPECT_EQ(error_of("", {"faults.report=1", "faults.report.loss=0.1"}),
+            "--set faults.report=1: faults.report is not a table, so --set faults.report.loss=0.1 cannot set a key in it");
+}
+
+// A check across keys names the file and each --set of a key it names, and no other.
+TEST(ConfigTest, CrossKeyErrorNamesTheSetsItInvolves) {
+  EXPECT_EQ(error_of("[world]\nfar_range = 40\n", {"world.near_range=50", "run.seed=3"}),
+            "exp.toml with --set world.near_range=50: world.far_range (40) must be >= world.near_range (50)");
+  EXPECT_EQ(error_of("[world]\nnear_range = 50\n", {"world.far_range=40", "world.near_range=60"}),
+            "exp.toml with --set world.far_range=40, --set world.near_range=60: world.far_range (40) must be >= "
+            "world.near_range (60)");
 }
 
 TEST(ConfigTest, WrongTypeIsNamedWithItsLine) {
@@ -171,7 +209,7 @@ std::vector<std::string> many_link_faults() {
 // A link to a robot the experiment does not have would inject nothing, silently.
 TEST(ConfigTest, ALinkFaultToARobotThatDoesNotExistIsNamed) {
   const std::string err = error_of("", {"faults.links.report:9->1.loss=1"});
-  EXPECT_EQ(err, "exp.toml: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
+  EXPECT_EQ(err, "--set faults.links.report:9->1.loss=1: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
   EXPECT_EQ(error_of("", {"world.chasers=9", "faults.links.report:9->1.loss=1"}), "");
   EXPECT_NE(error_of("", {"faults.links.obs:0->4.loss=1"}).find("robot 4 is not"), std::string::npos);
 }
