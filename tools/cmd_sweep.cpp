@@ -313,8 +313,11 @@ int collect_sweep(const std::string& out) {
     const std::vector<std::string> slurm = slurm_outputs(out, t.task);
     if (codes.back() > 0) {
       ++failed;
-      std::fprintf(stderr, "pursuit sweep: task %zu (%s seed %llu) failed (exit %d): see %s%s%s\n", t.task,
-                   t.condition.c_str(), static_cast<unsigned long long>(t.seed), codes.back(), t.log.c_str(),
+      const std::string bad_file = exit_file_problem(out, t.task);
+      const std::string how = bad_file.empty() ? "exit " + std::to_string(codes.back())
+                                               : bad_file + ": killed while writing it?";
+      std::fprintf(stderr, "pursuit sweep: task %zu (%s seed %llu) failed (%s): see %s%s%s\n", t.task,
+                   t.condition.c_str(), static_cast<unsigned long long>(t.seed), how.c_str(), t.log.c_str(),
                    slurm.empty() ? "" : " and ", slurm.empty() ? "" : slurm.back().c_str());
     } else {
       ++missing;
@@ -685,10 +688,12 @@ int run_sweep(const SweepOptions& o) {
 
 Command add_sweep_command(CLI::App& sub) {
   auto o = std::make_shared<SweepOptions>();
-  sub.add_option("FILE", o->file, "sweep file (TOML; format below)");
+  CLI::Option* file = sub.add_option("FILE", o->file, "sweep file (TOML; format below)");
   o->jobs_flag = sub.add_option("--jobs,-j", o->jobs, "runs at a time, local backend (default: the number of cores)");
-  sub.add_option("--backend", o->backend, "where the runs run: local (this machine, J at a time) | slurm (an sbatch array job)")
-      ->check(CLI::IsMember({"local", "slurm"}));
+  CLI::Option* backend =
+      sub.add_option("--backend", o->backend,
+                     "where the runs run: local (this machine, J at a time) | slurm (an sbatch array job)")
+          ->check(CLI::IsMember({"local", "slurm"}));
   o->slurm_flags.push_back(sub.add_option("--partition", o->slurm.partition, "Slurm partition (default: the site's)"));
   o->slurm_flags.push_back(sub.add_option("--account", o->slurm.account, "Slurm account (default: the user's)"));
   o->slurm_flags.push_back(sub.add_option("--time", o->slurm.time, "Slurm time limit of each run (e.g. 30, 2:00:00)"));
@@ -696,16 +701,27 @@ Command add_sweep_command(CLI::App& sub) {
                                ->check(CLI::PositiveNumber));
   o->slurm_flags.push_back(sub.add_option("--throttle", o->slurm.throttle, "at most N runs at once (Slurm's %N)")
                                ->check(CLI::PositiveNumber));
-  sub.add_option("--collect", o->collect,
-                 "DIR: write runs.csv, aggregate.csv, curves.csv and plots of a sweep folder from the runs that "
-                 "finished, naming failed and missing ones");
-  sub.add_option("--status", o->status, "DIR: one progress line of a sweep folder (runs done, rounds written)");
-  sub.add_option("--out", o->out, "output folder (default: runs/sweep-<name>-<time>)");
-  sub.add_flag("--dry-run", o->dry_run,
-               "check every condition's config and print the run commands (slurm: the sbatch scripts), run nothing");
-  sub.add_flag("--resume", o->resume,
-               "keep runs that finished (a summary.json not marked stopped, same --out) and run the others again; "
-               "slurm: resubmit only those");
+  CLI::Option* collect = sub.add_option("--collect", o->collect,
+                                        "DIR: write runs.csv, aggregate.csv, curves.csv and plots of a sweep folder "
+                                        "from the runs that finished, naming failed and missing ones");
+  CLI::Option* status =
+      sub.add_option("--status", o->status, "DIR: one progress line of a sweep folder (runs done, rounds written)");
+  std::vector<CLI::Option*> running{file, o->jobs_flag, backend};
+  running.insert(running.end(), o->slurm_flags.begin(), o->slurm_flags.end());
+  running.push_back(sub.add_option("--out", o->out, "output folder (default: runs/sweep-<name>-<time>)"));
+  running.push_back(sub.add_flag(
+      "--dry-run", o->dry_run,
+      "check every condition's config and print the run commands (slurm: the sbatch scripts), run nothing"));
+  running.push_back(sub.add_flag("--resume", o->resume,
+                                 "keep runs that finished (a summary.json not marked stopped, same --out) and run "
+                                 "the others again; slurm: resubmit only those"));
+  // --collect and --status read a sweep folder and run nothing: a sweep file or a flag of running
+  // beside them would be ignored, so it is refused ("--collect excludes --jobs").
+  collect->excludes(status);
+  for (CLI::Option* opt : running) {
+    collect->excludes(opt);
+    status->excludes(opt);
+  }
   sub.footer(kSweepFormat);
   return [o] { return run_sweep(*o); };
 }

@@ -521,13 +521,47 @@ bool run_finished(const std::string& dir) {
   }
 }
 
+namespace {
+
+// The exit file of `task` as written by the array script (`echo "$rc"`): nullopt when missing,
+// -2 when it does not hold one code 0..255 and a newline (or nothing else but white space).
+std::optional<int> read_exit_file(const std::string& out_dir, std::size_t task, std::string* text_out = nullptr) {
+  const fs::path path = fs::path(out_dir) / "exit" / std::to_string(task);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  bool ok = false;
+  std::string text = read_text(path.string(), &ok);
+  if (!ok) text.clear();
+  if (text_out) *text_out = text;
+  std::size_t end = text.size();
+  while (end > 0 && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
+  if (!ok || end == 0 || end > 3) return -2;
+  int code = 0;
+  for (std::size_t i = 0; i < end; ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(text[i]))) return -2;
+    code = code * 10 + (text[i] - '0');
+  }
+  return code <= 255 ? code : -2;
+}
+
+}  // namespace
+
+std::string exit_file_problem(const std::string& out_dir, std::size_t task) {
+  std::string text;
+  const std::optional<int> code = read_exit_file(out_dir, task, &text);
+  if (!code || *code != -2) return "";
+  if (text.size() > 40) text = text.substr(0, 40) + "...";
+  const std::string quoted = nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return (fs::path(out_dir) / "exit" / std::to_string(task)).string() + " holds " + quoted + ", not an exit code";
+}
+
 int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir) {
-  std::ifstream in(fs::path(out_dir) / "exit" / std::to_string(task));
+  const std::optional<int> in = read_exit_file(out_dir, task);
   bool said_zero = false;
   if (in) {
-    int code = -1;
-    if (!(in >> code)) return 1;  // an exit file that does not hold a number: the task wrote it and then died
-    if (code == 130) return -1;   // stopped by a signal (scancel, a time limit): not finished
+    const int code = *in;
+    if (code == -2) return 1;    // an exit file that does not hold a code: the task wrote it and then died
+    if (code == 130) return -1;  // stopped by a signal (scancel, a time limit): not finished
     if (code != 0) return code;
     said_zero = true;
   }
@@ -614,6 +648,7 @@ RunOutcome read_run(const std::string& dir, const std::string& condition, uint64
   r.exit_code = exit_code;
   r.dir = dir;
   const std::string summary_path = (fs::path(dir) / "summary.json").string();
+  std::optional<uint64_t> summary_rounds, summary_captures;  // training rounds and captures it counts
   bool ok = false;
   const std::string summary_text = read_text(summary_path, &ok);
   if (!ok) {
@@ -625,6 +660,10 @@ RunOutcome read_run(const std::string& dir, const std::string& condition, uint64
       // A run stopped part-way is not one of the runs asked for, whatever its exit code said.
       if (j.value("stopped", false)) r.error = summary_path + ": the run was stopped before its end";
       r.cycles_per_second = j.value("cycles_per_second", 0.0);
+      if (j.contains("rounds") && j.at("rounds").is_number_unsigned()) summary_rounds = j.at("rounds").get<uint64_t>();
+      if (j.contains("captures") && j.at("captures").is_number_unsigned()) {
+        summary_captures = j.at("captures").get<uint64_t>();
+      }
       if (j.contains("checkpoints") && !j.at("checkpoints").is_array()) {
         throw std::runtime_error("checkpoints is not an array");
       }
@@ -653,6 +692,19 @@ RunOutcome read_run(const std::string& dir, const std::string& condition, uint64
       r.train_captured = parse_train_captures(rounds_text, rounds_path);
     } catch (const SweepError& e) {
       if (r.error.empty()) r.error = e.what();
+    }
+    // A finished run's rounds.csv holds every training round its summary counts: one cut short (a
+    // full disk, a copy that stopped) would draw a shorter capture curve as if it were whole.
+    if (r.error.empty() && summary_rounds) {
+      const std::size_t captures = std::count(r.train_captured.begin(), r.train_captured.end(), uint8_t{1});
+      if (r.train_captured.size() != *summary_rounds || (summary_captures && captures != *summary_captures)) {
+        r.error = rounds_path + ": " + std::to_string(r.train_captured.size()) + " training rounds with " +
+                  std::to_string(captures) + " captures, but summary.json counts " + std::to_string(*summary_rounds) +
+                  (summary_captures ? " with " + std::to_string(*summary_captures) : std::string()) +
+                  " (cut short or not this run's?)";
+        r.checkpoints.clear();
+        r.train_captured.clear();
+      }
     }
   }
   return r;

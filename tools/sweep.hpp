@@ -100,6 +100,10 @@ bool run_finished(const std::string& dir);
 /// finished: not run yet, running, stopped or killed). --resume keeps a run only if it is 0 and
 /// run_finished.
 int run_exit_code(const std::string& out_dir, std::size_t task, const std::string& dir);
+/// What is wrong with out_dir/exit/<task> when it is there but does not hold one exit code 0..255
+/// (a task killed while writing it, a stray file): "OUT/exit/7 holds \"x\", not an exit code".
+/// "" when it is missing or fine. run_exit_code counts such a task as failed (exit 1).
+std::string exit_file_problem(const std::string& out_dir, std::size_t task);
 /// The folders of `tasks` (read from the plan.tsv of `out_dir`) made those of `out_dir` when they
 /// lie elsewhere, as in a sweep folder that was copied or moved: <out_dir>/<condition>/seed-<S>
 /// and <out_dir>/logs/<condition>-seed-<S>.log, the layout every sweep writes. True if it moved any.

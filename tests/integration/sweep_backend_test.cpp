@@ -70,6 +70,17 @@ TEST_F(SweepBackendTest, BadBackendFlagsNameTheCulprit) {
   EXPECT_NE(out.find("sbatch: not found on PATH"), std::string::npos) << out;
   EXPECT_FALSE(fs::exists(out_dir));
 
+  // --collect and --status run nothing: a sweep file or a flag of running beside them is refused,
+  // not ignored.
+  EXPECT_NE(pursuit("sweep --collect " + dir_.string() + " " + sweep_.string(), &out), 0);
+  EXPECT_NE(out.find("FILE excludes --collect"), std::string::npos) << out;
+  EXPECT_NE(pursuit("sweep --status " + dir_.string() + " --jobs 3", &out), 0);
+  EXPECT_NE(out.find("--jobs excludes --status"), std::string::npos) << out;
+  EXPECT_NE(pursuit("sweep --collect " + dir_.string() + " --status " + dir_.string(), &out), 0);
+  EXPECT_NE(out.find("--collect excludes --status"), std::string::npos) << out;
+  EXPECT_NE(pursuit("sweep --collect " + dir_.string() + " --resume", &out), 0);
+  EXPECT_NE(out.find("--collect excludes --resume"), std::string::npos) << out;
+
   EXPECT_NE(pursuit("slurm-run --mode inprocess --dry-run", &out), 0);
   EXPECT_NE(out.find("--mode inprocess: pursuit slurm-run runs the distributed mode"), std::string::npos) << out;
 

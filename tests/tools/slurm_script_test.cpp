@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -153,6 +154,20 @@ TEST_F(SlurmScriptTest, PlanRoundTripsAndExitCodesSayHowTasksEnded) {
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 0);
   fs::remove(dir_ / "exit" / "1");
   EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), -1);
+  EXPECT_EQ(exit_file_problem(dir_.string(), 1), "");  // no exit file is no problem
+  // An exit file that does not hold one code 0..255 (a task killed while writing it) is a failure,
+  // and exit_file_problem says what it holds; "12abc" is not 12, nor "300" 300.
+  for (const char* garbage : {"", "abc\n", "12abc\n", "300\n", "-1\n", "1 2\n"}) {
+    std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << garbage;
+    EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 1) << garbage;
+    EXPECT_EQ(exit_file_problem(dir_.string(), 1),
+              (dir_ / "exit" / "1").string() + " holds " + nlohmann::json(garbage).dump() + ", not an exit code")
+        << garbage;
+  }
+  std::ofstream(dir_ / "exit" / "1", std::ios::trunc) << "7 \n";
+  EXPECT_EQ(task_exit_code(dir_.string(), tasks[0]), 7);
+  EXPECT_EQ(exit_file_problem(dir_.string(), 1), "");
+  fs::remove(dir_ / "exit" / "1");
 
   // A copied sweep folder: its plan names the original's folders; collecting the copy reads the copy's.
   std::vector<PlannedTask> moved = tasks;

@@ -94,6 +94,28 @@ TEST_F(SweepFolderTest, ReadRunNotesMissingAndBadFiles) {
   EXPECT_NE(read_run((root_ / "bad").string(), "a", 1, 0).error.find("not a JSON object"), std::string::npos);
 }
 
+// A rounds.csv with fewer training rounds or captures than its summary counts is cut short (a full
+// disk, a copy that stopped part-way): no result, rather than a shorter capture curve.
+TEST_F(SweepFolderTest, ARoundsCsvShorterThanItsSummaryIsNoResult) {
+  const fs::path dir = make_run("a", 1, {{100, 20, 30}}, "0110");
+  std::string text = pursuit::testing::read_file(dir / "summary.json");
+  text.insert(1, "\"rounds\":4,\"captures\":2,");
+  write(dir / "summary.json", text);
+  EXPECT_EQ(read_run(dir.string(), "a", 1, 0).error, "");
+  const std::string csv = pursuit::testing::read_file(dir / "rounds.csv");
+  write(dir / "rounds.csv", csv.substr(0, csv.rfind("4,train")));  // the last row lost
+  const RunOutcome cut = read_run(dir.string(), "a", 1, 0);
+  EXPECT_EQ(cut.error, (dir / "rounds.csv").string() +
+                           ": 3 training rounds with 2 captures, but summary.json counts 4 with 2 (cut short or not "
+                           "this run's?)");
+  EXPECT_TRUE(cut.checkpoints.empty());
+  EXPECT_TRUE(aggregate_checkpoints({cut}).empty());
+  // The same count with other captures is another run's file.
+  write(dir / "rounds.csv", csv.substr(0, csv.rfind("4,train")) + "4,train,1,42,1,abc\n");
+  EXPECT_NE(read_run(dir.string(), "a", 1, 0).error.find("3 captures, but summary.json counts 4 with 2"),
+            std::string::npos);
+}
+
 TEST_F(SweepFolderTest, AStoppedRunIsNoResultWhateverItsExitCode) {
   // Its checkpoint is there (it was reached before the stop), but the run is not one of the seeds.
   const fs::path dir = make_run("adv", 1, {{100, 90, 90}}, "1");
