@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -86,18 +87,32 @@ std::string make_dirs(const std::string& dir) {
   return "";
 }
 
-// Writes and removes a file of `bytes` zero bytes in `dir`, the way a save writes a table: the
-// folder takes a table now, not only at the final save.
+// Writes and removes a file of `bytes` bytes in `dir`, as saves write tables: the folder takes them
+// now, not only at the final save. The space is reserved with fallocate where the file system can
+// (no data written: a team of large tables is probed in no time), else written in zeros, 1 MiB at a
+// time (a large probe never needs its size in memory).
 std::string probe_writable(const std::string& dir, std::size_t bytes) {
-  const std::string zeros(bytes, '\0');  // before the file exists: a failure here leaves none behind
   std::string name = dir + "/.qtable-probe-XXXXXX";
   std::vector<char> templ(name.begin(), name.end());
   templ.push_back('\0');
   const int fd = ::mkstemp(templ.data());
   if (fd < 0) return sys_error(dir, "Q-table folder is not writable");
-  ::close(fd);
   name.assign(templ.data());
-  const std::string failed = bus::write_file_atomically(name, zeros);
+  std::string failed;
+  const int reserved = bytes > 0 ? ::posix_fallocate(fd, 0, static_cast<off_t>(bytes)) : 0;
+  if (reserved == ENOSPC || reserved == EFBIG || reserved == EDQUOT) {
+    failed = name + ": cannot write: " + std::strerror(reserved);
+  } else if (reserved != 0) {
+    const std::vector<char> zeros(std::min<std::size_t>(bytes, std::size_t{1} << 20), '\0');
+    for (std::size_t done = 0; done < bytes && failed.empty();) {
+      const ssize_t n = ::write(fd, zeros.data(), std::min(zeros.size(), bytes - done));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) failed = sys_error(name, "cannot write");
+      else done += static_cast<std::size_t>(n);
+    }
+    if (failed.empty() && ::fsync(fd) != 0) failed = sys_error(name, "cannot write");  // NFS says ENOSPC here
+  }
+  if (::close(fd) != 0 && failed.empty()) failed = sys_error(name, "cannot write");
   ::unlink(name.c_str());
   return failed.empty() ? "" : dir + ": cannot write a Q-table into the folder (" + failed + ")";
 }
@@ -300,11 +315,19 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
   return load_qtable(path, shape, table);
 }
 
-std::string QTableStore::check_folder(const QTableShape& shape) const {
+std::string QTableStore::check_folder(const QTableShape& shape, int32_t tables) const {
   if (dir_.empty()) return "";
   const std::string err = make_dirs(dir_);
   if (!err.empty()) return err;
-  return probe_writable(dir_, kQTableHeaderBytes + static_cast<std::size_t>(shape.states) * shape.actions * 8);
+  const std::size_t table = kQTableHeaderBytes + static_cast<std::size_t>(shape.states) * shape.actions * 8;
+  const std::string failed = probe_writable(dir_, table * static_cast<std::size_t>(std::max(tables, 1)));
+  if (failed.empty() || tables <= 1) return failed;
+  return failed + "; the " + std::to_string(tables) + " chasers' tables take " + std::to_string(tables) + " x " +
+         std::to_string(table) + " bytes";
+}
+
+std::string QTableStore::check_room(const QTableShape& shape, int32_t tables) const {
+  return check_folder(shape, tables);
 }
 
 std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const {

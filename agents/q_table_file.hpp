@@ -79,6 +79,10 @@ class QTableStore {
   /// created and takes a table-sized file (written and removed), and without `fresh` an existing
   /// table of `robot_id` loads. "" or a one-line error naming the folder or file. Changes nothing.
   std::string check(int32_t robot_id, const QTableShape& shape) const;
+  /// Checks the folder takes `tables` tables of `shape` at once, as a team saving together does
+  /// (each robot's save writes its whole table before renaming it over the old one). "" or a
+  /// one-line error naming the folder and the room asked for. Changes nothing.
+  std::string check_room(const QTableShape& shape, int32_t tables) const;
   /// Saves chaser `robot_id`'s table atomically (a no-op without a dir). "" or a one-line error.
   std::string save(int32_t robot_id, const QTable& table, uint64_t signature, uint64_t seed) const;
 
@@ -86,8 +90,8 @@ class QTableStore {
   bool fresh() const { return fresh_; }
 
  private:
-  /// The folder part of check(): it can be created and takes a table of `shape` now.
-  std::string check_folder(const QTableShape& shape) const;
+  /// The folder part of check(): it can be created and takes `tables` tables of `shape` now.
+  std::string check_folder(const QTableShape& shape, int32_t tables = 1) const;
 
   std::string dir_;
   bool fresh_ = false;

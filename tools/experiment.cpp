@@ -210,6 +210,8 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
     const std::string err = store.check(i, shape);
     if (!err.empty()) throw ConfigError("chaser " + std::to_string(i) + ": " + err);
   }
+  // Room for one table each is not room for the team: the chasers save together, at the end.
+  if (const std::string err = store.check_room(shape, config.world.chasers); !err.empty()) throw ConfigError(err);
   announce_tables(config);
   // An arena with no room for the robots fails its first round: say so before anything is written.
   if (config.run.rounds > 0) {

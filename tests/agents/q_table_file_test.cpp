@@ -350,5 +350,27 @@ TEST_F(QTableFileTest, StoreCheckRefusesAFullFolder) {
   EXPECT_EQ(err.find(mnt + ": cannot write a Q-table into the folder"), 0u) << err;
 }
 
+// Room for one table is not room for the team, which saves together at the end: check_room asks
+// for all of them at once, names the room it asked for, and leaves nothing behind.
+TEST_F(QTableFileTest, StoreCheckRoomAsksForTheWholeTeam) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a tiny tmpfs";
+  const std::string mnt = dir_ + "/small";
+  fs::create_directories(mnt);
+  if (::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=256k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  const QTableShape shape{kSignature, 9, 1500};  // 108,048 bytes a table: two fit in 256 KB, three do not
+  const QTableStore store(mnt, false);
+  const std::string one = store.check(1, shape);
+  const std::string two = store.check_room(shape, 2);
+  const std::string three = store.check_room(shape, 3);
+  const bool empty_after = fs::is_empty(mnt);
+  ::umount(mnt.c_str());
+  EXPECT_EQ(one, "");
+  EXPECT_EQ(two, "");
+  EXPECT_EQ(three.find(mnt + ": cannot write a Q-table into the folder ("), 0u) << three;
+  EXPECT_NE(three.find("No space left on device); the 3 chasers' tables take 3 x 108048 bytes"), std::string::npos)
+      << three;
+  EXPECT_TRUE(empty_after);  // no probe left
+}
+
 }  // namespace
 }  // namespace pursuit::agents

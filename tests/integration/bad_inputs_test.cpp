@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -202,6 +203,22 @@ TEST_F(BadInputsTest, FreshWithATableThatCannotBeMovedReplacesNoTable) {
     EXPECT_FALSE(fs::exists(table.string() + ".bak-1")) << table;
   }
   EXPECT_FALSE(fs::exists(fs::path(out()) / "rounds.csv"));
+}
+
+// A folder with room for one table but not the team's three is refused at the start in one line: it
+// used to pass, train the whole run, and lose two chasers' tables at the final save.
+TEST_F(BadInputsTest, AQTableFolderWithoutRoomForTheTeamIsRefusedAtTheStart) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  const fs::path q = dir_ / "q";
+  fs::create_directories(q);
+  if (::mount("tmpfs", q.c_str(), "tmpfs", 0, "size=600k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  const Outcome o = run({"--mode", "distributed", "--out", out(), "--rounds", "2", "--eval-rounds", "0"});
+  const bool left_empty = fs::is_empty(q);
+  ::umount(q.c_str());
+  expect_refused(o, q.string() + ": cannot write a Q-table into the folder");
+  EXPECT_NE(o.output.find("the 3 chasers' tables take 3 x"), std::string::npos) << o.output;
+  EXPECT_TRUE(left_empty);
+  EXPECT_FALSE(fs::exists(out()));
 }
 
 }  // namespace
