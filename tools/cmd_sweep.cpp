@@ -202,7 +202,15 @@ int write_folder(const SweepOptions& o, const Prepared& p, std::optional<FolderH
     std::fprintf(stderr, "pursuit sweep: --out %s\n", e.what());
     return 2;
   }
-  fs::copy_file(o.file, fs::path(p.out) / "sweep.toml", fs::copy_options::overwrite_existing, ec);
+  // The copy keeps the original's relative paths: say where they resolve from. A sweep run from the
+  // copy itself (--resume of OUT/sweep.toml) keeps the origin the copy already names.
+  const fs::path copy = fs::path(p.out) / "sweep.toml";
+  if (!fs::equivalent(o.file, copy, ec)) {
+    fs::copy_file(o.file, copy, fs::copy_options::overwrite_existing, ec);
+    fs::path origin = fs::absolute(sweep_base_dir(o.file)).lexically_normal();
+    if (!origin.has_filename() && origin != origin.root_path()) origin = origin.parent_path();  // "/a/b/" -> "/a/b"
+    std::ofstream(fs::path(p.out) / kSweepOriginFile, std::ios::trunc) << origin.string() << '\n';
+  }
   {
     std::ofstream cmds(fs::path(p.out) / "commands.txt");
     for (const SweepRun& r : p.plan) cmds << shell_line(r.argv) << '\n';

@@ -50,7 +50,7 @@ void check_condition_name(const std::string& name, const std::string& origin, co
   static const std::set<std::string> kReserved = {
       ".",          "..",           "logs",          "plots",         "exit",          "slurm",
       "runs.csv",   "aggregate.csv", "curves.csv",   "plan.tsv",      "sweep.toml",    "commands.txt",
-      "capture_rate.png", "checkpoints.png", ".pursuit.lock"};
+      "capture_rate.png", "checkpoints.png", ".pursuit.lock", kSweepOriginFile};
   if (kReserved.count(name)) fail(origin, key, "\"" + name + "\" is reserved");
   if (name.size() > kMaxConditionName) {
     fail(origin, key, "is " + std::to_string(name.size()) + " characters long; at most " +
@@ -376,11 +376,23 @@ SweepSpec parse_sweep(const std::string& text, const std::string& origin, const 
   return spec;
 }
 
+std::string sweep_base_dir(const std::string& path) {
+  const fs::path dir = fs::path(path).parent_path();
+  // The copy a sweep folder keeps: its relative paths are the original's, from the original's folder.
+  if (fs::path(path).filename() == "sweep.toml") {
+    bool ok = false;
+    std::string origin = read_text((dir / kSweepOriginFile).string(), &ok);
+    while (!origin.empty() && (origin.back() == '\n' || origin.back() == '\r')) origin.pop_back();
+    if (ok && !origin.empty() && fs::path(origin).is_absolute()) return origin;
+  }
+  return dir.empty() ? "." : dir.string();
+}
+
 SweepSpec load_sweep(const std::string& path) {
   bool ok = false;
   const std::string text = read_text(path, &ok);
   if (!ok) throw SweepError(path + ": cannot read the sweep file");
-  SweepSpec spec = parse_sweep(text, path, fs::path(path).parent_path().string());
+  SweepSpec spec = parse_sweep(text, path, sweep_base_dir(path));
   // Without sweep.config a sweep runs what `pursuit run` runs without --config.
   if (spec.config.empty()) spec.config = kDefaultProfile;
   if (is_profile(spec.config)) return spec;
@@ -393,6 +405,13 @@ SweepSpec load_sweep(const std::string& path) {
 
 std::string run_fingerprint(const SweepRun& r, const SweepSpec& spec) {
   std::vector<std::string> argv(r.argv.begin() + (r.argv.empty() ? 0 : 1), r.argv.end());
+  // The run's own folder is named by place, not path: a sweep folder copied or moved elsewhere asks
+  // for the same runs (its --out and --qtable-dir are the copy's).
+  for (std::string& a : argv) {
+    if (a == r.dir || (a.size() > r.dir.size() && a.compare(0, r.dir.size(), r.dir) == 0 && a[r.dir.size()] == '/')) {
+      a = "<run folder>" + a.substr(r.dir.size());
+    }
+  }
   std::string text = shell_line(argv) + "\n";
   if (!spec.config.empty() && !is_profile(spec.config)) {
     bool ok = false;

@@ -46,6 +46,12 @@ constexpr uint64_t kMaxSweepRuns = 10000;
 SweepSpec parse_sweep(const std::string& text, const std::string& origin, const std::string& base_dir);
 /// Reads and parses a sweep file.
 SweepSpec load_sweep(const std::string& path);
+/// The file in a sweep folder that names, as one absolute path, the folder its sweep.toml was
+/// copied from: the copy's relative sweep.config resolves from there, as the original's did.
+inline constexpr const char* kSweepOriginFile = "sweep-origin.txt";
+/// Where the relative paths of sweep file `path` resolve from: its own folder, or for a sweep
+/// folder's sweep.toml beside a kSweepOriginFile, the folder that file names.
+std::string sweep_base_dir(const std::string& path);
 
 /// One child run of a sweep.
 struct SweepRun {

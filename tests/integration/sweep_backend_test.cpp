@@ -212,6 +212,31 @@ TEST_F(SweepBackendTest, ResumeAfterTheSweepFileChangedRunsTheRunsAgain) {
   EXPECT_EQ(read_file(edited / "aggregate.csv"), read_file(fresh / "aggregate.csv"));
 }
 
+// The sweep folder's copy of a sweep file with a relative sweep.config resolves it from the
+// original's folder (sweep-origin.txt), also after the folder was copied: --resume of the copy
+// keeps the finished runs. It looked for the config inside the sweep folder and gave up.
+TEST_F(SweepBackendTest, ResumeFromTheFoldersCopyOfASweepWithARelativeConfigKeepsItsRuns) {
+  std::string out;
+  fs::create_directories(dir_ / "configs");
+  std::ofstream(dir_ / "configs" / "base.toml") << "[world]\nmax_cycles = 40\n";
+  const fs::path rel = dir_ / "configs" / "rel.toml";
+  std::ofstream(rel) << "[sweep]\nname = \"rel\"\nconfig = \"base.toml\"\nseeds = [1]\nrounds = 6\neval_rounds = 0\n";
+  const fs::path first = dir_ / "first", copied = dir_ / "copied";
+  ASSERT_EQ(pursuit("sweep " + rel.string() + " --jobs 1 --out " + first.string(), &out), 0) << out;
+  EXPECT_EQ(read_file(first / "sweep-origin.txt"), (dir_ / "configs").string() + "\n");
+  fs::copy(first, copied, fs::copy_options::recursive);
+  const fs::path rounds = copied / "default" / "seed-1" / "rounds.csv";
+  const auto written = fs::last_write_time(rounds);
+  for (const fs::path& folder : {first, copied}) {
+    ASSERT_EQ(pursuit("sweep " + (folder / "sweep.toml").string() + " --jobs 1 --resume --out " + folder.string(), &out),
+              0)
+        << out;
+    EXPECT_NE(out.find("1 runs, 0 failed"), std::string::npos) << out;
+  }
+  EXPECT_EQ(fs::last_write_time(rounds), written) << "the copy's finished run was run again";
+  EXPECT_EQ(read_file(copied / "sweep-origin.txt"), (dir_ / "configs").string() + "\n");
+}
+
 // A local distributed sweep: the sweep leases each run's domain (two at a time, two domains), the
 // runs give the rounds the in-process sweep gives, and nothing of those domains is left in /dev/shm.
 TEST_F(SweepBackendTest, ADistributedSweepRunsEachRunOnADomainOfItsOwnAndCleansIt) {
