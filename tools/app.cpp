@@ -167,7 +167,7 @@ void JoinFlags::add(CLI::App& app, bool domain_required) {
 }
 
 bus::DdsOptions JoinFlags::options(int32_t self) const {
-  const ExperimentConfig config = load_config(config_path, sets);
+  const ExperimentConfig config = load_config(config_path, as_sets(sets));
   bus::DdsOptions o = config.bus;
   if (domain >= 0) o.domain = domain;
   o.self_id = self;

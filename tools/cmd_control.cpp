@@ -458,7 +458,7 @@ Command add_config_command(CLI::App& sub) {
       std::fputs(describe_keys().c_str(), stdout);
       return EXIT_SUCCESS;
     }
-    const ExperimentConfig c = load_config(*path, *sets);
+    const ExperimentConfig c = load_config(*path, as_sets(*sets));
     const std::string text = to_toml(c);
     std::printf("# experiment id %s\n%s", format_experiment_id(experiment_id(text)).c_str(), text.c_str());
     return EXIT_SUCCESS;

@@ -67,19 +67,23 @@ ExperimentConfig run_flags_config(const RunFlags& f) {
   check_counts(f);
   // Checked here, before any process starts: each would refuse it on its own, one log each.
   if (f.domain > 232) throw ConfigError("--domain " + std::to_string(f.domain) + ": must be 0..232 (a DDS domain id)");
-  // Flags are overrides like any --set, applied after the file and in this order.
-  std::vector<std::string> sets;
-  if (!f.mode.empty()) sets.push_back("run.mode=" + f.mode);
-  if (f.rounds >= 0) sets.push_back("run.rounds=" + std::to_string(f.rounds));
-  if (f.seed >= 0) sets.push_back("run.seed=" + std::to_string(f.seed));
-  if (f.no_advanced) sets.push_back("chaser.advanced=false");
-  if (f.no_formation) sets.push_back("chaser.use_formation=false");
-  if (!f.escapee.empty()) sets.push_back("escapee.strategy=" + f.escapee);
-  if (f.chasers >= 0) sets.push_back("world.chasers=" + std::to_string(f.chasers));
-  if (!f.qtable_dir.empty()) sets.push_back("run.qtable_dir=" + toml_string(f.qtable_dir));
-  if (f.fresh) sets.push_back("run.fresh=true");
-  if (f.eval_rounds >= 0) sets.push_back("run.eval_rounds=" + std::to_string(f.eval_rounds));
-  for (const std::string& s : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(s);
+  // Flags are overrides like any --set, applied after the file and in this order; an error about
+  // one names the flag as typed.
+  std::vector<Override> sets;
+  auto flag = [&](const std::string& assignment, const std::string& typed) { sets.emplace_back(assignment, typed); };
+  if (!f.mode.empty()) flag("run.mode=" + f.mode, "--mode " + f.mode);
+  if (f.rounds >= 0) flag("run.rounds=" + std::to_string(f.rounds), "--rounds " + std::to_string(f.rounds));
+  if (f.seed >= 0) flag("run.seed=" + std::to_string(f.seed), "--seed " + std::to_string(f.seed));
+  if (f.no_advanced) flag("chaser.advanced=false", "--no-advanced");
+  if (f.no_formation) flag("chaser.use_formation=false", "--no-formation");
+  if (!f.escapee.empty()) flag("escapee.strategy=" + f.escapee, "--escapee " + f.escapee);
+  if (f.chasers >= 0) flag("world.chasers=" + std::to_string(f.chasers), "--chasers " + std::to_string(f.chasers));
+  if (!f.qtable_dir.empty()) flag("run.qtable_dir=" + toml_string(f.qtable_dir), "--qtable-dir " + f.qtable_dir);
+  if (f.fresh) flag("run.fresh=true", "--fresh");
+  if (f.eval_rounds >= 0) {
+    flag("run.eval_rounds=" + std::to_string(f.eval_rounds), "--eval-rounds " + std::to_string(f.eval_rounds));
+  }
+  for (const Override& o : fault_flag_overrides(f.loss, f.delay, f.dup)) sets.push_back(o);
   sets.insert(sets.end(), f.sets.begin(), f.sets.end());
   ExperimentConfig config = load_config(f.config_path, sets);
   if (!f.security.empty()) config.security.dir = f.security;

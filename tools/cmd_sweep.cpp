@@ -165,7 +165,7 @@ int prepare(const SweepOptions& o, Prepared* p) {
       continue;
     }
     try {
-      const ExperimentConfig c = load_config(spec.config, plan[i].overrides);
+      const ExperimentConfig c = load_config(spec.config, as_sets(plan[i].overrides));
       if (spec.rounds) {
         expected_rounds[i] = *spec.rounds;
       } else if (const auto r = toml_integer_at(to_toml(c), "run.rounds")) {

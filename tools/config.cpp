@@ -92,15 +92,15 @@ std::string format_bound(T v) {
 
 // ---------- reading ----------
 
-// The `--set` assignments applied, by dotted key: a value from one of them is read for its key's
-// type (a string key takes the text as written), and an error about it names the assignment.
-using Overrides = std::map<std::string, std::string>;
+// The overrides applied, by dotted key: a value from one of them is read for its key's type (a
+// string key takes the text as written), and an error about it names the override's origin.
+using Overrides = std::map<std::string, Override>;
 
 // Who put the key at dotted `path` there: the --set assignment that did, else `origin` (the file).
 std::string origin_of(const Overrides* overrides, const std::string& path, const std::string& origin) {
   if (overrides) {
     const auto it = overrides->find(path);
-    if (it != overrides->end()) return "--set " + it->second;
+    if (it != overrides->end()) return it->second.origin;
   }
   return origin;
 }
@@ -110,8 +110,8 @@ std::string origin_of(const Overrides* overrides, const std::string& path, const
 std::string origin_of_table(const Overrides* overrides, const std::string& prefix, const std::string& origin,
                             bool in_file) {
   if (in_file || !overrides) return origin;
-  for (const auto& [path, assignment] : *overrides) {
-    if (path.rfind(prefix + ".", 0) == 0) return "--set " + assignment;
+  for (const auto& [path, o] : *overrides) {
+    if (path.rfind(prefix + ".", 0) == 0) return o.origin;
   }
   return origin;
 }
@@ -145,7 +145,7 @@ class Reader {
  private:
   // Where the value being read came from: "--set KEY=VALUE", "file:line", or the origin.
   std::string where() const {
-    if (overriding_) return "--set " + *overriding_;
+    if (overriding_) return overriding_->origin;
     if (line_ > 0) return origin_ + ":" + std::to_string(line_);
     return origin_;
   }
@@ -194,7 +194,7 @@ class Reader {
         value = s->get();
       } else if (overriding_) {
         // `--set run.checkpoints=100` parses as an integer; a string key takes it as written.
-        value = overriding_->substr(overriding_->find('=') + 1);
+        value = overriding_->assignment.substr(overriding_->assignment.find('=') + 1);
       } else {
         fail(std::string(key) + ": expected a string");
       }
@@ -232,7 +232,7 @@ class Reader {
   std::string path_;
   std::string origin_;
   const Overrides* overrides_ = nullptr;
-  const std::string* overriding_ = nullptr;  // the assignment the value being read came from
+  const Override* overriding_ = nullptr;  // the override the value being read came from
   int line_ = 0;                             // else its line in the file (0 if unknown)
   std::set<std::string> seen_;
 };
@@ -428,19 +428,20 @@ void read_faults(const toml::table& root, bus::FaultParams& faults, const std::s
 // Puts `value` (TOML syntax, or a bare string) at the dotted `path` of `root`.
 // A key under a value that is not a table is the fault of whoever wrote that value: `origin` (the
 // file) or an earlier --set.
-void apply_override(toml::table& root, const std::string& assignment, Overrides* applied, const std::string& origin) {
+void apply_override(toml::table& root, const Override& override, Overrides* applied, const std::string& origin) {
+  const std::string& assignment = override.assignment;
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set " + assignment + ": expected KEY=VALUE");
+    throw ConfigError(override.origin + ": expected KEY=VALUE");
   }
   std::string path = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
   // Dots separate keys, except inside a link key ("faults.links.report:1->2.loss").
   std::vector<std::string> parts = split_fields(path, '.');
   for (const std::string& p : parts) {
-    if (p.empty()) throw ConfigError("--set " + assignment + ": empty key part");
+    if (p.empty()) throw ConfigError(override.origin + ": empty key part");
   }
-  if (parts.size() < 2) throw ConfigError("--set " + assignment + ": KEY must be section.key");
+  if (parts.size() < 2) throw ConfigError(override.origin + ": KEY must be section.key");
   toml::table* cur = &root;
   std::string prefix;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -451,12 +452,12 @@ void apply_override(toml::table& root, const std::string& assignment, Overrides*
       next = cur->get(parts[i]);
     }
     if (!next->as_table()) {
-      throw ConfigError(origin_of(applied, prefix, origin) + ": " + prefix + " is not a table, so --set " + assignment +
+      throw ConfigError(origin_of(applied, prefix, origin) + ": " + prefix + " is not a table, so " + override.origin +
                         " cannot set a key in it");
     }
     cur = next->as_table();
   }
-  (*applied)[path] = assignment;
+  applied->insert_or_assign(path, override);
   toml::table parsed;
   bool ok = true;
   try {
@@ -492,7 +493,7 @@ void check_params(const P& params, const std::string& origin, const Overrides& o
   if (err.empty()) return;
   std::string where = origin;
   const char* joint = " with ";
-  for (const auto& [path, assignment] : overrides) {
+  for (const auto& [path, o] : overrides) {
     const auto at = err.find(path);
     const auto end = at + path.size();
     // The whole key: "world.near_range", not the start of "world.near_range_x".
@@ -500,7 +501,7 @@ void check_params(const P& params, const std::string& origin, const Overrides& o
                                                           err[end] == '_'))) {
       continue;
     }
-    where += joint + ("--set " + assignment);
+    where += joint + o.origin;
     joint = ", ";
   }
   throw ConfigError(where + ": " + err);
@@ -525,8 +526,10 @@ uint64_t fnv1a64(const void* data, std::size_t size, uint64_t h) {
   return h;
 }
 
+std::vector<Override> as_sets(const std::vector<std::string>& sets) { return {sets.begin(), sets.end()}; }
+
 ExperimentConfig parse_config(const std::string& text, const std::string& origin,
-                              const std::vector<std::string>& overrides) {
+                              const std::vector<Override>& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, origin);
@@ -540,7 +543,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   std::set<std::string> file_sections;
   for (const auto& [k, v] : root) file_sections.insert(std::string(k.str()));
   Overrides applied;
-  for (const std::string& o : overrides) apply_override(root, o, &applied, origin);
+  for (const Override& o : overrides) apply_override(root, o, &applied, origin);
 
   static const std::set<std::string> kSections{"world", "chaser", "escapee", "bus", "faults", "run", "security"};
   for (const auto& [k, v] : root) {
@@ -620,7 +623,7 @@ void check_config_size(const ExperimentConfig& config, const std::string& origin
   }
 }
 
-ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides) {
+ExperimentConfig load_config(const std::string& path, const std::vector<Override>& overrides) {
   if (path.empty()) return parse_config("", "defaults", overrides);
   if (is_profile(path)) {
     return parse_config(profile_text(path.substr(std::string(kProfilePrefix).size())), path, overrides);
@@ -693,10 +696,10 @@ std::string describe_keys() {
   return out.str();
 }
 
-std::vector<std::string> fault_flag_overrides(const std::vector<std::string>& loss,
-                                              const std::vector<std::string>& delay,
-                                              const std::vector<std::string>& dup) {
-  std::vector<std::string> out;
+std::vector<Override> fault_flag_overrides(const std::vector<std::string>& loss,
+                                           const std::vector<std::string>& delay,
+                                           const std::vector<std::string>& dup) {
+  std::vector<Override> out;
   auto convert = [&](const std::vector<std::string>& flags, const char* flag, const char* field) {
     for (const std::string& f : flags) {
       const auto eq = f.find('=');
@@ -723,7 +726,7 @@ std::vector<std::string> fault_flag_overrides(const std::vector<std::string>& lo
       if (!known) {
         throw ConfigError(std::string("--") + flag + " " + f + ": unknown kind (obs, report, action, state)");
       }
-      out.push_back(key + "." + field + "=" + value);
+      out.emplace_back(key + "." + field + "=" + value, std::string("--") + flag + " " + f);
     }
   };
   convert(loss, "loss", "loss");

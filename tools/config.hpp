@@ -59,13 +59,25 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// One `KEY=VALUE` override and what an error about it names: the flag the user typed (`--chasers
+/// 99`, `--loss report=1.5`), or by default `--set KEY=VALUE`.
+struct Override {
+  Override(std::string a) : assignment(std::move(a)), origin("--set " + assignment) {}  // NOLINT: a --set
+  Override(const char* a) : Override(std::string(a)) {}                                 // NOLINT: a --set
+  Override(std::string a, std::string o) : assignment(std::move(a)), origin(std::move(o)) {}
+  std::string assignment;
+  std::string origin;
+};
+
 /// Parses TOML text (from a file or the experiment topic) over the defaults, then applies the
 /// `KEY=VALUE` overrides in order, then checks every section. `origin` names the text in errors.
 ExperimentConfig parse_config(const std::string& text, const std::string& origin,
-                              const std::vector<std::string>& overrides = {});
+                              const std::vector<Override>& overrides = {});
 /// Reads and parses a file (empty path: defaults only; "profile:NAME": a built-in profile, see
 /// tools/profiles.hpp).
-ExperimentConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+ExperimentConfig load_config(const std::string& path, const std::vector<Override>& overrides = {});
+/// `--set` assignments as overrides.
+std::vector<Override> as_sets(const std::vector<std::string>& sets);
 /// The whole effective config as canonical TOML (every key, fixed order, exact doubles).
 std::string to_toml(const ExperimentConfig& config);
 /// Throws ConfigError (naming `origin` and the limit) if the canonical text of `config` is larger
@@ -79,7 +91,7 @@ std::string describe_keys();
 
 /// Fault flags: `--loss report=0.3`, `--delay report=2`, `--dup action=0.05`, or per link
 /// `--loss report:1-2=0.5` (sender 1 to receiver 2). Returns the `--set` overrides they stand for.
-std::vector<std::string> fault_flag_overrides(const std::vector<std::string>& loss,
+std::vector<Override> fault_flag_overrides(const std::vector<std::string>& loss,
                                               const std::vector<std::string>& delay,
                                               const std::vector<std::string>& dup);
 

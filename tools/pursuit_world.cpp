@@ -38,8 +38,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   tools::setup_logging("world", log_file);
   try {
-    if (domain >= 0) sets.push_back("bus.domain=" + std::to_string(domain));
-    tools::ExperimentConfig config = tools::load_config(config_path, sets);
+    std::vector<tools::Override> overrides = tools::as_sets(sets);
+    if (domain >= 0) overrides.emplace_back("bus.domain=" + std::to_string(domain), "--domain " + std::to_string(domain));
+    tools::ExperimentConfig config = tools::load_config(config_path, overrides);
     const std::string text = tools::to_toml(config);
     const uint64_t id = tools::experiment_id(text);
     std::string why;

@@ -31,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
 
   tools::ExperimentConfig config;
   try {
-    config = tools::parse_config(text, "fuzz.toml", overrides);
+    config = tools::parse_config(text, "fuzz.toml", tools::as_sets(overrides));
   } catch (const tools::ConfigError&) {
     return 0;
   }

@@ -85,6 +85,19 @@ TEST_F(BadInputsTest, NegativeCountsAreErrorsNamingTheFlag) {
   EXPECT_FALSE(fs::exists(out()));
 }
 
+// A flag's value that the config refuses is named by the flag as typed, not the --set it becomes.
+TEST_F(BadInputsTest, AValueTheConfigRefusesNamesTheFlag) {
+  expect_refused(run({"--mode", "inprocess", "--out", out(), "--chasers", "99"}),
+                 "--chasers 99: world.chasers = 99 is out of range [1, 15]");
+  expect_refused(run({"--mode", "inprocess", "--out", out(), "--loss", "report=1.5"}),
+                 "--loss report=1.5: faults.report.loss = 1.5 is out of range [0, 1]");
+  expect_refused(run({"--mode", "inprocess", "--out", out(), "--delay", "obs:1-9=2"}),
+                 "--delay obs:1-9=2: faults.links: robot 9 is not in this experiment");
+  expect_refused(run({"--mode", "inprocess", "--out", out(), "--set", "chaser.alpha=2"}),
+                 "--set chaser.alpha=2: unknown key chaser.alpha");
+  EXPECT_FALSE(fs::exists(out()));
+}
+
 // Counts and seeds are decimal: CLI11 alone reads "010" as octal 8 and clamps 2^64 - 1, silently.
 TEST_F(BadInputsTest, CountsAreDecimalAndInRange) {
   const std::pair<const char*, const char*> cases[] = {{"010", "no leading zeros"},

@@ -7,7 +7,7 @@
 namespace pursuit::tools {
 namespace {
 
-std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+std::string error_of(const std::string& text, const std::vector<Override>& sets = {}) {
   try {
     parse_config(text, "exp.toml", sets);
   } catch (const ConfigError& e) {
@@ -176,10 +176,19 @@ TEST(ConfigTest, CanonicalTextRoundTripsExactly) {
 TEST(ConfigTest, FaultFlagsBecomeOverrides) {
   const auto sets = fault_flag_overrides({"report=0.3", "report:1-2=0.5"}, {"obs=2"}, {"action:-1-0=0.1"});
   ASSERT_EQ(sets.size(), 4u);
-  EXPECT_EQ(sets[0], "faults.report.loss=0.3");
-  EXPECT_EQ(sets[1], "faults.links.report:1->2.loss=0.5");
-  EXPECT_EQ(sets[2], "faults.obs.delay_cycles=2");
-  EXPECT_EQ(sets[3], "faults.links.action:-1->0.duplicate=0.1");
+  EXPECT_EQ(sets[0].assignment, "faults.report.loss=0.3");
+  EXPECT_EQ(sets[1].assignment, "faults.links.report:1->2.loss=0.5");
+  EXPECT_EQ(sets[2].assignment, "faults.obs.delay_cycles=2");
+  EXPECT_EQ(sets[3].assignment, "faults.links.action:-1->0.duplicate=0.1");
+  EXPECT_EQ(sets[1].origin, "--loss report:1-2=0.5");
+  EXPECT_EQ(sets[3].origin, "--dup action:-1-0=0.1");
+  // An error about a value a flag gave names the flag as typed, not the --set it became.
+  EXPECT_EQ(error_of("", std::vector<Override>{Override("faults.report.loss=1.5", "--loss report=1.5")}),
+            "--loss report=1.5: faults.report.loss = 1.5 is out of range [0, 1]");
+  EXPECT_EQ(error_of("", fault_flag_overrides({"report:1-9=0.5"}, {}, {})),
+            "--loss report:1-9=0.5: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
+  EXPECT_EQ(error_of("[world]\nnear_range = 50\n", std::vector<Override>{Override("world.far_range=40", "--far 40")}),
+            "exp.toml with --far 40: world.far_range (40) must be >= world.near_range (50)");
   const ExperimentConfig c = parse_config("", "flags", sets);
   EXPECT_EQ(c.faults.observation.delay_cycles, 2u);
   EXPECT_THROW(fault_flag_overrides({"radio=0.3"}, {}, {}), ConfigError);
@@ -215,13 +224,13 @@ TEST(ConfigTest, ALinkFaultToARobotThatDoesNotExistIsNamed) {
 }
 
 TEST(ConfigTest, ConfigLargerThanAnExperimentSampleIsAnErrorNamingTheLimit) {
-  const std::string err = error_of("", many_link_faults());
+  const std::string err = error_of("", as_sets(many_link_faults()));
   EXPECT_EQ(err.rfind("exp.toml: the effective config is ", 0), 0u) << err;
   EXPECT_NE(err.find("more than the limit of 16384 bytes"), std::string::npos) << err;
   EXPECT_EQ(err.find('\n'), std::string::npos) << err;
   std::vector<std::string> fewer = many_link_faults();
   fewer.resize(20);
-  EXPECT_EQ(error_of("", fewer), "");
+  EXPECT_EQ(error_of("", as_sets(fewer)), "");
 }
 
 TEST(ConfigTest, FolderAsConfigIsAnError) {

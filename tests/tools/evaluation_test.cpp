@@ -79,7 +79,7 @@ class EvaluationTest : public ::testing::Test {
     std::vector<std::string> all = {"run.rounds=30", "run.seed=77", "world.max_cycles=150",
                                     "run.mode=inprocess", "run.qtable_dir=" + (dir_ / name / "q").string()};
     all.insert(all.end(), sets.begin(), sets.end());
-    const ExperimentConfig config = parse_config("", "test", all);
+    const ExperimentConfig config = parse_config("", "test", pursuit::tools::as_sets(all));
     RunOptions options;
     options.out_dir = (dir_ / name).string();
     options.progress = false;
