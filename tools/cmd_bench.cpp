@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/commands.hpp"
+#include "tools/json_text.hpp"
 #include "tools/config.hpp"
 #include "tools/experiment.hpp"
 #include "tools/launcher.hpp"
@@ -645,7 +646,7 @@ int run_bench(const BenchOptions& o) {
   j["out"] = dir.string();
 
   if (o.json) {
-    std::printf("%s\n", j.dump().c_str());
+    std::printf("%s\n", json_text(j).c_str());
   } else {
     std::printf("pursuit bench (%s, seed %llu, %u cores; figures in decision cycles per second)\n",
                 o.quick ? "quick" : only_cells ? "chosen cells" : "full", static_cast<unsigned long long>(kSeed), std::thread::hardware_concurrency());
@@ -739,7 +740,7 @@ int run_bench(const BenchOptions& o) {
     for (const std::string& p : problems) std::printf("  problem: %s\n", p.c_str());
     std::printf("  run folders: %s\n", dir.c_str());
   }
-  std::ofstream(dir / "bench.json") << j.dump(2) << '\n';
+  std::ofstream(dir / "bench.json") << json_text(j, 2) << '\n';
   return problems.empty() ? 0 : 1;
 }
 

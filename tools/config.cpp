@@ -426,6 +426,41 @@ void read_faults(const toml::table& root, bus::FaultParams& faults, const std::s
 }
 
 // Puts `value` (TOML syntax, or a bare string) at the dotted `path` of `root`.
+// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool valid_utf8(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    for (std::size_t k = 1; k <= n; ++k) {
+      if (i + k >= s.size()) return false;
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    static constexpr uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
 // A key under a value that is not a table is the fault of whoever wrote that value: `origin` (the
 // file) or an earlier --set.
 void apply_override(toml::table& root, const Override& override, Overrides* applied, const std::string& origin) {
@@ -458,15 +493,22 @@ void apply_override(toml::table& root, const Override& override, Overrides* appl
     cur = next->as_table();
   }
   applied->insert_or_assign(path, override);
+  // A config is TOML, UTF-8 only: a value that is not (a Latin-1 path) could be neither written to
+  // config.toml nor read back by a robot.
+  if (!valid_utf8(text)) throw ConfigError(override.origin + ": not valid UTF-8 (a config is TOML text, UTF-8 only)");
   toml::table parsed;
-  bool ok = true;
+  std::string why;
   try {
     parsed = toml::parse("v = " + text);
-  } catch (const toml::parse_error&) {
-    ok = false;
+  } catch (const toml::parse_error& e) {
+    why = std::string(e.description());
   }
-  if (ok && parsed.get("v")) {
+  if (why.empty() && parsed.get("v")) {
     parsed.get("v")->visit([&](auto&& node) { cur->insert_or_assign(parts.back(), node); });
+  } else if (!text.empty() && std::string("\"'[{").find(text[0]) != std::string::npos) {
+    // Meant as a TOML string, array or table but malformed: taken as a bare word it would be a
+    // string holding the quote ('"a' as a folder named with a quote).
+    throw ConfigError(override.origin + ": " + text.substr(0, 80) + " is not a TOML value (" + why + ")");
   } else {
     cur->insert_or_assign(parts.back(), text);  // a bare word is a string: --set escapee.strategy=random
   }

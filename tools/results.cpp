@@ -1,4 +1,5 @@
 #include "tools/results.hpp"
+#include "tools/json_text.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -237,7 +238,7 @@ world::WorldSummary summary_from_rounds(const std::string& csv_text, const std::
 }
 
 void write_json_atomically(const fs::path& path, const nlohmann::json& j) {
-  const std::string err = bus::write_file_atomically(path.string(), j.dump(2) + "\n");
+  const std::string err = bus::write_file_atomically(path.string(), json_text(j, 2) + "\n");
   if (!err.empty()) throw std::runtime_error(err);
 }
 

@@ -1,4 +1,5 @@
 #include "tools/sweep.hpp"
+#include "tools/json_text.hpp"
 
 #include "tools/profiles.hpp"
 #include "tools/rounds_csv.hpp"
@@ -570,7 +571,7 @@ std::string exit_file_problem(const std::string& out_dir, std::size_t task) {
   const std::optional<int> code = read_exit_file(out_dir, task, &text);
   if (!code || *code != -2) return "";
   if (text.size() > 40) text = text.substr(0, 40) + "...";
-  const std::string quoted = nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  const std::string quoted = json_text(nlohmann::json(text));
   return (fs::path(out_dir) / "exit" / std::to_string(task)).string() + " holds " + quoted + ", not an exit code";
 }
 

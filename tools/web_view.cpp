@@ -1,4 +1,5 @@
 #include "tools/web_view.hpp"
+#include "tools/json_text.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -11,6 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,7 +54,7 @@ const char* command_name(bus::Command c) {
 
 void reply_error(httplib::Response& res, int status, const std::string& why) {
   res.status = status;
-  res.set_content(json{{"error", why}}.dump() + "\n", "application/json");
+  res.set_content(json_text(json{{"error", why}}) + "\n", "application/json");
 }
 
 // The only socket option: no SO_REUSEPORT (httplib's default), so two views never share a port.
@@ -167,7 +169,7 @@ std::string state_json(const ViewSnapshot& v) {
   } else {
     j["last_capture"] = nullptr;
   }
-  return j.dump() + "\n";
+  return json_text(j) + "\n";
 }
 
 std::string scene_json(const ViewSnapshot& v) {
@@ -189,7 +191,7 @@ std::string scene_json(const ViewSnapshot& v) {
          {"capture_distance", number(s.capture_distance)},
          {"max_cycles", s.max_cycles},
          {"rounds", s.rounds}};
-  return j.dump() + "\n";
+  return json_text(j) + "\n";
 }
 
 namespace {
@@ -307,6 +309,42 @@ bool parse_replay_request(const std::string& body, ReplayCommand* out, std::stri
   return true;
 }
 
+namespace {
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// "127.0.0.1:8080" -> "127.0.0.1", "[::1]:80" -> "[::1]", "localhost" -> "localhost".
+std::string host_name(const std::string& host) {
+  if (!host.empty() && host[0] == '[') return lower(host.substr(0, host.find(']') + 1));
+  return lower(host.substr(0, host.find(':')));
+}
+
+bool this_machine(const std::string& name) { return name == "127.0.0.1" || name == "localhost" || name == "[::1]"; }
+
+}  // namespace
+
+std::string request_refusal(const std::string& method, const std::string& host, const std::string& origin,
+                            const std::string& content_type) {
+  if (!host.empty() && !this_machine(host_name(host))) {
+    return "Host " + host.substr(0, 80) + ": this page answers only as 127.0.0.1 or localhost";
+  }
+  if (method != "POST") return "";
+  if (lower(content_type).rfind("application/json", 0) != 0) {
+    return "a POST body must be Content-Type: application/json";
+  }
+  if (!origin.empty()) {
+    const std::string o = lower(origin);
+    const std::string scheme = "http://";
+    if (o.rfind(scheme, 0) != 0 || !this_machine(host_name(o.substr(scheme.size())))) {
+      return "Origin " + origin.substr(0, 80) + ": controls are taken only from this machine's page";
+    }
+  }
+  return "";
+}
+
 struct WebView::Impl {
   explicit Impl(StateSource& s) : source(s) {}
   StateSource& source;
@@ -349,7 +387,7 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
     std::string why;
     if (!parse_control_request(req.body, &c, &why)) return reply_error(res, 400, why);
     if (!src.send(c, &why)) return reply_error(res, 409, why);
-    res.set_content(json{{"sent", command_name(c.command)}}.dump() + "\n", "application/json");
+    res.set_content(json_text(json{{"sent", command_name(c.command)}}) + "\n", "application/json");
   }));
   s.Post("/api/replay", guarded([&src](const httplib::Request& req, httplib::Response& res) {
     ReplayCommand c;
@@ -363,7 +401,7 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
     std::string why;
     if (!parse_human_request(req.body, &in, &why)) return reply_error(res, 400, why);
     if (!src.send(in, &why)) return reply_error(res, 409, why);
-    res.set_content(json{{"keys", in.keys}}.dump() + "\n", "application/json");
+    res.set_content(json_text(json{{"keys", in.keys}}) + "\n", "application/json");
   }));
   s.Get(R"(/[A-Za-z0-9_.\-]*)", guarded([](const httplib::Request& req, httplib::Response& res) {
     const WebAsset* a = find_web_asset(req.path == "/" ? "/index.html" : req.path);
@@ -373,8 +411,14 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
   }));
   // httplib bounds each header line, not their number: bound that too.
   s.set_pre_routing_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (req.headers.size() <= kMaxHeaders) return httplib::Server::HandlerResponse::Unhandled;
-    reply_error(res, 431, "more than " + std::to_string(kMaxHeaders) + " header fields");
+    if (req.headers.size() > kMaxHeaders) {
+      reply_error(res, 431, "more than " + std::to_string(kMaxHeaders) + " header fields");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const std::string why = request_refusal(req.method, req.get_header_value("Host"), req.get_header_value("Origin"),
+                                            req.get_header_value("Content-Type"));
+    if (why.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    reply_error(res, why.rfind("a POST", 0) == 0 ? 415 : 403, why);
     return httplib::Server::HandlerResponse::Handled;
   });
   // Unknown paths and methods: one JSON line, whatever httplib found wrong.
@@ -383,7 +427,7 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
     const std::string why = res.status == 404   ? req.path.substr(0, 80) + ": not found"
                             : res.status == 413 ? "request body over " + std::to_string(kMaxBody) + " bytes"
                                                 : "bad request";
-    res.set_content(json{{"error", why}}.dump() + "\n", "application/json");
+    res.set_content(json_text(json{{"error", why}}) + "\n", "application/json");
   });
 }
 

@@ -35,6 +35,14 @@ bool parse_replay_request(const std::string& body, ReplayCommand* out, std::stri
 /// Reads a POST /api/human body into `out` (keys); false with `*why`.
 bool parse_human_request(const std::string& body, bus::HumanInput* out, std::string* why);
 
+/// Why the server refuses a request before routing it, or "" to serve it. The page is for this
+/// machine only: a Host header must name it (127.0.0.1, localhost or [::1], any port), so a
+/// rebound DNS name cannot read or steer a run; a POST must carry `Content-Type: application/json`
+/// (a cross-site form or no-cors fetch cannot send that without the browser's preflight, which this
+/// server never grants) and, when the browser gives an Origin, one of this machine's.
+std::string request_refusal(const std::string& method, const std::string& host, const std::string& origin,
+                            const std::string& content_type);
+
 /// Opens `url` in the desktop's browser with xdg-open, without waiting for it; says so on stderr
 /// when there is no xdg-open (a headless machine) so the user opens it by hand.
 void open_in_browser(const std::string& url);

@@ -98,6 +98,19 @@ TEST_F(BadInputsTest, AValueTheConfigRefusesNamesTheFlag) {
   EXPECT_FALSE(fs::exists(out()));
 }
 
+// A config value that is not UTF-8 (a Latin-1 file system's "caf\xe9") is refused naming it: a
+// config is TOML, UTF-8 only, so the robots could not have read it. It used to become a folder
+// named with its quotes (`"/tmp/caf\xe9"/`) under the current one, and summary.json was lost.
+TEST_F(BadInputsTest, AConfigValueThatIsNotUtf8IsRefused) {
+  const std::string q = (dir_ / "caf\xe9").string();
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--set", "run.qtable_dir=\"" + q + "\""});
+  expect_refused(o, "--set run.qtable_dir=\"" + q + "\": not valid UTF-8 (a config is TOML text, UTF-8 only)");
+  const Outcome quote = run({"--mode", "inprocess", "--out", out(), "--set", "run.qtable_dir=\"" + out()});
+  expect_refused(quote, "--set run.qtable_dir=\"" + out() + ": \"" + out() + " is not a TOML value");
+  EXPECT_FALSE(fs::exists(out()));
+  EXPECT_FALSE(fs::exists(q));
+}
+
 // Counts and seeds are decimal: CLI11 alone reads "010" as octal 8 and clamps 2^64 - 1, silently.
 TEST_F(BadInputsTest, CountsAreDecimalAndInRange) {
   const std::pair<const char*, const char*> cases[] = {{"010", "no leading zeros"},

@@ -60,6 +60,21 @@ TEST(ConfigTest, LinkSetErrorNamesTheAssignment) {
             "exp.toml: faults.links: robot 9 is not in this experiment (escapee -1, world 0, chasers 1..3)");
 }
 
+// A value TOML cannot hold is refused, not taken as a bare word holding its quotes.
+TEST(ConfigTest, ASetValueThatIsNotUtf8OrNotTomlIsRefused) {
+  EXPECT_EQ(error_of("", {"run.qtable_dir=\"caf\xe9\""}),
+            "--set run.qtable_dir=\"caf\xe9\": not valid UTF-8 (a config is TOML text, UTF-8 only)");
+  EXPECT_NE(error_of("", {"escapee.strategy=\xc3\x28"}).find("not valid UTF-8"), std::string::npos);   // a bad continuation
+  EXPECT_NE(error_of("", {"escapee.strategy=\xed\xa0\x80"}).find("not valid UTF-8"), std::string::npos);  // a surrogate
+  EXPECT_NE(error_of("", {"escapee.strategy=\xc0\xaf"}).find("not valid UTF-8"), std::string::npos);   // overlong
+  EXPECT_EQ(error_of("", {"run.qtable_dir=\"caf\xc3\xa9\""}), "");                       // UTF-8 is fine
+  EXPECT_EQ(error_of("", {"run.qtable_dir=\"abc"}).rfind("--set run.qtable_dir=\"abc: \"abc is not a TOML value (", 0),
+            0u);
+  EXPECT_EQ(error_of("", {"run.checkpoints=[1, 2"}).rfind("--set run.checkpoints=[1, 2: [1, 2 is not a TOML value", 0),
+            0u);
+  EXPECT_EQ(parse_config("", "d", {"escapee.strategy=random"}).escapee.strategy, "random");  // a bare word still is
+}
+
 // A key under a value that is not a table is the fault of whoever wrote that value.
 TEST(ConfigTest, SetUnderANonTableNamesWhatMadeIt) {
   EXPECT_EQ(error_of("world = 3\n", {"world.far_range=5"}),

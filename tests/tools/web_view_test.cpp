@@ -180,6 +180,64 @@ TEST_F(WebViewTest, HugeHeadersAreRejected) {
   expect_alive();
 }
 
+// Bytes that are not UTF-8 in a path or a command word are an answer, not an abort of the server
+// (and with it of an in-process run): nlohmann's dump() threw on them in the error handler.
+TEST_F(WebViewTest, NonUtf8PathsAndWordsAreAnsweredAndTheServerLives) {
+  EXPECT_EQ(http_get(port_, "/%FF").status, 404);
+  std::string accents = "/";
+  for (int i = 0; i < 45; ++i) accents += "\xc3\xa9";  // cut mid-character by the 80-byte limit
+  EXPECT_EQ(http_get(port_, accents).status, 404);
+  const int bare = http_raw(port_, "GET %FF HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n", 3000).status;
+  EXPECT_TRUE(bare == 400 || bare == 404) << bare;
+  std::string word = "{\"command\": \"";
+  for (int i = 0; i < 30; ++i) word += "\xc3\xa9";
+  EXPECT_EQ(http_post(port_, "/api/control", word + "\"}").status, 400);
+  expect_alive();
+}
+
+// Only this machine's page may read or steer: a rebound DNS name (Host), a cross-site form or
+// no-cors fetch (a POST that is not application/json, or another Origin) are refused, and the
+// run's controls never see them.
+TEST_F(WebViewTest, RequestsFromOtherSitesAreRefused) {
+  auto post = [&](const std::string& headers) {
+    const std::string body = R"({"command": "stop"})";
+    return http_raw(port_, "POST /api/control HTTP/1.1\r\n" + headers + "Content-Length: " +
+                               std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body,
+                    3000);
+  };
+  EXPECT_EQ(post("Host: 127.0.0.1\r\nContent-Type: text/plain;charset=UTF-8\r\n").status, 415);
+  EXPECT_EQ(post("Host: 127.0.0.1\r\n").status, 415);
+  EXPECT_EQ(post("Host: 127.0.0.1\r\nContent-Type: application/json\r\nOrigin: http://evil.example\r\n").status, 403);
+  EXPECT_EQ(post("Host: evil.example:8080\r\nContent-Type: application/json\r\n").status, 403);
+  EXPECT_EQ(http_raw(port_, "GET /api/state HTTP/1.1\r\nHost: evil.example\r\nConnection: close\r\n\r\n", 3000).status,
+            403);
+  EXPECT_TRUE(source_.controls.empty());
+  // This machine's page, by either name.
+  EXPECT_EQ(post("Host: localhost:" + std::to_string(port_) + "\r\nContent-Type: application/json\r\nOrigin: http://"
+                 "localhost:" + std::to_string(port_) + "\r\n").status,
+            200);
+  EXPECT_EQ(post("Host: 127.0.0.1:" + std::to_string(port_) + "\r\nContent-Type: application/json; charset=utf-8\r\n"
+                 "Origin: http://127.0.0.1:" + std::to_string(port_) + "\r\n").status,
+            200);
+  EXPECT_EQ(source_.controls.size(), 2u);
+  expect_alive();
+}
+
+TEST(RequestRefusalTest, NamesWhatIsRefused) {
+  EXPECT_EQ(request_refusal("GET", "127.0.0.1:5", "", ""), "");
+  EXPECT_EQ(request_refusal("GET", "", "", ""), "");  // HTTP/1.0 without Host
+  EXPECT_EQ(request_refusal("GET", "[::1]:5", "", ""), "");
+  EXPECT_EQ(request_refusal("GET", "LocalHost", "", ""), "");
+  EXPECT_EQ(request_refusal("GET", "localhost.evil.example", "", ""),
+            "Host localhost.evil.example: this page answers only as 127.0.0.1 or localhost");
+  EXPECT_EQ(request_refusal("POST", "127.0.0.1", "", "text/plain"), "a POST body must be Content-Type: application/json");
+  EXPECT_EQ(request_refusal("POST", "127.0.0.1", "null", "application/json"),
+            "Origin null: controls are taken only from this machine's page");
+  EXPECT_EQ(request_refusal("POST", "127.0.0.1", "https://127.0.0.1.evil.example", "application/json"),
+            "Origin https://127.0.0.1.evil.example: controls are taken only from this machine's page");
+  EXPECT_EQ(request_refusal("POST", "127.0.0.1", "http://127.0.0.1:9", "Application/JSON"), "");
+}
+
 TEST_F(WebViewTest, MalformedPostIs400) {
   for (const std::string body : {"", "garbage", "[]", "{\"command\": 5}", "{\"command\": \"fly\"}",
                                  "{\"command\": \"strategy\"}", "{\"command\": \"strategy\", \"strategy\": \"fast\"}",
