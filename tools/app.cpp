@@ -65,7 +65,13 @@ int decided_exit(int code) {
 void setup_logging(const std::string& name, const std::string& log_file) {
   std::vector<spdlog::sink_ptr> sinks;
   sinks.push_back(std::make_shared<spdlog::sinks::stderr_color_sink_mt>());
-  if (!log_file.empty()) sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file));
+  if (!log_file.empty()) {
+    try {
+      sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file));
+    } catch (const spdlog::spdlog_ex& e) {
+      throw ConfigError("--log " + log_file + ": cannot open the log file (" + e.what() + ")");
+    }
+  }
   auto logger = std::make_shared<spdlog::logger>(name, sinks.begin(), sinks.end());
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%H:%M:%S.%e] [%n] [%l] %v");

@@ -15,8 +15,27 @@
 
 namespace pursuit::tools {
 
+/// A number flag in [lo, hi]. CLI::Range alone lets "nan" through (every comparison with NaN is
+/// false), and a NaN length or rate then became undefined behaviour downstream.
+inline CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        double v = 0;
+        try {
+          std::size_t used = 0;
+          v = std::stod(s, &used);
+          if (used != s.size()) return "\"" + s + "\" is not a number";
+        } catch (const std::exception&) {
+          return "\"" + s + "\" is not a number";
+        }
+        if (!(v >= lo && v <= hi)) return s + " is not in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]";
+        return "";
+      },
+      "FINITE in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
+}
+
 /// Sets the default spdlog logger to `name`, to stderr (and `log_file` if given); the level comes
-/// from SPDLOG_LEVEL (default info).
+/// from SPDLOG_LEVEL (default info). Throws ConfigError naming a log file that cannot be opened.
 void setup_logging(const std::string& name, const std::string& log_file = "");
 
 /// SIGINT and SIGTERM ask `bus` to stop its spin loop (async-signal-safe); a second signal exits.

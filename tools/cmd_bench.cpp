@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/commands.hpp"
+#include "tools/app.hpp"
 #include "tools/json_text.hpp"
 #include "tools/config.hpp"
 #include "tools/experiment.hpp"
@@ -762,7 +763,7 @@ Command add_bench_command(CLI::App& sub) {
   sub.add_flag("--quick", o->quick, "short measurements (about 1 s each)");
   sub.add_flag("--inprocess", o->inprocess_only, "in-process only: 3, 6 and 12 chasers, no DDS runs");
   sub.add_option("--out", o->out, "folder for the runs it makes (default: runs/bench-<time>)");
-  sub.add_option("--seconds", o->seconds, "target length of each measurement, s")->check(CLI::Range(0.2, 600.0));
+  sub.add_option("--seconds", o->seconds, "target length of each measurement, s")->check(finite_range(0.2, 600.0));
   sub.add_option("--loss", o->loss_pct,
                  "real packet loss, %, between 5 network hosts (needs root, iproute2, nftables; 0: skip)")
       ->check(CLI::Range(0, 90));

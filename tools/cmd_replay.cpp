@@ -52,25 +52,39 @@ int export_round(ReplaySource& source, const ReplayFlags& f) {
   const ViewSnapshot first = source.snapshot();
   const std::size_t frames = first.replay ? first.replay->frames : 0;
   const int delay_cs = std::max(1, static_cast<int>(std::lround(100.0 / f.fps)));
-  std::string why;
-  std::vector<Frame> video;
-  std::optional<GifWriter> gif;
-  for (std::size_t i = 0; i < frames; ++i) {
-    ReplayCommand seek;
-    seek.kind = ReplayCommand::Kind::kSeek;
-    seek.value = static_cast<uint32_t>(i);
-    source.replay(seek, &why);
-    const Frame frame = draw_frame(source.snapshot(), f.width);
-    if (ext == ".gif") {
-      if (!gif) gif.emplace(f.export_path, frame.width, frame.height);
-      // The last frame stays a second longer, so the end of the round can be seen.
-      gif->add(frame, i + 1 == frames ? std::max(delay_cs, 100) : delay_cs);
-    } else {
-      video.push_back(frame);
-    }
+  if (frames == 0) {
+    throw ConfigError("--export " + f.export_path + ": round " + std::to_string(first.replay ? first.replay->round : 0) +
+                      " has no recorded frames");
   }
-  if (gif) gif->close();
-  if (ext == ".mp4") write_mp4(f.export_path, video, f.fps);
+  std::string why;
+  std::optional<GifWriter> gif;
+  std::optional<Mp4Writer> mp4;
+  try {
+    for (std::size_t i = 0; i < frames; ++i) {
+      ReplayCommand seek;
+      seek.kind = ReplayCommand::Kind::kSeek;
+      seek.value = static_cast<uint32_t>(i);
+      if (!source.replay(seek, &why)) throw std::runtime_error(f.export_path + ": frame " + std::to_string(i) + ": " + why);
+      const Frame frame = draw_frame(source.snapshot(), f.width);
+      if (ext == ".gif") {
+        if (!gif) gif.emplace(f.export_path, frame.width, frame.height);
+        // The last frame stays a second longer, so the end of the round can be seen.
+        gif->add(frame, i + 1 == frames ? std::max(delay_cs, 100) : delay_cs);
+      } else {
+        if (!mp4) mp4.emplace(f.export_path, frame.width, frame.height, f.fps);
+        mp4->add(frame);
+      }
+    }
+    if (gif) gif->close();
+    if (mp4) mp4->close();
+  } catch (const std::exception&) {
+    const bool created = gif.has_value() || mp4.has_value();
+    gif.reset();
+    mp4.reset();
+    std::error_code ec;
+    if (created) fs::remove(f.export_path, ec);  // no half-written file passes for an export
+    throw;
+  }
   std::printf("%s: round %u, %zu frames at %.0f frames/s\n", f.export_path.c_str(),
               first.replay ? first.replay->round : 0u, frames, f.fps);
   return EXIT_SUCCESS;
@@ -110,7 +124,7 @@ Command add_replay_command(CLI::App& sub) {
       ->check(CLI::Range(-1, 65535));
   sub.add_flag("--open", f->open, "open the page in the desktop's browser (xdg-open)");
   sub.add_option("--export", f->export_path, "write the round as an animated .gif (or .mp4 with ffmpeg) and exit");
-  sub.add_option("--fps", f->fps, "--export: frames (cycles) a second")->check(CLI::Range(1.0, 100.0));
+  sub.add_option("--fps", f->fps, "--export: frames (cycles) a second")->check(finite_range(1.0, 100.0));
   sub.add_option("--width", f->width, "--export: frame width in pixels")->check(CLI::Range(64, 4096));
   return [f] { return run_replay(*f); };
 }

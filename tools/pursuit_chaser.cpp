@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "agents/chaser_node.hpp"
@@ -25,7 +26,12 @@ int main(int argc, char** argv) {
   app.add_option("--join-timeout-ms", join.join_timeout_ms, "give up if no experiment is seen by then");
   app.add_option("--log", log_file, "also log to this file");
   CLI11_PARSE(app, argc, argv);
-  tools::setup_logging("chaser." + std::to_string(id), log_file);
+  try {
+    tools::setup_logging("chaser." + std::to_string(id), log_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());  // a --log that cannot be opened
+    return EXIT_FAILURE;
+  }
   try {
     bus::DdsBus dds(join.options(id));
     tools::stop_on_signals(&dds);

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -36,7 +37,12 @@ int main(int argc, char** argv) {
   app.add_option("--record", record, "rounds kept in --out/recording.sqlite: eval (default), all, none, every:K");
   tools::add_security_flag(app, &security_dir);
   CLI11_PARSE(app, argc, argv);
-  tools::setup_logging("world", log_file);
+  try {
+    tools::setup_logging("world", log_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());  // a --log that cannot be opened
+    return EXIT_FAILURE;
+  }
   try {
     std::vector<tools::Override> overrides = tools::as_sets(sets);
     if (domain >= 0) overrides.emplace_back("bus.domain=" + std::to_string(domain), "--domain " + std::to_string(domain));

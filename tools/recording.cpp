@@ -1,5 +1,7 @@
 #include "tools/recording.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +11,13 @@
 #include <unordered_map>
 
 namespace pursuit::tools {
+namespace {
+
+// How long a writer or reader waits for the other's lock before giving up.
+constexpr int kBusyMs = 2000;
+
+}  // namespace
+
 namespace {
 
 constexpr const char* kFormat = "pursuit-recording";
@@ -113,6 +122,7 @@ Recorder::Recorder(const std::string& path, uint64_t experiment_id, const std::s
     db_ = nullptr;
     throw std::runtime_error(path + ": cannot create the recording: " + msg);
   }
+  sqlite3_busy_timeout(db_, kBusyMs);  // a reader (pursuit replay, sqlite3) takes its lock for a moment
   // WAL: a round's transaction is durable once committed, and an unfinished one rolls back.
   exec("PRAGMA page_size=16384");  // fewer, fuller pages for append-only rows
   exec("PRAGMA cache_size=-16384");
@@ -170,14 +180,22 @@ void Recorder::close() {
   if (!db_) return;
   for (sqlite3_stmt* st : {robot_, round_}) sqlite3_finalize(st);
   robot_ = round_ = nullptr;
-  // One self-contained file for the user: the log folded back, rollback journal from now on.
+  // One self-contained file for the user: the log folded back, rollback journal from now on. A
+  // reader that holds it open (pursuit replay, sqlite3 during the run) keeps the log in use: the
+  // recording is whole all the same, in two files, which is said rather than failing the run.
   const int rc = sqlite3_exec(db_, "PRAGMA wal_checkpoint(TRUNCATE); PRAGMA journal_mode=DELETE", nullptr,
                               nullptr, nullptr);
   const std::string msg = sqlite3_errmsg(db_);
   sqlite3_close(db_);
   db_ = nullptr;
   if (!error_.empty()) throw std::runtime_error(error_);
-  if (rc != SQLITE_OK) throw std::runtime_error(path_ + ": closing the recording: " + msg);
+  if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) {
+    spdlog::warn("{}: another program had the recording open at the end, so its last rounds are in {}-wal: keep "
+                 "that file beside it (a later writer, such as sqlite3, folds it back)",
+                 path_, path_);
+  } else if (rc != SQLITE_OK) {
+    throw std::runtime_error(path_ + ": closing the recording: " + msg);
+  }
 }
 
 void Recorder::writer_loop() {
@@ -348,10 +366,14 @@ namespace {
 // A prepared statement that is finalized however the scope is left.
 class Statement {
  public:
-  Statement(sqlite3* db, const std::string& path, const char* sql) {
-    if (sqlite3_prepare_v2(db, sql, -1, &st_, nullptr) != SQLITE_OK) {
+  Statement(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path) {
+    const int rc = sqlite3_prepare_v2(db, sql, -1, &st_, nullptr);
+    if (rc != SQLITE_OK) {
       const std::string msg = sqlite3_errmsg(db);
       sqlite3_finalize(st_);
+      // Busy or damaged is not "not ours": say which.
+      if (rc == SQLITE_BUSY || rc == SQLITE_LOCKED) throw std::runtime_error(path + ": the recording is locked (" + msg + ")");
+      if (rc == SQLITE_CORRUPT || rc == SQLITE_NOTADB) throw std::runtime_error(path + ": the recording is damaged (" + msg + ")");
       throw std::runtime_error(path + ": not a Pursuit recording (" + msg + ")");
     }
   }
@@ -359,9 +381,21 @@ class Statement {
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
   sqlite3_stmt* get() const { return st_; }
-  bool row() { return sqlite3_step(st_) == SQLITE_ROW; }
+  // The next row; false at the end. A damaged or locked file is an error, not an end: a round
+  // whose rows stop in a damaged page would otherwise replay as a round of fewer (or no) frames.
+  bool row() {
+    const int rc = sqlite3_step(st_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw std::runtime_error(path_ + ": " + (rc == SQLITE_CORRUPT || rc == SQLITE_NOTADB ? "the recording is damaged"
+                                             : rc == SQLITE_BUSY || rc == SQLITE_LOCKED ? "the recording is locked"
+                                                                                          : "cannot read the recording") +
+                             " (" + sqlite3_errmsg(db_) + ")");
+  }
 
  private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
   sqlite3_stmt* st_ = nullptr;
 };
 
@@ -381,6 +415,7 @@ Recording::Recording(const std::string& path) : path_(path) {
     db_ = nullptr;
     throw std::runtime_error(path + ": cannot open the recording: " + msg);
   }
+  sqlite3_busy_timeout(db_, kBusyMs);  // a run still writing it holds its lock for a moment
   try {
     std::map<std::string, std::string> meta;
     {
@@ -468,6 +503,15 @@ RecordedRound Recording::load(uint32_t round) const {
       t.reports_lost = static_cast<uint16_t>(sqlite3_column_int(q, 17));
     }
     out.frames.back().robots.push_back(r);
+  }
+  // A round is written whole, in one transaction: frames 0..cycles, each once. Fewer or others are
+  // a damaged file that SQLite read without noticing, not a shorter round.
+  bool whole = out.frames.size() == static_cast<std::size_t>(out.cycles) + 1;
+  for (std::size_t k = 0; whole && k < out.frames.size(); ++k) whole = out.frames[k].cycle == k;
+  if (!whole) {
+    throw std::runtime_error(path_ + ": round " + std::to_string(round) + " has " + std::to_string(out.frames.size()) +
+                             " frames where its " + std::to_string(out.cycles) + " cycles make " +
+                             std::to_string(out.cycles + 1ull) + " (the recording is damaged)");
   }
   return out;
 }

@@ -35,6 +35,11 @@ constexpr Glyph kFont[] = {
     {'Y', {5, 5, 2, 2, 2}},
 };
 
+// A pixel coordinate that can be drawn: finite and within a million pixels of the frame (a frame is
+// at most a few thousand wide). Anything beyond, such as a damaged recording's 1e300, is not drawn:
+// converting it to int is undefined, and a shape around it would be scanned for ever.
+bool drawable(double v) { return std::isfinite(v) && std::fabs(v) < 1e6; }
+
 class Canvas {
  public:
   explicit Canvas(Frame* f) : f_(f) {}
@@ -47,7 +52,7 @@ class Canvas {
     }
   }
   void line(double x0, double y0, double x1, double y1, uint8_t c, int thick = 1) {
-    if (!std::isfinite(x0) || !std::isfinite(y0) || !std::isfinite(x1) || !std::isfinite(y1)) return;
+    if (!drawable(x0) || !drawable(y0) || !drawable(x1) || !drawable(y1)) return;
     const double len = std::hypot(x1 - x0, y1 - y0);
     const int steps = std::max(1, static_cast<int>(std::ceil(len)));
     if (steps > 20000) return;  // far outside any frame: not drawn
@@ -63,7 +68,7 @@ class Canvas {
     }
   }
   void disc(double cx, double cy, double r, uint8_t c) {
-    if (!std::isfinite(cx) || !std::isfinite(cy) || r > 5000) return;
+    if (!drawable(cx) || !drawable(cy) || !(r >= 0 && r <= 5000)) return;
     const int x0 = static_cast<int>(std::floor(cx - r)), x1 = static_cast<int>(std::ceil(cx + r));
     const int y0 = static_cast<int>(std::floor(cy - r)), y1 = static_cast<int>(std::ceil(cy + r));
     for (int y = y0; y <= y1; ++y) {
@@ -74,7 +79,10 @@ class Canvas {
   }
   // An arc of radius r from angle a0 to a1 (radians, counter-clockwise on screen with y up).
   void arc(double cx, double cy, double r, double a0, double a1, uint8_t c) {
-    if (!std::isfinite(cx) || !std::isfinite(cy) || r > 5000) return;
+    if (!drawable(cx) || !drawable(cy) || !(r >= 0 && r <= 5000) || !std::isfinite(a0) || !std::isfinite(a1) ||
+        std::fabs(a1 - a0) > 8 * M_PI) {
+      return;
+    }
     const int steps = std::max(8, static_cast<int>(std::ceil(r * std::fabs(a1 - a0))));
     double px = cx + r * std::cos(a0), py = cy - r * std::sin(a0);
     for (int i = 1; i <= steps; ++i) {
@@ -222,6 +230,7 @@ Frame draw_frame(const ViewSnapshot& v, int width) {
       c.line(cx, cy, cx + std::cos(r.pose.heading) * rad * 1.8, cy - std::sin(r.pose.heading) * rad * 1.8, kInk, 2);
       const std::string id = std::to_string(r.id);
       const int scale = rad >= 8 ? 2 : 1;
+      if (!drawable(cx) || !drawable(cy)) continue;
       c.text(static_cast<int>(cx) - static_cast<int>(id.size()) * 2 * scale + scale / 2,
              static_cast<int>(cy) - 5 * scale / 2, id, kBackground, scale);
     }
@@ -340,56 +349,124 @@ void GifWriter::close() {
 // ---------------------------------------------------------------------------------------------
 // mp4 through ffmpeg
 
-void write_mp4(const std::string& path, const std::vector<Frame>& frames, double fps) {
-  if (frames.empty()) throw std::runtime_error(path + ": no frames");
+namespace {
+
+uint64_t big_endian(const unsigned char* p, int n) {
+  uint64_t v = 0;
+  for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
+  return v;
+}
+
+}  // namespace
+
+bool whole_mp4(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  bool moov = false, mdat = false, ok = true;
+  uint64_t at = 0;
+  std::fseek(f, 0, SEEK_END);
+  const long end = std::ftell(f);
+  while (ok && end > 0 && at < static_cast<uint64_t>(end)) {
+    unsigned char head[16];
+    if (std::fseek(f, static_cast<long>(at), SEEK_SET) != 0 || std::fread(head, 1, 8, f) != 8) {
+      ok = false;
+      break;
+    }
+    uint64_t size = big_endian(head, 4);
+    if (size == 1) {
+      ok = std::fread(head + 8, 1, 8, f) == 8;
+      size = big_endian(head + 8, 8);
+    } else if (size == 0) {
+      size = static_cast<uint64_t>(end) - at;  // the last box runs to the end of the file
+    }
+    const std::string type(reinterpret_cast<const char*>(head) + 4, 4);
+    moov |= type == "moov";
+    mdat |= type == "mdat";
+    if (size < 8) ok = false;
+    at += size;
+  }
+  std::fclose(f);
+  return ok && end > 0 && at == static_cast<uint64_t>(end) && moov && mdat;
+}
+
+Mp4Writer::Mp4Writer(const std::string& path, int width, int height, double fps) : path_(path) {
   if (::access("/usr/bin/ffmpeg", X_OK) != 0) {
     throw std::runtime_error(path + ": mp4 needs ffmpeg (sudo apt-get install -y ffmpeg); .gif needs nothing");
   }
   // H.264 in yuv420p wants even sizes.
-  const int w = frames[0].width & ~1, h = frames[0].height & ~1;
+  width_ = width & ~1;
+  height_ = height & ~1;
+  if (width_ < 2 || height_ < 2) throw std::runtime_error(path + ": bad frame size");
   int in[2];
   if (::pipe(in) != 0) throw std::runtime_error(path + ": pipe: " + std::strerror(errno));
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
   posix_spawn_file_actions_addclose(&actions, in[1]);
-  const std::string size = std::to_string(w) + "x" + std::to_string(h);
+  const std::string size = std::to_string(width_) + "x" + std::to_string(height_);
   const std::string rate = std::to_string(fps);
   std::vector<std::string> args{"ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
                                 "-s", size, "-r", rate, "-i", "-", "-pix_fmt", "yuv420p", "-c:v", "libx264", path};
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, "/usr/bin/ffmpeg", &actions, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid_, "/usr/bin/ffmpeg", &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(in[0]);
   if (rc != 0) {
     ::close(in[1]);
     throw std::runtime_error(path + ": cannot start ffmpeg: " + std::strerror(rc));
   }
+  pipe_ = in[1];
+  rgb_.resize(static_cast<std::size_t>(width_) * height_ * 3);
+}
+
+Mp4Writer::~Mp4Writer() {
+  if (pipe_ < 0) return;
+  ::close(pipe_);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  std::remove(path_.c_str());  // not closed: an export that failed part-way leaves no half file
+}
+
+void Mp4Writer::add(const Frame& f) {
+  if (pipe_ < 0) throw std::runtime_error(path_ + ": already closed");
+  if (f.width < width_ || f.height < height_) throw std::runtime_error(path_ + ": a frame of another size");
   const auto& pal = frame_palette();
-  std::vector<uint8_t> rgb(static_cast<std::size_t>(w) * h * 3);
-  bool write_ok = true;
-  for (const Frame& f : frames) {
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const auto& p = pal[f.pixels[static_cast<std::size_t>(y) * f.width + x] & 0x0F];
-        std::memcpy(&rgb[(static_cast<std::size_t>(y) * w + x) * 3], p.data(), 3);
-      }
-    }
-    std::size_t off = 0;
-    while (write_ok && off < rgb.size()) {
-      const ssize_t n = ::write(in[1], rgb.data() + off, rgb.size() - off);
-      if (n <= 0) write_ok = false;
-      else off += static_cast<std::size_t>(n);
+  for (int y = 0; y < height_; ++y) {
+    for (int x = 0; x < width_; ++x) {
+      const auto& p = pal[f.pixels[static_cast<std::size_t>(y) * f.width + x] & 0x0F];
+      std::memcpy(&rgb_[(static_cast<std::size_t>(y) * width_ + x) * 3], p.data(), 3);
     }
   }
-  ::close(in[1]);
+  std::size_t off = 0;
+  while (write_ok_ && off < rgb_.size()) {
+    const ssize_t n = ::write(pipe_, rgb_.data() + off, rgb_.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) write_ok_ = false;
+    else off += static_cast<std::size_t>(n);
+  }
+  ++frames_;
+}
+
+void Mp4Writer::close() {
+  if (pipe_ < 0) return;
+  ::close(pipe_);
+  pipe_ = -1;
   int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (!write_ok || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    throw std::runtime_error(path + ": ffmpeg failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  ::waitpid(pid_, &status, 0);
+  std::string why;
+  if (!write_ok_ || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    why = "ffmpeg failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+  } else if (frames_ == 0) {
+    why = "no frames";
+  } else if (!whole_mp4(path_)) {
+    // ffmpeg exits 0 after "Error closing file" (a full disk): the file lacks its index.
+    why = "ffmpeg wrote an incomplete file (a full disk?)";
+  }
+  if (!why.empty()) {
+    std::remove(path_.c_str());
+    throw std::runtime_error(path_ + ": " + why);
   }
 }
 

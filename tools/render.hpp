@@ -7,6 +7,8 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <sys/types.h>
+
 #include <string>
 #include <vector>
 
@@ -64,8 +66,35 @@ class GifWriter {
   int height_;
 };
 
-/// Writes `frames` as an H.264 mp4 through ffmpeg (Debian's package ffmpeg); throws with the apt
-/// line when ffmpeg is missing, or naming the file when it fails.
-void write_mp4(const std::string& path, const std::vector<Frame>& frames, double fps);
+/// Writes frames as an H.264 mp4 through ffmpeg (Debian's package ffmpeg), one at a time (a long
+/// round at a large width never needs all its frames in memory). Throws with the apt line when
+/// ffmpeg is missing, or naming the file when it fails; a file not closed, or that ffmpeg left
+/// incomplete, is removed.
+class Mp4Writer {
+ public:
+  Mp4Writer(const std::string& path, int width, int height, double fps);
+  ~Mp4Writer();
+  Mp4Writer(const Mp4Writer&) = delete;
+  Mp4Writer& operator=(const Mp4Writer&) = delete;
+
+  /// Sends a frame (its top-left width x height, even sizes).
+  void add(const Frame& frame);
+  /// Waits for ffmpeg and checks the file is a whole mp4; throws naming the file otherwise.
+  void close();
+
+ private:
+  std::string path_;
+  pid_t pid_ = -1;
+  int pipe_ = -1;
+  int width_ = 0;
+  int height_ = 0;
+  std::size_t frames_ = 0;
+  bool write_ok_ = true;
+  std::vector<uint8_t> rgb_;
+};
+
+/// Whether `path` is a whole mp4: top-level boxes that tile the file, with its index (moov) and
+/// its data (mdat).
+bool whole_mp4(const std::string& path);
 
 }  // namespace pursuit::tools

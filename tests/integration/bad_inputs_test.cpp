@@ -111,6 +111,37 @@ TEST_F(BadInputsTest, AConfigValueThatIsNotUtf8IsRefused) {
   EXPECT_FALSE(fs::exists(q));
 }
 
+// The robot programs and the bench refuse in one line what used to crash or run for hours: a --log
+// that cannot be opened (spdlog threw outside any catch: abort) and a NaN length (CLI::Range let it
+// through, and the bench then asked for a million rounds a measurement).
+TEST_F(BadInputsTest, ALogFileThatCannotBeOpenedOrANanLengthIsOneLine) {
+  auto exec = [&](std::vector<std::string> argv) {
+    argv[0] = std::string(PURSUIT_BIN_DIR) + "/" + argv[0];
+    const std::string log = (dir_ / "exec.out").string();
+    Outcome o;
+    {
+      pursuit::bus::testing::Child child(argv, log);
+      const int status = child.wait_exit(20000);
+      o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    o.output = read(log);
+    return o;
+  };
+  for (std::vector<std::string> argv : {std::vector<std::string>{"pursuit-chaser", "--id", "1"},
+                                        std::vector<std::string>{"pursuit-escapee"},
+                                        std::vector<std::string>{"pursuit-world", "--out", out()}}) {
+    argv.insert(argv.end(), {"--log", "/proc/pursuit-nope/x.log"});
+    const Outcome o = exec(argv);
+    EXPECT_EQ(o.exit_code, 1) << argv[0] << ": " << o.output;
+    EXPECT_EQ(o.output.rfind("--log /proc/pursuit-nope/x.log: cannot open the log file", 0), 0u) << o.output;
+    EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  }
+  const Outcome nan = exec({"pursuit", "bench", "--inprocess", "--seconds", "nan", "--out", out()});
+  EXPECT_NE(nan.exit_code, 0);
+  EXPECT_NE(nan.output.find("--seconds: nan is not in [0.2 - 600]"), std::string::npos) << nan.output;
+  EXPECT_FALSE(fs::exists(out()));
+}
+
 // Counts and seeds are decimal: CLI11 alone reads "010" as octal 8 and clamps 2^64 - 1, silently.
 TEST_F(BadInputsTest, CountsAreDecimalAndInRange) {
   const std::pair<const char*, const char*> cases[] = {{"010", "no leading zeros"},
