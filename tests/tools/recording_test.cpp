@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,7 +18,11 @@
 #include "tools/experiment.hpp"
 #include "tools/profiles.hpp"
 #include "tools/recording.hpp"
+#include "tools/render.hpp"
 #include "tools/replay_source.hpp"
+#include "tools/state_source.hpp"
+
+#include <sqlite3.h>
 
 namespace pursuit::tools {
 namespace {
@@ -168,6 +173,114 @@ TEST_F(RecordingTest, EveryFieldOfACycleComesBack) {
     EXPECT_EQ(two.trace.mate_y, 44.0);
   }
   EXPECT_THROW(back.load(1), std::runtime_error) << "round 1 was not recorded";
+}
+
+// Round 2 (an evaluation round) of two cycles, escapee and two chasers, observations only.
+void record_small_round(Recorder& rec) {
+  world::RoundRecord r = round_record(2, true, 1);
+  ASSERT_TRUE(rec.begin_round(r));
+  for (uint32_t cycle = 0; cycle < 2; ++cycle) {
+    for (int32_t id : {bus::kEscapeeId, 1, 2}) {
+      bus::Observation o = observation(2, cycle, id, 10.0 * (id + 2) + cycle);
+      o.round_over = cycle == 1;
+      rec.on_observation(o);
+    }
+  }
+  r.cycles = 1;
+  rec.end_round(r);
+}
+
+// A reader that has the recording open when the run ends (pursuit replay, sqlite3) does not fail
+// the run: the write-ahead log stays beside the file, whole, and a later reader sees every round.
+TEST_F(RecordingTest, AReaderHoldingTheFileAtTheEndLeavesItWholeInTwoFiles) {
+  const std::string path = (dir_ / "recording.sqlite").string();
+  std::string why;
+  Recorder rec(path, 0xABCDEFull, "[world]\nchasers = 2\n", 2, *RecordPolicy::parse("all", &why));
+  record_small_round(rec);
+  sqlite3* reader = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &reader, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(reader, "BEGIN; SELECT count(*) FROM rounds;", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_NO_THROW(rec.close());
+  EXPECT_TRUE(fs::exists(path + "-wal"));
+  sqlite3_exec(reader, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_close(reader);
+  const Recording back(path);
+  ASSERT_EQ(back.rounds().size(), 1u);
+  EXPECT_EQ(back.load(2).frames.size(), 2u);
+}
+
+// A round whose rows SQLite returns short (a damaged page it did not notice) is named as damaged,
+// not replayed as a shorter round.
+TEST_F(RecordingTest, ARoundMissingFramesIsDamaged) {
+  const std::string path = (dir_ / "recording.sqlite").string();
+  std::string why;
+  {
+    Recorder rec(path, 0xABCDEFull, "[world]\nchasers = 2\n", 2, *RecordPolicy::parse("all", &why));
+    record_small_round(rec);
+    rec.close();
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DELETE FROM robots WHERE cycle = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  const Recording back(path);
+  try {
+    back.load(2);
+    ADD_FAILURE() << "a round with a frame missing was loaded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": round 2 has 1 frames where its 1 cycles make 2 (the recording is damaged)");
+  }
+}
+
+// A damaged recording's coordinates (1e300, 3e18, inf) are not drawn: converting them to pixels
+// crashed the export, and a disc around one was scanned for ever.
+TEST(RenderTest, CoordinatesBeyondAnyFrameAreNotDrawn) {
+  ViewScene scene;
+  scene.experiment_id = 7;
+  scene.chasers = 3;
+  scene.far_range = 200;
+  scene.near_range = 50;
+  scene.robot_radius = 6;
+  ViewBoard board("test");
+  board.join(scene);
+  bus::WorldState st;
+  st.experiment_id = 7;
+  st.round = 1;
+  st.robot_count = 4;
+  const double far[] = {1e300, 3e18, -1e12, 300};
+  for (int i = 0; i < 4; ++i) {
+    st.robots[static_cast<std::size_t>(i)] = bus::RobotPose{i == 0 ? bus::kEscapeeId : i, bus::Pose{far[i], 300.0, 1e300}};
+  }
+  st.robots[3].pose.y = std::numeric_limits<double>::infinity();
+  for (uint32_t cycle = 0; cycle < 3; ++cycle) {
+    st.cycle = cycle;
+    board.on_state(st);  // trails between far points too
+  }
+  const Frame f = draw_frame(board.snapshot(), 320);
+  EXPECT_EQ(f.width, 320);
+  EXPECT_EQ(f.pixels.size(), static_cast<std::size_t>(f.width) * f.height);
+}
+
+// An mp4 is whole when its top-level boxes tile the file and hold the index (moov) and the data
+// (mdat): ffmpeg exits 0 after failing to write the index on a full disk.
+TEST_F(RecordingTest, WholeMp4NeedsItsBoxesToTileTheFile) {
+  auto box = [](const std::string& type, std::size_t payload) {
+    std::string b(4, '\0');
+    const std::size_t size = 8 + payload;
+    for (int i = 0; i < 4; ++i) b[static_cast<std::size_t>(i)] = static_cast<char>((size >> (8 * (3 - i))) & 0xFF);
+    return b + type + std::string(payload, 'x');
+  };
+  const fs::path mp4 = dir_ / "a.mp4";
+  const std::string whole = box("ftyp", 8) + box("mdat", 100) + box("moov", 20);
+  std::ofstream(mp4, std::ios::binary) << whole;
+  EXPECT_TRUE(whole_mp4(mp4.string()));
+  std::ofstream(mp4, std::ios::binary | std::ios::trunc) << box("ftyp", 8) + box("mdat", 100);  // no index
+  EXPECT_FALSE(whole_mp4(mp4.string()));
+  std::ofstream(mp4, std::ios::binary | std::ios::trunc) << whole.substr(0, whole.size() - 5);  // cut short
+  EXPECT_FALSE(whole_mp4(mp4.string()));
+  std::ofstream(mp4, std::ios::binary | std::ios::trunc) << "";
+  EXPECT_FALSE(whole_mp4(mp4.string()));
+  EXPECT_FALSE(whole_mp4((dir_ / "none.mp4").string()));
 }
 
 TEST_F(RecordingTest, ForeignAndMissingFilesAreRefusedByName) {
