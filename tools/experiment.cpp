@@ -488,7 +488,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
       return group.spawn(name, options.wrap ? options.wrap(name, argv) : argv, log);
     };
     const std::vector<std::string> secured = security_args(config);
-    std::vector<std::string> world_argv{exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir,
+    std::vector<std::string> world_argv{exe + "/pursuit-world", "--config", cfg, "--out", options.out_dir, "--out-held",
                                         "--record", record_policy(options.record).text()};
     append(&world_argv, secured);
     const std::size_t world = spawn("world", world_argv, (out / "world.log").string());
@@ -651,7 +651,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   // World on task 0, which Slurm's block distribution places on the first node (this one, where
   // the server runs); the robots wherever Slurm puts the other tasks.
   std::vector<SlurmTask> tasks;
-  tasks.push_back({0, {exe + "/pursuit-world", "--config", cfg, "--out", out_abs, "--log", out_abs + "/world.log",
+  tasks.push_back({0, {exe + "/pursuit-world", "--config", cfg, "--out", out_abs, "--out-held", "--log", out_abs + "/world.log",
                        "--record", record_policy(options.record).text()}});
   tasks.push_back({1, {exe + "/pursuit-escapee", "--config", cfg, "--experiment", format_experiment_id(id), "--log",
                        out_abs + "/escapee.log"}});

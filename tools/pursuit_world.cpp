@@ -12,6 +12,7 @@
 
 #include "tools/app.hpp"
 #include "tools/experiment.hpp"
+#include "tools/launcher.hpp"
 #include "tools/recording.hpp"
 #include "tools/results.hpp"
 #include "world/world_node.hpp"
@@ -27,12 +28,15 @@ int main(int argc, char** argv) {
   std::string record = "eval";
   std::string security_dir;
   bool fresh = false;
+  bool out_held = false;
   app.add_option("--config", config_path, "experiment file (TOML); default: every default");
   app.add_option("--set", sets, "KEY=VALUE override of any config key");
   app.add_option("--domain", domain, "DDS domain id, 0..232 (overrides bus.domain)")->check(CLI::Range(0, 232));
   app.add_option("--out", out, "folder for rounds.csv and summary.json; one that already holds rounds.csv is refused "
                  "unless --fresh");
   app.add_flag("--fresh", fresh, "replace the results of an earlier run in --out (as run.fresh = true does)");
+  // Given by pursuit run, slurm-run and sweeps, which hold --out (.pursuit.lock) for the run.
+  app.add_flag("--out-held", out_held, "--out is held and cleared by the launcher")->group("");
   app.add_option("--log", log_file, "also log to this file");
   app.add_option("--record", record, "rounds kept in --out/recording.sqlite: eval (default), all, none, every:K");
   tools::add_security_flag(app, &security_dir);
@@ -53,10 +57,19 @@ int main(int argc, char** argv) {
     const std::optional<tools::RecordPolicy> policy = tools::RecordPolicy::parse(record, &why);
     if (!policy) throw tools::ConfigError("--record: " + why);
     // By hand (the world on its own machine), a second run into a folder must not truncate the
-    // first's results; under pursuit run the folder was cleared and is held by the launcher.
-    tools::check_out_dir(out, fresh || config.launch.fresh);
+    // first's results, and no other run or world may write into it while this one does; under
+    // pursuit run (--out-held) the launcher cleared the folder and holds it for the run.
+    std::optional<tools::FolderHold> hold;
+    if (!out_held) {
+      try {
+        hold.emplace(out);
+      } catch (const std::runtime_error& e) {
+        throw tools::ConfigError("--out " + std::string(e.what()));
+      }
+    }
+    tools::check_out_dir(out, fresh || config.launch.fresh || out_held);
     std::filesystem::create_directories(out);
-    tools::clear_run_results(out);
+    if (!out_held) tools::clear_run_results(out);
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;
     options.security = config.security;

@@ -21,6 +21,7 @@
 #include "tests/dds/process.hpp"
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
+#include "tools/launcher.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -219,6 +220,29 @@ TEST_F(BadInputsTest, AWorldStartedByHandKeepsExistingResultsUnlessFresh) {
   EXPECT_NE(read(log).find("--out " + out() + ": already holds rounds.csv of a run; pass --fresh"), std::string::npos)
       << read(log);
   EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "earlier results\n");
+}
+
+// A world started by hand into a folder another run is writing into is refused, --fresh or not:
+// it took no hold, and wiped a live run's rounds.csv (the run then said 30 rounds over a header).
+TEST_F(BadInputsTest, AWorldStartedByHandIntoAFolderInUseIsRefused) {
+  fs::create_directories(out());
+  std::ofstream(fs::path(out()) / "rounds.csv") << "a live run's results\n";
+  const pursuit::tools::FolderHold live(out());  // as pursuit run holds its --out
+  const std::string log = (dir_ / "world.out").string();
+  int status = 0;
+  {
+    pursuit::bus::testing::Child world({std::string(PURSUIT_BIN_DIR) + "/pursuit-world", "--out", out(), "--fresh",
+                                        "--domain", std::to_string(pursuit::testing::lease_domain())},
+                                       log);
+    status = world.wait_exit(20000);
+  }
+  ASSERT_NE(status, -1) << "pursuit-world did not refuse within 20 s\n" << read(log);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << read(log);
+  EXPECT_NE(read(log).find("--out " + out() + ": another run or sweep is writing into this folder (pid " +
+                           std::to_string(::getpid()) + ")"),
+            std::string::npos)
+      << read(log);
+  EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "a live run's results\n");
 }
 
 TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
