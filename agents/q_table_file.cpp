@@ -251,6 +251,17 @@ std::string decode_qtable(const unsigned char* data, std::size_t size, const std
   return "";
 }
 
+std::string qtable_lock_path(const std::string& path) { return path + ".lock"; }
+
+namespace {
+
+std::string in_use(const std::string& path, int32_t robot_id, const std::string& held) {
+  return path + ": in use (" + held + "): another chaser " + std::to_string(robot_id) +
+         " on this folder, or another run sharing it (--qtable-dir)";
+}
+
+}  // namespace
+
 std::string backup_qtable(const std::string& path, std::string* backup) {
   for (int n = 1; n < 1000000; ++n) {
     const std::string name = path + ".bak-" + std::to_string(n);
@@ -299,6 +310,12 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
   const std::string err = check_folder(shape);
   if (!err.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
+  if (!locks_.count(robot_id)) {
+    bus::FileLock lock;
+    const std::string held = lock.take(qtable_lock_path(path));
+    if (!held.empty()) return in_use(path, robot_id, held);
+    locks_[robot_id] = std::move(lock);
+  }
   // A save cut short by a crash leaves its temporary file (the table itself is whole: saves rename
   // over it). Nothing else writes this robot's file, so the leftover is garbage.
   if (exists(qtable_temp_path(path))) std::remove(qtable_temp_path(path).c_str());
@@ -334,6 +351,11 @@ std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const
   const std::string err = check_folder(shape);
   if (!err.empty() || dir_.empty()) return err;
   const std::string path = qtable_path(dir_, robot_id);
+  if (!locks_.count(robot_id)) {
+    bus::FileLock probe;  // taken and let go: only whether another holds it (made only by a holder)
+    const std::string held = probe.take(qtable_lock_path(path), false);
+    if (!held.empty()) return in_use(path, robot_id, held);
+  }
   if (fresh_ || !exists(path)) return "";
   QTable scratch;
   return load_qtable(path, shape, &scratch);

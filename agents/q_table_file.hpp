@@ -9,10 +9,12 @@
 // never modifies the file.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 
 #include "agents/q_table.hpp"
+#include "bus/atomic_file.hpp"
 
 namespace pursuit::agents {
 
@@ -39,6 +41,8 @@ struct QTableShape {
 
 /// `<dir>/chaser-<id>.qtable`.
 std::string qtable_path(const std::string& dir, int32_t robot_id);
+/// The lock file beside table `path` that its one writer holds.
+std::string qtable_lock_path(const std::string& path);
 /// The temp file a save writes before renaming it over `path`.
 std::string qtable_temp_path(const std::string& path);
 
@@ -72,7 +76,9 @@ class QTableStore {
   QTableStore(std::string dir, bool fresh) : dir_(std::move(dir)), fresh_(fresh) {}
 
   /// The table of chaser `robot_id`: loaded from its file, or (no file, fresh, or no dir) a new one
-  /// randomised from (seed, robot_id) with `init_scale`. "" on success, else a one-line error.
+  /// randomised from (seed, robot_id) with `init_scale`. "" on success, else a one-line error. The
+  /// file is locked (`<table>.lock`) for as long as this store lives: a second chaser of the same
+  /// id on the same folder, or another run sharing it, is refused instead of saving over it.
   std::string open(int32_t robot_id, const QTableShape& shape, uint64_t seed, double init_scale,
                    QTable* table) const;
   /// Checks before any training what open() and the final save() will need: the folder can be
@@ -95,6 +101,8 @@ class QTableStore {
 
   std::string dir_;
   bool fresh_ = false;
+  // The tables this store opened, each locked for as long as the store lives: one writer a table.
+  mutable std::map<int32_t, bus::FileLock> locks_;
 };
 
 }  // namespace pursuit::agents

@@ -305,40 +305,11 @@ FolderHold::FolderHold(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const std::string path = (fs::path(dir) / ".pursuit.lock").string();
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd < 0) return;  // a read-only folder fails later, with its own message
-  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    char buf[32] = {};
-    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
-    ::close(fd);
-    if (err != EWOULDBLOCK) return;  // no locks on this file system
-    std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
-    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    throw std::runtime_error(dir + ": another run or sweep is writing into this folder" +
-                             (pid.empty() ? "" : " (pid " + pid + ")") + "; wait for it to end or pick another --out");
+  const std::string held = lock_.take((fs::path(dir) / ".pursuit.lock").string());
+  if (!held.empty()) {
+    throw std::runtime_error(dir + ": another run or sweep is writing into this folder (" + held.substr(std::string("held by ").size()) +
+                             "); wait for it to end or pick another --out");
   }
-  const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd, 0) == 0) {
-    [[maybe_unused]] const ssize_t w = ::pwrite(fd, pid.data(), pid.size(), 0);
-  }
-  fd_ = fd;
-}
-
-FolderHold::~FolderHold() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-FolderHold::FolderHold(FolderHold&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
-
-FolderHold& FolderHold::operator=(FolderHold&& other) noexcept {
-  if (this != &other) {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = other.fd_;
-    other.fd_ = -1;
-  }
-  return *this;
 }
 
 std::string executable_dir() {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "bus/atomic_file.hpp"
+
 namespace pursuit::tools {
 
 /// One child process.
@@ -172,14 +174,9 @@ class FolderHold {
   /// process that holds it, if another does. On a file system without locks (some network
   /// mounts) it holds nothing and refuses nothing.
   explicit FolderHold(const std::string& dir);
-  ~FolderHold();
-  FolderHold(FolderHold&& other) noexcept;
-  FolderHold& operator=(FolderHold&& other) noexcept;
-  FolderHold(const FolderHold&) = delete;
-  FolderHold& operator=(const FolderHold&) = delete;
 
  private:
-  int fd_ = -1;
+  bus::FileLock lock_;
 };
 /// Installs `stop` for SIGHUP: a closed terminal or ssh session stops a run as Ctrl-C does, unless
 /// the user asked for it to outlive the session (nohup: SIGHUP ignored, and left so).

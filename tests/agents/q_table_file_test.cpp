@@ -215,6 +215,28 @@ TEST_F(QTableFileTest, StoreFreshBacksUpAndNeverDeletes) {
   EXPECT_EQ(read_bytes(path_ + ".bak-1"), original);
 }
 
+// One writer a table: a second store (a second chaser of the same id, another run sharing the
+// folder) cannot open a table the first has open, and check() says so before a run starts; the
+// table is free again once the first store is gone.
+TEST_F(QTableFileTest, ATableOpenInOneStoreIsRefusedToAnother) {
+  QTable out;
+  std::string held;
+  {
+    const QTableStore first(dir_, false);
+    ASSERT_EQ(first.open(1, shape_, 5, 0.01, &out), "");
+    ASSERT_EQ(first.open(1, shape_, 5, 0.01, &out), "");  // the same store may open it again
+    const QTableStore second(dir_, false);
+    const std::string why = path_ + ": in use (held by pid " + std::to_string(::getpid()) + "): another chaser 1 on "
+                            "this folder, or another run sharing it (--qtable-dir)";
+    EXPECT_EQ(second.open(1, shape_, 5, 0.01, &out), why);
+    EXPECT_EQ(second.check(1, shape_), why);
+    EXPECT_EQ(QTableStore(dir_, true).check(1, shape_), why);  // --fresh would move it from under its writer
+    EXPECT_EQ(second.open(2, shape_, 5, 0.01, &out), "");  // another id is another table
+  }
+  const QTableStore later(dir_, false);
+  EXPECT_EQ(later.open(1, shape_, 5, 0.01, &out), "");
+}
+
 TEST_F(QTableFileTest, StoreReportsABadTable) {
   write_bytes(path_, {'x'});
   const QTableStore store(dir_, false);

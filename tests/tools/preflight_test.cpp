@@ -123,9 +123,11 @@ TEST_F(PreflightTest, ValidInputsStillRun) {
   fs::remove(dir_ / "run" / "rounds.csv");
   EXPECT_EQ(run_experiment(config_, options_).exit_code, 0);
   EXPECT_TRUE(fs::exists(dir_ / "run" / "summary.json"));
-  // No probe file is left in the Q-table folder.
+  // No probe file is left in the Q-table folder (each table's lock file stays: see QTableStore::open).
   int files = 0;
-  for (const auto& e : fs::directory_iterator(dir_ / "q")) files += e.path().extension() == ".qtable" ? 1 : 100;
+  for (const auto& e : fs::directory_iterator(dir_ / "q")) {
+    files += e.path().extension() == ".qtable" ? 1 : e.path().extension() == ".lock" ? 0 : 100;
+  }
   EXPECT_EQ(files, 3);
 }
 
