@@ -19,6 +19,10 @@ constexpr bus::Nanos kReadyPoll = 10 * bus::kMillis;
 // after another, so only a robot that slept through that many rounds could see such a jump; a
 // sample beyond it is a lie that, adopted, would make every real observation look stale for good.
 constexpr uint64_t kRoundWindow = 1000;
+// How many rounds past the latest this chaser knows of (observed, or told by a round result) an
+// honest teammate's report can be: one that lost its own observations is behind by cycles, or at
+// a round's end by a round; beyond two, a report is no honest teammate's.
+constexpr uint64_t kReportRoundWindow = 2;
 // How many cycles ahead of its own observation a teammate's report may be held: a fast teammate is
 // at most a cycle or two ahead; one further on would push the real reports out as stale.
 constexpr uint64_t kAheadCycles = 8;
@@ -360,7 +364,13 @@ void ChaserNode::on_report(int32_t topic_id, const bus::TeamReport& r) {
     const bool near = r.round == (base >> 32) ? r.cycle <= (base & 0xffffffffu) + kAheadCycles
                                               : r.round == (base >> 32) + 1 && r.cycle < kAheadCycles;
     if (!near) {
-      bus_.counters().reject(bus::Topic::kReport, r.robot_id, bus::Reject::kFarFuture);
+      // Not held either way. Beyond the rounds the world can be in, it is no honest teammate's; a
+      // cycle or two rounds on is what a chaser that lost its own observations (injected loss)
+      // sees of honest teammates, timing, not hostility.
+      const uint64_t known = std::max<uint64_t>(base >> 32, latest_round_);
+      const bool impossible = r.round > known + kReportRoundWindow || r.cycle > params_.max_cycles;
+      bus_.counters().reject(bus::Topic::kReport, r.robot_id,
+                             impossible ? bus::Reject::kFarFuture : bus::Reject::kFutureCycle);
       return;
     }
     if (m->ahead.present) {

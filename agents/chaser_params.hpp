@@ -127,6 +127,7 @@ struct ChaserParams {
   // Not keys: facts of the world the chaser's readings need, copied from [world] by the config
   // parser (every process parses the same experiment text, so they agree).
   double own_speed = 5.0;       // world.chaser_speed: the intercept's lead
+  uint32_t max_cycles = 10'000'000;  // world.max_cycles: no honest sample has a later cycle
   double arena_width = 600.0;   // world.arena_width: the escapee's wall feature
   double arena_height = 600.0;  // world.arena_height
 

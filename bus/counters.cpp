@@ -12,9 +12,10 @@ constexpr std::array<const char*, kRejectCount> kRejectNames = {
 }  // namespace
 
 bool hostile(Reject reason) {
-  // A future cycle (one step ahead, kFutureCycle; not kFarFuture) is timing: honest distributed runs
-  // under injected faults showed one now and then (1 of 5 runs of ModesTest's faulty run), and it
-  // is dropped without changing anything.
+  // A future cycle (kFutureCycle: ahead of the receiver within the rounds the world can be in; not
+  // kFarFuture, beyond them) is timing: a receiver that lost its own observations to injected
+  // faults sees honest teammates' reports ahead of it (418 such with obs:0-1=1), and they are
+  // dropped without changing anything.
   return reason != Reject::kStaleRound && reason != Reject::kStaleCycle && reason != Reject::kDuplicate &&
          reason != Reject::kLate && reason != Reject::kFutureCycle;
 }

@@ -27,8 +27,9 @@ enum class Reject : uint8_t {
 };
 constexpr int kRejectCount = 12;
 /// True for a reason no honest participant of the experiment causes, injected faults and timing
-/// included (they cause only stale, duplicate, late and next-cycle samples): one such reject makes a
-/// run not reproducible.
+/// included (they cause only stale, duplicate, late and future-cycle samples: a receiver that lost
+/// its own observations sees honest reports ahead of it): one such reject makes a run not
+/// reproducible.
 bool hostile(Reject reason);
 /// A reason's name as it appears in summary.json ("wrong_experiment", ...).
 const char* reject_name(Reject reason);

@@ -643,6 +643,7 @@ ExperimentConfig parse_config(const std::string& text, const std::string& origin
   c.run.escapee_strategy = c.escapee.strategy;  // one key, escapee.strategy, sets the initial strategy
   // Facts of the world some readings of the chaser need (not keys of [chaser]).
   c.chaser.own_speed = c.world.chaser_speed;
+  c.chaser.max_cycles = c.world.max_cycles;
   c.chaser.arena_width = c.world.arena_width;
   c.chaser.arena_height = c.world.arena_height;
   c.escapee.arena_width = c.world.arena_width;

@@ -585,6 +585,26 @@ TEST_F(ChaserNodeTest, AReportForAFarCycleDoesNotPushOutTheRealOnes) {
   EXPECT_EQ(node.deadline_expiries(), 0u);
 }
 
+// A chaser that lost its own observations (injected loss) sees honest teammates' reports many
+// cycles, or a round, ahead of it: dropped as timing, not counted against the run's honesty. A
+// round beyond what the world can be in is no honest teammate's.
+TEST_F(ChaserNodeTest, AReportAheadOfAChaserThatLostItsObservationsIsTimingNotHostile) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send_reports(1, 0);
+  ASSERT_TRUE(s_.run_until_actions(1));
+  s_.send(ChaserScenario::report(2, 1, 40));  // cycles 1..39 of this chaser were lost
+  s_.send(ChaserScenario::report(3, 2, 30));  // and the round's end
+  s_.settle();
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kFutureCycle), 2u);
+  EXPECT_EQ(s_.chaser_bus().counters().hostile_total(), 0u);
+  s_.send(ChaserScenario::report(2, 4, 0));  // three rounds on
+  s_.settle();
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kFarFuture), 1u);
+  EXPECT_EQ(s_.chaser_bus().counters().hostile_total(), 1u);
+}
+
 TEST_F(ChaserNodeTest, AReportWithAPoseOutsideTheArenaIsRejected) {
   ChaserNode node = make();
   ASSERT_TRUE(start(node));
