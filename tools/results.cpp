@@ -170,6 +170,7 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
                    {"world_deadline_expiries", s.deadline_expiries},
                    {"deadline_expiries", expiries},
                    {"controls_ignored", s.controls_ignored},
+                   {"strategy_changes", s.strategy_changes},
                    {"degraded_rounds", s.degraded_rounds},
                    {"hostile_rejects", s.hostile_rejects},
                    {"rejected_by_world", rejects},
@@ -192,8 +193,11 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   j["deterministic"] = s.deterministic;
   // What "deterministic" promises, in words: the same config and seed give this rounds.csv again.
   const uint64_t expired = j["counters"]["deadline_expiries"].get<uint64_t>();
-  if (config.escapee.strategy == "human") {
+  if (config.escapee.strategy == "human" || s.human_steered) {
     j["reproducible"] = "no: a human steered the escapee (the rounds follow the keys and their timing)";
+  } else if (s.strategy_changes > 0) {
+    j["reproducible"] = "no: the escapee's strategy was changed " + std::to_string(s.strategy_changes) +
+                        " time(s) during the run (the round a change lands in depends on when it came)";
   } else if (!s.losses.empty()) {
     j["reproducible"] = "no: " + std::to_string(s.losses.size()) +
                         " robot(s) lost during the run (see robots_lost); degraded rounds were played again";

@@ -107,6 +107,7 @@ void WorldNode::start() {
   }
   schedule_ = RunSchedule(run_);
   parse_escapee_strategy(run_.escapee_strategy, &strategy_);
+  summary_.human_steered = strategy_ == bus::EscapeeStrategy::kHuman;
   const int n = params_.robot_count();
   summary_.robots.clear();
   for (int slot = 0; slot < n; ++slot) {
@@ -590,8 +591,8 @@ void WorldNode::finish() {
   for (const RobotReport& r : summary_.robots) {
     for (const bus::LinkCounters& l : r.links) summary_.hostile_rejects += l.rejected;
   }
-  bool deterministic =
-      summary_.deadline_expiries == 0 && summary_.losses.empty() && summary_.hostile_rejects == 0;
+  bool deterministic = summary_.deadline_expiries == 0 && summary_.losses.empty() && summary_.hostile_rejects == 0 &&
+                       summary_.strategy_changes == 0 && !summary_.human_steered;
   for (const RobotReport& r : summary_.robots) deterministic = deterministic && r.deadline_expiries == 0;
   summary_.deterministic = deterministic;
   log_->info("run over: {} training rounds, capture rate {:.3f}{}", summary_.training_rounds,
@@ -969,6 +970,10 @@ void WorldNode::on_control(const bus::Control& c) {
       if (static_cast<uint8_t>(c.strategy) > static_cast<uint8_t>(bus::EscapeeStrategy::kHuman)) {
         break;
       }
+      // The round a change lands in depends on when it came: the run is no longer its config and
+      // seed's (a human's keys, the more so).
+      if (c.strategy != strategy_) summary_.strategy_changes++;
+      if (c.strategy == bus::EscapeeStrategy::kHuman) summary_.human_steered = true;
       strategy_ = c.strategy;
       log_->info("escapee strategy: {}", escapee_strategy_name(strategy_));
       publish_state();  // confirms the change to viewers, even while paused

@@ -86,6 +86,8 @@ struct WorldSummary {
   uint64_t actions_missing = 0;
   uint64_t observations_lost = 0;  // observations the world knew fault injection would drop/delay
   uint32_t controls_ignored = 0;   // controls of another experiment, or bad ones
+  uint32_t strategy_changes = 0;   // escapee strategy changed while running (its moment is timing)
+  bool human_steered = false;      // the escapee was under human control at some point
   uint32_t degraded_rounds = 0;    // rounds cut short by a lost robot (played again, not counted)
   std::vector<RobotLoss> losses;   // every robot lost, in order
   bool stopped = false;            // ended by a stop command

@@ -639,6 +639,10 @@ TEST_F(WorldNodeTest, StrategySwitchAppliesFromTheNextCycle) {
     EXPECT_EQ(o.escapee_strategy, switched ? 1 : 0) << o.round << "/" << o.cycle;
   }
   EXPECT_EQ(world->escapee_strategy(), bus::EscapeeStrategy::kRandom);
+  // The cycle the switch lands on is timing: the run is not its config and seed's any more.
+  EXPECT_EQ(world->summary().strategy_changes, 1u);
+  EXPECT_FALSE(world->summary().human_steered);
+  EXPECT_FALSE(world->summary().deterministic);
 }
 
 TEST_F(WorldNodeTest, SaveIsRelayedFromTheWorld) {
