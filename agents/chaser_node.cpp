@@ -579,7 +579,8 @@ std::string ChaserNode::save() {
   } else if (!store_.dir().empty()) {
     log_->debug("saved Q-table ({} rounds trained)", table_.rounds_trained());
   }
-  publish_status(bus::StatusKind::kSaved);
+  // A failed save is said as such: ctl and the page confirmed a save on kSaved whatever happened.
+  publish_status(err.empty() ? bus::StatusKind::kSaved : bus::StatusKind::kSaveFailed);
   return err;
 }
 

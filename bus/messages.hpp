@@ -81,7 +81,8 @@ struct Experiment {
   std::string config_text;     // the whole effective config, TOML; at most kMaxConfigText bytes
 };
 
-enum class StatusKind : uint8_t { kReady = 0, kSaving = 1, kSaved = 2, kBye = 3 };
+// kSaveFailed: a save was asked for (or due) and the table could not be written (its log says why).
+enum class StatusKind : uint8_t { kReady = 0, kSaving = 1, kSaved = 2, kBye = 3, kSaveFailed = 4 };
 
 /// Counts one receiver kept about one incoming link (topic kind, sender).
 struct LinkCounters {

@@ -22,7 +22,7 @@ constexpr uint16_t kChaserBits = static_cast<uint16_t>((1u << kMaxChasers) - 1);
 // Sight bits: escapee bit 0, chaser i bit i (sight_bit).
 constexpr uint16_t kSightBits = static_cast<uint16_t>((1u << (kMaxChasers + 1)) - 1);
 constexpr uint8_t kKeyMask = kKeyUp | kKeyDown | kKeyLeft | kKeyRight;
-constexpr int kStatusKindCount = 4;
+constexpr int kStatusKindCount = 5;
 constexpr int kCommandCount = 8;  // kRun .. kStep
 constexpr int kStrategyCount = 3;
 

@@ -162,9 +162,16 @@ int run_ctl(const CtlFlags& f) {
       default: break;
     }
   }));
+  // A save is answered by each chaser: saved or failed, each of this experiment's chasers once.
+  std::set<int32_t> saved, save_failed;
+  const int chasers = joined->config.world.chasers;
   dds.subscribe(bus::Handler<bus::RobotStatus>([&](const bus::RobotStatus& s) {
     if (!bus::content_ok(dds.counters(), bus::Topic::kStatus, s.robot_id, s)) return;
-    if (c.command == bus::Command::kSave && s.kind == bus::StatusKind::kSaved) confirmed = true;
+    if (c.command != bus::Command::kSave || s.experiment_id != c.experiment_id) return;
+    if (s.robot_id < 1 || s.robot_id > chasers) return;
+    if (s.kind == bus::StatusKind::kSaved) saved.insert(s.robot_id);
+    if (s.kind == bus::StatusKind::kSaveFailed) save_failed.insert(s.robot_id);
+    confirmed = static_cast<int>(saved.size() + save_failed.size()) >= chasers;
   }));
   dds.subscribe(bus::Handler<bus::RoundResult>([&](const bus::RoundResult& r) {
     if (r.experiment_id == c.experiment_id && c.command == bus::Command::kStop && r.last) confirmed = true;
@@ -204,6 +211,21 @@ int run_ctl(const CtlFlags& f) {
     }
     return false;
   });
+  auto names = [](const std::set<int32_t>& ids) {
+    std::string out;
+    for (int32_t id : ids) out += (out.empty() ? "" : ", ") + std::to_string(id);
+    return out;
+  };
+  if (c.command == bus::Command::kSave && !save_failed.empty()) {
+    std::printf("%s: failed for chaser%s %s (their logs say why)%s\n", w.c_str(), save_failed.size() > 1 ? "s" : "",
+                names(save_failed).c_str(), saved.empty() ? "" : ("; saved by " + names(saved)).c_str());
+    return EXIT_FAILURE;
+  }
+  if (c.command == bus::Command::kSave && !confirmed && !saved.empty()) {
+    std::printf("%s: saved by chaser%s %s; the others did not answer within %u ms\n", w.c_str(),
+                saved.size() > 1 ? "s" : "", names(saved).c_str(), f.timeout_ms);
+    return EXIT_FAILURE;
+  }
   if (confirmed || world_gone()) {
     std::printf("%s: done%s\n", w.c_str(), confirmed ? "" : " (the world has left)");
     return EXIT_SUCCESS;
@@ -212,8 +234,10 @@ int run_ctl(const CtlFlags& f) {
     std::printf("%s: the world is running; only a paused world steps (pursuit ctl pause)\n", w.c_str());
     return EXIT_FAILURE;
   }
+  // Not confirmed is not done: a script must not go on as if it were (a pause of a world already
+  // paused is confirmed by its state, which it publishes on the control).
   std::printf("%s: sent, not confirmed within %u ms\n", w.c_str(), f.timeout_ms);
-  return EXIT_SUCCESS;
+  return EXIT_FAILURE;
 }
 
 // ---------- human ----------

@@ -127,6 +127,7 @@ void ViewBoard::on_status(const bus::RobotStatus& s) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!joined_ || s.experiment_id != scene_.experiment_id) return;
   if (s.kind == bus::StatusKind::kSaved) saves_++;
+  if (s.kind == bus::StatusKind::kSaveFailed) saves_failed_++;
 }
 
 bool ViewBoard::finished() const {
@@ -150,6 +151,7 @@ ViewSnapshot ViewBoard::snapshot() const {
   v.last_capture = last_capture_;
   v.finished = finished_;
   v.saves_confirmed = saves_;
+  v.saves_failed = saves_failed_;
   v.states_received = states_;
   v.controls_sent = controls_;
   NetworkStats& n = v.network;

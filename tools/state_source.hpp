@@ -93,6 +93,7 @@ struct ViewSnapshot {
   std::optional<CaptureMark> last_capture;
   bool finished = false;       // the world announced the last round
   uint32_t saves_confirmed = 0;  // robots that reported their Q-table saved
+  uint32_t saves_failed = 0;     // robots that reported a save of their Q-table failed
   uint64_t states_received = 0;
   uint32_t controls_sent = 0;
   bool controllable = false;  // the source takes controls (a recording does not)
@@ -171,6 +172,7 @@ class ViewBoard {
   std::optional<CaptureMark> last_capture_;
   bool finished_ = false;
   uint32_t saves_ = 0;
+  uint32_t saves_failed_ = 0;
   uint64_t states_ = 0;
   uint32_t controls_ = 0;
   // The Network area: per (sender, receiver) chaser ids 1..kMaxChasers.

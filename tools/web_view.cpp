@@ -75,6 +75,7 @@ std::string state_json(const ViewSnapshot& v) {
   j["states_received"] = v.states_received;
   j["controls_sent"] = v.controls_sent;
   j["saves_confirmed"] = v.saves_confirmed;
+  j["saves_failed"] = v.saves_failed;
   json robots = json::array();
   json trails = json::array();
   if (v.state) {

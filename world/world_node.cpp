@@ -668,6 +668,10 @@ void WorldNode::on_status(const bus::RobotStatus& status) {
       report.links.assign(status.links.begin(), status.links.begin() + status.link_count);
       if (phase_ == Phase::kGoodbye && (bye_ | dead_) == all_robots_mask()) finish();
       break;
+    case bus::StatusKind::kSaveFailed:
+      report.save_failures++;
+      log_->warn("chaser {} could not save its Q-table (its log says why)", status.robot_id);
+      break;
     case bus::StatusKind::kSaving:
     case bus::StatusKind::kSaved:
       break;
@@ -927,8 +931,8 @@ void WorldNode::on_control(const bus::Control& c) {
       if (!paused_) {
         paused_ = true;
         log_->info("paused");
-        publish_state();
       }
+      publish_state();  // confirms the pause, also to a second ctl pause of a world already paused
       return;
     case bus::Command::kStep:
       // One cycle while paused: it runs as any other, and wait_or_go() then holds again. A cycle

@@ -65,6 +65,7 @@ struct RobotReport {
   bool said_bye = false;
   uint32_t rounds_trained = 0;
   uint32_t deadline_expiries = 0;
+  uint32_t save_failures = 0;  // saves of its Q-table it reported failed (kSaveFailed)
   std::vector<bus::LinkCounters> links;
   bus::RobotStatus bye;  // the robot's kBye status as received (its forecast errors, counters)
 };

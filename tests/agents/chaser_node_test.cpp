@@ -351,6 +351,27 @@ TEST_F(ChaserNodeTest, AStaleTempFileOfACrashedSaveIsRemovedAtStart) {
   EXPECT_FALSE(fs::exists(temp));
 }
 
+// A save that fails is said as failed: ctl and the page took any kSaved as a save done, and the
+// chaser published kSaved after every attempt.
+TEST_F(ChaserNodeTest, AFailedSaveIsSaidAsFailed) {
+  const std::string dir = temp_dir();
+  ChaserNode node = make(dir);
+  ASSERT_TRUE(start(node));
+  fs::remove_all(dir);
+  std::ofstream(dir) << "a file where the folder was";  // every save now fails
+  bus::Control save;
+  save.experiment_id = kExperiment;
+  save.sender = bus::kWorldId;
+  save.command = bus::Command::kSave;
+  s_.world().publish(save);
+  s_.settle();
+  fs::remove(dir);
+  ASSERT_EQ(s_.statuses.size(), 3u);
+  EXPECT_EQ(s_.statuses[1].kind, bus::StatusKind::kSaving);
+  EXPECT_EQ(s_.statuses[2].kind, bus::StatusKind::kSaveFailed);
+  EXPECT_NE(node.error().find(dir), std::string::npos) << node.error();
+}
+
 TEST_F(ChaserNodeTest, SavesOnTheWorldsSaveAndSaysByeAfterTheLastRound) {
   const std::string dir = temp_dir();
   ChaserNode node = make(dir);

@@ -123,7 +123,7 @@ TEST(SampleChecksTest, EnumsIdsAndBitsOutOfRangeAreRejected) {
   EXPECT_EQ(check_content(c), Reject::kOutOfRange);
 
   RobotStatus st = sample_status();
-  st.kind = static_cast<StatusKind>(4);
+  st.kind = static_cast<StatusKind>(5);
   EXPECT_EQ(check_content(st), Reject::kOutOfRange);
   st = sample_status();
   st.links[0].topic = static_cast<Topic>(kTopicCount);

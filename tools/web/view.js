@@ -206,7 +206,10 @@ function fill() {
   if (state.sleep_ms !== undefined && document.activeElement !== $('sleep')) $('sleep').value = state.sleep_ms;
   fillNetwork();
   fillReplay();
-  if (pending && pending.check(state)) {
+  if (pending && pending.failed && pending.failed(state)) {
+    status(pending.text + ': failed (a chaser could not write its Q-table; its log says why)', true);
+    pending = null;
+  } else if (pending && pending.check(state)) {
     status(pending.text + ': confirmed by the world', false);
     pending = null;
   }
@@ -285,10 +288,10 @@ async function post(path, body) {
   return reply;
 }
 
-async function control(body, text, check) {
+async function control(body, text, check, failed = null) {
   try {
     await post('/api/control', body);
-    pending = check ? { text, check } : null;
+    pending = check ? { text, check, failed } : null;
     status(text + ': sent' + (check ? ', waiting for the world' : ''), false);
   } catch (e) {
     status(text + ': ' + e.message, true);
@@ -303,11 +306,13 @@ for (const b of document.querySelectorAll('button[data-command]')) {
       const r = state ? state.round : 0, k = state ? state.cycle : 0;
       check = (s) => s.paused && (s.round !== r || s.cycle !== k);
     }
+    let failed = null;
     if (c === 'save') {
-      const before = state ? state.saves_confirmed : 0;
+      const before = state ? state.saves_confirmed : 0, failedBefore = state ? state.saves_failed || 0 : 0;
       check = (s) => s.saves_confirmed > before;
+      failed = (s) => (s.saves_failed || 0) > failedBefore;
     }
-    control({ command: c }, c, check);
+    control({ command: c }, c, check, failed);
   });
 }
 $('strategy').addEventListener('change', () => {
