@@ -2,14 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
+
+#include "tools/config.hpp"
+#include "tools/rounds_csv.hpp"
 
 namespace pursuit::tools {
 
-bus::WorldState state_of(const RecordedRound& round, std::size_t frame, uint64_t experiment_id) {
+bus::WorldState state_of(const RecordedRound& round, std::size_t frame, uint64_t experiment_id,
+                         const ReplayFacts& facts) {
   bus::WorldState s;
   s.experiment_id = experiment_id;
   s.round = round.round;
+  s.escapee_strategy = facts.escapee_strategy;
+  s.sleep_ms = facts.sleep_ms;
+  s.rounds_done = facts.rounds_done;
+  s.captures = facts.captures;
   if (round.frames.empty()) return s;
   const RecordedCycle& f = round.frames[std::min(frame, round.frames.size() - 1)];
   s.cycle = f.cycle;
@@ -35,9 +46,45 @@ bus::WorldState state_of(const RecordedRound& round, std::size_t frame, uint64_t
       }
     }
   }
-  s.rounds_done = round.training_round;
   s.paused = true;
   return s;
+}
+
+void ReplaySource::read_training_captures() {
+  training_captured_.clear();
+  const std::filesystem::path csv = std::filesystem::path(path_).parent_path() / "rounds.csv";
+  std::ifstream in(csv, std::ios::binary);
+  if (in) {
+    std::ostringstream text;
+    text << in.rdbuf();
+    try {
+      std::vector<uint8_t> captured;
+      read_rounds_csv(text.str(), csv.string(), {"phase", "captured"}, [&](const RoundsCsvRow& r) {
+        if (r.training()) captured.push_back(r.flag("captured") ? 1 : 0);
+      });
+      // The run's own: every recorded training round agrees with it (a moved recording may sit
+      // beside another run's rounds.csv).
+      bool agrees = true;
+      for (const RecordedRoundInfo& r : recording_.rounds()) {
+        if (r.evaluation) continue;
+        agrees = agrees && r.training_round >= 1 && r.training_round <= captured.size() &&
+                 (captured[r.training_round - 1] != 0) == r.captured;
+      }
+      if (agrees) {
+        training_captured_ = std::move(captured);
+        return;
+      }
+    } catch (const std::exception&) {
+      // not this run's, or damaged: the recorded rounds may still say
+    }
+  }
+  std::vector<uint8_t> captured;
+  for (const RecordedRoundInfo& r : recording_.rounds()) {
+    if (r.evaluation) continue;
+    if (r.training_round != captured.size() + 1) return;  // not every training round is recorded
+    captured.push_back(r.captured ? 1 : 0);
+  }
+  training_captured_ = std::move(captured);
 }
 
 ReplaySource::ReplaySource(const std::string& recording, std::optional<uint32_t> round)
@@ -46,6 +93,16 @@ ReplaySource::ReplaySource(const std::string& recording, std::optional<uint32_t>
   const std::optional<ViewScene> scene = scene_from_config(recording_.experiment_id(), recording_.config_text(), &why);
   if (!scene) throw std::runtime_error(recording + ": its config: " + why);
   scene_ = *scene;
+  try {
+    const ExperimentConfig config = parse_config(recording_.config_text(), recording);
+    bus::EscapeeStrategy strategy = bus::EscapeeStrategy::kBack;
+    bus::parse_escapee_strategy(config.escapee.strategy, &strategy);
+    facts_.escapee_strategy = static_cast<uint8_t>(strategy);
+    facts_.sleep_ms = config.run.sleep_ms;
+  } catch (const std::exception&) {
+    // scene_from_config read it; a key this build no longer knows leaves the defaults
+  }
+  read_training_captures();
   if (recording_.rounds().empty()) {
     throw std::runtime_error(recording + ": no round is recorded (record policy " + recording_.policy() +
                              "; run with --record all, or with evaluation rounds)");
@@ -56,6 +113,13 @@ ReplaySource::ReplaySource(const std::string& recording, std::optional<uint32_t>
 
 void ReplaySource::show(uint32_t round) {
   round_ = recording_.load(round);  // throws for a round that is not recorded
+  // Done before this round: a training round k comes after k - 1; an evaluation round after the
+  // checkpoint's training rounds.
+  facts_.rounds_done = round_.evaluation ? round_.training_round : (round_.training_round > 0 ? round_.training_round - 1 : 0);
+  facts_.captures = 0;
+  if (training_captured_.size() >= facts_.rounds_done) {
+    for (uint32_t k = 0; k < facts_.rounds_done; ++k) facts_.captures += training_captured_[k];
+  }
   frame_ = 0;
   playing_ = false;
   board_.reset();
@@ -80,7 +144,7 @@ void ReplaySource::rebuild_board(std::size_t frame) const {
   }
   const std::size_t from = board_frame_ == static_cast<std::size_t>(-1) ? 0 : board_frame_ + 1;
   for (std::size_t f = from; f <= frame && f < round_.frames.size(); ++f) {
-    board_->on_state(state_of(round_, f, scene_.experiment_id));
+    board_->on_state(state_of(round_, f, scene_.experiment_id, facts_));
   }
   if (!round_.frames.empty() && frame + 1 == round_.frames.size() && round_.captured) {
     bus::RoundResult r;

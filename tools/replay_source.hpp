@@ -12,14 +12,25 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "tools/recording.hpp"
 #include "tools/state_source.hpp"
 
 namespace pursuit::tools {
 
+/// What the Environment area shows of a recorded round beside its frames: the run's escapee
+/// strategy and sleep time (its config), and the training rounds and captures before the round.
+struct ReplayFacts {
+  uint8_t escapee_strategy = 0;
+  uint32_t sleep_ms = 0;
+  uint32_t rounds_done = 0;
+  uint32_t captures = 0;
+};
+
 /// The world state a recorded cycle shows (poses, sights, traces), for the page and for export.
-bus::WorldState state_of(const RecordedRound& round, std::size_t frame, uint64_t experiment_id);
+bus::WorldState state_of(const RecordedRound& round, std::size_t frame, uint64_t experiment_id,
+                         const ReplayFacts& facts = {});
 
 class ReplaySource final : public StateSource {
  public:
@@ -45,7 +56,13 @@ class ReplaySource final : public StateSource {
   std::string path_;
   ViewScene scene_;
   mutable std::mutex mutex_;
+  void read_training_captures();
+
   RecordedRound round_;
+  ReplayFacts facts_;
+  // Captured or not, per training round 1..n, from the run's rounds.csv beside the recording, else
+  // from the recorded rounds when they are every training round; empty when neither says.
+  std::vector<uint8_t> training_captured_;
   std::size_t frame_ = 0;  // when paused; when playing, the frame at started_
   bool playing_ = false;
   double speed_ = 1.0;
