@@ -374,6 +374,19 @@ TEST_F(RecordingTest, ARecordedRunAgreesWithItsRoundsAndReplays) {
     EXPECT_EQ(v.state->traces[static_cast<std::size_t>(i)].reward, before.trace.reward);
   }
   EXPECT_EQ(v.network.cycles_counted, 40u) << "the Network area counts the round up to the frame";
+  // The Environment area: round 1 comes after no round; round 6 after five, with their captures.
+  EXPECT_EQ(v.state->rounds_done, 0u);
+  EXPECT_EQ(v.state->captures, 0u);
+  EXPECT_EQ(v.state->escapee_strategy, static_cast<uint8_t>(bus::EscapeeStrategy::kBack));
+  {
+    ReplaySource last((dir_ / "run" / "recording.sqlite").string(), 6u);
+    uint32_t captured_before = 0;
+    for (const RecordedRoundInfo& info : rec.rounds()) captured_before += info.round < 6 && info.captured ? 1 : 0;
+    const ViewSnapshot l = last.snapshot();
+    ASSERT_TRUE(l.state);
+    EXPECT_EQ(l.state->rounds_done, 5u);
+    EXPECT_EQ(l.state->captures, captured_before);
+  }
   ASSERT_TRUE(command(ReplayCommand::Kind::kStep));
   EXPECT_EQ(replay.snapshot().replay->frame, 41u);
   ASSERT_TRUE(command(ReplayCommand::Kind::kBack));
