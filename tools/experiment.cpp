@@ -199,6 +199,12 @@ void append(std::vector<std::string>* argv, const std::vector<std::string>& more
 void preflight(const ExperimentConfig& config, const RunOptions& options) {
   check_config_size(config, "the effective config");
   check_security(config, options);
+  // A page that cannot listen fails the run: say so before the run folder is touched (in-process it
+  // failed after rounds.csv existed, which then blocked the retry; distributed ran without a page).
+  if (options.view && options.view_port > 0 && !port_free(options.view_port)) {
+    throw ConfigError("--view " + std::to_string(options.view_port) + ": cannot listen on 127.0.0.1:" +
+                      std::to_string(options.view_port) + " (in use?)");
+  }
   record_policy(options.record);
   std::error_code ec;
   if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec)) {

@@ -43,6 +43,10 @@ bool parse_human_request(const std::string& body, bus::HumanInput* out, std::str
 std::string request_refusal(const std::string& method, const std::string& host, const std::string& origin,
                             const std::string& content_type);
 
+/// Whether 127.0.0.1:`port` can be listened on now (bound and let go at once): a run checks its
+/// --view port before it writes anything.
+bool port_free(int port);
+
 /// Opens `url` in the desktop's browser with xdg-open, without waiting for it; says so on stderr
 /// when there is no xdg-open (a headless machine) so the user opens it by hand.
 void open_in_browser(const std::string& url);

@@ -1,7 +1,10 @@
 // `pursuit run` with bad inputs: each fails within seconds, before any training, with one line
 // naming the culprit (flag, file or key), and leaves an existing run folder as it was.
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/wait.h>
@@ -141,6 +144,27 @@ TEST_F(BadInputsTest, ALogFileThatCannotBeOpenedOrANanLengthIsOneLine) {
   EXPECT_NE(nan.exit_code, 0);
   EXPECT_NE(nan.output.find("--seconds: nan is not in [0.2 - 600]"), std::string::npos) << nan.output;
   EXPECT_FALSE(fs::exists(out()));
+}
+
+// A --view port in use fails the run before its folder is touched, in both modes: in-process it
+// failed after rounds.csv existed (which then refused the retry), distributed ran without a page.
+TEST_F(BadInputsTest, AViewPortInUseIsRefusedBeforeAnythingIsWritten) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  ASSERT_EQ(::listen(fd, 1), 0);
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  const std::string port = std::to_string(ntohs(addr.sin_port));
+  for (const std::string mode : {"inprocess", "distributed"}) {
+    const Outcome o = run({"--mode", mode, "--out", out(), "--rounds", "2", "--eval-rounds", "0", "--view", port});
+    expect_refused(o, "--view " + port + ": cannot listen on 127.0.0.1:" + port + " (in use?)");
+    EXPECT_FALSE(fs::exists(out())) << mode;
+  }
+  ::close(fd);
 }
 
 // Counts and seeds are decimal: CLI11 alone reads "010" as octal 8 and clamps 2^64 - 1, silently.
