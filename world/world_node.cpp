@@ -24,6 +24,8 @@ constexpr bus::Nanos kHalfMatchedWarn = 2000 * bus::kMillis;
 // was matched again after the result was sent (discovery dropped it under packet loss) never got
 // it, and a reliable, volatile writer does not send old samples to a reader matched late.
 constexpr bus::Nanos kLastResultResend = 500 * bus::kMillis;
+// How long a world ending its run waits for robots that never said ready to hear the last result.
+constexpr bus::Nanos kNeverReadyGrace = 1000 * bus::kMillis;
 
 std::shared_ptr<spdlog::logger> world_logger() {
   std::shared_ptr<spdlog::logger> log = spdlog::get("world");
@@ -505,8 +507,16 @@ void WorldNode::publish_last_marker() {
   last_result_ = result;
 }
 
+bool WorldNode::all_said_bye() const {
+  // A robot that never said ready has no bye to say (a stop before every robot joined): waiting
+  // for it kept a stopped world up for run.ready_timeout_ms.
+  const uint32_t expected = all_robots_mask() & ready_;
+  return ((bye_ | dead_) & expected) == expected;
+}
+
 void WorldNode::goodbye() {
   phase_ = Phase::kGoodbye;
+  goodbye_at_ = bus_.now();
   if ((bye_ | dead_) == all_robots_mask()) {
     finish();
     return;
@@ -526,6 +536,14 @@ void WorldNode::schedule_resend() {
   resend_timer_ = bus_.set_timer(kLastResultResend, [this] {
     resend_timer_ = 0;
     if (phase_ != Phase::kGoodbye || !last_result_.last) return;
+    // Only robots that never said ready are missing (a stop before every robot joined): they had
+    // no part in the run, so after a short grace to hear the last result the world leaves, rather
+    // than waiting run.ready_timeout_ms for byes that will not come.
+    if (all_said_bye() && bus_.now() - goodbye_at_ >= kNeverReadyGrace) {
+      log_->info("robots that never said ready are not waited for");
+      finish();
+      return;
+    }
     bus_.publish(last_result_);  // robots that said bye ignore it; one still waiting says bye now
     schedule_resend();
   });

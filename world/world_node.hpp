@@ -198,6 +198,8 @@ class WorldNode {
   void end_run_between_rounds();
   void publish_last_marker();
   void goodbye();
+  // Every robot that said ready has said bye or is lost.
+  bool all_said_bye() const;
   /// Goodbye: the last result goes out again in kLastResultResend, and again, until the phase ends.
   void schedule_resend();
   void publish_state();
@@ -269,6 +271,7 @@ class WorldNode {
   // and taken over only once the first is lost (a robot restarted before its old lease ran out).
   std::array<bus::Origin, bus::kMaxRobots> ready_from_{};
   std::array<bus::Origin, bus::kMaxRobots> ready_claim_{};
+  bus::Nanos goodbye_at_ = 0;  // when the goodbye began
   uint32_t bye_ = 0;
   bus::TimerId poll_timer_ = 0;
   bus::TimerId timeout_timer_ = 0;

@@ -604,6 +604,7 @@ TEST_F(WorldNodeTest, StopWhilePausedEndsRun) {
 }
 
 TEST_F(WorldNodeTest, StopDuringHandshakeEndsRunWithLastMarker) {
+  run.ready_timeout_ms = 30000;
   build();
   robot(2).say_ready = false;
   start();
@@ -617,6 +618,9 @@ TEST_F(WorldNodeTest, StopDuringHandshakeEndsRunWithLastMarker) {
   EXPECT_EQ(results[0].round, 1u);
   EXPECT_EQ(results[0].cycles, 0u);
   EXPECT_TRUE(robot(1).observations.empty());
+  // Robot 2 never said ready: it is not waited for past a short grace (it was, for
+  // run.ready_timeout_ms, and a stopped world stayed up that long).
+  EXPECT_LT(net.now(), static_cast<bus::Nanos>(run.ready_timeout_ms) * bus::kMillis);
 }
 
 TEST_F(WorldNodeTest, StrategySwitchAppliesFromTheNextCycle) {
