@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <csignal>
 #include <ctime>
 #include <cstdlib>
@@ -147,7 +148,8 @@ std::optional<Joined> join_experiment(bus::DdsBus& bus, uint64_t want, uint32_t 
   if (publishers.size() > 1) {
     throw ConfigError("experiment " + format_experiment_id(got->experiment_id) + " is published by " +
                       std::to_string(publishers.size()) +
-                      " participants, so one is not its world: refusing to guess (secure the domain)");
+                      " participants, so one is not its world: refusing to guess (another run of the same config and "
+                      "seed on this domain? give it another --domain or --seed; else a fake copy: secure the domain)");
   }
   Joined j;
   j.id = got->experiment_id;
@@ -203,11 +205,18 @@ std::optional<Joined> join_or_fail(bus::DdsBus& bus, const JoinFlags& flags, int
 }
 
 uint64_t parse_experiment_id(const std::string& text) {
-  try {
-    std::size_t used = 0;
-    const uint64_t id = std::stoull(text, &used, 0);
-    if (used == text.size()) return id;
-  } catch (const std::exception&) {
+  // Decimal or 0x hex, digits only: stoull alone took "-5" (wrapped to 2^64 - 5), " 5" and "010"
+  // (octal 8).
+  const bool hex = text.size() > 2 && text[0] == '0' && (text[1] == 'x' || text[1] == 'X');
+  const std::string digits = hex ? text.substr(2) : text;
+  const bool ok = !digits.empty() && std::all_of(digits.begin(), digits.end(), [hex](char c) {
+    return hex ? std::isxdigit(static_cast<unsigned char>(c)) != 0 : (c >= '0' && c <= '9');
+  }) && (hex || digits.size() == 1 || digits[0] != '0');
+  if (ok) {
+    try {
+      return std::stoull(digits, nullptr, hex ? 16 : 10);
+    } catch (const std::exception&) {  // out of range
+    }
   }
   throw ConfigError("--experiment " + text + ": expected a decimal or 0x hex id");
 }

@@ -443,7 +443,6 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
   };
   // A world that failed at start (its checks) runs no round: nothing would ever finish the robots.
   const bool completed = (world.finished() && !world.error().empty()) || net.run(all_done);
-  if (web) web->stop();
   progress.done();
 
   RunResult result;
@@ -472,7 +471,11 @@ RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& opt
     // kept, but not the run asked for (a sweep reruns it on --resume).
     result.exit_code = 130;
   }
-  return finish(options, result);
+  // The results first, then the page: a slow or idle browser connection held the run's end (the
+  // recording unfolded, processes.json unwritten) for as long as it stayed.
+  result = finish(options, result);
+  if (web) web->stop();
+  return result;
 }
 
 RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& options) {

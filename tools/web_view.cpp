@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -33,7 +34,7 @@ namespace {
 using nlohmann::json;
 
 constexpr int kDefaultPort = 8080;
-constexpr std::size_t kServerThreads = 4;
+constexpr std::size_t kServerThreads = 16;  // a few idle or slow clients must not lock the page
 constexpr std::size_t kMaxHeaders = 64;
 
 // JSON has no NaN or infinity: a bad number from the wire is sent as null, never as garbage.
@@ -365,6 +366,8 @@ struct WebView::Impl {
   StateSource& source;
   httplib::Server server;
   std::thread thread;
+  std::atomic<bool> listening_done{false};
+  std::atomic<bool> serving{true};  // false once stop() began: handlers no longer touch the source
   int port = 0;
 };
 
@@ -379,8 +382,10 @@ WebView::WebView(StateSource& source) : impl_(std::make_unique<Impl>(source)) {
   StateSource& src = impl_->source;
 
   // Every handler catches: nothing a client sends may end the server.
-  auto guarded = [](auto f) {
-    return [f](const httplib::Request& req, httplib::Response& res) {
+  Impl* impl = impl_.get();
+  auto guarded = [impl](auto f) {
+    return [f, impl](const httplib::Request& req, httplib::Response& res) {
+      if (!impl->serving) return reply_error(res, 503, "the view is closing");
       try {
         f(req, res);
       } catch (const std::exception& e) {
@@ -464,8 +469,10 @@ int WebView::start(int port, const std::string& flag) {
                              (port > 0 ? ":" + std::to_string(port) + " (in use?)" : ""));
   }
   impl_->port = bound;
-  impl_->thread = std::thread([this] {
-    if (!impl_->server.listen_after_bind()) spdlog::error("web view: the server on port {} stopped", impl_->port);
+  Impl* impl = impl_.get();  // the thread may outlive this WebView: see stop()
+  impl_->thread = std::thread([impl] {
+    if (!impl->server.listen_after_bind()) spdlog::error("web view: the server on port {} stopped", impl->port);
+    impl->listening_done = true;
   });
   // stop() only stops a server that is running: wait (bounded) until it is.
   for (int i = 0; i < 2000 && !s.is_running(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -473,9 +480,20 @@ int WebView::start(int port, const std::string& flag) {
 }
 
 void WebView::stop() {
-  if (!impl_->thread.joinable()) return;
+  if (!impl_ || !impl_->thread.joinable()) return;
+  impl_->serving = false;
   impl_->server.stop();
-  impl_->thread.join();
+  // The server's threads finish the requests they serve first, and a client that sends a byte
+  // every few seconds keeps one going: wait a bounded time, then leave the server to the process's
+  // end (its threads, and the state they read, are never freed: the program is ending).
+  for (int i = 0; i < 300 && !impl_->listening_done; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (impl_->listening_done) {
+    impl_->thread.join();
+    return;
+  }
+  spdlog::warn("web view: a client still holds a connection; not waiting for it");
+  impl_->thread.detach();
+  (void)impl_.release();  // deliberately leaked: a detached thread still uses it
 }
 
 void open_in_browser(const std::string& url) {

@@ -105,4 +105,17 @@ TEST(JoinTest, OneExperimentOnTheDomainIsJoinedWithoutAnId) {
 }
 
 }  // namespace
+// An experiment id is decimal or 0x hex and nothing else: "-5" wrapped to 2^64 - 5 and "010" was
+// octal 8.
+TEST(ParseExperimentIdTest, DecimalOrHexOnly) {
+  EXPECT_EQ(parse_experiment_id("0"), 0u);
+  EXPECT_EQ(parse_experiment_id("42"), 42u);
+  EXPECT_EQ(parse_experiment_id("0x1F"), 31u);
+  EXPECT_EQ(parse_experiment_id("0xffffffffffffffff"), UINT64_MAX);
+  for (const char* bad : {"-5", " 5", "5 ", "010", "0x", "0x-1", "+5", "", "0x1g", "18446744073709551616",
+                          "0x10000000000000000"}) {
+    EXPECT_THROW(parse_experiment_id(bad), ConfigError) << bad;
+  }
+}
+
 }  // namespace pursuit::tools
