@@ -326,8 +326,20 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
 
   const nlohmann::json s = nlohmann::json::parse(read(fs::path(out_) / "summary.json"));
   ASSERT_GE(s["robots_lost"].size(), 1u) << s.dump(2);
-  EXPECT_EQ(s["robots_lost"][0]["id"], 2);
-  EXPECT_FALSE(s["robots_lost"][0]["back_at_s"].is_null()) << s.dump(2);
+  // Chaser 2 was lost and came back. Over shared memory, a kill -9 while the victim held the
+  // world's port lock sometimes makes the world lose every robot at once (Fast DDS 2.9.1, the
+  // wedge of docs/failures.md; 1 in about 10 runs here): they are restarted and come back too, so
+  // the others may be listed, even first. What this test owns is chaser 2's loss and return.
+  const nlohmann::json* two = nullptr;
+  for (const nlohmann::json& l : s["robots_lost"]) {
+    if (l["id"] == 2 && two == nullptr) two = &l;
+  }
+  ASSERT_NE(two, nullptr) << s.dump(2);
+  EXPECT_FALSE((*two)["back_at_s"].is_null()) << s.dump(2);
+  if (s["robots_lost"].size() > 1) RecordProperty("every_robot_lost_at_once", "1");
+  if (std::string(how.transport) != "default") {
+    EXPECT_EQ(s["robots_lost"][0]["id"], 2) << s.dump(2);
+  }
   EXPECT_FALSE(s["deterministic"].get<bool>());
   EXPECT_NE(s["reproducible"].get<std::string>().find("lost"), std::string::npos) << s["reproducible"];
   EXPECT_EQ(s["rounds"].get<int>(), kRounds) << "every training round is played, the cut one again";
