@@ -200,8 +200,15 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
     j["reproducible"] = "no: the escapee's strategy was changed " + std::to_string(s.strategy_changes) +
                         " time(s) during the run (the round a change lands in depends on when it came)";
   } else if (!s.losses.empty()) {
-    j["reproducible"] = "no: " + std::to_string(s.losses.size()) +
-                        " robot(s) lost during the run (see robots_lost); degraded rounds were played again";
+    // Say what became of the rounds a loss cut: played again, cut by the stop, or none (with
+    // run.on_robot_lost = ignore the rounds go on with the robot's deadlines).
+    std::string rounds;
+    if (s.degraded_rounds > 0) {
+      rounds = s.stopped ? "; degraded rounds are played again, but the run was stopped: the last may not have been"
+                         : "; degraded rounds were played again";
+    }
+    j["reproducible"] = "no: " + std::to_string(s.losses.size()) + " robot(s) lost during the run (see robots_lost)" +
+                        rounds;
   } else if (s.hostile_rejects > 0) {
     j["reproducible"] = "no: " + std::to_string(s.hostile_rejects) +
                         " sample(s) no honest participant sends were rejected (a rogue or broken participant; "
