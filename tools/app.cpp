@@ -175,6 +175,15 @@ void JoinFlags::add(CLI::App& app, bool domain_required) {
 }
 
 bus::DdsOptions JoinFlags::options(int32_t self) const {
+  // Everything but how to reach the domain comes from the experiment joined: another key would be
+  // ignored in silence (a chaser started with --set chaser.learning_rate=0.9 learned at 0.1).
+  for (const std::string& s : sets) {
+    const std::string key = s.substr(0, s.find('='));
+    if (key.rfind("bus.", 0) != 0 && key.rfind("security.", 0) != 0) {
+      throw ConfigError("--set " + s + ": only [bus] and [security] keys apply before joining; the rest is the "
+                        "joined experiment's (set it where the world is started)");
+    }
+  }
   const ExperimentConfig config = load_config(config_path, as_sets(sets));
   bus::DdsOptions o = config.bus;
   if (domain >= 0) o.domain = domain;

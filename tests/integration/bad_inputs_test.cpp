@@ -140,6 +140,14 @@ TEST_F(BadInputsTest, ALogFileThatCannotBeOpenedOrANanLengthIsOneLine) {
     EXPECT_EQ(o.output.rfind("--log /proc/pursuit-nope/x.log: cannot open the log file", 0), 0u) << o.output;
     EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
   }
+  // A robot takes everything but [bus] and [security] from the experiment it joins: another --set
+  // was ignored in silence.
+  const Outcome ignored = exec({"pursuit-chaser", "--id", "1", "--set", "chaser.learning_rate=0.9"});
+  EXPECT_EQ(ignored.exit_code, 1) << ignored.output;
+  EXPECT_NE(ignored.output.find("--set chaser.learning_rate=0.9: only [bus] and [security] keys apply before "
+                                "joining"),
+            std::string::npos)
+      << ignored.output;
   const Outcome nan = exec({"pursuit", "bench", "--inprocess", "--seconds", "nan", "--out", out()});
   EXPECT_NE(nan.exit_code, 0);
   EXPECT_NE(nan.output.find("--seconds: nan is not in [0.2 - 600]"), std::string::npos) << nan.output;
