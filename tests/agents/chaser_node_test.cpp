@@ -44,6 +44,15 @@ class ChaserNodeTest : public ::testing::Test {
     return node.ready();
   }
 
+  // A control as the world sends it (`experiment` 0 used to mean "any experiment").
+  static bus::Control world_control(bus::Command command, uint64_t experiment = kExperiment) {
+    bus::Control c;
+    c.experiment_id = experiment;
+    c.sender = bus::kWorldId;
+    c.command = command;
+    return c;
+  }
+
   ChaserNode make(const std::string& dir = "", bool fresh = false) {
     return ChaserNode(s_.chaser_bus(), 1, params_, 3, kExperiment, kSeed, QTableStore(dir, fresh));
   }
@@ -359,11 +368,7 @@ TEST_F(ChaserNodeTest, AFailedSaveIsSaidAsFailed) {
   ASSERT_TRUE(start(node));
   fs::remove_all(dir);
   std::ofstream(dir) << "a file where the folder was";  // every save now fails
-  bus::Control save;
-  save.experiment_id = kExperiment;
-  save.sender = bus::kWorldId;
-  save.command = bus::Command::kSave;
-  s_.world().publish(save);
+  s_.world().publish(world_control(bus::Command::kSave));
   s_.settle();
   fs::remove(dir);
   ASSERT_EQ(s_.statuses.size(), 3u);
@@ -435,11 +440,7 @@ TEST_F(ChaserNodeTest, ByeCarriesTheCounters) {
   bus::Observation foreign = ChaserScenario::observation(1, 0);
   foreign.experiment_id = 3;
   s_.send(foreign);
-  bus::Control stop;
-  stop.experiment_id = kExperiment;
-  stop.sender = bus::kWorldId;
-  stop.command = bus::Command::kStop;
-  s_.world().publish(stop);
+  s_.world().publish(world_control(bus::Command::kStop));
   s_.settle();
   ASSERT_TRUE(node.finished());
   const bus::RobotStatus& bye = s_.statuses.back();
@@ -534,16 +535,12 @@ TEST_F(ChaserNodeTest, ARoundResultOrControlNotFromItsWorldIsRejected) {
   last.round = 1;
   last.last = true;
   rogue.publish(last);
-  bus::Control stop;
-  stop.experiment_id = kExperiment;
-  stop.sender = bus::kWorldId;
-  stop.command = bus::Command::kStop;
-  rogue.publish(stop);
+  rogue.publish(world_control(bus::Command::kStop));
   s_.settle();
   EXPECT_FALSE(node.finished()) << "a forged result or stop made the chaser say bye";
   EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kWrongWriter), 2u);
   // The real world's are obeyed.
-  s_.world().publish(stop);
+  s_.world().publish(world_control(bus::Command::kStop));
   s_.settle();
   EXPECT_TRUE(node.finished());
 }
@@ -551,11 +548,7 @@ TEST_F(ChaserNodeTest, ARoundResultOrControlNotFromItsWorldIsRejected) {
 TEST_F(ChaserNodeTest, AControlWithExperimentIdZeroIsRejected) {
   ChaserNode node = make();
   ASSERT_TRUE(start(node));
-  bus::Control stop;
-  stop.experiment_id = 0;  // used to mean "any experiment"
-  stop.sender = bus::kWorldId;
-  stop.command = bus::Command::kStop;
-  s_.world().publish(stop);
+  s_.world().publish(world_control(bus::Command::kStop, 0));  // 0 used to mean "any experiment"
   s_.settle();
   EXPECT_FALSE(node.finished());
   EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kWrongExperiment), 1u);

@@ -48,16 +48,22 @@ class BadInputsTest : public ::testing::Test {
   // `pursuit run ARGS --mode inprocess ...` into dir_/run, bounded: a run that does not fail within
   // 20 s is killed and the test fails.
   Outcome run(std::vector<std::string> args) {
-    const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
-    std::vector<std::string> argv{exe, "run", "--no-progress", "--no-plot", "--qtable-dir", (dir_ / "q").string()};
+    std::vector<std::string> argv{"pursuit", "run", "--no-progress", "--no-plot", "--qtable-dir", (dir_ / "q").string()};
     argv.insert(argv.end(), args.begin(), args.end());
+    return exec(std::move(argv));
+  }
+  // Program argv[0] of the build (pursuit, pursuit-world, ...) with its arguments, bounded the
+  // same way.
+  Outcome exec(std::vector<std::string> argv) {
+    const std::string name = argv[0];
+    argv[0] = std::string(PURSUIT_BIN_DIR) + "/" + name;
     const std::string log = (dir_ / "pursuit.out").string();
     Outcome o;
     int status = 0;
     {
       pursuit::bus::testing::Child child(argv, log);
       status = child.wait_exit(20000);
-      if (status == -1) ADD_FAILURE() << "pursuit run did not fail within 20 s\n" << read(log);
+      if (status == -1) ADD_FAILURE() << name << " did not fail within 20 s\n" << read(log);
     }  // a child still running is killed here
     o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     o.output = read(log);
@@ -119,18 +125,6 @@ TEST_F(BadInputsTest, AConfigValueThatIsNotUtf8IsRefused) {
 // that cannot be opened (spdlog threw outside any catch: abort) and a NaN length (CLI::Range let it
 // through, and the bench then asked for a million rounds a measurement).
 TEST_F(BadInputsTest, ALogFileThatCannotBeOpenedOrANanLengthIsOneLine) {
-  auto exec = [&](std::vector<std::string> argv) {
-    argv[0] = std::string(PURSUIT_BIN_DIR) + "/" + argv[0];
-    const std::string log = (dir_ / "exec.out").string();
-    Outcome o;
-    {
-      pursuit::bus::testing::Child child(argv, log);
-      const int status = child.wait_exit(20000);
-      o.exit_code = status == -1 ? -1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    }
-    o.output = read(log);
-    return o;
-  };
   for (std::vector<std::string> argv : {std::vector<std::string>{"pursuit-chaser", "--id", "1"},
                                         std::vector<std::string>{"pursuit-escapee"},
                                         std::vector<std::string>{"pursuit-world", "--out", out()}}) {
@@ -239,18 +233,10 @@ TEST_F(BadInputsTest, ExistingResultsAreKeptUnlessFresh) {
 TEST_F(BadInputsTest, AWorldStartedByHandKeepsExistingResultsUnlessFresh) {
   fs::create_directories(out());
   std::ofstream(fs::path(out()) / "rounds.csv") << "earlier results\n";
-  const std::string log = (dir_ / "world.out").string();
-  int status = 0;
-  {
-    pursuit::bus::testing::Child world({std::string(PURSUIT_BIN_DIR) + "/pursuit-world", "--out", out(), "--domain",
-                                        std::to_string(pursuit::testing::lease_domain())},
-                                       log);
-    status = world.wait_exit(20000);
-  }
-  ASSERT_NE(status, -1) << "pursuit-world did not refuse within 20 s\n" << read(log);
-  EXPECT_EQ(WEXITSTATUS(status), 1) << read(log);
-  EXPECT_NE(read(log).find("--out " + out() + ": already holds rounds.csv of a run; pass --fresh"), std::string::npos)
-      << read(log);
+  const Outcome o = exec({"pursuit-world", "--out", out(), "--domain", std::to_string(pursuit::testing::lease_domain())});
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find("--out " + out() + ": already holds rounds.csv of a run; pass --fresh"), std::string::npos)
+      << o.output;
   EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "earlier results\n");
 }
 
@@ -260,20 +246,13 @@ TEST_F(BadInputsTest, AWorldStartedByHandIntoAFolderInUseIsRefused) {
   fs::create_directories(out());
   std::ofstream(fs::path(out()) / "rounds.csv") << "a live run's results\n";
   const pursuit::tools::FolderHold live(out());  // as pursuit run holds its --out
-  const std::string log = (dir_ / "world.out").string();
-  int status = 0;
-  {
-    pursuit::bus::testing::Child world({std::string(PURSUIT_BIN_DIR) + "/pursuit-world", "--out", out(), "--fresh",
-                                        "--domain", std::to_string(pursuit::testing::lease_domain())},
-                                       log);
-    status = world.wait_exit(20000);
-  }
-  ASSERT_NE(status, -1) << "pursuit-world did not refuse within 20 s\n" << read(log);
-  EXPECT_EQ(WEXITSTATUS(status), 1) << read(log);
-  EXPECT_NE(read(log).find("--out " + out() + ": another run or sweep is writing into this folder (pid " +
-                           std::to_string(::getpid()) + ")"),
+  const Outcome o = exec({"pursuit-world", "--out", out(), "--fresh", "--domain",
+                          std::to_string(pursuit::testing::lease_domain())});
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find("--out " + out() + ": another run or sweep is writing into this folder (pid " +
+                          std::to_string(::getpid()) + ")"),
             std::string::npos)
-      << read(log);
+      << o.output;
   EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "a live run's results\n");
 }
 
