@@ -1,6 +1,7 @@
 # The web view in a real browser (headless Chromium through Selenium, Debian's python3-selenium and
 # chromium-driver; Pillow decodes the exported GIF). Skipped (77) when they are missing.
-foreach(test InprocessPageDrawsAndObeysTheButtons ReplayPagePlaysStepsScrubsAndJumps GifExportDecodesToTheRecordedRound)
+foreach(test InprocessPageDrawsAndObeysTheButtons ReplayPagePlaysStepsScrubsAndJumps
+        ReplayPageNeverDrawsAnOlderFrameAfterASeek GifExportDecodesToTheRecordedRound)
   add_test(NAME WebBrowserTest.${test}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser_test.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
                    WebBrowserTest.${test}

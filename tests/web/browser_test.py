@@ -128,6 +128,30 @@ return window.pursuitDrawn.robots.map((r) => {
 """
 
 
+# Installed before the page's own script: every poll's reply (GET /api/state) is held 400 ms after
+# the server answered it, and every draw's cycle is kept in order, so a test can seek while a poll
+# holds an older frame and see whether the page ever draws that frame after the seek's.
+HELD_POLLS_JS = """
+window.pursuitDrawnCycles = [];
+let drawnNow = null;
+Object.defineProperty(window, 'pursuitDrawn', { configurable: true, get: () => drawnNow,
+  set: (v) => { drawnNow = v; window.pursuitDrawnCycles.push(v.cycle); } });
+window.pollsHeld = 0;
+window.pollsAnswered = 0;
+const realFetch = window.fetch.bind(window);
+window.fetch = async (url, opts) => {
+  if (String(url) !== '/api/state') return realFetch(url, opts);
+  const res = await realFetch(url, opts);
+  const body = await res.text();
+  window.pollsHeld++;
+  await new Promise((done) => setTimeout(done, 400));
+  window.pollsHeld--;
+  window.pollsAnswered++;
+  return new Response(body, { status: res.status, headers: res.headers });
+};
+"""
+
+
 class WebBrowserTest(unittest.TestCase):
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix="pursuit-browser-")
@@ -259,6 +283,32 @@ class WebBrowserTest(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         return out
 
+    def test_replay_page_never_draws_an_older_frame_after_a_seek(self):
+        out = self.recorded_run(2)
+        p, port = start([BIN + "/pursuit", "replay", out, "--port", "0"], os.path.join(self.dir, "replay.log"))
+        self.procs.append(p)
+        self.driver = browser()
+        self.driver.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": HELD_POLLS_JS})
+        self.driver.get("http://127.0.0.1:%d/" % port)
+        wait_for(lambda: self.driver.execute_script("return window.pursuitDrawn && window.pursuitDrawn.cycle === 0;"),
+                 20, "the page to draw frame 0")
+        # Seek while a poll holds frame 0 (answered by the server, not yet seen by the page).
+        answered = wait_for(lambda: self.driver.execute_script(
+            "if (window.pollsHeld === 0) return null;"
+            "const s = document.getElementById('replay-scrub'); s.value = 50; s.dispatchEvent(new Event('input'));"
+            "return {answered: window.pollsAnswered, drawn: window.pursuitDrawnCycles.length};"), 10,
+            "a poll to be held")
+        self.assertEqual(get_json(port, "/api/state")["replay"]["frame"], 50)
+        # The held poll and one sent after the seek have both come back.
+        wait_for(lambda: self.driver.execute_script("return window.pollsAnswered;") >= answered["answered"] + 2, 10,
+                 "two polls to come back after the seek")
+        after = self.driver.execute_script("return window.pursuitDrawnCycles;")[answered["drawn"]:]
+        self.assertIn(50, after, "the seek was drawn")
+        first = after.index(50)
+        self.assertEqual(after[first:], [50] * (len(after) - first),
+                         "after drawing the seek's frame the page drew another: %r" % after)
+        self.expect_drawn_as_state(port)
+
     def test_replay_page_plays_steps_scrubs_and_jumps(self):
         from selenium.webdriver.common.by import By
         from selenium.webdriver.support.ui import Select
@@ -386,6 +436,8 @@ def main():
     names = sys.argv[2:]
     camel = {"WebBrowserTest.InprocessPageDrawsAndObeysTheButtons": "test_inprocess_page_draws_and_obeys_the_buttons",
              "WebBrowserTest.ReplayPagePlaysStepsScrubsAndJumps": "test_replay_page_plays_steps_scrubs_and_jumps",
+             "WebBrowserTest.ReplayPageNeverDrawsAnOlderFrameAfterASeek":
+                 "test_replay_page_never_draws_an_older_frame_after_a_seek",
              "WebBrowserTest.GifExportDecodesToTheRecordedRound": "test_gif_export_decodes_to_the_recorded_round"}
     why = missing_browser(("selenium", "PIL"))
     if why:

@@ -13,6 +13,15 @@ const canvas = document.getElementById('arena');
 const ctx = canvas.getContext('2d');
 let scene = null;
 let state = null;
+// Every request for a state takes a number when it is sent; a reply is shown only if no later-sent
+// request's reply has been shown, so a poll answered after a replay seek cannot draw the old frame.
+let stateAsked = 0;
+let stateShown = 0;
+function fresher(asked) {
+  if (asked <= stateShown) return false;
+  stateShown = asked;
+  return true;
+}
 let pending = null;  // {command, check(state) -> bool, text}
 
 function $(id) { return document.getElementById(id); }
@@ -250,7 +259,10 @@ function fillReplay() {
 
 async function replay(body) {
   try {
-    state = await post('/api/replay', body);
+    const asked = ++stateAsked;
+    const reply = await post('/api/replay', body);
+    if (!fresher(asked)) return;
+    state = reply;
     fill();
     draw();
   } catch (e) {
@@ -349,13 +361,17 @@ for (const id of ['show-fields', 'show-trails', 'show-captures', 'show-sights', 
 
 async function poll() {
   try {
+    const asked = ++stateAsked;
     const res = await fetch('/api/state', { cache: 'no-store' });
-    state = await res.json();
-    if (state.joined && (!scene || scene.experiment !== state.experiment)) {
-      scene = await (await fetch('/api/scene', { cache: 'no-store' })).json();
+    const reply = await res.json();
+    if (fresher(asked)) {
+      state = reply;
+      if (state.joined && (!scene || scene.experiment !== state.experiment)) {
+        scene = await (await fetch('/api/scene', { cache: 'no-store' })).json();
+      }
+      fill();
+      draw();
     }
-    fill();
-    draw();
   } catch (e) {
     $('source').textContent = 'lost the view server: ' + e.message;
   }
