@@ -77,6 +77,7 @@ ChaserNode::ChaserNode(bus::Bus& bus, int32_t id, const ChaserParams& params, in
   }
   if (!error_.empty()) {
     finished_ = true;
+    log_->error("{}", error_);
     return;
   }
   mate_count_ = hunter_.teammate_count();

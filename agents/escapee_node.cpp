@@ -34,6 +34,7 @@ EscapeeNode::EscapeeNode(bus::Bus& bus, const EscapeeParams& params, uint64_t ex
     error_ = "escapee node needs a bus whose self() is " + std::to_string(bus::kEscapeeId) +
              ", got " + std::to_string(bus_.self());
   }
+  if (!error_.empty()) log_->error("{}", error_);
   strategy_ = params_.strategy_kind();
 }
 

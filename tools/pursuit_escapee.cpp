@@ -37,13 +37,15 @@ int main(int argc, char** argv) {
     node.set_world(joined->world);
     node.start();
     tools::spin_robot(dds, [&] { return node.finished(); });
-    if (!node.error().empty()) {
-      spdlog::error("{}", node.error());
-      return tools::decided_exit(EXIT_FAILURE);
-    }
+    if (!node.error().empty()) return tools::decided_exit(EXIT_FAILURE);  // the node logged it
     if (!node.finished()) {
       spdlog::warn("stopped by signal before the experiment ended");
       return tools::decided_exit(130);
+    }
+    if (node.rounds_done() == 0 && !dds.incompatible_qos().empty()) {
+      // The world ended the experiment before a round: most likely because it never heard us.
+      spdlog::error("no round played; {}", dds.incompatible_qos());
+      return tools::decided_exit(EXIT_FAILURE);
     }
     return tools::decided_exit(EXIT_SUCCESS);
   } catch (const std::exception& e) {

@@ -101,10 +101,7 @@ int main(int argc, char** argv) {
       return node.finished();
     });
     if (recorder) recorder->close();  // throws, naming the file, if it cannot be completed
-    if (!node.error().empty()) {
-      spdlog::error("{}", node.error());
-      return tools::decided_exit(EXIT_FAILURE);
-    }
+    if (!node.error().empty()) return tools::decided_exit(EXIT_FAILURE);  // the node logged it
     return tools::decided_exit(stopping ? 130 : EXIT_SUCCESS);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -808,6 +808,7 @@ void WorldNode::robot_lost(int slot) {
     if (summary_.error.empty()) {
       summary_.error = robot_name(id) + " lost at round " + std::to_string(round_) +
                        " (run.on_robot_lost = stop)";
+      log_->error("{}", summary_.error);
     }
   }
   switch (phase_) {

@@ -145,6 +145,8 @@ struct Endpoint {
   std::atomic<bool> pending{false};                     // set by the listener, cleared by spin
   int32_t alive = -1;           // matched writers of the topic at the last liveliness poll (-1: not looked yet)
   int32_t matched_total = 0;    // peer writers ever matched, at that poll
+  uint32_t refused_writers = 0;  // peer writers this reader could not match for their QoS, at that poll
+  uint32_t refused_readers = 0;  // peer readers this writer could not match for their QoS, at that poll
 };
 
 }  // namespace
@@ -221,6 +223,8 @@ struct DdsBus::Impl final : FaultSink {
     if (lost_handler) lost_handler(l);
   }
   void poll_liveliness();
+  /// Names, once per endpoint and side, a peer that was discovered but not matched for its QoS.
+  void poll_incompatible_qos(Endpoint& ep);
   /// Called on each pass of spin(): a pass that comes more than half the participant lease after
   /// the one before means peers may have dropped this participant meanwhile; then reannounce().
   void watch_for_stall();
@@ -249,6 +253,8 @@ struct DdsBus::Impl final : FaultSink {
   Nanos last_spin_pass = 0;  // steady ns of spin()'s previous pass (0: none in this spin)
   Nanos lease_ns = 0;        // the participant's lease, read once (0: not yet)
   uint64_t reannouncements = 0;
+  std::string incompatible_qos;  // the first peer refused for its QoS, as logged (empty: none)
+  uint64_t incompatible_qos_count = 0;
   Origin current;  // the writer of the sample being handled (Bus::origin)
   int32_t chosen_id = -1;  // the participant id participant_qos chose and holds for us, or -1
   Origin from_;    // the writer of the sample fault injection hands on next
@@ -496,6 +502,7 @@ void DdsBus::Impl::poll_liveliness() {
   const Nanos now = steady_ns();
   if (now < next_liveliness_poll) return;
   next_liveliness_poll = now + kLivelinessPoll;
+  for (auto& entry : endpoints) poll_incompatible_qos(*entry.second);
   if (!liveliness_handler || opt.liveliness_ms == 0) return;
   for (auto& [key, ep] : endpoints) {
     if (ep->reader == nullptr || !per_robot(ep->kind)) continue;
@@ -526,6 +533,56 @@ void DdsBus::Impl::poll_liveliness() {
     if (alive_again && liveliness_handler) {
       const Handler<Liveliness> handler = liveliness_handler;
       handler(Liveliness{ep->kind, ep->robot_id, true});
+    }
+  }
+}
+
+namespace {
+
+const char* policy_name(fdds::QosPolicyId_t id) {
+  switch (id) {
+    case fdds::RELIABILITY_QOS_POLICY_ID: return "reliability";
+    case fdds::DURABILITY_QOS_POLICY_ID: return "durability";
+    case fdds::DEADLINE_QOS_POLICY_ID: return "deadline";
+    case fdds::LIVELINESS_QOS_POLICY_ID: return "liveliness";
+    case fdds::OWNERSHIP_QOS_POLICY_ID: return "ownership";
+    case fdds::DESTINATIONORDER_QOS_POLICY_ID: return "destination order";
+    case fdds::LATENCYBUDGET_QOS_POLICY_ID: return "latency budget";
+    case fdds::PRESENTATION_QOS_POLICY_ID: return "presentation";
+    case fdds::DATAREPRESENTATION_QOS_POLICY_ID: return "data representation";
+    case fdds::DISABLEPOSITIVEACKS_QOS_POLICY_ID: return "disable positive acks";
+    default: return "another";
+  }
+}
+
+}  // namespace
+
+// A peer whose [bus] differs from ours (bus.profile = best_effort on one process, reliable on the
+// rest) is discovered but never matched: Fast DDS counts it only in the incompatible-QoS status,
+// and without this the robot waited, the world timed out, and neither said why.
+void DdsBus::Impl::poll_incompatible_qos(Endpoint& ep) {
+  const auto note = [&](const char* side, uint32_t count, fdds::QosPolicyId_t policy) {
+    ++incompatible_qos_count;
+    const std::string text = std::to_string(count) + " peer " + side + " of " + topic_name(ep.kind, ep.robot_id) +
+                             " not matched: its " + policy_name(policy) + " QoS is incompatible with ours (bus.profile " +
+                             opt.profile + "); every process of an experiment needs the same [bus] settings";
+    log->error("{}", text);
+    if (incompatible_qos.empty()) incompatible_qos = text;
+  };
+  if (ep.reader != nullptr) {
+    fdds::RequestedIncompatibleQosStatus status;
+    if (ep.reader->get_requested_incompatible_qos_status(status) == ReturnCode_t::RETCODE_OK &&
+        status.total_count > ep.refused_writers) {
+      ep.refused_writers = status.total_count;
+      note(status.total_count == 1 ? "writer" : "writers", status.total_count, status.last_policy_id);
+    }
+  }
+  if (ep.writer != nullptr) {
+    fdds::OfferedIncompatibleQosStatus status;
+    if (ep.writer->get_offered_incompatible_qos_status(status) == ReturnCode_t::RETCODE_OK &&
+        status.total_count > ep.refused_readers) {
+      ep.refused_readers = status.total_count;
+      note(status.total_count == 1 ? "reader" : "readers", status.total_count, status.last_policy_id);
     }
   }
 }
@@ -777,6 +834,7 @@ bool DdsBus::spin(const std::function<bool()>& done) {
 
 uint64_t DdsBus::delivered() const { return impl_->delivered; }
 uint64_t DdsBus::reannouncements() const { return impl_->reannouncements; }
+const std::string& DdsBus::incompatible_qos() const { return impl_->incompatible_qos; }
 const DdsOptions& DdsBus::options() const { return impl_->opt; }
 
 }  // namespace pursuit::bus

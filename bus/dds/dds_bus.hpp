@@ -82,6 +82,9 @@ class DdsBus final : public Bus {
   /// of this participant ran out may have dropped what they knew of its readers and writers, and
   /// Fast DDS 2.9.1 does not always learn them again on its own (docs/failures.md).
   uint64_t reannouncements() const;
+  /// The first peer reader or writer that was discovered but refused for its QoS (its [bus]
+  /// settings differ from ours), as logged; empty if none. Checked with liveliness, every 20 ms.
+  const std::string& incompatible_qos() const;
   /// The options in force.
   const DdsOptions& options() const;
 

@@ -1,8 +1,9 @@
 // DdsBus in one process (two participants): options and QoS file errors, rejected samples,
-// faults over real DDS, timers, request_stop, matched readers.
+// faults over real DDS, timers, request_stop, matched readers, peers refused for their QoS.
 #include "bus/dds/dds_bus.hpp"
 #include "bus/dds/participant.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -249,6 +250,41 @@ TEST(DdsBusTest, MatchedWritersCountsOnlyOtherParticipantsWritingWhatWeRead) {
   EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 1);
   EXPECT_EQ(world.matched_writers(Topic::kAction, 3), 0);
   EXPECT_EQ(world.matched_writers(Topic::kControl), 0);
+}
+
+TEST(DdsBusTest, APeerWithOtherBusSettingsIsNamedNotJustUnmatched) {
+  // A chaser started with --set bus.profile=best_effort against a reliable world: its action
+  // writer is discovered but never matched. Both sides name the topic and the policy.
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  world.subscribe(2, [](const Action&) {});
+  DdsOptions co = options(domain, 2);
+  co.profile = "best_effort";
+  DdsBus chaser(co);
+  EXPECT_EQ(chaser.incompatible_qos(), "");
+  chaser.matched_readers(Topic::kAction, 2);  // makes its writer
+  ASSERT_TRUE(spin_until(world, [&] { return !world.incompatible_qos().empty(); }));
+  EXPECT_THAT(world.incompatible_qos(), ::testing::HasSubstr("peer writer of pursuit/action/2 not matched: its reliability QoS"));
+  EXPECT_THAT(world.incompatible_qos(), ::testing::HasSubstr("bus.profile reliable"));
+  ASSERT_TRUE(spin_until(chaser, [&] { return !chaser.incompatible_qos().empty(); }));
+  EXPECT_THAT(chaser.incompatible_qos(), ::testing::HasSubstr("peer reader of pursuit/action/2 not matched"));
+  EXPECT_THAT(chaser.incompatible_qos(), ::testing::HasSubstr("bus.profile best_effort"));
+  EXPECT_EQ(world.matched_writers(Topic::kAction, 2), 0);
+}
+
+TEST(DdsBusTest, PeersWithTheSameBusSettingsAreNotNamed) {
+  const int domain = random_domain();
+  DdsBus world(options(domain, kWorldId));
+  world.subscribe(2, [](const Action&) {});
+  DdsBus chaser(options(domain, 2));
+  chaser.matched_readers(Topic::kAction, 2);
+  ASSERT_TRUE(spin_until(world, [&] { return world.matched_writers(Topic::kAction, 2) >= 1; }));
+  // Two liveliness polls (20 ms apart) after the match, spun on both sides.
+  const Nanos until = world.now() + 100 * kMillis;
+  spin_until(world, [&] { return world.now() > until; });
+  spin_until(chaser, [&] { return chaser.now() > until; });
+  EXPECT_EQ(world.incompatible_qos(), "");
+  EXPECT_EQ(chaser.incompatible_qos(), "");
 }
 
 TEST(DdsBusTest, AStalledSpinAnnouncesEveryEndpointAgainAndKeepsItsMatches) {

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
@@ -254,6 +255,51 @@ TEST_F(BadInputsTest, AWorldStartedByHandIntoAFolderInUseIsRefused) {
             std::string::npos)
       << o.output;
   EXPECT_EQ(read(fs::path(out()) / "rounds.csv"), "a live run's results\n");
+}
+
+// A robot started by hand with other [bus] settings than the world's (the escapee alone on
+// bus.profile=best_effort) cannot reach the world's reliable readers. It used to wait for the
+// world's timeout, then say "bye after 0 rounds" and exit 0; now both name the topic and the
+// policy, and the robot exits 1.
+TEST_F(BadInputsTest, ARobotWithOtherBusSettingsThanTheWorldSaysSoAndFails) {
+  const std::string domain = std::to_string(pursuit::testing::lease_domain());
+  const std::string bin = PURSUIT_BIN_DIR;
+  const std::vector<std::string> world_set{"--set", "run.rounds=2", "--set", "run.eval_rounds=0",
+                                           "--set", "run.ready_timeout_ms=3000"};
+  std::vector<std::string> world_argv{bin + "/pursuit-world", "--domain", domain, "--out", out()};
+  world_argv.insert(world_argv.end(), world_set.begin(), world_set.end());
+  pursuit::bus::testing::Child world(world_argv, (dir_ / "world.log").string());
+  std::vector<std::unique_ptr<pursuit::bus::testing::Child>> chasers;
+  for (int id = 1; id <= 3; ++id) {
+    chasers.push_back(std::make_unique<pursuit::bus::testing::Child>(
+        std::vector<std::string>{bin + "/pursuit-chaser", "--id", std::to_string(id), "--domain", domain,
+                                 "--qtable-dir", (dir_ / "q").string()},
+        (dir_ / ("chaser." + std::to_string(id) + ".log")).string()));
+  }
+  pursuit::bus::testing::Child escapee({bin + "/pursuit-escapee", "--domain", domain, "--set", "bus.profile=best_effort"},
+                                       (dir_ / "escapee.log").string());
+  const int escapee_status = escapee.wait_exit(30000);
+  const int world_status = world.wait_exit(30000);
+  const std::string escapee_log = read(dir_ / "escapee.log");
+  const std::string world_log = read(dir_ / "world.log");
+  ASSERT_NE(escapee_status, -1) << escapee_log;
+  EXPECT_TRUE(WIFEXITED(escapee_status) && WEXITSTATUS(escapee_status) == 1) << escapee_log;
+  EXPECT_NE(escapee_log.find("[error] no round played; 1 peer reader of pursuit/action/-1 not matched: its "
+                             "reliability QoS is incompatible with ours (bus.profile best_effort); every process "
+                             "of an experiment needs the same [bus] settings"),
+            std::string::npos)
+      << escapee_log;
+  ASSERT_NE(world_status, -1) << world_log;
+  EXPECT_TRUE(WIFEXITED(world_status) && WEXITSTATUS(world_status) == 1) << world_log;
+  EXPECT_NE(world_log.find("1 peer writer of pursuit/action/-1 not matched: its reliability QoS is incompatible "
+                           "with ours (bus.profile reliable)"),
+            std::string::npos)
+      << world_log;
+  const std::string never = "robots never became ready within 3000 ms: escapee (-1)";
+  const size_t first = world_log.find(never);
+  EXPECT_NE(first, std::string::npos) << world_log;
+  EXPECT_EQ(world_log.find(never, first + 1), std::string::npos) << "logged once\n" << world_log;
+  for (auto& c : chasers) EXPECT_NE(c->wait_exit(30000), -1);
 }
 
 TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
