@@ -41,9 +41,11 @@ std::string atomic_temp_path(const std::string& path) { return path + ".tmp"; }
 
 std::string write_file_atomically(const std::string& path, std::string_view bytes) {
   const std::string temp = atomic_temp_path(path);
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // Not truncated on open: a temp file reserve_atomic_write allocated is written over from the
+  // start, then trimmed, so its blocks are used instead of freed and asked for again.
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return sys_error(temp, "cannot create");
-  if (!write_all(fd, bytes.data(), bytes.size())) {
+  if (!write_all(fd, bytes.data(), bytes.size()) || ::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0) {
     const std::string err = sys_error(temp, "cannot write");
     ::close(fd);
     ::unlink(temp.c_str());
@@ -73,6 +75,55 @@ std::string write_file_atomically(const std::string& path, std::string_view byte
   const std::string err = synced ? "" : sys_error(dir, "cannot fsync folder");
   ::close(dfd);
   return err;
+}
+
+std::string reserve_atomic_write(const std::string& path, std::size_t bytes) {
+  const std::string temp = atomic_temp_path(path);
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return sys_error(temp, "cannot create");
+  const int e = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+  ::close(fd);
+  if (e != 0) {
+    ::unlink(temp.c_str());
+    errno = e;
+    return sys_error(temp, ("cannot set aside " + std::to_string(bytes) + " bytes").c_str());
+  }
+  return "";
+}
+
+RecordFile::~RecordFile() { close(); }
+
+std::string RecordFile::open(const std::string& path) {
+  close();
+  path_ = path;
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) return sys_error(path, "cannot write");
+  size_ = 0;
+  return "";
+}
+
+std::string RecordFile::append(std::string_view record) {
+  if (fd_ < 0) {
+    errno = EBADF;
+    return sys_error(path_, "cannot write");
+  }
+  if (write_all(fd_, record.data(), record.size())) {
+    size_ += static_cast<long long>(record.size());
+    return "";
+  }
+  const std::string err = sys_error(path_, "cannot write");
+  // Cut the part that was written off again, and go on from the last whole record.
+  if (::ftruncate(fd_, static_cast<off_t>(size_)) != 0 || ::lseek(fd_, static_cast<off_t>(size_), SEEK_SET) < 0) {
+    return err + " (and the cut row could not be removed: " + std::strerror(errno) + ")";
+  }
+  return err;
+}
+
+std::string RecordFile::close() {
+  if (fd_ < 0) return "";
+  const int rc = ::close(fd_);
+  fd_ = -1;
+  return rc == 0 ? "" : sys_error(path_, "cannot close");
 }
 
 FileLock::~FileLock() {

@@ -13,6 +13,33 @@ std::string atomic_temp_path(const std::string& path);
 /// Writes `bytes` to `path` atomically (temp file in the same folder, fsync, rename, fsync the
 /// folder); returns "" or one line naming the file and why not. A failed write leaves no temp file.
 std::string write_file_atomically(const std::string& path, std::string_view bytes);
+/// Sets disk aside now for a later write_file_atomically(path, ...) of up to `bytes`: its temp file,
+/// allocated (posix_fallocate), which that write fills and trims. A long run that fills the disk
+/// still finds room for its summary. "" or one line naming the file and why not.
+std::string reserve_atomic_write(const std::string& path, std::size_t bytes);
+
+/// A file appended to in whole records (rounds.csv's rows): a record that cannot be written whole
+/// (a full disk) is cut off again, so the file always ends with its last whole record.
+class RecordFile {
+ public:
+  RecordFile() = default;
+  ~RecordFile();
+  RecordFile(const RecordFile&) = delete;
+  RecordFile& operator=(const RecordFile&) = delete;
+
+  /// Creates `path`, or empties it. "" or one line naming the file and why not.
+  std::string open(const std::string& path);
+  /// Appends `record` whole, or not at all: "" or one line naming the file and why not.
+  std::string append(std::string_view record);
+  /// Closes the file (also done on destruction); "" or why it failed.
+  std::string close();
+  bool is_open() const { return fd_ >= 0; }
+
+ private:
+  int fd_ = -1;
+  std::string path_;
+  long long size_ = 0;  // bytes of whole records
+};
 
 /// An exclusive lock on a file (flock), held until destroyed or moved from: one writer at a time of
 /// what the file guards (a run folder, a Q-table). The file holds the holder's pid.

@@ -243,7 +243,9 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
 constexpr const char* kRunResultFiles[] = {"rounds.csv",        "summary.json",          "processes.json",
                                            "capture_curve.csv", "capture_eval.csv",      "capture_rate.gp",
                                            "capture_rate.png",  "recording.sqlite",      "recording.sqlite-wal",
-                                           "recording.sqlite-shm", "recording.sqlite-journal"};
+                                           "recording.sqlite-shm", "recording.sqlite-journal",
+                                           // space set aside by the results writer, left by a killed world
+                                           "summary.json.tmp", "capture_curve.csv.tmp", "processes.json.tmp"};
 
 // The run folder, held for the run (returned: the caller keeps it until the run is over), cleared
 // of an earlier run's results, with this run's config.toml.

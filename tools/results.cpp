@@ -56,29 +56,35 @@ nlohmann::json links_json(const std::vector<bus::LinkCounters>& links, int32_t r
 ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& config, std::string text, uint64_t id)
     : dir_(dir), config_(config), text_(std::move(text)), id_(id), start_(std::chrono::steady_clock::now()) {
   fs::create_directories(dir_);
-  const fs::path path = dir_ / "rounds.csv";
-  rounds_ = std::fopen(path.c_str(), "w");
-  if (!rounds_) throw std::runtime_error(path.string() + ": cannot write: " + std::strerror(errno));
-  try {
-    append_rounds(rounds_csv_header(config_.world.chasers));
-  } catch (...) {
-    std::fclose(rounds_);
-    rounds_ = nullptr;
-    throw;
+  // Room for the files written at the end, set aside now: a run that fills the disk with
+  // rounds.csv (or a recording) still says in summary.json how far it got and why it stopped.
+  for (const auto& [name, bytes] : {std::pair<const char*, std::size_t>{"summary.json", kSummaryRoom},
+                                    {"capture_curve.csv", curve_room(config_.run.rounds)}}) {
+    const std::string err = bus::reserve_atomic_write((dir_ / name).string(), bytes);
+    if (!err.empty()) throw std::runtime_error(err);
   }
+  const std::string err = rounds_.open((dir_ / "rounds.csv").string());
+  if (!err.empty()) throw std::runtime_error(err);
+  append_rounds(rounds_csv_header(config_.world.chasers));
+}
+
+std::size_t ResultsWriter::curve_room(uint64_t rounds) {
+  // "training_round,capture_rate_last100\n", then per round at most 20 digits, a comma, 0.xx
+  // with exact_number's 17 significant digits and a newline: under 48 bytes. At most 8 MiB (about
+  // 175,000 rounds): a run asked for far more rounds than it will play (stopped by ctl) is not
+  // refused for room it would never use.
+  constexpr uint64_t kMax = 8u << 20;
+  return static_cast<std::size_t>(std::min<uint64_t>(kMax, 64 + 48 * std::min<uint64_t>(rounds, kMax)));
 }
 
 void ResultsWriter::append_rounds(const std::string& text) {
-  // A round is on disk as soon as it is over; a full disk or an I/O error names the file.
-  if (std::fputs(text.c_str(), rounds_) < 0 || std::fflush(rounds_) != 0) {
-    const int e = errno;
-    throw std::runtime_error((dir_ / "rounds.csv").string() + ": cannot write: " + std::strerror(e));
-  }
+  // A round is on disk as soon as it is over; a full disk or an I/O error names the file, and a
+  // row that could not be written whole is cut off again (rounds.csv never ends in half a row).
+  const std::string err = rounds_.append(text);
+  if (!err.empty()) throw std::runtime_error(err);
 }
 
-ResultsWriter::~ResultsWriter() {
-  if (rounds_) std::fclose(rounds_);
-}
+ResultsWriter::~ResultsWriter() = default;
 
 void ResultsWriter::on_started() {
   if (!cycling_start_) cycling_start_ = std::chrono::steady_clock::now();
@@ -97,25 +103,24 @@ void ResultsWriter::on_round(const world::RoundRecord& record) {
 }
 
 void ResultsWriter::on_finished(const world::WorldSummary& summary) {
-  if (rounds_) {
-    std::fclose(rounds_);
-    rounds_ = nullptr;
-  }
+  const std::string closed = rounds_.close();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double cycling = cycling_start_ && cycling_end_ > *cycling_start_
                              ? std::chrono::duration<double>(cycling_end_ - *cycling_start_).count()
                              : 0.0;
   write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall, cycling));
+  if (!closed.empty()) throw std::runtime_error(closed);
   // The capture curve: capture rate of the trailing 100 training rounds, for plots.
-  std::ofstream curve(dir_ / "capture_curve.csv");
-  curve << "training_round,capture_rate_last100\n";
+  std::string curve = "training_round,capture_rate_last100\n";
   uint64_t window = 0;
   for (std::size_t i = 0; i < train_captured_.size(); ++i) {
     window += train_captured_[i];
     if (i >= 100) window -= train_captured_[i - 100];
     const std::size_t n = std::min<std::size_t>(i + 1, 100);
-    curve << (i + 1) << "," << exact_number(static_cast<double>(window) / static_cast<double>(n)) << "\n";
+    curve += std::to_string(i + 1) + "," + exact_number(static_cast<double>(window) / static_cast<double>(n)) + "\n";
   }
+  const std::string err = bus::write_file_atomically((dir_ / "capture_curve.csv").string(), curve);
+  if (!err.empty()) throw std::runtime_error(err);
   finished_ = true;
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bus/atomic_file.hpp"
 #include "tools/config.hpp"
 #include "world/world_node.hpp"
 
@@ -37,12 +38,16 @@ class ResultsWriter final : public world::RoundSink {
 
  private:
   void append_rounds(const std::string& text);  // throws, naming rounds.csv, if not written
+  /// Disk set aside for summary.json (a few KB; the reports of 15 robots stay far below it) and
+  /// for a capture curve of `rounds` rows (at most 8 MiB).
+  static constexpr std::size_t kSummaryRoom = 256 * 1024;
+  static std::size_t curve_room(uint64_t rounds);
 
   std::filesystem::path dir_;
   ExperimentConfig config_;
   std::string text_;
   uint64_t id_;
-  std::FILE* rounds_ = nullptr;
+  bus::RecordFile rounds_;  // whole rows only, even on a full disk
   std::vector<uint8_t> train_captured_;  // per training round, for the capture curve
   uint64_t train_ = 0;
   uint64_t captures_ = 0;

@@ -619,7 +619,7 @@ void WorldNode::finish() {
     try {
       sink_->on_finished(summary_);
     } catch (const std::exception& e) {
-      log_->error("round sink failed: {}", e.what());
+      log_->error("writing the results failed: {}", e.what());
     }
   }
 }

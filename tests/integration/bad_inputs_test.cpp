@@ -359,4 +359,57 @@ TEST_F(BadInputsTest, AQTableFolderWithoutRoomForTheTeamIsRefusedAtTheStart) {
   EXPECT_FALSE(fs::exists(out()));
 }
 
+// A run that fills its disk stops at the round that did not fit and keeps what it had: rounds.csv
+// ends with its last whole row (it used to end in half a row, 15 of 23 fields), and summary.json,
+// whose room was set aside at the start, says how far it got and why it stopped (it used to be
+// lost). A disk without even that room refuses the run at the start.
+TEST_F(BadInputsTest, ARunThatFillsItsDiskKeepsWholeRowsAndItsSummary) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  fs::create_directories(out());
+  if (::mount("tmpfs", out().c_str(), "tmpfs", 0, "size=600k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--rounds", "5000", "--eval-rounds", "0",
+                         "--record", "none"});
+  const std::string csv = read(fs::path(out()) / "rounds.csv");
+  const std::string summary = read(fs::path(out()) / "summary.json");
+  const std::string curve = read(fs::path(out()) / "capture_curve.csv");
+  const bool no_temp = !fs::exists(fs::path(out()) / "summary.json.tmp") &&
+                       !fs::exists(fs::path(out()) / "capture_curve.csv.tmp");
+  ::umount(out().c_str());
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find(out() + "/rounds.csv: cannot write: No space left on device"), std::string::npos) << o.output;
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  const auto fields = std::count(line.begin(), line.end(), ',');
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), fields) << "row " << rows << ": " << line;
+  }
+  EXPECT_GT(rows, 100);
+  EXPECT_LT(rows, 5000);
+  EXPECT_EQ(csv.back(), '\n');
+  EXPECT_NE(summary.find("\"error\": \"round sink: " + out() + "/rounds.csv: cannot write: No space left on device\""),
+            std::string::npos)
+      << summary;
+  EXPECT_EQ(std::count(curve.begin(), curve.end(), '\n'), rows + 1) << "the curve has a row per whole round";
+  EXPECT_TRUE(no_temp);
+}
+
+TEST_F(BadInputsTest, ARunFolderWithoutRoomForTheSummaryIsRefusedAtTheStart) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  fs::create_directories(out());
+  if (::mount("tmpfs", out().c_str(), "tmpfs", 0, "size=64k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  const Outcome o = run({"--mode", "inprocess", "--out", out(), "--rounds", "50", "--eval-rounds", "0",
+                         "--record", "none"});
+  const bool no_results = !fs::exists(fs::path(out()) / "rounds.csv") && !fs::exists(fs::path(out()) / "summary.json.tmp");
+  ::umount(out().c_str());
+  EXPECT_EQ(o.exit_code, 1) << o.output;
+  EXPECT_NE(o.output.find(out() + "/summary.json.tmp: cannot set aside 262144 bytes: No space left on device"),
+            std::string::npos)
+      << o.output;
+  EXPECT_EQ(std::count(o.output.begin(), o.output.end(), '\n'), 1) << o.output;
+  EXPECT_TRUE(no_results);
+}
+
 }  // namespace
