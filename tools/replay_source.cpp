@@ -117,7 +117,8 @@ void ReplaySource::show(uint32_t round) {
   // checkpoint's training rounds.
   facts_.rounds_done = round_.evaluation ? round_.training_round : (round_.training_round > 0 ? round_.training_round - 1 : 0);
   facts_.captures = 0;
-  if (training_captured_.size() >= facts_.rounds_done) {
+  facts_.captures_known = training_captured_.size() >= facts_.rounds_done;
+  if (facts_.captures_known) {
     for (uint32_t k = 0; k < facts_.rounds_done; ++k) facts_.captures += training_captured_[k];
   }
   frame_ = 0;
@@ -180,6 +181,7 @@ ViewSnapshot ReplaySource::snapshot() const {
   info.frames = round_.frames.size();
   info.playing = playing;
   info.speed = speed_;
+  info.captures_known = facts_.captures_known;
   v.replay = info;
   return v;
 }

@@ -26,6 +26,7 @@ struct ReplayFacts {
   uint32_t sleep_ms = 0;
   uint32_t rounds_done = 0;
   uint32_t captures = 0;
+  bool captures_known = false;  // captures counts every training round before the shown one
 };
 
 /// The world state a recorded cycle shows (poses, sights, traces), for the page and for export.

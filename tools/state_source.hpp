@@ -77,6 +77,10 @@ struct ReplayInfo {
   std::size_t frames = 0;  // cycles recorded in the round (its final observation included)
   bool playing = false;
   double speed = 1.0;  // 1: kReplayCyclesPerSecond cycles a second
+  /// The state's captures so far are known: from the run's rounds.csv beside the recording, or
+  /// from recorded rounds that are every training round before the shown one. When not, the page
+  /// says "unknown" instead of the state's 0.
+  bool captures_known = true;
 };
 
 /// Cycles a second a replay plays at speed 1.

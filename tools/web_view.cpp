@@ -160,7 +160,12 @@ std::string state_json(const ViewSnapshot& v) {
                         {"captured", x.captured}, {"captor", x.captor}, {"cycles", x.cycles}});
     }
     j["replay"] = {{"path", r.path}, {"rounds", rounds}, {"round", r.round}, {"frame", r.frame},
-                   {"frames", r.frames}, {"playing", r.playing}, {"speed", number(r.speed)}};
+                   {"frames", r.frames}, {"playing", r.playing}, {"speed", number(r.speed)},
+                   {"captures_known", r.captures_known}};
+    if (!r.captures_known && j.contains("captures")) {
+      j["captures"] = nullptr;  // the page says unknown: the state's 0 would pass for a count
+      j["rate"] = nullptr;
+    }
   } else {
     j["replay"] = nullptr;
   }

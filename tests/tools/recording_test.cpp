@@ -21,6 +21,9 @@
 #include "tools/render.hpp"
 #include "tools/replay_source.hpp"
 #include "tools/state_source.hpp"
+#include "tools/web_view.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <sqlite3.h>
 
@@ -386,6 +389,7 @@ TEST_F(RecordingTest, ARecordedRunAgreesWithItsRoundsAndReplays) {
     ASSERT_TRUE(l.state);
     EXPECT_EQ(l.state->rounds_done, 5u);
     EXPECT_EQ(l.state->captures, captured_before);
+    EXPECT_TRUE(l.replay->captures_known);
   }
   ASSERT_TRUE(command(ReplayCommand::Kind::kStep));
   EXPECT_EQ(replay.snapshot().replay->frame, 41u);
@@ -411,6 +415,40 @@ TEST_F(RecordingTest, ARecordedRunAgreesWithItsRoundsAndReplays) {
     ASSERT_TRUE(v.last_capture);
     EXPECT_EQ(v.last_capture->captor, captured->captor);
   }
+}
+
+// Captures so far are known from the run's rounds.csv, or from recorded rounds that are every
+// training round before the shown one; without either the page said 0, now "unknown".
+TEST_F(RecordingTest, ReplayCapturesAreUnknownWhenNothingSaysThem) {
+  ExperimentConfig config = load_config(kDefaultProfile, {"run.rounds=6", "run.eval_rounds=0", "run.seed=11",
+                                                          "world.max_cycles=150", "run.fresh=true",
+                                                          "run.qtable_dir=\"" + (dir_ / "q").string() + "\""});
+  RunOptions options;
+  options.out_dir = (dir_ / "run").string();
+  options.progress = false;
+  options.plot = false;
+  options.print_summary = false;
+  options.record = "every:2";
+  ASSERT_EQ(run_inprocess(config, options).exit_code, 0);
+  const std::string recording = (dir_ / "run" / "recording.sqlite").string();
+  const Recording rec(recording);
+  ASSERT_GE(rec.rounds().size(), 2u);
+  const uint32_t later = rec.rounds().back().round;
+  ASSERT_GT(later, 1u);
+  {
+    ReplaySource with_csv(recording, later);
+    ASSERT_TRUE(with_csv.snapshot().replay->captures_known) << "rounds.csv is beside it";
+  }
+  fs::remove(dir_ / "run" / "rounds.csv");
+  ReplaySource without(recording, later);
+  const ViewSnapshot v = without.snapshot();
+  ASSERT_TRUE(v.state && v.replay);
+  EXPECT_EQ(v.state->rounds_done, later - 1);
+  EXPECT_FALSE(v.replay->captures_known);
+  const nlohmann::json j = nlohmann::json::parse(state_json(v));
+  EXPECT_TRUE(j["captures"].is_null()) << j.dump();
+  EXPECT_TRUE(j["rate"].is_null()) << j.dump();
+  EXPECT_EQ(j["replay"]["captures_known"], false);
 }
 
 }  // namespace

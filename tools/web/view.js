@@ -203,9 +203,9 @@ function fill() {
   document.querySelector('button[data-command="step"]').disabled = mode !== 'paused';
   $('env-round').textContent = state.round;
   $('env-cycle').textContent = state.cycle;
-  $('env-cached').textContent = state.captures === undefined ? '–' : state.captures;
+  $('env-cached').textContent = state.captures === undefined ? '–' : state.captures === null ? 'unknown' : state.captures;
   $('env-sleep').textContent = state.sleep_ms === undefined ? '–' : state.sleep_ms + ' ms';
-  $('env-rate').textContent = state.rate === undefined ? '–' : (100 * state.rate).toFixed(1) + ' %';
+  $('env-rate').textContent = state.rate === undefined ? '–' : state.rate === null ? 'unknown' : (100 * state.rate).toFixed(1) + ' %';
   $('env-steps').textContent = state.used_steps === undefined ? '–' : state.used_steps;
   $('env-strategy').textContent = state.escapee_strategy || '–';
   $('env-experiment').textContent = state.experiment || '–';
