@@ -22,17 +22,19 @@ std::string dir_of(const std::string& path) {
   return path.substr(0, slash);
 }
 
-bool write_all(int fd, const char* data, std::size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
+// Writes all `n` bytes, or as many as the file takes before an error (errno says which); returns
+// how many were written.
+std::size_t write_all(int fd, const char* data, std::size_t n) {
+  std::size_t written = 0;
+  while (written < n) {
+    const ssize_t w = ::write(fd, data + written, n - written);
     if (w < 0) {
       if (errno == EINTR) continue;
-      return false;
+      break;
     }
-    data += w;
-    n -= static_cast<std::size_t>(w);
+    written += static_cast<std::size_t>(w);
   }
-  return true;
+  return written;
 }
 
 }  // namespace
@@ -45,7 +47,7 @@ std::string write_file_atomically(const std::string& path, std::string_view byte
   // start, then trimmed, so its blocks are used instead of freed and asked for again.
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) return sys_error(temp, "cannot create");
-  if (!write_all(fd, bytes.data(), bytes.size()) || ::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0) {
+  if (write_all(fd, bytes.data(), bytes.size()) != bytes.size() || ::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0) {
     const std::string err = sys_error(temp, "cannot write");
     ::close(fd);
     ::unlink(temp.c_str());
@@ -107,11 +109,13 @@ std::string RecordFile::append(std::string_view record) {
     errno = EBADF;
     return sys_error(path_, "cannot write");
   }
-  if (write_all(fd_, record.data(), record.size())) {
+  const std::size_t written = write_all(fd_, record.data(), record.size());
+  if (written == record.size()) {
     size_ += static_cast<long long>(record.size());
     return "";
   }
   const std::string err = sys_error(path_, "cannot write");
+  if (written == 0) return err;  // nothing of it reached the file
   // Cut the part that was written off again, and go on from the last whole record.
   if (::ftruncate(fd_, static_cast<off_t>(size_)) != 0 || ::lseek(fd_, static_cast<off_t>(size_), SEEK_SET) < 0) {
     return err + " (and the cut row could not be removed: " + std::strerror(errno) + ")";

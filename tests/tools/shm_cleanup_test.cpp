@@ -197,7 +197,12 @@ TEST(ShmCleanupTest, AGroupTakesItsOwnFilesAndNoneOfARunBesideIt) {
   const int removed = group.clean_shm(domain);
   for (const std::string& f : own) EXPECT_FALSE(exists(f)) << "the group's own file is left: " << f;
   for (const std::string& f : beside) EXPECT_TRUE(exists(f)) << "another run's file was taken: " << f;
-  EXPECT_GE(removed, static_cast<int>(own.size()));
+  // The port files (of a leased domain) and the pool (of the group's child) are this group's alone.
+  // The segment and its _el are not: to any group started before they were made they are unheld
+  // files made since its start, so a test's group that cleans up meanwhile (ctest -j2) may take
+  // them first. That is right for files nobody maps; live segments are mapped and left.
+  EXPECT_GE(removed, 3);
+  EXPECT_LE(removed, static_cast<int>(own.size()));
   for (const auto* names : {&own, &beside}) {
     for (const std::string& f : *names) fs::remove("/dev/shm/" + f);
   }
