@@ -562,6 +562,16 @@ void ChaserNode::on_control(const bus::Control& control) {
     return;
   }
   if (!world_.known()) world_ = bus_.origin();
+  if (bus::told_to_leave(control, id_, bus_.own_origin())) {
+    // Not ours to save: the table learned from a run that went on without this process.
+    error_ = "chaser " + std::to_string(id_) + ": the world has another process as chaser " + std::to_string(id_) +
+             " (the first to say ready) and told this one to leave: give each robot process its own --id";
+    finished_ = true;
+    if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+    poll_timer_ = 0;
+    log_->error("{}", error_);
+    return;
+  }
   if (control.command == bus::Command::kSave) {
     save();
   } else if (control.command == bus::Command::kStop) {

@@ -218,6 +218,20 @@ void EscapeeNode::on_control(const bus::Control& control) {
     bus_.counters().reject(bus::Topic::kControl, control.sender, *why);
     return;
   }
+  if (control.command == bus::Command::kLeave) {
+    if (control.sender != bus::kWorldId || !from_world()) {
+      bus_.counters().reject(bus::Topic::kControl, control.sender, bus::Reject::kWrongWriter);
+      return;
+    }
+    if (!bus::told_to_leave(control, bus::kEscapeeId, bus_.own_origin())) return;
+    error_ = "escapee: the world has another process as the escapee (the first to say ready) and told this one "
+             "to leave: start one escapee per experiment";
+    finished_ = true;
+    if (poll_timer_ != 0) bus_.cancel_timer(poll_timer_);
+    poll_timer_ = 0;
+    log_->error("{}", error_);
+    return;
+  }
   // Nothing to do here: the world applies strategy switches through Observation.escapee_strategy
   // (so every process sees the switch at the same cycle), pauses by withholding observations, and
   // ends the run with RoundResult.last. The escapee has no Q-table to save.

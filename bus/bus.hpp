@@ -72,6 +72,7 @@ struct Liveliness {
 /// participant (one per process), the last 4 the writer in it. All zero: unknown.
 struct Origin {
   std::array<uint8_t, 16> bytes{};
+
   bool known() const {
     const Words w = words();
     return (w.head | w.tail) != 0;
@@ -97,6 +98,15 @@ struct Origin {
     return w;
   }
 };
+
+/// True if `c` is the world's kLeave for robot `id` and keeps another participant than `own`: this
+/// process speaks as a robot the world already has from another process, and must leave.
+inline bool told_to_leave(const Control& c, int32_t id, const Origin& own) {
+  if (c.command != Command::kLeave || c.robot != id) return false;
+  Origin keep;
+  keep.bytes = c.keep;
+  return !keep.same_participant(own);
+}
 
 /// One participant's view of the message bus.
 class Bus {
@@ -135,6 +145,10 @@ class Bus {
   /// The writer of the sample whose handler is running now (unknown outside a handler), so that a
   /// node can accept a sample only from the participant it trusts for that topic.
   virtual Origin origin() const = 0;
+  /// This participant as an origin: same_participant() holds between it and the origin of every
+  /// sample this participant writes (a robot tells a word about itself from one about another
+  /// process speaking as the same robot).
+  virtual Origin own_origin() const = 0;
 
   /// Remote readers matched to this participant's writer on `topic` (per-robot topics: for
   /// `robot_id`). The start-up hand-shake waits on this so that no first sample is lost.

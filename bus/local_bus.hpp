@@ -112,6 +112,7 @@ class LocalBus final : public Bus, private FaultSink {
   void on_liveliness(Handler<Liveliness> handler) override { liveliness_ = std::move(handler); }
 
   Origin origin() const override { return current_; }
+  Origin own_origin() const override { return writer(Topic::kStatus, 0); }
   /// The origin receivers see for this endpoint's samples on (topic, key) (for tests that tell a
   /// node who its world is).
   Origin writer(Topic topic, int32_t key = 0) const;

@@ -273,6 +273,9 @@ enum class Command : uint8_t {
   kEscapeeStrategy = 5,
   kSleepTime = 6,
   kStep = 7,  // while paused: one more cycle, then paused again
+  // World -> robots only: every process speaking as robot `Control::robot` but the participant of
+  // `Control::keep` leaves (a second process started with the same --id). Not a user's word.
+  kLeave = 8,
 };
 /// The control surface's word for a command ("run", "stop", "pause", "resume", "step", "save",
 /// "strategy", "sleep") -> the command; false if the word is none of them.
@@ -293,6 +296,8 @@ struct Control {
   Command command = Command::kRun;
   EscapeeStrategy strategy = EscapeeStrategy::kBack;  // kEscapeeStrategy
   uint32_t sleep_ms = 0;                              // kSleepTime
+  int32_t robot = 0;                                  // kLeave: the robot claimed twice
+  std::array<uint8_t, 16> keep{};                     // kLeave: Origin bytes of the process kept
 };
 
 /// Bit flags of HumanInput::keys.

@@ -23,7 +23,7 @@ constexpr uint16_t kChaserBits = static_cast<uint16_t>((1u << kMaxChasers) - 1);
 constexpr uint16_t kSightBits = static_cast<uint16_t>((1u << (kMaxChasers + 1)) - 1);
 constexpr uint8_t kKeyMask = kKeyUp | kKeyDown | kKeyLeft | kKeyRight;
 constexpr int kStatusKindCount = 5;
-constexpr int kCommandCount = 8;  // kRun .. kStep
+constexpr int kCommandCount = 9;  // kRun .. kLeave
 constexpr int kStrategyCount = 3;
 
 std::optional<Reject> check_trace(const Trace& t) {
@@ -126,6 +126,10 @@ std::optional<Reject> check_content(const WorldState& w) {
 std::optional<Reject> check_content(const Control& c) {
   if (static_cast<uint8_t>(c.command) >= kCommandCount || static_cast<uint8_t>(c.strategy) >= kStrategyCount) {
     return Reject::kOutOfRange;
+  }
+  if (c.command == Command::kLeave) {
+    const bool keeps_someone = std::any_of(c.keep.begin(), c.keep.end(), [](uint8_t b) { return b != 0; });
+    if (!robot_id_ok(c.robot) || !keeps_someone) return Reject::kOutOfRange;
   }
   return std::nullopt;
 }

@@ -157,7 +157,7 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
     expiries += r.deadline_expiries;
     nlohmann::json robot = {{"id", r.id}, {"ready", r.ready}, {"said_bye", r.said_bye},
                             {"rounds_trained", r.rounds_trained}, {"deadline_expiries", r.deadline_expiries},
-                            {"save_failures", r.save_failures}};
+                            {"save_failures", r.save_failures}, {"duplicates_sent_away", r.duplicates_sent_away}};
     if (r.id != bus::kEscapeeId && r.said_bye) {
       robot["forecast_error"] = {{"predictions", r.bye.forecast_count}, {"mean", r.bye.forecast_mean},
                                  {"rms", r.bye.forecast_rms}, {"max", r.bye.forecast_max},

@@ -50,6 +50,7 @@ const char* command_name(bus::Command c) {
     case bus::Command::kEscapeeStrategy: return "strategy";
     case bus::Command::kSleepTime: return "sleep";
     case bus::Command::kStep: return "step";
+    case bus::Command::kLeave: return "leave";
   }
   return "unknown";
 }

@@ -740,11 +740,31 @@ void WorldNode::on_action(int32_t topic_id, const bus::Action& a) {
     return;
   }
   unconfirmed_ &= ~bit;  // the trusted participant acts: it is the one that came back
+  if (ready_claim_[slot].known()) send_away(slot);
   received_ |= bit;
   moves_[slot] = RobotMove{a.move, a.turn};
   traces_[slot] = a.trace;
   if (recording_) record([this, &a] { recorder_->on_action(a); });
   maybe_advance();
+}
+
+// A second process said ready as this robot, and the first still acts: not the first's restart (a
+// restarted robot's old process is silent), but the same --id started twice, on another machine or
+// with another Q-table folder. It would play the whole run ignored, slowing it, and end saying it
+// had trained; told to leave, it exits naming the cause. The first stays.
+void WorldNode::send_away(int slot) {
+  bus::Control leave;
+  leave.experiment_id = experiment_id_;
+  leave.sender = bus::kWorldId;
+  leave.sequence = ++relay_sequence_;
+  leave.command = bus::Command::kLeave;
+  leave.robot = id_of(slot);
+  leave.keep = ready_from_[slot].bytes;
+  bus_.publish(leave);
+  ready_claim_[slot] = bus::Origin{};
+  leaving_until_[static_cast<std::size_t>(slot)] = bus_.now() + kLeaveGrace;
+  summary_.robots[slot].duplicates_sent_away++;
+  log_->warn("{}: a second process said ready as it while the first acts: told it to leave", robot_name(id_of(slot)));
 }
 
 void WorldNode::on_lost(const bus::Lost& lost) {
@@ -767,6 +787,15 @@ void WorldNode::on_liveliness(const bus::Liveliness& change) {
     revive(slot);
     log_->info("{}: its action writer is alive again", robot_name(change.robot_id));
     return;
+  }
+  if (leaving_until_[static_cast<std::size_t>(slot)] > bus_.now()) {
+    // The process told to leave is gone, with its action writer. Only if no writer is left was
+    // the robot lost at the same time.
+    leaving_until_[static_cast<std::size_t>(slot)] = 0;
+    if (bus_.matched_writers(bus::Topic::kAction, change.robot_id) >= 1) {
+      log_->info("{}: the second process is gone; the first plays on", robot_name(change.robot_id));
+      return;
+    }
   }
   if (phase_ == Phase::kGoodbye) {
     // Gone after the last round (a bye lost with it, or none): no bye will come.
@@ -1006,6 +1035,8 @@ void WorldNode::on_control(const bus::Control& c) {
       sleep_ms_ = c.sleep_ms;
       publish_state();
       return;
+    case bus::Command::kLeave:
+      break;  // the world's own word to robots: from anyone else, refused as out of range
   }
   bus_.counters().reject(bus::Topic::kControl, c.sender, bus::Reject::kOutOfRange);
   summary_.controls_ignored++;

@@ -66,6 +66,7 @@ struct RobotReport {
   uint32_t rounds_trained = 0;
   uint32_t deadline_expiries = 0;
   uint32_t save_failures = 0;  // saves of its Q-table it reported failed (kSaveFailed)
+  uint32_t duplicates_sent_away = 0;  // second processes with its id told to leave (kLeave)
   std::vector<bus::LinkCounters> links;
   bus::RobotStatus bye;  // the robot's kBye status as received (its forecast errors, counters)
 };
@@ -178,6 +179,8 @@ class WorldNode {
   /// A lost robot shows life again (its writer alive, or a ready from its restart): waited for in
   /// poll_rejoin until it is matched both ways.
   void revive(int slot);
+  /// Tells a second process speaking as the robot of `slot` to leave (Command::kLeave).
+  void send_away(int slot);
   void poll_rejoin();
   void rejoin_timeout();
   void cut_round_degraded();
@@ -271,6 +274,10 @@ class WorldNode {
   // and taken over only once the first is lost (a robot restarted before its old lease ran out).
   std::array<bus::Origin, bus::kMaxRobots> ready_from_{};
   std::array<bus::Origin, bus::kMaxRobots> ready_claim_{};
+  // Per slot: until when a lost action writer is taken for the second process told to leave
+  // (send_away), not for the robot, while a writer of it is still matched.
+  std::array<bus::Nanos, bus::kMaxRobots> leaving_until_{};
+  static constexpr bus::Nanos kLeaveGrace = 5'000 * bus::kMillis;
   bus::Nanos goodbye_at_ = 0;  // when the goodbye began
   uint32_t bye_ = 0;
   bus::TimerId poll_timer_ = 0;

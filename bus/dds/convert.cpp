@@ -194,6 +194,8 @@ void to_wire(const Control& in, wire::Control* out) {
   out->command(u8(in.command));
   out->strategy(u8(in.strategy));
   out->sleep_ms(in.sleep_ms);
+  out->robot(in.robot);
+  out->keep(in.keep);
 }
 
 void to_wire(const HumanInput& in, wire::HumanInput* out) {
@@ -365,6 +367,8 @@ std::optional<Reject> from_wire(const wire::Control& in, Control* out) {
   out->command = static_cast<Command>(in.command());
   out->strategy = static_cast<EscapeeStrategy>(in.strategy());
   out->sleep_ms = in.sleep_ms();
+  out->robot = in.robot();
+  out->keep = in.keep();
   return std::nullopt;
 }
 

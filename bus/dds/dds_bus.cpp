@@ -735,6 +735,16 @@ void DdsBus::on_lost(Handler<Lost> h) { impl_->lost_handler = std::move(h); }
 void DdsBus::on_liveliness(Handler<Liveliness> h) { impl_->liveliness_handler = std::move(h); }
 Origin DdsBus::origin() const { return impl_->current; }
 
+Origin DdsBus::own_origin() const {
+  // A writer's origin is its GUID: the participant's 12-byte prefix, then the entity id.
+  Origin o;
+  if (impl_->participant == nullptr) return o;
+  const auto& prefix = impl_->participant->guid().guidPrefix.value;
+  for (std::size_t i = 0; i < 12; ++i) o.bytes[i] = prefix[i];
+  o.bytes[15] = 1;  // no writer's entity id; never all zero
+  return o;
+}
+
 int DdsBus::matched_readers(Topic topic, int32_t robot_id) const {
   Endpoint& ep = impl_->endpoint_of(topic, per_robot(topic) ? robot_id : 0);
   impl_->make_writer_of(topic, ep);

@@ -51,6 +51,7 @@ class DdsBus final : public Bus {
 
   /// The writer GUID (SampleInfo::publication_handle) of the sample being handled.
   Origin origin() const override;
+  Origin own_origin() const override;
   /// Readers of other participants matched to our writer on the topic (creates the writer).
   int matched_readers(Topic topic, int32_t robot_id = 0) const override;
   int matched_writers(Topic topic, int32_t robot_id = 0) const override;

@@ -377,6 +377,44 @@ TEST_F(ChaserNodeTest, AFailedSaveIsSaidAsFailed) {
   EXPECT_NE(node.error().find(dir), std::string::npos) << node.error();
 }
 
+// A second process started as chaser 1 is told by the world to leave, naming the process it keeps:
+// the chaser that is not that one ends with an error and saves nothing; the kept one, and other
+// robots, play on.
+TEST_F(ChaserNodeTest, ALeaveKeepingAnotherProcessEndsItWithoutSaving) {
+  const std::string dir = temp_dir();
+  ChaserNode node = make(dir);
+  ASSERT_TRUE(start(node));
+  bus::Control leave = world_control(bus::Command::kLeave);
+  leave.robot = 1;
+  leave.keep = s_.chaser_bus().own_origin().bytes;  // keeps this very process
+  s_.world().publish(leave);
+  leave.robot = 2;
+  leave.keep = s_.world().own_origin().bytes;  // another robot's second process
+  s_.world().publish(leave);
+  s_.settle();
+  EXPECT_FALSE(node.finished());
+  EXPECT_EQ(node.error(), "");
+  leave.robot = 1;  // chaser 1, keeping another process
+  s_.world().publish(leave);
+  s_.settle();
+  EXPECT_TRUE(node.finished());
+  EXPECT_EQ(node.error(), "chaser 1: the world has another process as chaser 1 (the first to say ready) and told this "
+                          "one to leave: give each robot process its own --id");
+  EXPECT_FALSE(fs::exists(qtable_path(dir, 1))) << "a table of a run that went on without it is not saved";
+  ASSERT_EQ(s_.statuses.size(), 1u) << "no saving, no bye: the world does not hear it as chaser 1";
+}
+
+TEST_F(ChaserNodeTest, ALeaveThatKeepsNoOneIsRefused) {
+  ChaserNode node = make();
+  ASSERT_TRUE(start(node));
+  bus::Control leave = world_control(bus::Command::kLeave);
+  leave.robot = 1;  // keep all zero: no process to keep
+  s_.world().publish(leave);
+  s_.settle();
+  EXPECT_FALSE(node.finished());
+  EXPECT_EQ(s_.chaser_bus().counters().rejected(bus::Reject::kOutOfRange), 1u);
+}
+
 TEST_F(ChaserNodeTest, SavesOnTheWorldsSaveAndSaysByeAfterTheLastRound) {
   const std::string dir = temp_dir();
   ChaserNode node = make(dir);

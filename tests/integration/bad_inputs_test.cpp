@@ -302,6 +302,57 @@ TEST_F(BadInputsTest, ARobotWithOtherBusSettingsThanTheWorldSaysSoAndFails) {
   for (auto& c : chasers) EXPECT_NE(c->wait_exit(30000), -1);
 }
 
+// The same --id started twice (here with its own Q-table folder, as on another machine): the world
+// keeps the first to say ready and tells the other to leave once the first acts. The other used
+// to play the whole run ignored and end saying it had trained; its leaving is not a robot lost.
+TEST_F(BadInputsTest, AChaserStartedTwiceIsToldToLeaveAndTheRunGoesOn) {
+  const std::string domain = std::to_string(pursuit::testing::lease_domain());
+  const std::string bin = PURSUIT_BIN_DIR;
+  using pursuit::bus::testing::Child;
+  Child world({bin + "/pursuit-world", "--domain", domain, "--out", out(), "--set", "run.rounds=5", "--set",
+               "run.eval_rounds=0", "--set", "run.sleep_ms=5", "--set", "world.max_cycles=100"},
+              (dir_ / "world.log").string());
+  std::vector<std::unique_ptr<Child>> robots;
+  const auto chaser = [&](int id, const std::string& q, const std::string& log) {
+    robots.push_back(std::make_unique<Child>(
+        std::vector<std::string>{bin + "/pursuit-chaser", "--id", std::to_string(id), "--domain", domain,
+                                 "--qtable-dir", (dir_ / q).string()},
+        (dir_ / log).string()));
+  };
+  chaser(1, "q", "chaser.1.log");
+  chaser(2, "q", "chaser.2.log");
+  chaser(3, "q", "chaser.3.log");
+  chaser(2, "q-other", "chaser.2.again.log");
+  robots.push_back(std::make_unique<Child>(std::vector<std::string>{bin + "/pursuit-escapee", "--domain", domain},
+                                           (dir_ / "escapee.log").string()));
+  const int world_status = world.wait_exit(60000);
+  const std::string world_log = read(dir_ / "world.log");
+  ASSERT_NE(world_status, -1) << world_log;
+  EXPECT_TRUE(WIFEXITED(world_status) && WEXITSTATUS(world_status) == 0) << world_log;
+  const int first = robots[1]->wait_exit(30000);
+  const int again = robots[3]->wait_exit(30000);
+  const std::string first_log = read(dir_ / "chaser.2.log");
+  const std::string again_log = read(dir_ / "chaser.2.again.log");
+  ASSERT_NE(first, -1) << first_log;
+  ASSERT_NE(again, -1) << again_log;
+  // Whichever said ready second leaves; the other plays every round.
+  const int left = (WIFEXITED(first) && WEXITSTATUS(first) == 1) + (WIFEXITED(again) && WEXITSTATUS(again) == 1);
+  const int played = (WIFEXITED(first) && WEXITSTATUS(first) == 0) + (WIFEXITED(again) && WEXITSTATUS(again) == 0);
+  EXPECT_EQ(left, 1) << first_log << again_log;
+  EXPECT_EQ(played, 1) << first_log << again_log;
+  const std::string told = "[error] chaser 2: the world has another process as chaser 2 (the first to say ready) and told "
+                           "this one to leave: give each robot process its own --id";
+  EXPECT_NE((first_log + again_log).find(told), std::string::npos) << first_log << again_log;
+  EXPECT_NE(world_log.find("chaser 2: a second process said ready as it while the first acts: told it to leave"),
+            std::string::npos)
+      << world_log;
+  EXPECT_EQ(world_log.find("lost at"), std::string::npos) << "its leaving is not chaser 2 lost\n" << world_log;
+  const std::string summary = read(fs::path(out()) / "summary.json");
+  EXPECT_NE(summary.find("\"duplicates_sent_away\": 1"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"rounds\": 5"), std::string::npos) << summary;
+  for (const std::size_t i : {0u, 2u, 4u}) EXPECT_NE(robots[i]->wait_exit(30000), -1) << "robot " << i;  // 1, 3: above
+}
+
 TEST_F(BadInputsTest, BadTableOfOneChaserFailsADistributedStartAtOnceNamingIt) {
   fs::create_directories(dir_ / "q");
   std::ofstream(dir_ / "q" / "chaser-2.qtable") << "not a table";

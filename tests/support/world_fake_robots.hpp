@@ -90,6 +90,7 @@ class TapBus final : public bus::Bus {
   void on_lost(bus::Handler<bus::Lost> h) override { inner_.on_lost(std::move(h)); }
   void on_liveliness(bus::Handler<bus::Liveliness> h) override { inner_.on_liveliness(std::move(h)); }
   bus::Origin origin() const override { return injecting_ ? injected_ : inner_.origin(); }
+  bus::Origin own_origin() const override { return inner_.own_origin(); }
   int matched_readers(bus::Topic topic, int32_t id) const override {
     return inner_.matched_readers(topic, id);
   }

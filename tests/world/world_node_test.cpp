@@ -1024,10 +1024,45 @@ TEST_F(WorldNodeTest, ASecondParticipantSayingReadyAsALiveRobotIsNotTrusted) {
     }
     r.answer(o);
   };
+  std::vector<bus::Control> told;
+  rogue.subscribe(bus::Handler<bus::Control>([&](const bus::Control& c) {
+    if (c.command == bus::Command::kLeave) told.push_back(c);
+  }));
   start();
   ASSERT_TRUE(run_to_end());
   EXPECT_EQ(tap->counters().rejected(Reject::kWrongWriter), 1u);
   EXPECT_EQ(world->summary().deadline_expiries, 0u) << "chaser 1's own actions were refused after the rogue's ready";
+  // Chaser 1 acted after the second ready: that process is told to leave, once, and chaser 1 kept.
+  ASSERT_EQ(told.size(), 1u);
+  EXPECT_EQ(told[0].robot, 1);
+  EXPECT_EQ(told[0].sender, bus::kWorldId);
+  EXPECT_TRUE(bus::told_to_leave(told[0], 1, rogue.own_origin()));
+  EXPECT_FALSE(bus::told_to_leave(told[0], 1, robot(1).bus().own_origin())) << "the first stays";
+  EXPECT_FALSE(bus::told_to_leave(told[0], 2, robot(2).bus().own_origin())) << "another robot stays";
+  EXPECT_EQ(world->summary().robots[1].duplicates_sent_away, 1u);
+  EXPECT_EQ(world->summary().robots[2].duplicates_sent_away, 0u);
+}
+
+TEST_F(WorldNodeTest, ALeaveFromAnyoneButTheWorldIsRefused) {
+  build();
+  bus::LocalBus& tool = net.attach(bus::kFirstToolId);
+  robot(1).script = [&](ScriptedRobot& r, const bus::Observation& o) {
+    if (o.round == 1 && o.cycle == 0) {
+      bus::Control leave;
+      leave.experiment_id = kExperiment;
+      leave.sender = bus::kFirstToolId;
+      leave.sequence = 1;
+      leave.command = bus::Command::kLeave;
+      leave.robot = 2;
+      leave.keep = tool.own_origin().bytes;
+      tool.publish(leave);
+    }
+    r.answer(o);
+  };
+  start();
+  ASSERT_TRUE(run_to_end());
+  EXPECT_EQ(world->summary().controls_ignored, 1u);
+  EXPECT_EQ(tap->counters().rejected(Reject::kOutOfRange), 1u);
 }
 
 }  // namespace
