@@ -131,6 +131,7 @@ void ChaserNode::start() {
     log_->error("{}", err);
     return;
   }
+  saved_rounds_ = table_.rounds_trained();  // as on disk (a new table: as a restart would make it)
   log_->info("Q-table: {} states x {} actions, {} rounds trained{}", table_.states(),
              table_.actions(), table_.rounds_trained(), store_.dir().empty() ? " (in memory)" : "");
 
@@ -459,6 +460,10 @@ void ChaserNode::on_deadline() {
 }
 
 void ChaserNode::begin_round(const bus::Observation& obs) {
+  // A checkpoint's evaluation begins: the table it evaluates goes to disk first, so that a chaser
+  // restarted during the evaluation plays it with this table, not with its last periodic save
+  // (or none: it played the checkpoint's evaluation rounds untrained).
+  if (obs.evaluation && !store_.dir().empty() && table_.rounds_trained() != saved_rounds_) save();
   round_ = obs.round;
   round_open_ = true;
   evaluation_ = obs.evaluation;
@@ -588,6 +593,7 @@ std::string ChaserNode::save() {
     error_ = err;
     log_->error("{}", err);
   } else if (!store_.dir().empty()) {
+    saved_rounds_ = table_.rounds_trained();
     log_->debug("saved Q-table ({} rounds trained)", table_.rounds_trained());
   }
   // A failed save is said as such: ctl and the page confirmed a save on kSaved whatever happened.

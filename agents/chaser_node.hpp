@@ -168,6 +168,7 @@ class ChaserNode {
   bool round_open_ = false;      // begun, terminal update not yet done
   uint32_t finished_round_ = 0;  // the latest round whose terminal update was done
   bool evaluation_ = false;
+  uint32_t saved_rounds_ = 0;  // rounds_trained of the table on disk (at open, or the last save)
 
   uint64_t decisions_ = 0;
   uint64_t actions_sent_ = 0;

@@ -472,6 +472,45 @@ TEST_F(ChaserNodeTest, SavesEveryKRounds) {
   }
 }
 
+// A checkpoint's evaluation begins with its table on disk: a chaser restarted during the evaluation
+// used to load its last periodic save (none here: save_every 0) and play the checkpoint's
+// evaluation rounds untrained.
+TEST_F(ChaserNodeTest, AnEvaluationBeginsWithTheTableItEvaluatesSaved) {
+  const std::string dir = temp_dir();
+  params_.save_every = 0;
+  ChaserNode node = make(dir);
+  ASSERT_TRUE(start(node));
+  s_.send(ChaserScenario::observation(1, 0));
+  s_.send_reports(1, 0);
+  ASSERT_TRUE(s_.run_until_actions(1));
+  bus::Observation over = ChaserScenario::observation(1, 1);
+  over.round_over = true;
+  s_.send(over);
+  ASSERT_TRUE(s_.run_until_actions(2));
+  EXPECT_FALSE(fs::exists(qtable_path(dir, 1))) << "save_every 0: no save in training";
+  for (uint32_t r = 2; r <= 3; ++r) {  // two evaluation rounds: one save, before the first
+    bus::Observation eval = ChaserScenario::observation(r, 0);
+    eval.evaluation = true;
+    s_.send(eval);
+    s_.send_reports(r, 0);
+    ASSERT_TRUE(s_.run_until_actions(2 * r - 1));
+    bus::Observation eval_over = ChaserScenario::observation(r, 1);
+    eval_over.evaluation = true;
+    eval_over.round_over = true;
+    s_.send(eval_over);
+    ASSERT_TRUE(s_.run_until_actions(2 * r));
+    ASSERT_TRUE(fs::exists(qtable_path(dir, 1))) << r;
+  }
+  QTable loaded;
+  const QTableShape shape{node.signature(), node.table().actions(), node.table().states()};
+  ASSERT_EQ(load_qtable(qtable_path(dir, 1), shape, &loaded), "");
+  EXPECT_EQ(loaded.rounds_trained(), 1u);
+  EXPECT_EQ(loaded.values(), node.table().values());
+  const auto saves = std::count_if(s_.statuses.begin(), s_.statuses.end(),
+                                   [](const bus::RobotStatus& st) { return st.kind == bus::StatusKind::kSaved; });
+  EXPECT_EQ(saves, 1) << "saved once, at the first evaluation round";
+}
+
 TEST_F(ChaserNodeTest, ByeCarriesTheCounters) {
   ChaserNode node = make();
   ASSERT_TRUE(start(node));
