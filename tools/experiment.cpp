@@ -210,6 +210,15 @@ void preflight(const ExperimentConfig& config, const RunOptions& options) {
   if (fs::exists(options.out_dir, ec) && !fs::is_directory(options.out_dir, ec)) {
     throw ConfigError(options.out_dir + ": the run folder (--out) is not a folder");
   }
+  if (!fs::exists(options.out_dir, ec)) {
+    // It is made later, once every other check passed: the nearest folder above must take it.
+    fs::path above = fs::absolute(options.out_dir, ec).parent_path();
+    while (above.has_parent_path() && above != above.parent_path() && !fs::exists(above, ec)) above = above.parent_path();
+    if (!fs::is_directory(above, ec) || ::access(above.c_str(), W_OK | X_OK) != 0) {
+      throw ConfigError("--out " + options.out_dir + ": cannot make the folder: " + above.string() +
+                        (fs::is_directory(above, ec) ? " is not writable" : " is not a folder"));
+    }
+  }
   const agents::QTableStore store(config.launch.qtable_dir, config.launch.fresh);
   const agents::QTableShape shape = agents::ChaserNode::table_shape(config.chaser);
   for (int i = 1; i <= config.world.chasers; ++i) {
@@ -251,7 +260,7 @@ constexpr const char* kRunResultFiles[] = {"rounds.csv",        "summary.json", 
 // of an earlier run's results, with this run's config.toml.
 [[nodiscard]] FolderHold prepare_out_dir(const ExperimentConfig& config, const RunOptions& options, std::string* text) {
   preflight(config, options);
-  fs::create_directories(options.out_dir);
+  make_out_dir(options.out_dir);
   std::optional<FolderHold> hold;
   try {
     hold.emplace(options.out_dir);
@@ -750,6 +759,12 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   }
   result.wall_seconds = seconds_since(start);
   return finish(options, result);
+}
+
+void make_out_dir(const std::string& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw ConfigError("--out " + out + ": cannot make the folder: " + ec.message());
 }
 
 void check_out_dir(const std::string& out, bool fresh) {

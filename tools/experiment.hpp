@@ -66,6 +66,8 @@ RunResult run_experiment(const ExperimentConfig& config, const RunOptions& optio
 /// A run folder that already holds results (rounds.csv) is not truncated unless `fresh` says to
 /// start anew: throws ConfigError naming the folder.
 void check_out_dir(const std::string& out, bool fresh);
+/// Makes the run folder `out` (and any above it); throws ConfigError naming --out if it cannot.
+void make_out_dir(const std::string& out);
 /// Removes every result file an earlier run left in `dir` (rounds.csv, summary.json, the recording,
 /// the plots; not config.toml, the logs or the user's own files), so that none can pass for the
 /// next run's; throws ConfigError naming a file that cannot be removed.

@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
       }
     }
     tools::check_out_dir(out, fresh || config.launch.fresh || out_held);
-    std::filesystem::create_directories(out);
+    tools::make_out_dir(out);
     if (!out_held) tools::clear_run_results(out);
     bus::DdsOptions options = config.bus;
     options.self_id = bus::kWorldId;

@@ -243,6 +243,19 @@ TEST_F(BadInputsTest, AWorldStartedByHandKeepsExistingResultsUnlessFresh) {
 
 // A world started by hand into a folder another run is writing into is refused, --fresh or not:
 // it took no hold, and wiped a live run's rounds.csv (the run then said 30 rounds over a header).
+// A run folder that cannot be made is refused naming --out, before anything else is done (it was
+// std::filesystem's "cannot create directories: ..." after the run's plan).
+TEST_F(BadInputsTest, ARunFolderThatCannotBeMadeIsRefusedNamingOut) {
+  std::ofstream(dir_ / "a-file") << "not a folder";
+  const std::string under_file = (dir_ / "a-file" / "run").string();
+  expect_refused(run({"--mode", "inprocess", "--out", under_file}),
+                 "--out " + under_file + ": cannot make the folder: " + (dir_ / "a-file").string() + " is not a folder");
+  const Outcome world = exec({"pursuit-world", "--out", "/proc/pursuit-run", "--domain",
+                              std::to_string(pursuit::testing::lease_domain())});
+  EXPECT_EQ(world.exit_code, 1) << world.output;
+  EXPECT_NE(world.output.find("--out /proc/pursuit-run: cannot make the folder: "), std::string::npos) << world.output;
+}
+
 TEST_F(BadInputsTest, AWorldStartedByHandIntoAFolderInUseIsRefused) {
   fs::create_directories(out());
   std::ofstream(fs::path(out()) / "rounds.csv") << "a live run's results\n";
