@@ -42,6 +42,19 @@ class RecordingTest : public ::testing::Test {
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);
   }
+  // A 6-round in-process run (seed 11, 150 cycles at most) into dir_/run, recorded by `policy`.
+  int recorded_run(const std::string& policy) {
+    ExperimentConfig config = load_config(kDefaultProfile, {"run.rounds=6", "run.eval_rounds=0", "run.seed=11",
+                                                            "world.max_cycles=150", "run.fresh=true",
+                                                            "run.qtable_dir=\"" + (dir_ / "q").string() + "\""});
+    RunOptions options;
+    options.out_dir = (dir_ / "run").string();
+    options.progress = false;
+    options.plot = false;
+    options.print_summary = false;
+    options.record = policy;
+    return run_inprocess(config, options).exit_code;
+  }
   fs::path dir_;
 };
 
@@ -305,16 +318,7 @@ TEST_F(RecordingTest, ForeignAndMissingFilesAreRefusedByName) {
 }
 
 TEST_F(RecordingTest, ARecordedRunAgreesWithItsRoundsAndReplays) {
-  ExperimentConfig config = load_config(kDefaultProfile, {"run.rounds=6", "run.eval_rounds=0", "run.seed=11",
-                                                          "world.max_cycles=150", "run.fresh=true",
-                                                          "run.qtable_dir=\"" + (dir_ / "q").string() + "\""});
-  RunOptions options;
-  options.out_dir = (dir_ / "run").string();
-  options.progress = false;
-  options.plot = false;
-  options.print_summary = false;
-  options.record = "all";
-  ASSERT_EQ(run_inprocess(config, options).exit_code, 0);
+  ASSERT_EQ(recorded_run("all"), 0);
   const Recording rec((dir_ / "run" / "recording.sqlite").string());
   ASSERT_EQ(rec.rounds().size(), 6u);
   // rounds.csv: round,phase,captured,cycles,captor,...
@@ -420,16 +424,7 @@ TEST_F(RecordingTest, ARecordedRunAgreesWithItsRoundsAndReplays) {
 // Captures so far are known from the run's rounds.csv, or from recorded rounds that are every
 // training round before the shown one; without either the page said 0, now "unknown".
 TEST_F(RecordingTest, ReplayCapturesAreUnknownWhenNothingSaysThem) {
-  ExperimentConfig config = load_config(kDefaultProfile, {"run.rounds=6", "run.eval_rounds=0", "run.seed=11",
-                                                          "world.max_cycles=150", "run.fresh=true",
-                                                          "run.qtable_dir=\"" + (dir_ / "q").string() + "\""});
-  RunOptions options;
-  options.out_dir = (dir_ / "run").string();
-  options.progress = false;
-  options.plot = false;
-  options.print_summary = false;
-  options.record = "every:2";
-  ASSERT_EQ(run_inprocess(config, options).exit_code, 0);
+  ASSERT_EQ(recorded_run("every:2"), 0);
   const std::string recording = (dir_ / "run" / "recording.sqlite").string();
   const Recording rec(recording);
   ASSERT_GE(rec.rounds().size(), 2u);
