@@ -9,8 +9,9 @@ function(pursuit_idl_generate target idl)
   set(files ${out}/${name}.cxx ${out}/${name}PubSubTypes.cxx)
   add_custom_command(
     OUTPUT ${files} ${out}/${name}.h ${out}/${name}PubSubTypes.h
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${out}
-    COMMAND ${FASTDDSGEN} -replace -d ${out} ${idl}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${out} ${out}/tmp
+    # -t: its preprocessed copy of the IDL goes to the build tree, not /tmp (left there every build)
+    COMMAND ${FASTDDSGEN} -replace -t ${out}/tmp -d ${out} ${idl}
     DEPENDS ${idl}
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
