@@ -734,6 +734,9 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     note_server_ports();
     group.stop_all();  // the discovery server, once every task is over
     group.clean_shm(config.bus.domain);
+    // A task killed in the step (the world, whose writers use data-sharing on its node, this one)
+    // leaves its pools: not the group's children's, so clean_shm cannot tell them by pid.
+    remove_orphan_pools(group.shm_before());
     // The server's participant is on domain 0 whatever the run's, and a server stopped by a signal
     // leaves its shared-memory port files there. (A UDP-only server, tried instead, once lost a
     // chaser's discovery under load: "Writer ... has no associated participant. Skipping".) Only

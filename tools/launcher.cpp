@@ -504,6 +504,29 @@ int remove_unused_shm_files(const std::set<std::string>& before, int domain, con
   return remove_after_second_look(unused_shm_files(before, domain, pids));
 }
 
+std::set<int> live_pid16s() {
+  std::set<int> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    out.insert(static_cast<int>(std::stol(name) & 0xffff));
+  }
+  return out;
+}
+
+int remove_orphan_pools(const std::set<std::string>& before) {
+  const std::set<int> live = live_pid16s();
+  const std::set<std::string> in_use = shm_files_in_use();
+  std::set<std::string> orphans;
+  for (const std::string& f : fastdds_shm_files()) {
+    if (before.count(f) || held(f, in_use)) continue;
+    const ShmName n = parse_shm_name(f);
+    if (n.kind == ShmName::Kind::kDataSharing && !live.count(n.pid16)) orphans.insert(f);
+  }
+  return remove_after_second_look(orphans);
+}
+
 int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdds_shm_files(), domain, {}); }
 
 std::set<long> ports_owned_by(pid_t pid) {

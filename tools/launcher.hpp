@@ -49,6 +49,8 @@ class ProcessGroup {
   std::vector<pid_t> pids() const;
 
   const std::vector<Child>& children() const { return children_; }
+  /// The Fast DDS files in /dev/shm when the group was made.
+  const std::set<std::string>& shm_before() const { return shm_before_; }
   const Child& child(std::size_t i) const { return children_[i]; }
 
  private:
@@ -85,6 +87,14 @@ int remove_still_unused(const std::set<std::string>& candidates);
 /// Both looks, kShmSettleMs apart: a file unused at the first but taken up by the second is kept.
 /// A process that joined a domain calls it after its participant is gone. Returns the count.
 int remove_unused_shm_files(const std::set<std::string>& before, int domain, const std::vector<pid_t>& pids);
+/// The data-sharing pools (`fast_datasharing_*`) not in `before` that no live process holds and
+/// whose writer's process (GUID prefix bytes 4-5, the pid's low 16 bits) is alive nowhere on this
+/// host: what a writer killed outside any group of ours left, a world task killed by Slurm on the
+/// node `pursuit slurm-run` runs on. A pool of a live process, or of a process whose low 16 bits
+/// some live process shares, is kept. Both looks, kShmSettleMs apart. Returns the count.
+int remove_orphan_pools(const std::set<std::string>& before);
+/// The low 16 bits of every live process id on this host (from /proc).
+std::set<int> live_pid16s();
 /// Time between the two looks of remove_unused_shm_files.
 constexpr int kShmSettleMs = 250;
 /// The /dev/shm files some live process has open or mapped.

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <cstdio>
 #include <set>
 #include <string>
 
@@ -278,9 +279,21 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   ASSERT_GT(world_pid, 0) << "no world process";
   ASSERT_EQ(kill(world_pid, SIGKILL), 0);
   ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << cluster_.logs();
-  // A killed world leaves its data-sharing pool in /dev/shm (slurmd, not slurm-run, started it, so
-  // slurm-run cannot tell it is its run's): this test removes what that process left.
-  pursuit::tools::remove_unused_shm_files(shm_before, domain_, {world_pid});
+  // A killed world leaves its data-sharing pools in /dev/shm. slurmd, not slurm-run, started it, so
+  // slurm-run takes them by their writer's pid being alive nowhere (remove_orphan_pools); the job
+  // is over, so none of the world's pools may be left.
+  const std::set<std::string> in_use = pursuit::tools::shm_files_in_use();
+  const std::string world_prefix = [&] {
+    char bytes[8];
+    std::snprintf(bytes, sizeof bytes, "%02x.%02x", static_cast<unsigned>(world_pid & 0xff),
+                  static_cast<unsigned>((world_pid >> 8) & 0xff));
+    return std::string(bytes);
+  }();
+  for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
+    if (shm_before.count(f) || in_use.count(f) || f.rfind("fast_datasharing_", 0) != 0) continue;
+    EXPECT_EQ(f.find("." + world_prefix + "."), std::string::npos) << "the killed world's pool is left: " << f;
+  }
+  pursuit::tools::remove_unused_shm_files(shm_before, domain_, {world_pid});  // none, if the above passed
   const std::string text = read_file(out / "summary.json");
   ASSERT_FALSE(text.empty()) << read_file(out / ("slurm-" + job + ".out"));
   const nlohmann::json summary = nlohmann::json::parse(text);

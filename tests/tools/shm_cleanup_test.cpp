@@ -229,5 +229,27 @@ TEST(ShmCleanupTest, OnlyThePortsAProcessOwnedAreRemoved) {
   for (const std::string& f : mine) fs::remove("/dev/shm/" + f);
 }
 
+// A world task killed by Slurm leaves its data-sharing pools on its node, under a pid none of
+// slurm-run's children has: taken if no live process has that pid (low 16 bits), kept otherwise,
+// and kept if it was there before.
+TEST(ShmCleanupTest, OrphanPoolsAreThoseOfProcessesAliveNowhere) {
+  const std::set<int> live = live_pid16s();
+  ASSERT_EQ(live.count(static_cast<int>(::getpid() & 0xffff)), 1u);
+  int dead = 1;
+  while (live.count(dead)) ++dead;  // some low 16 bits no live process has
+  const std::string old_pool = pool_name(static_cast<pid_t>(dead));
+  make_file(old_pool);
+  const std::set<std::string> before = fastdds_shm_files();
+  const std::string orphan = pool_name(static_cast<pid_t>(dead));
+  const std::string live_pool = pool_name(::getpid());
+  make_file(orphan);
+  make_file(live_pool);
+  EXPECT_GE(remove_orphan_pools(before), 1);
+  EXPECT_FALSE(exists(orphan)) << "a pool of a process alive nowhere";
+  EXPECT_TRUE(exists(live_pool)) << "a pool of a live process";
+  EXPECT_TRUE(exists(old_pool)) << "a pool that was there before";
+  for (const std::string& f : {old_pool, orphan, live_pool}) fs::remove("/dev/shm/" + f);
+}
+
 }  // namespace
 }  // namespace pursuit::tools
