@@ -1,5 +1,7 @@
 #include "bus/sample_checks.hpp"
 
+#include "bus/bus.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -128,8 +130,9 @@ std::optional<Reject> check_content(const Control& c) {
     return Reject::kOutOfRange;
   }
   if (c.command == Command::kLeave) {
-    const bool keeps_someone = std::any_of(c.keep.begin(), c.keep.end(), [](uint8_t b) { return b != 0; });
-    if (!robot_id_ok(c.robot) || !keeps_someone) return Reject::kOutOfRange;
+    Origin keep;
+    keep.bytes = c.keep;
+    if (!robot_id_ok(c.robot) || !keep.known()) return Reject::kOutOfRange;
   }
   return std::nullopt;
 }

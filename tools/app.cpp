@@ -92,6 +92,13 @@ void stop_on_signals(bus::DdsBus* bus) {
 
 bool stop_signalled() { return g_signals > 0; }
 
+bool left_out_by_bus_settings(const bus::DdsBus& bus, uint32_t rounds_done) {
+  if (rounds_done > 0 || bus.incompatible_qos().empty()) return false;
+  // The world ended the experiment before a round: most likely because it never heard us.
+  spdlog::error("no round played; {}", bus.incompatible_qos());
+  return true;
+}
+
 bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished, std::chrono::milliseconds grace) {
   g_bus.store(nullptr);  // a signal no longer ends spin() at once: the predicate decides
   std::optional<std::chrono::steady_clock::time_point> signalled_at;

@@ -54,6 +54,9 @@ int decided_exit(int code);
 /// end, instead of leaving the world to wait for its bye. Returns finished().
 bool spin_robot(bus::DdsBus& bus, const std::function<bool()>& finished,
                 std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+/// True, after one line saying why, if a robot that played `rounds_done` rounds was left out of
+/// the run by its own [bus] settings: it played none, and its bus refused a peer for its QoS.
+bool left_out_by_bus_settings(const bus::DdsBus& bus, uint32_t rounds_done);
 
 /// A joined experiment: its id, its canonical text and the parsed config.
 struct Joined {

@@ -42,11 +42,7 @@ int main(int argc, char** argv) {
       spdlog::warn("stopped by signal before the experiment ended");
       return tools::decided_exit(130);
     }
-    if (node.rounds_done() == 0 && !dds.incompatible_qos().empty()) {
-      // The world ended the experiment before a round: most likely because it never heard us.
-      spdlog::error("no round played; {}", dds.incompatible_qos());
-      return tools::decided_exit(EXIT_FAILURE);
-    }
+    if (tools::left_out_by_bus_settings(dds, node.rounds_done())) return tools::decided_exit(EXIT_FAILURE);
     return tools::decided_exit(EXIT_SUCCESS);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -254,7 +254,6 @@ struct DdsBus::Impl final : FaultSink {
   Nanos lease_ns = 0;        // the participant's lease, read once (0: not yet)
   uint64_t reannouncements = 0;
   std::string incompatible_qos;  // the first peer refused for its QoS, as logged (empty: none)
-  uint64_t incompatible_qos_count = 0;
   Origin current;  // the writer of the sample being handled (Bus::origin)
   int32_t chosen_id = -1;  // the participant id participant_qos chose and holds for us, or -1
   Origin from_;    // the writer of the sample fault injection hands on next
@@ -562,7 +561,6 @@ const char* policy_name(fdds::QosPolicyId_t id) {
 // and without this the robot waited, the world timed out, and neither said why.
 void DdsBus::Impl::poll_incompatible_qos(Endpoint& ep) {
   const auto note = [&](const char* side, uint32_t count, fdds::QosPolicyId_t policy) {
-    ++incompatible_qos_count;
     const std::string text = std::to_string(count) + " peer " + side + " of " + topic_name(ep.kind, ep.robot_id) +
                              " not matched: its " + policy_name(policy) + " QoS is incompatible with ours (bus.profile " +
                              opt.profile + "); every process of an experiment needs the same [bus] settings";

@@ -53,6 +53,23 @@ class ChaserNodeTest : public ::testing::Test {
     return c;
   }
 
+  // Sends `obs` and the teammates' reports of its cycle; true once the chaser answered it, with its
+  // `answers`-th action in all.
+  bool play(const bus::Observation& obs, std::size_t answers) {
+    s_.send(obs);
+    s_.send_reports(obs.round, obs.cycle);
+    return s_.run_until_actions(answers);
+  }
+  // Sends the final observation of round `round` (cycle `cycle`, round_over; `evaluation` as the
+  // round's); true once the chaser answered it, with its `answers`-th action in all.
+  bool end_round(uint32_t round, uint32_t cycle, std::size_t answers, bool evaluation = false) {
+    bus::Observation over = ChaserScenario::observation(round, cycle);
+    over.evaluation = evaluation;
+    over.round_over = true;
+    s_.send(over);
+    return s_.run_until_actions(answers);
+  }
+
   ChaserNode make(const std::string& dir = "", bool fresh = false) {
     return ChaserNode(s_.chaser_bus(), 1, params_, 3, kExperiment, kSeed, QTableStore(dir, fresh));
   }
@@ -461,13 +478,8 @@ TEST_F(ChaserNodeTest, SavesEveryKRounds) {
   ChaserNode node = make(dir);
   ASSERT_TRUE(start(node));
   for (uint32_t r = 1; r <= 2; ++r) {
-    s_.send(ChaserScenario::observation(r, 0));
-    s_.send_reports(r, 0);
-    ASSERT_TRUE(s_.run_until_actions(2 * r - 1));
-    bus::Observation over = ChaserScenario::observation(r, 1);
-    over.round_over = true;
-    s_.send(over);
-    ASSERT_TRUE(s_.run_until_actions(2 * r));
+    ASSERT_TRUE(play(ChaserScenario::observation(r, 0), 2 * r - 1));
+    ASSERT_TRUE(end_round(r, 1, 2 * r));
     EXPECT_EQ(fs::exists(qtable_path(dir, 1)), r == 2) << r;
   }
 }
@@ -480,25 +492,14 @@ TEST_F(ChaserNodeTest, AnEvaluationBeginsWithTheTableItEvaluatesSaved) {
   params_.save_every = 0;
   ChaserNode node = make(dir);
   ASSERT_TRUE(start(node));
-  s_.send(ChaserScenario::observation(1, 0));
-  s_.send_reports(1, 0);
-  ASSERT_TRUE(s_.run_until_actions(1));
-  bus::Observation over = ChaserScenario::observation(1, 1);
-  over.round_over = true;
-  s_.send(over);
-  ASSERT_TRUE(s_.run_until_actions(2));
+  ASSERT_TRUE(play(ChaserScenario::observation(1, 0), 1));
+  ASSERT_TRUE(end_round(1, 1, 2));
   EXPECT_FALSE(fs::exists(qtable_path(dir, 1))) << "save_every 0: no save in training";
   for (uint32_t r = 2; r <= 3; ++r) {  // two evaluation rounds: one save, before the first
     bus::Observation eval = ChaserScenario::observation(r, 0);
     eval.evaluation = true;
-    s_.send(eval);
-    s_.send_reports(r, 0);
-    ASSERT_TRUE(s_.run_until_actions(2 * r - 1));
-    bus::Observation eval_over = ChaserScenario::observation(r, 1);
-    eval_over.evaluation = true;
-    eval_over.round_over = true;
-    s_.send(eval_over);
-    ASSERT_TRUE(s_.run_until_actions(2 * r));
+    ASSERT_TRUE(play(eval, 2 * r - 1));
+    ASSERT_TRUE(end_round(r, 1, 2 * r, true));
     ASSERT_TRUE(fs::exists(qtable_path(dir, 1))) << r;
   }
   QTable loaded;
@@ -682,9 +683,7 @@ TEST_F(ChaserNodeTest, AReportForAFarCycleDoesNotPushOutTheRealOnes) {
 TEST_F(ChaserNodeTest, AReportAheadOfAChaserThatLostItsObservationsIsTimingNotHostile) {
   ChaserNode node = make();
   ASSERT_TRUE(start(node));
-  s_.send(ChaserScenario::observation(1, 0));
-  s_.send_reports(1, 0);
-  ASSERT_TRUE(s_.run_until_actions(1));
+  ASSERT_TRUE(play(ChaserScenario::observation(1, 0), 1));
   s_.send(ChaserScenario::report(2, 1, 40));  // cycles 1..39 of this chaser were lost
   s_.send(ChaserScenario::report(3, 2, 30));  // and the round's end
   s_.settle();

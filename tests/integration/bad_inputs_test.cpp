@@ -82,6 +82,14 @@ class BadInputsTest : public ::testing::Test {
 
   std::string out() const { return (dir_ / "run").string(); }
 
+  // Makes folder `at` a tmpfs of `size` ("600k"); "" once mounted, else why a test must skip.
+  static std::string small_disk(const fs::path& at, const std::string& size) {
+    if (::geteuid() != 0) return "needs root to mount a small tmpfs";
+    fs::create_directories(at);
+    if (::mount("tmpfs", at.c_str(), "tmpfs", 0, ("size=" + size).c_str()) != 0) return "cannot mount tmpfs";
+    return "";
+  }
+
   fs::path dir_;
 };
 
@@ -410,10 +418,8 @@ TEST_F(BadInputsTest, FreshWithATableThatCannotBeMovedReplacesNoTable) {
 // A folder with room for one table but not the team's three is refused at the start in one line: it
 // used to pass, train the whole run, and lose two chasers' tables at the final save.
 TEST_F(BadInputsTest, AQTableFolderWithoutRoomForTheTeamIsRefusedAtTheStart) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
   const fs::path q = dir_ / "q";
-  fs::create_directories(q);
-  if (::mount("tmpfs", q.c_str(), "tmpfs", 0, "size=600k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  if (const std::string why = small_disk(q, "600k"); !why.empty()) GTEST_SKIP() << why;
   const Outcome o = run({"--mode", "distributed", "--out", out(), "--rounds", "2", "--eval-rounds", "0"});
   const bool left_empty = fs::is_empty(q);
   ::umount(q.c_str());
@@ -428,9 +434,7 @@ TEST_F(BadInputsTest, AQTableFolderWithoutRoomForTheTeamIsRefusedAtTheStart) {
 // whose room was set aside at the start, says how far it got and why it stopped (it used to be
 // lost). A disk without even that room refuses the run at the start.
 TEST_F(BadInputsTest, ARunThatFillsItsDiskKeepsWholeRowsAndItsSummary) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
-  fs::create_directories(out());
-  if (::mount("tmpfs", out().c_str(), "tmpfs", 0, "size=600k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  if (const std::string why = small_disk(out(), "600k"); !why.empty()) GTEST_SKIP() << why;
   const Outcome o = run({"--mode", "inprocess", "--out", out(), "--rounds", "5000", "--eval-rounds", "0",
                          "--record", "none"});
   const std::string csv = read(fs::path(out()) / "rounds.csv");
@@ -461,9 +465,7 @@ TEST_F(BadInputsTest, ARunThatFillsItsDiskKeepsWholeRowsAndItsSummary) {
 }
 
 TEST_F(BadInputsTest, ARunFolderWithoutRoomForTheSummaryIsRefusedAtTheStart) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
-  fs::create_directories(out());
-  if (::mount("tmpfs", out().c_str(), "tmpfs", 0, "size=64k") != 0) GTEST_SKIP() << "cannot mount tmpfs";
+  if (const std::string why = small_disk(out(), "64k"); !why.empty()) GTEST_SKIP() << why;
   const Outcome o = run({"--mode", "inprocess", "--out", out(), "--rounds", "50", "--eval-rounds", "0",
                          "--record", "none"});
   const bool no_results = !fs::exists(fs::path(out()) / "rounds.csv") && !fs::exists(fs::path(out()) / "summary.json.tmp");
