@@ -336,9 +336,11 @@ void rebuild_missing_summary(const fs::path& out, const ExperimentConfig& config
   csv << in.rdbuf();
   world::WorldSummary s;
   std::string rebuilt;
+  uint64_t rows = 0;
   try {
     s = summary_from_rounds(csv.str(), (out / "rounds.csv").string(), id);
     rebuilt = "(" + std::to_string(s.training_rounds) + " training rounds; no checkpoints)";
+    rows = s.training_rounds + s.eval_rounds + s.degraded_rounds;
   } catch (const RoundsCsvError& e) {
     s = world::WorldSummary{};
     s.experiment_id = id;
@@ -348,7 +350,7 @@ void rebuild_missing_summary(const fs::path& out, const ExperimentConfig& config
   s.deterministic = false;
   s.error = why + ": summary.json rebuilt by " + by + " from rounds.csv " + rebuilt;
   try {
-    write_json_atomically(out / "summary.json", summary_json(s, config, text, wall_seconds, 0.0));
+    write_json_atomically(out / "summary.json", summary_json(s, config, text, wall_seconds, 0.0, rows));
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
   }

@@ -92,7 +92,14 @@ void ResultsWriter::on_started() {
 
 void ResultsWriter::on_round(const world::RoundRecord& record) {
   cycling_end_ = std::chrono::steady_clock::now();
-  append_rounds(rounds_csv_row(record));
+  // The world has played (and its chasers have learnt from) this round even when its row does
+  // not fit: the error says how many rounds the file keeps.
+  const std::string err = rounds_.append(rounds_csv_row(record));
+  if (!err.empty()) {
+    throw std::runtime_error(err + " (it keeps the first " + std::to_string(rows_) + " of the " +
+                             std::to_string(rows_ + 1) + " rounds played)");
+  }
+  rows_++;
   cycles_ += record.cycles;
   if (!record.evaluation) {
     train_++;
@@ -108,7 +115,7 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
   const double cycling = cycling_start_ && cycling_end_ > *cycling_start_
                              ? std::chrono::duration<double>(cycling_end_ - *cycling_start_).count()
                              : 0.0;
-  write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall, cycling));
+  write_json_atomically(dir_ / "summary.json", summary_json(summary, config_, text_, wall, cycling, rows_));
   if (!closed.empty()) throw std::runtime_error(closed);
   // The capture curve: capture rate of the trailing 100 training rounds, for plots.
   std::string curve = "training_round,capture_rate_last100\n";
@@ -125,7 +132,8 @@ void ResultsWriter::on_finished(const world::WorldSummary& summary) {
 }
 
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
-                            const std::string& text, double wall_seconds, double cycling_seconds) {
+                            const std::string& text, double wall_seconds, double cycling_seconds,
+                            uint64_t rounds_csv_rows) {
   nlohmann::json j;
   j["mode"] = config.launch.mode;
   j["seed"] = config.run.seed;
@@ -137,6 +145,9 @@ nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig
   j["capture_rate_ci"] = rate_json(s.training_captures, s.training_rounds)["ci"];
   j["eval_rounds"] = s.eval_rounds;
   j["eval_captures"] = s.eval_captures;
+  // Rounds played (training, evaluation and degraded) against rows kept: they differ only when
+  // a row could not be written, and then the error below names rounds.csv.
+  j["rounds_csv_rows"] = rounds_csv_rows;
   nlohmann::json cps = nlohmann::json::array();
   for (const world::CheckpointResult& c : s.checkpoints) {
     const auto train_k = static_cast<uint64_t>(std::llround(c.train_capture_rate * c.train_window));

@@ -52,6 +52,7 @@ class ResultsWriter final : public world::RoundSink {
   uint64_t train_ = 0;
   uint64_t captures_ = 0;
   uint64_t cycles_ = 0;
+  uint64_t rows_ = 0;  // rounds whose row is in rounds.csv
   bool finished_ = false;
   std::function<void(uint64_t, uint64_t, uint64_t)> progress_;
   std::chrono::steady_clock::time_point start_;
@@ -63,8 +64,11 @@ class ResultsWriter final : public world::RoundSink {
 
 /// summary.json's contents. `cycling_seconds` is the time from the first round's start to the last
 /// round's end, over which cycles_per_second is counted; 0 if unknown (then the wall time is used).
+/// `rounds_csv_rows` is how many rounds rounds.csv holds: fewer than the world played when a row
+/// could not be written (a full disk), so a reader can tell the two apart.
 nlohmann::json summary_json(const world::WorldSummary& s, const ExperimentConfig& config,
-                            const std::string& text, double wall_seconds, double cycling_seconds);
+                            const std::string& text, double wall_seconds, double cycling_seconds,
+                            uint64_t rounds_csv_rows);
 /// The totals a killed world could not write, rebuilt from its rounds.csv (`csv_text`, read from
 /// `origin`; a cut last line ignored): rounds and captures by phase, cycles, degraded rounds. No
 /// checkpoints and no robot reports: those lived in the world. Throws RoundsCsvError.

@@ -457,9 +457,14 @@ TEST_F(BadInputsTest, ARunThatFillsItsDiskKeepsWholeRowsAndItsSummary) {
   EXPECT_GT(rows, 100);
   EXPECT_LT(rows, 5000);
   EXPECT_EQ(csv.back(), '\n');
-  EXPECT_NE(summary.find("\"error\": \"round sink: " + out() + "/rounds.csv: cannot write: No space left on device\""),
+  EXPECT_NE(summary.find("\"error\": \"round sink: " + out() + "/rounds.csv: cannot write: No space left on device (it keeps the first " +
+                         std::to_string(rows) + " of the " + std::to_string(rows + 1) + " rounds played)\""),
             std::string::npos)
       << summary;
+  // The summary counts every round the world played (the chasers learnt from the last one too) and
+  // says how many of them rounds.csv keeps.
+  EXPECT_NE(summary.find("\"rounds\": " + std::to_string(rows + 1) + ","), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"rounds_csv_rows\": " + std::to_string(rows) + ","), std::string::npos) << summary;
   EXPECT_EQ(std::count(curve.begin(), curve.end(), '\n'), rows + 1) << "the curve has a row per whole round";
   EXPECT_TRUE(no_temp);
 }

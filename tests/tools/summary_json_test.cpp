@@ -14,7 +14,7 @@ namespace {
 
 std::string reproducible(const world::WorldSummary& s) {
   const ExperimentConfig config = parse_config("", "test");
-  return summary_json(s, config, to_toml(config), 1.0, 1.0)["reproducible"].get<std::string>();
+  return summary_json(s, config, to_toml(config), 1.0, 1.0, 0)["reproducible"].get<std::string>();
 }
 
 TEST(SummaryJsonTest, ReproducibleSaysWhatBecameOfTheRoundsALossCut) {
