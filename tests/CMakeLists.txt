@@ -21,7 +21,11 @@ function(pursuit_add_tests name)
   target_link_libraries(${name} PRIVATE ${ARGN} pursuit_test_support GTest::gtest_main)
   pursuit_strict(${name})
   pursuit_no_lto(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Suites named Shm*Test make Fast DDS-like files in /dev/shm or sweep all of it
+  # (`pursuit shm-clean`): they hold ctest's dev_shm lock, so none runs while another's are there.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-Shm*Test.*" PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "Shm*Test.*"
+                       PROPERTIES TIMEOUT 300 RESOURCE_LOCK dev_shm)
 endfunction()
 
 foreach(dir bus dds world agents tools integration web)

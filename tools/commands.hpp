@@ -20,5 +20,6 @@ Command add_view_command(CLI::App& sub);
 Command add_replay_command(CLI::App& sub);
 Command add_config_command(CLI::App& sub);
 Command add_security_command(CLI::App& sub);
+Command add_shm_clean_command(CLI::App& sub);
 
 }  // namespace pursuit::tools

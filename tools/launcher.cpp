@@ -527,6 +527,54 @@ int remove_orphan_pools(const std::set<std::string>& before) {
   return remove_after_second_look(orphans);
 }
 
+ShmView look_at_shm() {
+  ShmView v;
+  v.files = fastdds_shm_files();
+  v.in_use = shm_files_in_use();
+  v.live_pid16 = live_pid16s();
+  return v;
+}
+
+std::set<std::string> stale_shm_files(const ShmView& view) {
+  // A domain is busy while any of its port files is held.
+  const long base = static_cast<long>(bus::kPortBase);
+  auto domain_of = [base](const ShmName& n) { return (n.port - base) / static_cast<long>(bus::kPortsPerDomain); };
+  std::set<long> busy;
+  for (const std::string& f : view.files) {
+    const ShmName n = parse_shm_name(f);
+    if (n.kind == ShmName::Kind::kPort && n.port >= base && held(f, view.in_use)) busy.insert(domain_of(n));
+  }
+  std::set<std::string> stale;
+  for (const std::string& f : view.files) {
+    if (held(f, view.in_use)) continue;
+    const ShmName n = parse_shm_name(f);
+    bool take = false;
+    switch (n.kind) {
+      case ShmName::Kind::kPort: take = n.port >= base && !busy.count(domain_of(n)); break;
+      case ShmName::Kind::kDataSharing: take = !view.live_pid16.count(n.pid16); break;
+      case ShmName::Kind::kSegment: take = true; break;
+      case ShmName::Kind::kOther: break;
+    }
+    if (take) stale.insert(f);
+  }
+  return stale;
+}
+
+std::vector<std::pair<std::string, std::uintmax_t>> remove_stale_shm_files(bool dry_run) {
+  const std::set<std::string> first = stale_shm_files(look_at_shm());
+  std::vector<std::pair<std::string, std::uintmax_t>> out;
+  if (first.empty()) return out;
+  std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
+  for (const std::string& f : stale_shm_files(look_at_shm())) {
+    if (!first.count(f)) continue;
+    const std::string path = "/dev/shm/" + f;
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (dry_run || unlink(path.c_str()) == 0) out.emplace_back(f, ec ? 0 : size);
+  }
+  return out;
+}
+
 int remove_unused_port_files(int domain) { return remove_unused_shm_files(fastdds_shm_files(), domain, {}); }
 
 std::set<long> ports_owned_by(pid_t pid) {

@@ -7,9 +7,11 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bus/atomic_file.hpp"
@@ -93,6 +95,30 @@ int remove_unused_shm_files(const std::set<std::string>& before, int domain, con
 /// node `pursuit slurm-run` runs on. A pool of a live process, or of a process whose low 16 bits
 /// some live process shares, is kept. Both looks, kShmSettleMs apart. Returns the count.
 int remove_orphan_pools(const std::set<std::string>& before);
+/// What a sweep of the whole host judges by: the Fast DDS files in /dev/shm, those some live
+/// process has open or mapped, and the low 16 bits of every live process id.
+struct ShmView {
+  std::set<std::string> files;
+  std::set<std::string> in_use;
+  std::set<int> live_pid16;
+};
+/// The host as it is now.
+ShmView look_at_shm();
+/// What `pursuit shm-clean` takes: the files of Fast DDS processes gone from this host, whoever
+/// started them (a robot started by hand and killed, a crashed tool), told as unused_shm_files
+/// tells them but without a group or a start to go by:
+///  - a transport segment pair nobody holds (Fast DDS's own zombie test);
+///  - a data-sharing pool nobody holds whose writer's process is alive nowhere on this host;
+///  - every port file of a DDS domain none of whose ports (`fastrtps_port<P>`, its `_el`/`_sl`
+///    locks, its mutex) anybody holds: no participant of that domain lives here. A domain with one
+///    held file keeps all of its files, its mutexes above all (held by nobody between openings).
+/// Anything else, and ports below 7400, are left alone. Judged from `view` only (a pure function).
+std::set<std::string> stale_shm_files(const ShmView& view);
+/// Looks twice, kShmSettleMs apart, and removes the files stale at both looks (with `dry_run`,
+/// removes nothing). Returns each removed file's name and size in bytes. A process that sees
+/// other processes only in its own pid namespace (a container sharing the host's /dev/shm) must
+/// not run it: files of processes it cannot see would look dead.
+std::vector<std::pair<std::string, std::uintmax_t>> remove_stale_shm_files(bool dry_run);
 /// The low 16 bits of every live process id on this host (from /proc).
 std::set<int> live_pid16s();
 /// Time between the two looks of remove_unused_shm_files.

@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   add("config", "print the effective config, or every key with its default", add_config_command);
   add("security", "init DIR: the DDS-Security folder (CA, governance, certificates, permissions)",
       add_security_command);
+  add("shm-clean", "remove the Fast DDS files in /dev/shm that processes gone from this host left", add_shm_clean_command);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

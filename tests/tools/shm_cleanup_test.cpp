@@ -251,5 +251,32 @@ TEST(ShmCleanupTest, OrphanPoolsAreThoseOfProcessesAliveNowhere) {
   for (const std::string& f : {old_pool, orphan, live_pool}) fs::remove("/dev/shm/" + f);
 }
 
+// `pursuit shm-clean` judges the whole host with no group or start to go by: a file goes only if
+// its owner is gone from the host, by the same tests of name and holder; a domain's port files go
+// only when none of them is held (no participant of it lives here), since its mutexes are held by
+// nobody between port openings. Judged from a made-up view, so no real file is touched.
+TEST(ShmCleanupTest, AHostSweepTakesOnlyFilesOfProcessesGoneFromTheHost) {
+  ShmView v;
+  v.live_pid16 = {1000, 2000};
+  const std::string dead_segment = "fastrtps_00000000000000aa";
+  const std::string live_segment = "fastrtps_00000000000000bb";   // its owner holds the lock
+  const std::string idle_port = port_file(7, 10);                 // domain 7: nobody is on it
+  const std::string busy_mutex = port_mutex(8, 11);                // domain 8: one port is held
+  const std::string busy_port = port_file(8, 12);
+  const std::string below_base = "fastrtps_port7399";             // not a domain's
+  const std::string orphan_pool = pool_name(3000);
+  const std::string live_pool = pool_name(1000);
+  const std::string held_orphan_pool = pool_name(4000);           // mapped by someone though
+  v.files = {dead_segment, dead_segment + "_el", live_segment, live_segment + "_el", idle_port, idle_port + "_el",
+             port_mutex(7, 10), busy_mutex, busy_port, busy_port + "_el", below_base, orphan_pool, live_pool,
+             held_orphan_pool, "fastrtps_notasegment"};
+  v.in_use = {live_segment + "_el", busy_port + "_el", held_orphan_pool};
+  EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", idle_port, idle_port + "_el",
+                                                      port_mutex(7, 10), orphan_pool}));
+  // The moment a participant comes onto domain 7 (it maps its port), the domain's files stay.
+  v.in_use.insert(idle_port);
+  EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", orphan_pool}));
+}
+
 }  // namespace
 }  // namespace pursuit::tools
