@@ -255,8 +255,8 @@ std::string qtable_lock_path(const std::string& path) { return path + ".lock"; }
 
 namespace {
 
-std::string in_use(const std::string& path, int32_t robot_id, const std::string& held) {
-  return path + ": in use (" + held + "): another chaser " + std::to_string(robot_id) +
+std::string in_use(const std::string& path, int32_t robot_id, const std::string& holder) {
+  return path + ": in use (held by " + holder + "): another chaser " + std::to_string(robot_id) +
          " on this folder, or another run sharing it (--qtable-dir)";
 }
 
@@ -312,8 +312,8 @@ std::string QTableStore::open(int32_t robot_id, const QTableShape& shape, uint64
   const std::string path = qtable_path(dir_, robot_id);
   if (!locks_.count(robot_id)) {
     bus::FileLock lock;
-    const std::string held = lock.take(qtable_lock_path(path));
-    if (!held.empty()) return in_use(path, robot_id, held);
+    const std::string holder = lock.take(qtable_lock_path(path));
+    if (!holder.empty()) return in_use(path, robot_id, holder);
     locks_[robot_id] = std::move(lock);
   }
   // A save cut short by a crash leaves its temporary file (the table itself is whole: saves rename
@@ -353,8 +353,8 @@ std::string QTableStore::check(int32_t robot_id, const QTableShape& shape) const
   const std::string path = qtable_path(dir_, robot_id);
   if (!locks_.count(robot_id)) {
     bus::FileLock probe;  // taken and let go: only whether another holds it (made only by a holder)
-    const std::string held = probe.take(qtable_lock_path(path), false);
-    if (!held.empty()) return in_use(path, robot_id, held);
+    const std::string holder = probe.take(qtable_lock_path(path), false);
+    if (!holder.empty()) return in_use(path, robot_id, holder);
   }
   if (fresh_ || !exists(path)) return "";
   QTable scratch;

@@ -158,7 +158,7 @@ std::string FileLock::take(const std::string& path, bool create) {
     if (err != EWOULDBLOCK) return "";  // no locks on this file system
     std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    return pid.empty() ? "held by another process" : "held by pid " + pid;
+    return pid.empty() ? "another process" : "pid " + pid;
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd, 0) == 0) {

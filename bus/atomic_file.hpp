@@ -54,8 +54,8 @@ class FileLock {
 
   /// Takes the lock on `path` (created if `create`, else only if it exists). "" when taken, or
   /// when there is nothing to take (no such file without `create`, a file that cannot be opened,
-  /// a file system without locks: then nothing is held and nothing refused); else why not, as
-  /// "held by pid N" (or "held by another process").
+  /// a file system without locks: then nothing is held and nothing refused); else who holds it:
+  /// "pid N" (from the file), or "another process" if the file does not say.
   std::string take(const std::string& path, bool create = true);
   /// True while a lock is held.
   bool held() const { return fd_ >= 0; }

@@ -305,9 +305,9 @@ FolderHold::FolderHold(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const std::string held = lock_.take((fs::path(dir) / ".pursuit.lock").string());
-  if (!held.empty()) {
-    throw std::runtime_error(dir + ": another run or sweep is writing into this folder (" + held.substr(std::string("held by ").size()) +
+  const std::string holder = lock_.take((fs::path(dir) / ".pursuit.lock").string());
+  if (!holder.empty()) {
+    throw std::runtime_error(dir + ": another run or sweep is writing into this folder (" + holder +
                              "); wait for it to end or pick another --out");
   }
 }
