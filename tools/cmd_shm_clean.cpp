@@ -3,6 +3,8 @@
 // program started by hand and killed, or a crashed tool, leaves about 20 files (several MB) that
 // nothing else removes until the machine restarts.
 
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -27,8 +29,9 @@ int run_shm_clean(const ShmCleanOptions& o) {
     bytes += size;
     if (!o.quiet) std::printf("%s /dev/shm/%s (%ju bytes)\n", o.dry_run ? "would remove" : "removed", name.c_str(), size);
   }
-  std::printf("%s %zu file(s), %.1f MiB, of Fast DDS processes gone from this host\n",
-              o.dry_run ? "would remove" : "removed", files.size(), static_cast<double>(bytes) / (1024.0 * 1024.0));
+  std::printf("%s %zu file(s), %.1f MiB, of Fast DDS processes gone from this host%s\n",
+              o.dry_run ? "would remove" : "removed", files.size(), static_cast<double>(bytes) / (1024.0 * 1024.0),
+              ::geteuid() == 0 ? "" : " (not root: port files left alone, other users' processes are not seen)");
   return EXIT_SUCCESS;
 }
 
@@ -40,7 +43,8 @@ Command add_shm_clean_command(CLI::App& sub) {
       "Takes a transport segment nobody holds, a data-sharing pool nobody holds whose writer is alive\n"
       "nowhere on this host, and the port files of a DDS domain no live process of this host is on;\n"
       "each only if so at two looks 250 ms apart. Runs beside live experiments without touching them.\n"
-      "Judges by the processes it can see: run it on the host, not in a container sharing its /dev/shm.");
+      "Judges by the processes it can see: run it on the host, not in a container sharing its /dev/shm;\n"
+      "as a user other than root it leaves port files alone (other users' processes are not seen).");
   sub.add_flag("--dry-run", o->dry_run, "say what would be removed, remove nothing");
   sub.add_flag("-q,--quiet", o->quiet, "only the total");
   return [o] { return run_shm_clean(*o); };

@@ -532,6 +532,7 @@ ShmView look_at_shm() {
   v.files = fastdds_shm_files();
   v.in_use = shm_files_in_use();
   v.live_pid16 = live_pid16s();
+  v.sees_all = ::geteuid() == 0;  // other users' /proc/<pid>/fd and maps are closed to anyone else
   return v;
 }
 
@@ -550,7 +551,7 @@ std::set<std::string> stale_shm_files(const ShmView& view) {
     const ShmName n = parse_shm_name(f);
     bool take = false;
     switch (n.kind) {
-      case ShmName::Kind::kPort: take = n.port >= base && !busy.count(domain_of(n)); break;
+      case ShmName::Kind::kPort: take = view.sees_all && n.port >= base && !busy.count(domain_of(n)); break;
       case ShmName::Kind::kDataSharing: take = !view.live_pid16.count(n.pid16); break;
       case ShmName::Kind::kSegment: take = true; break;
       case ShmName::Kind::kOther: break;

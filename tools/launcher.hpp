@@ -101,6 +101,9 @@ struct ShmView {
   std::set<std::string> files;
   std::set<std::string> in_use;
   std::set<int> live_pid16;
+  /// Whether every process's descriptors and mappings could be read (root): otherwise a port file
+  /// another user's process maps looks unheld.
+  bool sees_all = true;
 };
 /// The host as it is now.
 ShmView look_at_shm();
@@ -112,6 +115,10 @@ ShmView look_at_shm();
 ///  - every port file of a DDS domain none of whose ports (`fastrtps_port<P>`, its `_el`/`_sl`
 ///    locks, its mutex) anybody holds: no participant of that domain lives here. A domain with one
 ///    held file keeps all of its files, its mutexes above all (held by nobody between openings).
+///    Only when the view `sees_all`: a port's name is used again by the next participant of its
+///    id, and one taken while another user's process still maps it would leave that process
+///    pushing into a file nobody reads (docs/failures.md, "A newcomer after a kill -9"). Segments
+///    and pools are never named again, so taking one a peer still maps costs nothing.
 /// Anything else, and ports below 7400, are left alone. Judged from `view` only (a pure function).
 std::set<std::string> stale_shm_files(const ShmView& view);
 /// Looks twice, kShmSettleMs apart, and removes the files stale at both looks (with `dry_run`,

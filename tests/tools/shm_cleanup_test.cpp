@@ -273,7 +273,11 @@ TEST(ShmCleanupTest, AHostSweepTakesOnlyFilesOfProcessesGoneFromTheHost) {
   v.in_use = {live_segment + "_el", busy_port + "_el", held_orphan_pool};
   EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", idle_port, idle_port + "_el",
                                                       port_mutex(7, 10), orphan_pool}));
+  // Not root: another user's process may map a port file unseen, so no port file is taken.
+  v.sees_all = false;
+  EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", orphan_pool}));
   // The moment a participant comes onto domain 7 (it maps its port), the domain's files stay.
+  v.sees_all = true;
   v.in_use.insert(idle_port);
   EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", orphan_pool}));
 }
