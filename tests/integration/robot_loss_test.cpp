@@ -41,6 +41,12 @@ std::string read(const fs::path& p) { return pursuit::testing::read_file(p); }
 using pursuit::testing::find_process;
 using pursuit::testing::wait_until;
 
+// How soon a loss must be noticed. The lease is 0.8 s (0.81-0.82 s measured in the release build);
+// the participant lease it replaced was 4 s, so any bound below that shows the new lease acts.
+// 3.0 s was too tight for the debug (ASan) suite on two loaded cores: twice in CI a frozen chaser
+// was noticed after 3.04 s, the second time beside the browser tests (2026-12-24).
+constexpr double kNoticeBoundS = 3.5;
+
 // Seconds since midnight of a log line's "[HH:MM:SS.mmm]" stamp (spdlog's pattern here), or -1.
 double stamp_of(const std::string& line) {
   std::smatch m;
@@ -250,7 +256,7 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
                                  << read(fs::path(out_) / (robot + ".log"));
       const double latency = stamp_of(line) - hit_at;
       RecordProperty(robot + "_noticed_after_s", std::to_string(latency));
-      EXPECT_LT(latency, 3.0) << robot << ": the world's death took " << latency << " s to notice";
+      EXPECT_LT(latency, kNoticeBoundS) << robot << ": the world's death took " << latency << " s to notice";
       if (robot != "escapee") {
         EXPECT_NE(line.find("Q-table saved"), std::string::npos) << line;
       }
@@ -298,9 +304,7 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
   ASSERT_FALSE(lost.empty()) << world_log;
   const double latency = stamp_of(lost) - hit_at;
   RecordProperty("noticed_after_s", std::to_string(latency));
-  // The lease is 0.8 s (the participant lease it replaces was 4 s); the bound leaves room for a
-  // loaded machine without letting the old lease pass.
-  EXPECT_LT(latency, 3.0) << "the loss took " << latency << " s to notice";
+  EXPECT_LT(latency, kNoticeBoundS) << "the loss took " << latency << " s to notice";
   EXPECT_NE(world_log.find("chaser 2 is back"), std::string::npos) << world_log;
   if (how.victim == Victim::kFreezeChaser) {
     // Thawed, it saw its own stall and announced its endpoints again: the world had dropped them
