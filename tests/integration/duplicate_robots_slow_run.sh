@@ -1,0 +1,41 @@
+#!/bin/bash
+# By hand, not in the suite: a run that slows down after a duplicate robot was told to leave
+# (docs/failures.md, "A run slowed after duplicates left: not explained"). World, chasers 1-3 and the
+# escapee started by hand on one domain (the default transport); 4 s in, a second chaser 2 and a
+# second escapee, which the world tells to leave. Each run is 150 rounds of 100 cycles
+# (run.sleep_ms=5): about 87 s and 174 cycles/s when healthy. With NODUP=1 the duplicates are not
+# started (the control).
+#
+#   tests/integration/duplicate_robots_slow_run.sh [BIN_DIR] [FIRST_DOMAIN] [RUNS]
+#
+# One line per run: its domain, cycles/s, rounds and error; a run is cut off after 300 s.
+set -u
+BIN=$(cd "${1:-build/release/bin}" && pwd)
+D=${2:-150}
+RUNS=${3:-3}
+for ((i = 0; i < RUNS; i++, D++)); do
+  O=$(mktemp -d /tmp/pursuit-dup-slow.XXXXXX)
+  timeout 300 "$BIN/pursuit-world" --domain "$D" --out "$O" --set run.rounds=150 --set run.eval_rounds=0 \
+    --set run.sleep_ms=5 --set world.max_cycles=100 > "$O/world.out" 2>&1 &
+  world=$!
+  for id in 1 2 3; do
+    timeout 300 "$BIN/pursuit-chaser" --id "$id" --domain "$D" --qtable-dir "$O/q$id" > "$O/chaser$id.out" 2>&1 &
+  done
+  timeout 300 "$BIN/pursuit-escapee" --domain "$D" > "$O/escapee.out" 2>&1 &
+  sleep 4
+  if [ -z "${NODUP:-}" ]; then
+    timeout 300 "$BIN/pursuit-chaser" --id 2 --domain "$D" --qtable-dir "$O/qdup" > "$O/chaser2.dup.out" 2>&1 &
+    timeout 300 "$BIN/pursuit-escapee" --domain "$D" > "$O/escapee.dup.out" 2>&1 &
+  fi
+  wait "$world"
+  wait
+  python3 - "$O" "$D" <<'PY'
+import json, sys
+try:
+    s = json.load(open(sys.argv[1] + "/summary.json"))
+    print(f"domain {sys.argv[2]}: {s['cycles_per_second']:.0f} cycles/s, {s['rounds']} rounds, "
+          f"{s['wall_seconds']:.0f} s {s.get('error', '')} ({sys.argv[1]})")
+except (OSError, ValueError, KeyError) as e:
+    print(f"domain {sys.argv[2]}: no summary ({e}; {sys.argv[1]})")
+PY
+done
