@@ -4,7 +4,7 @@
 # escapee started by hand on one domain (the default transport); 4 s in, a second chaser 2 and a
 # second escapee, which the world tells to leave. Each run is 150 rounds of 100 cycles
 # (run.sleep_ms=5): about 87 s and 174 cycles/s when healthy. With NODUP=1 the duplicates are not
-# started (the control).
+# started (the control). EXTRA="--set bus.transport=udp" adds its arguments to every process.
 #
 #   tests/integration/duplicate_robots_slow_run.sh [BIN_DIR] [FIRST_DOMAIN] [RUNS]
 #
@@ -13,19 +13,20 @@ set -u
 BIN=$(cd "${1:-build/release/bin}" && pwd)
 D=${2:-150}
 RUNS=${3:-3}
+read -r -a extra <<< "${EXTRA:-}"
 for ((i = 0; i < RUNS; i++, D++)); do
   O=$(mktemp -d /tmp/pursuit-dup-slow.XXXXXX)
   timeout 300 "$BIN/pursuit-world" --domain "$D" --out "$O" --set run.rounds=150 --set run.eval_rounds=0 \
-    --set run.sleep_ms=5 --set world.max_cycles=100 > "$O/world.out" 2>&1 &
+    --set run.sleep_ms=5 --set world.max_cycles=100 "${extra[@]}" > "$O/world.out" 2>&1 &
   world=$!
   for id in 1 2 3; do
-    timeout 300 "$BIN/pursuit-chaser" --id "$id" --domain "$D" --qtable-dir "$O/q$id" > "$O/chaser$id.out" 2>&1 &
+    timeout 300 "$BIN/pursuit-chaser" --id "$id" --domain "$D" --qtable-dir "$O/q$id" "${extra[@]}" > "$O/chaser$id.out" 2>&1 &
   done
-  timeout 300 "$BIN/pursuit-escapee" --domain "$D" > "$O/escapee.out" 2>&1 &
+  timeout 300 "$BIN/pursuit-escapee" --domain "$D" "${extra[@]}" > "$O/escapee.out" 2>&1 &
   sleep 4
   if [ -z "${NODUP:-}" ]; then
-    timeout 300 "$BIN/pursuit-chaser" --id 2 --domain "$D" --qtable-dir "$O/qdup" > "$O/chaser2.dup.out" 2>&1 &
-    timeout 300 "$BIN/pursuit-escapee" --domain "$D" > "$O/escapee.dup.out" 2>&1 &
+    timeout 300 "$BIN/pursuit-chaser" --id 2 --domain "$D" --qtable-dir "$O/qdup" "${extra[@]}" > "$O/chaser2.dup.out" 2>&1 &
+    timeout 300 "$BIN/pursuit-escapee" --domain "$D" "${extra[@]}" > "$O/escapee.dup.out" 2>&1 &
   fi
   wait "$world"
   wait
