@@ -3,8 +3,6 @@
 // program started by hand and killed, or a crashed tool, leaves about 20 files (several MB) that
 // nothing else removes until the machine restarts.
 
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +29,7 @@ int run_shm_clean(const ShmCleanOptions& o) {
   }
   std::printf("%s %zu file(s), %.1f MiB, of Fast DDS processes gone from this host%s\n",
               o.dry_run ? "would remove" : "removed", files.size(), static_cast<double>(bytes) / (1024.0 * 1024.0),
-              ::geteuid() == 0 ? "" : " (not root: port files left alone, other users' processes are not seen)");
+              sees_every_process() ? "" : " (not root: port files left alone, other users' processes are not seen)");
   return EXIT_SUCCESS;
 }
 

@@ -146,6 +146,33 @@ std::vector<std::string> shm_descriptors(const std::string& pid) {
 
 }  // namespace
 
+namespace {
+
+// What held_shm_files(pid) says, of a /proc entry's name, into `out`.
+void add_held_shm_files(const std::string& pid, std::set<std::string>& out) {
+  // Open descriptors...
+  for (std::string& f : shm_descriptors(pid)) out.insert(std::move(f));
+  // ...and mappings (shared memory segments stay mapped after their descriptor is closed).
+  std::ifstream maps("/proc/" + pid + "/maps");
+  std::string line;
+  while (std::getline(maps, line)) {
+    const auto at = line.find("/dev/shm/");
+    if (at == std::string::npos) continue;
+    std::string name = line.substr(at + 9);
+    const auto del = name.find(" (deleted)");
+    if (del != std::string::npos) name.resize(del);
+    out.insert(name);
+  }
+}
+
+}  // namespace
+
+std::set<std::string> held_shm_files(pid_t pid) {
+  std::set<std::string> out;
+  add_held_shm_files(std::to_string(pid), out);
+  return out;
+}
+
 std::set<std::string> shm_files_in_use() {
   std::set<std::string> out;
   DIR* proc = opendir("/proc");
@@ -153,23 +180,18 @@ std::set<std::string> shm_files_in_use() {
   while (dirent* p = readdir(proc)) {
     const char* pid = p->d_name;
     if (*pid < '0' || *pid > '9') continue;
-    // Open descriptors...
-    for (std::string& f : shm_descriptors(pid)) out.insert(std::move(f));
-    // ...and mappings (shared memory segments stay mapped after their descriptor is closed).
-    std::ifstream maps(std::string("/proc/") + pid + "/maps");
-    std::string line;
-    while (std::getline(maps, line)) {
-      const auto at = line.find("/dev/shm/");
-      if (at == std::string::npos) continue;
-      std::string name = line.substr(at + 9);
-      const auto del = name.find(" (deleted)");
-      if (del != std::string::npos) name.resize(del);
-      out.insert(name);
-    }
+    add_held_shm_files(pid, out);
   }
   closedir(proc);
   return out;
 }
+
+int pool_writer_pid16(const std::string& name) {
+  const ShmName n = parse_shm_name(name);
+  return n.kind == ShmName::Kind::kDataSharing ? n.pid16 : -1;
+}
+
+bool sees_every_process() { return ::geteuid() == 0; }
 
 namespace {
 
@@ -516,13 +538,10 @@ std::set<int> live_pid16s() {
 }
 
 int remove_orphan_pools(const std::set<std::string>& before) {
-  const std::set<int> live = live_pid16s();
-  const std::set<std::string> in_use = shm_files_in_use();
+  // The host sweep's rule for pools (stale_shm_files), on the pools made since `before`.
   std::set<std::string> orphans;
-  for (const std::string& f : fastdds_shm_files()) {
-    if (before.count(f) || held(f, in_use)) continue;
-    const ShmName n = parse_shm_name(f);
-    if (n.kind == ShmName::Kind::kDataSharing && !live.count(n.pid16)) orphans.insert(f);
+  for (const std::string& f : stale_shm_files(look_at_shm())) {
+    if (!before.count(f) && parse_shm_name(f).kind == ShmName::Kind::kDataSharing) orphans.insert(f);
   }
   return remove_after_second_look(orphans);
 }
@@ -532,7 +551,7 @@ ShmView look_at_shm() {
   v.files = fastdds_shm_files();
   v.in_use = shm_files_in_use();
   v.live_pid16 = live_pid16s();
-  v.sees_all = ::geteuid() == 0;  // other users' /proc/<pid>/fd and maps are closed to anyone else
+  v.sees_all = sees_every_process();
   return v;
 }
 
@@ -566,6 +585,8 @@ std::vector<std::pair<std::string, std::uintmax_t>> remove_stale_shm_files(bool 
   std::vector<std::pair<std::string, std::uintmax_t>> out;
   if (first.empty()) return out;
   std::this_thread::sleep_for(std::chrono::milliseconds(kShmSettleMs));
+  // The second look judges each file again by the whole rule, not only by who holds it
+  // (remove_after_second_look): a domain a participant joined meanwhile keeps its unheld mutexes.
   for (const std::string& f : stale_shm_files(look_at_shm())) {
     if (!first.count(f)) continue;
     const std::string path = "/dev/shm/" + f;

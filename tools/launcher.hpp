@@ -132,6 +132,14 @@ std::set<int> live_pid16s();
 constexpr int kShmSettleMs = 250;
 /// The /dev/shm files some live process has open or mapped.
 std::set<std::string> shm_files_in_use();
+/// The /dev/shm files process `pid` has open or mapped now (empty if it is gone or not readable).
+std::set<std::string> held_shm_files(pid_t pid);
+/// A data-sharing pool's writer process id, low 16 bits (its GUID prefix bytes 4-5); -1 if
+/// `name` is no pool's.
+int pool_writer_pid16(const std::string& name);
+/// Whether this process can read every other's /proc/<pid>/fd and maps (root): other users'
+/// are closed to anyone else.
+bool sees_every_process();
 /// Removes the port files of DDS `domain` (domain_port_files) that no live process holds, at two
 /// looks kShmSettleMs apart, and nothing else (remove_unused_shm_files with every file as old and
 /// no process). Returns the count.

@@ -63,9 +63,9 @@ ResultsWriter::ResultsWriter(const std::string& dir, const ExperimentConfig& con
     const std::string err = bus::reserve_atomic_write((dir_ / name).string(), bytes);
     if (!err.empty()) throw std::runtime_error(err);
   }
-  const std::string err = rounds_.open((dir_ / "rounds.csv").string());
+  std::string err = rounds_.open((dir_ / "rounds.csv").string());
+  if (err.empty()) err = rounds_.append(rounds_csv_header(config_.world.chasers));
   if (!err.empty()) throw std::runtime_error(err);
-  append_rounds(rounds_csv_header(config_.world.chasers));
 }
 
 std::size_t ResultsWriter::curve_room(uint64_t rounds) {
@@ -77,13 +77,6 @@ std::size_t ResultsWriter::curve_room(uint64_t rounds) {
   return static_cast<std::size_t>(std::min<uint64_t>(kMax, 64 + 48 * std::min<uint64_t>(rounds, kMax)));
 }
 
-void ResultsWriter::append_rounds(const std::string& text) {
-  // A round is on disk as soon as it is over; a full disk or an I/O error names the file, and a
-  // row that could not be written whole is cut off again (rounds.csv never ends in half a row).
-  const std::string err = rounds_.append(text);
-  if (!err.empty()) throw std::runtime_error(err);
-}
-
 ResultsWriter::~ResultsWriter() = default;
 
 void ResultsWriter::on_started() {
@@ -92,6 +85,8 @@ void ResultsWriter::on_started() {
 
 void ResultsWriter::on_round(const world::RoundRecord& record) {
   cycling_end_ = std::chrono::steady_clock::now();
+  // A round is on disk as soon as it is over; a full disk or an I/O error names the file, and a
+  // row that could not be written whole is cut off again (rounds.csv never ends in half a row).
   // The world has played (and its chasers have learnt from) this round even when its row does
   // not fit: the error says how many rounds the file keeps.
   const std::string err = rounds_.append(rounds_csv_row(record));

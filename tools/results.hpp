@@ -37,7 +37,6 @@ class ResultsWriter final : public world::RoundSink {
   bool finished() const { return finished_; }
 
  private:
-  void append_rounds(const std::string& text);  // throws, naming rounds.csv, if not written
   /// Disk set aside for summary.json (a few KB; the reports of 15 robots stay far below it) and
   /// for a capture curve of `rounds` rows (at most 8 MiB).
   static constexpr std::size_t kSummaryRoom = 256 * 1024;

@@ -10,7 +10,6 @@
 #include <fcntl.h>
 
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <set>
@@ -19,6 +18,7 @@
 #include "tests/support/domains.hpp"
 #include "tests/support/files.hpp"
 #include "tests/support/polling.hpp"
+#include "tests/support/shm_names.hpp"
 #include "tools/launcher.hpp"
 
 namespace {
@@ -34,7 +34,6 @@ std::string pursuit_cmd(const std::string& args, const fs::path& log) {
 TEST(ShmCleanCommandTest, WhatAKilledParticipantLeftGoesAndWhatIsHeldStays) {
   const pursuit::testing::TempFolder dir("pursuit-shm-clean");
   const int domain = pursuit::testing::lease_domain();
-  const std::set<std::string> before = pursuit::tools::fastdds_shm_files();
   pursuit::tools::ProcessGroup group;
   const fs::path log = dir.path() / "probe.log";
   group.spawn("probe", {std::string(PURSUIT_BIN_DIR) + "/pursuit-dds-probe", "--mode", "idle", "--domain",
@@ -47,14 +46,9 @@ TEST(ShmCleanCommandTest, WhatAKilledParticipantLeftGoesAndWhatIsHeldStays) {
   // The probe's own files: those it has open or mapped (its segment and its lock, its ports, its
   // data-sharing pools), read from /proc while it lives.
   std::set<std::string> left;
-  const std::string maps = read_file("/proc/" + std::to_string(pid) + "/maps");
-  for (const auto& e : fs::directory_iterator("/proc/" + std::to_string(pid) + "/fd")) {
-    std::error_code ec;
-    const fs::path target = fs::read_symlink(e.path(), ec);
-    if (!ec && target.parent_path() == "/dev/shm") left.insert(target.filename().string());
-  }
-  for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
-    if (maps.find("/dev/shm/" + f + "\n") != std::string::npos) left.insert(f);
+  const std::set<std::string> fastdds = pursuit::tools::fastdds_shm_files();
+  for (const std::string& f : pursuit::tools::held_shm_files(pid)) {
+    if (fastdds.count(f)) left.insert(f);
   }
   int pools = 0;
   for (const std::string& f : left) pools += f.rfind("fast_datasharing_", 0) == 0;
@@ -64,10 +58,8 @@ TEST(ShmCleanCommandTest, WhatAKilledParticipantLeftGoesAndWhatIsHeldStays) {
   for (const std::string& f : left) EXPECT_TRUE(fs::exists("/dev/shm/" + f)) << "SIGKILL left no " << f;
 
   // A file of a gone process's kind that a live process holds (this test) is never taken.
-  char held_name[96];
-  std::snprintf(held_name, sizeof held_name, "fast_datasharing_01.0f.78.fd.%02x.%02x.00.00.00.00.00.00_0.0.1.3",
-                static_cast<unsigned>(pid & 0xff), static_cast<unsigned>((pid >> 8) & 0xff));
-  const std::string held = std::string("/dev/shm/") + held_name;
+  const std::string held_name = pursuit::testing::pool_name(pid);
+  const std::string held = "/dev/shm/" + held_name;
   const int fd = ::open(held.c_str(), O_CREAT | O_RDWR, 0600);
   ASSERT_GE(fd, 0);
 

@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
-#include <cstdio>
 #include <set>
 #include <string>
 
@@ -283,15 +282,10 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   // slurm-run takes them by their writer's pid being alive nowhere (remove_orphan_pools); the job
   // is over, so none of the world's pools may be left.
   const std::set<std::string> in_use = pursuit::tools::shm_files_in_use();
-  const std::string world_prefix = [&] {
-    char bytes[8];
-    std::snprintf(bytes, sizeof bytes, "%02x.%02x", static_cast<unsigned>(world_pid & 0xff),
-                  static_cast<unsigned>((world_pid >> 8) & 0xff));
-    return std::string(bytes);
-  }();
   for (const std::string& f : pursuit::tools::fastdds_shm_files()) {
-    if (shm_before.count(f) || in_use.count(f) || f.rfind("fast_datasharing_", 0) != 0) continue;
-    EXPECT_EQ(f.find("." + world_prefix + "."), std::string::npos) << "the killed world's pool is left: " << f;
+    if (shm_before.count(f) || in_use.count(f)) continue;
+    EXPECT_NE(pursuit::tools::pool_writer_pid16(f), static_cast<int>(world_pid & 0xffff))
+        << "the killed world's pool is left: " << f;
   }
   pursuit::tools::remove_unused_shm_files(shm_before, domain_, {world_pid});  // none, if the above passed
   const std::string text = read_file(out / "summary.json");

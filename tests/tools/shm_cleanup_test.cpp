@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "tests/support/domains.hpp"
+#include "tests/support/shm_names.hpp"
 #include "tools/launcher.hpp"
 
 namespace pursuit::tools {
@@ -48,15 +49,7 @@ std::string segment_name() {
   return std::string("fastrtps_") + id;
 }
 
-// A data-sharing pool of a writer in process `pid` (its GUID prefix's bytes 4-5), never seen before.
-std::string pool_name(pid_t pid) {
-  std::random_device rd;
-  char name[96];
-  std::snprintf(name, sizeof name, "fast_datasharing_01.0f.78.fd.%02x.%02x.%02x.%02x.00.00.00.00_0.0.%x.3",
-                static_cast<unsigned>(pid & 0xff), static_cast<unsigned>((pid >> 8) & 0xff), rd() & 0xff,
-                rd() & 0xff, rd() & 0xffff);
-  return name;
-}
+using pursuit::testing::pool_name;
 
 // Those of `names` that are in `found` (other tests' files come and go meanwhile: only this
 // test's names are looked at).
