@@ -47,6 +47,8 @@ using eprosima::fastrtps::types::ReturnCode_t;
 constexpr Nanos kStopPoll = 10 * kMillis;
 // How often spin() reads the liveliness status of the per-robot readers.
 constexpr Nanos kLivelinessPoll = 20 * kMillis;
+// A reliable per-robot writer empties its history before every kTrimEvery-th sample (see publish).
+constexpr uint32_t kTrimEvery = 16;
 
 // The wire type, its type support and topic kind of each plain message.
 template <class T>
@@ -147,6 +149,8 @@ struct Endpoint {
   int32_t matched_total = 0;    // peer writers ever matched, at that poll
   uint32_t refused_writers = 0;  // peer writers this reader could not match for their QoS, at that poll
   uint32_t refused_readers = 0;  // peer readers this writer could not match for their QoS, at that poll
+  bool trims = false;           // a reliable writer of a per-robot topic: its history is emptied now and then
+  uint32_t writes = 0;          // samples written, for the trim
 };
 
 }  // namespace
@@ -409,6 +413,7 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   if (!opt.data_sharing) qos.data_sharing().off();
   ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
+  ep.trims = per_robot(ep.kind) && qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
 }
 
 void DdsBus::Impl::make_writer_of(Topic kind, Endpoint& ep) {
@@ -599,6 +604,20 @@ void DdsBus::Impl::publish(const T& msg, int32_t id) {
     }
   } else {
     to_wire(msg, &ep.out);
+  }
+  // A reliable writer of Fast DDS 2.9.1 can keep a sample in its history for good after a reader
+  // matched and left before acknowledging it (a duplicate robot sent away): the volatile writer
+  // removes only samples every reader has acknowledged, the history never fills, so KEEP_LAST never
+  // pushes the old one out. From then on the writer sends, with every sample, a GAP from that old
+  // sample to the new one, and the reader walks the whole range under its mutex, one call per
+  // sequence number: the process slowed down more with every cycle until its peers lost it
+  // (docs/failures.md, "A run slowed after duplicates left"). In lockstep a per-robot sample is
+  // spent once the next one is written (the world writes observation k+1 only after every action
+  // of cycle k, and those came after the reports of cycle k or their deadline), so emptying the
+  // history before a write drops nothing a reader still waits for, and bounds such a GAP.
+  if (ep.trims && ++ep.writes % kTrimEvery == 0) {
+    size_t removed = 0;
+    ep.writer->clear_history(&removed);
   }
   if (ep.writer->write(&ep.out) != true) log->warn("write on {} failed", ep.topic->get_name());
 }

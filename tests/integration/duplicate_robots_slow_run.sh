@@ -1,6 +1,7 @@
 #!/bin/bash
-# By hand, not in the suite: a run that slows down after a duplicate robot was told to leave
-# (docs/failures.md, "A run slowed after duplicates left: not explained"). World, chasers 1-3 and the
+# By hand, not in the suite: the check that a run keeps its speed after a duplicate robot was told to
+# leave (docs/failures.md, "A run slowed after duplicates left"; before DdsBus trimmed its reliable
+# per-robot writers' histories, 7 of 10 runs over UDP slowed to 19-78 cycles/s). World, chasers 1-3 and the
 # escapee started by hand on one domain (the default transport); 4 s in, a second chaser 2 and a
 # second escapee, which the world tells to leave. Each run is 150 rounds of 100 cycles
 # (run.sleep_ms=5): about 87 s and 174 cycles/s when healthy. With NODUP=1 the duplicates are not
