@@ -612,9 +612,11 @@ void DdsBus::Impl::publish(const T& msg, int32_t id) {
   // sample to the new one, and the reader walks the whole range under its mutex, one call per
   // sequence number: the process slowed down more with every cycle until its peers lost it
   // (docs/failures.md, "A run slowed after duplicates left"). In lockstep a per-robot sample is
-  // spent once the next one is written (the world writes observation k+1 only after every action
-  // of cycle k, and those came after the reports of cycle k or their deadline), so emptying the
-  // history before a write drops nothing a reader still waits for, and bounds such a GAP.
+  // spent once the next one is written (the world writes observation k+1 only once every action of
+  // cycle k came or its deadline passed, and a chaser acts on cycle k only once the reports of
+  // cycle k came or theirs passed), so emptying the history before a write drops nothing a reader
+  // still waits for, and bounds such a GAP to kTrimEvery sequence numbers. What clear_history
+  // returns does not matter: a failed trim leaves the history as it was.
   if (ep.trims && ++ep.writes % kTrimEvery == 0) {
     size_t removed = 0;
     ep.writer->clear_history(&removed);
