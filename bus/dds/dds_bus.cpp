@@ -50,6 +50,13 @@ constexpr Nanos kLivelinessPoll = 20 * kMillis;
 // A reliable per-robot writer empties its history before every kTrimEvery-th sample (see publish).
 constexpr uint32_t kTrimEvery = 16;
 
+// How a volatile reliable writer keeps its history short (see DdsBus::Impl::publish).
+enum class Trim {
+  kNone,              // best effort, or durable: left to Fast DDS
+  kEvery,             // per-robot: emptied before every kTrimEvery-th sample
+  kWhenAcknowledged,  // status, round, control: emptied before a sample once every reader has all
+};
+
 // The wire type, its type support and topic kind of each plain message.
 template <class T>
 struct WireOf;
@@ -149,8 +156,8 @@ struct Endpoint {
   int32_t matched_total = 0;    // peer writers ever matched, at that poll
   uint32_t refused_writers = 0;  // peer writers this reader could not match for their QoS, at that poll
   uint32_t refused_readers = 0;  // peer readers this writer could not match for their QoS, at that poll
-  bool trims = false;           // a reliable writer of a per-robot topic: its history is emptied now and then
-  uint32_t writes = 0;          // samples written, for the trim
+  Trim trim = Trim::kNone;
+  uint32_t writes = 0;  // samples written, for Trim::kEvery
 };
 
 }  // namespace
@@ -413,7 +420,10 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   if (!opt.data_sharing) qos.data_sharing().off();
   ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
-  ep.trims = per_robot(ep.kind) && qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
+  if (qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS &&
+      qos.durability().kind == fdds::VOLATILE_DURABILITY_QOS) {
+    ep.trim = per_robot(ep.kind) ? Trim::kEvery : Trim::kWhenAcknowledged;
+  }
 }
 
 void DdsBus::Impl::make_writer_of(Topic kind, Endpoint& ep) {
@@ -605,20 +615,27 @@ void DdsBus::Impl::publish(const T& msg, int32_t id) {
   } else {
     to_wire(msg, &ep.out);
   }
-  // A reliable writer of Fast DDS 2.9.1 can keep a sample in its history for good after a reader
-  // matched and left before acknowledging it (a duplicate robot sent away): the volatile writer
-  // removes only samples every reader has acknowledged, the history never fills, so KEEP_LAST never
-  // pushes the old one out. From then on the writer sends, with every sample, a GAP from that old
-  // sample to the new one, and the reader walks the whole range under its mutex, one call per
-  // sequence number: the process slowed down more with every cycle until its peers lost it
-  // (docs/failures.md, "A run slowed after duplicates left"). In lockstep a per-robot sample is
-  // spent once the next one is written (the world writes observation k+1 only once every action of
-  // cycle k came or its deadline passed, and a chaser acts on cycle k only once the reports of
-  // cycle k came or theirs passed), so emptying the history before a write drops nothing a reader
-  // still waits for, and bounds such a GAP to kTrimEvery sequence numbers. What clear_history
-  // returns does not matter: a failed trim leaves the history as it was.
-  if (ep.trims && ++ep.writes % kTrimEvery == 0) {
-    size_t removed = 0;
+  // A volatile reliable writer of Fast DDS 2.9.1 can keep a sample in its history for good after a
+  // reader matched and left (a duplicate robot sent away): the writer removes a sample once every
+  // reader has acknowledged it, but this one it never removes, and the history never fills, so
+  // KEEP_LAST never pushes it out either. From then on the writer sends, with every sample, a GAP
+  // from that old sample to the new one, and the reader walks the whole range under its mutex, one
+  // call per sequence number: the kept robot slowed down more with every cycle until its peers
+  // lost it (docs/failures.md, "A run slowed after duplicates left").
+  // - Per-robot topics: in lockstep a sample is spent once the next one is written (the world
+  //   writes observation k+1 only once every action of cycle k came or its deadline passed, and a
+  //   chaser acts on cycle k only once the reports of cycle k came or theirs passed), so emptying
+  //   the history before a write drops nothing a reader still waits for, and bounds such a GAP to
+  //   kTrimEvery sequence numbers.
+  // - Status, round results, control: each sample must arrive, so the history is emptied only
+  //   when every matched reader has acknowledged all of it; one such sample is written a round.
+  // What clear_history returns does not matter: an empty history is an error to it, and a failed
+  // trim leaves the history as it was.
+  size_t removed = 0;
+  if (ep.trim == Trim::kEvery && ++ep.writes % kTrimEvery == 0) {
+    ep.writer->clear_history(&removed);
+  } else if (ep.trim == Trim::kWhenAcknowledged &&
+             ep.writer->wait_for_acknowledgments(Duration_t(0, 0)) == ReturnCode_t::RETCODE_OK) {
     ep.writer->clear_history(&removed);
   }
   if (ep.writer->write(&ep.out) != true) log->warn("write on {} failed", ep.topic->get_name());
