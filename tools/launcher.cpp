@@ -144,10 +144,6 @@ std::vector<std::string> shm_descriptors(const std::string& pid) {
   return out;
 }
 
-}  // namespace
-
-namespace {
-
 // What held_shm_files(pid) says, of a /proc entry's name, into `out`.
 void add_held_shm_files(const std::string& pid, std::set<std::string>& out) {
   // Open descriptors...

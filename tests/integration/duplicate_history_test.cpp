@@ -8,9 +8,9 @@
 // The test watches the run's own RTPS traffic on the loopback (a packet socket: root only) and
 // checks the span of every heartbeat a user writer of the run's domain sends. The span is what the
 // slowdown grew from, so the test needs no clock. Before any trim, 4 of 4 runs failed, the widest
-// writer spanning 1,166 to 11,561 samples (observations and reports); with the per-robot trim
-// alone, 2 of 4 runs of a three-pair version still failed on the world's round results (66 and 74
-// samples); with both trims 4 of 4 spanned at most 15.
+// writer spanning 1,166 to 11,561 samples (more than the 150 rounds: per-robot writers); with the
+// per-robot trim alone, 2 of 4 runs of a three-pair version still failed on the world's round
+// results (66 and 74 samples); with both trims 4 of 4 spanned at most 15.
 
 #include <arpa/inet.h>
 #include <net/if.h>
@@ -30,7 +30,6 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
-#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -163,26 +162,15 @@ class HeartbeatWatch {
   std::string widest_writer_;
 };
 
-size_t count(const std::string& text, const std::string& what) {
-  size_t n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
-
 TEST(DuplicateHistoryTest, NoWriterKeepsAnOldSampleAfterDuplicatesLeave) {
   if (geteuid() != 0) GTEST_SKIP() << "needs root: it reads the run's packets on the loopback";
   const int domain_id = pursuit::testing::lease_domain();
   HeartbeatWatch watch(domain_id);
   ASSERT_TRUE(watch.error().empty()) << watch.error();
 
-  std::random_device rd;
-  const fs::path dir = fs::temp_directory_path() / ("pursuit-dup-history-" + std::to_string(::getpid()) + "-" +
-                                                    std::to_string(rd()));
-  fs::create_directories(dir);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() { fs::remove_all(dir); }
-  } cleanup{dir};
+  // Declared before the processes, so it is removed after they are gone.
+  const pursuit::testing::TempFolder folder("pursuit-dup-history");
+  const fs::path& dir = folder.path();
 
   const std::string domain = std::to_string(domain_id);
   const std::string bin = PURSUIT_BIN_DIR;
@@ -216,8 +204,9 @@ TEST(DuplicateHistoryTest, NoWriterKeepsAnOldSampleAfterDuplicatesLeave) {
     duplicates.push_back(program({bin + "/pursuit-escapee"}, "escapee.again." + std::to_string(k) + ".log"));
     const auto gone = [&] {
       const std::string log = world_log();
-      return count(log, "chaser 2: the second process is gone") >= static_cast<size_t>(k) &&
-             count(log, "escapee (-1): the second process is gone") >= static_cast<size_t>(k);
+      using pursuit::testing::occurrences;
+      return occurrences(log, "chaser 2: the second process is gone") >= static_cast<size_t>(k) &&
+             occurrences(log, "escapee (-1): the second process is gone") >= static_cast<size_t>(k);
     };
     ASSERT_TRUE(pursuit::testing::wait_until(gone, std::chrono::seconds(60))) << "pair " << k << "\n" << world_log();
   }

@@ -284,9 +284,7 @@ TEST_P(RobotLossTest, IsNoticedWithinTheLeaseAndTheRunCompletes) {
     // an escapee never saw the experiment (docs/failures.md).
     const std::string out = read(log_);
     const auto count = [&out](const std::string& what) {
-      int n = 0;
-      for (auto at = out.find(what); at != std::string::npos; at = out.find(what, at + 1)) n++;
-      return n;
+      return static_cast<int>(pursuit::testing::occurrences(out, what));
     };
     EXPECT_EQ(count("restarting it"), 4) << out;
     EXPECT_EQ(count("over UDP only"), count("restarting it")) << out;

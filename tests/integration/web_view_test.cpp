@@ -216,8 +216,7 @@ TEST_F(WebViewLiveTest, HeadlessBrowserDrawsThePage) {
   ASSERT_NE(hunters, std::string::npos);
   ASSERT_NE(runner, std::string::npos);
   const std::string hunter_rows = html.substr(hunters, runner - hunters);
-  std::size_t rows = 0;
-  for (auto at = hunter_rows.find("<tr><td>"); at != std::string::npos; at = hunter_rows.find("<tr><td>", at + 1)) rows++;
+  const std::size_t rows = pursuit::testing::occurrences(hunter_rows, "<tr><td>");
   EXPECT_EQ(rows, 3u) << "the Hunter area must list the three chasers";
   EXPECT_NE(html.find("<tr><td>-1</td>", runner), std::string::npos) << "the Runner area must list the escapee";
 }

@@ -18,6 +18,12 @@ std::string read_file(const std::filesystem::path& path) {
   return s.str();
 }
 
+std::size_t occurrences(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
 bool set_immutable(const std::filesystem::path& path, bool on) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK);
   if (fd < 0) return false;
