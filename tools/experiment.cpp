@@ -356,6 +356,60 @@ void rebuild_missing_summary(const fs::path& out, const ExperimentConfig& config
   }
 }
 
+// How long robots may take to end once the world has: they notice it within their lease, save and
+// say bye in well under a second; past this bound they are stopped (SIGTERM: they save as they go).
+constexpr auto kRobotsAfterWorld = std::chrono::seconds(15);
+
+// The world task of a `pursuit slurm-run` step, watched from the batch node, where Slurm's block
+// distribution puts task 0. In discovery-server mode a robot learns that a peer ended only from
+// the server, and a robot the server dropped for a while (held up past its lease) never learns of
+// an end in that while (docs/failures.md): without this watch it would keep the step, and the
+// job, alive to the job's time limit.
+class WorldTaskWatch {
+ public:
+  WorldTaskWatch(std::string program, std::string out) : program_(std::move(program)), out_(std::move(out)) {}
+
+  // Looks for the world process (at most once a second, until found), or notes when it is gone.
+  void update(Clock::time_point now) {
+    if (gone_) return;
+    if (pid_ < 0) {
+      if (now < next_look_) return;
+      next_look_ = now + std::chrono::seconds(1);
+      pid_ = find_process(program_, "--out", out_);
+      if (pid_ < 0) return;
+      const std::string job = environment_value(pid_, "SLURM_JOB_ID"), step = environment_value(pid_, "SLURM_STEP_ID");
+      if (!job.empty() && !step.empty()) step_ = job + "." + step;
+      spdlog::debug("the world task runs here as process {}, in step {}", pid_, step_.empty() ? "?" : step_);
+      return;
+    }
+    if (!is_process(pid_, program_, "--out", out_)) gone_ = now;
+  }
+  // How long ago the world was seen gone; nothing while it runs or was never seen.
+  std::optional<Clock::duration> gone_for(Clock::time_point now) const {
+    if (!gone_) return std::nullopt;
+    return now - *gone_;
+  }
+  // The world's job step, JOB.STEP, as its environment said; "" if it could not be read.
+  const std::string& step() const { return step_; }
+
+ private:
+  static std::string environment_value(pid_t pid, const std::string& name) {
+    std::ifstream in("/proc/" + std::to_string(pid) + "/environ", std::ios::binary);
+    std::string entry;
+    while (std::getline(in, entry, '\0')) {
+      if (entry.compare(0, name.size() + 1, name + "=") == 0) return entry.substr(name.size() + 1);
+    }
+    return "";
+  }
+
+  std::string program_;
+  std::string out_;
+  std::string step_;
+  pid_t pid_ = -1;
+  Clock::time_point next_look_{};
+  std::optional<Clock::time_point> gone_;
+};
+
 }  // namespace
 
 RunResult run_inprocess(const ExperimentConfig& config_in, const RunOptions& options) {
@@ -612,9 +666,11 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
     }
     progress.done();
     // The world is done (or failed): robots say bye and exit on their own; give them a bound.
-    if (!group.wait_all(std::chrono::milliseconds(15000))) {
+    if (!group.wait_all(kRobotsAfterWorld)) {
+      // As long again to save: a robot whose dead peers' shared memory costs it 1 s per lock took
+      // 3 s to get to its save (docs/failures.md), as long as stop_all's own grace.
       spdlog::warn("some robot processes did not exit; stopping them");
-      group.stop_all();
+      group.stop_all(kRobotsAfterWorld);
     }
     const int removed = group.clean_shm(config.bus.domain);
     if (removed) spdlog::debug("removed {} Fast DDS files from /dev/shm", removed);
@@ -718,13 +774,42 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
       const std::set<long> now = ports_owned_by(group.child(server).pid);
       server_ports.insert(now.begin(), now.end());
     };
+    WorldTaskWatch world_task(exe + "/pursuit-world", out_abs);
+    // SIGTERM to the step's tasks, through Slurm: each ends as under `pursuit run` (the world
+    // flushes its results, the robots save). srun itself, sent SIGTERM, passes it on but kills the
+    // tasks about a second later, which a robot slowed by its dead peers' shared memory (1 s per
+    // lock, docs/failures.md) does not always outlast: that is only the fallback.
+    const std::string scancel = find_program("scancel");
+    const auto terminate_step = [&] {
+      const bool told = !scancel.empty() && !world_task.step().empty() &&
+                        run_program({scancel, "--signal=TERM", world_task.step()}, (out / "srun.log").string(),
+                                    std::chrono::seconds(10)) == 0;
+      if (!told) kill(group.child(step).pid, SIGTERM);
+    };
+    enum class Stop { kNone, kTerm, kKill } robots_stopped = Stop::kNone;
+    Clock::time_point robots_stopped_at;
     while (group.poll() && group.child(step).running) {
       note_server_ports();
+      const auto now = Clock::now();
+      world_task.update(now);
+      const auto gone = world_task.gone_for(now);
+      if (robots_stopped == Stop::kNone && gone && *gone >= kRobotsAfterWorld) {
+        spdlog::warn("the world task ended {} s ago and robot tasks still run (a robot that did not see it end, "
+                     "see docs/failures.md): stopping them; they save their Q-tables",
+                     std::chrono::duration_cast<std::chrono::seconds>(*gone).count());
+        terminate_step();
+        robots_stopped = Stop::kTerm;
+        robots_stopped_at = now;
+      } else if (robots_stopped == Stop::kTerm && now - robots_stopped_at >= kRobotsAfterWorld) {
+        spdlog::error("robot tasks still run {} s after SIGTERM: killing the step",
+                      std::chrono::duration_cast<std::chrono::seconds>(now - robots_stopped_at).count());
+        kill(group.child(step).pid, SIGKILL);
+        robots_stopped = Stop::kKill;
+      }
       if (stop_signalled() && !signalled) {
-        // srun passes the signal to every task: the world ends the experiment, the robots save.
         signalled = true;
         spdlog::warn("stopping: the world flushes its results, the chasers save their Q-tables");
-        kill(group.child(step).pid, SIGTERM);
+        terminate_step();
       }
       tail.update();
       const double t = seconds_since(start);

@@ -533,6 +533,51 @@ std::set<int> live_pid16s() {
   return out;
 }
 
+std::vector<std::string> process_arguments(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/cmdline", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> args;
+  std::size_t start = 0;
+  while (start < text.size()) {
+    const std::size_t end = std::min(text.find('\0', start), text.size());
+    args.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return args;
+}
+
+namespace {
+
+bool runs_with(const std::vector<std::string>& args, const std::string& program, const std::string& flag,
+               const std::string& value) {
+  if (args.empty() || args[0] != program) return false;
+  for (std::size_t i = 1; i + 1 < args.size(); ++i) {
+    if (args[i] == flag && args[i + 1] == value) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+bool is_process(pid_t pid, const std::string& program, const std::string& flag, const std::string& value) {
+  return runs_with(process_arguments(pid), program, flag, value);
+}
+
+pid_t find_process(const std::function<bool(const std::vector<std::string>&)>& matches) {
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name));
+    if (matches(process_arguments(pid))) return pid;
+  }
+  return -1;
+}
+
+pid_t find_process(const std::string& program, const std::string& flag, const std::string& value) {
+  return find_process([&](const std::vector<std::string>& args) { return runs_with(args, program, flag, value); });
+}
+
 int remove_orphan_pools(const std::set<std::string>& before) {
   // The host sweep's rule for pools (stale_shm_files), on the pools made since `before`.
   std::set<std::string> orphans;

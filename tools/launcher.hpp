@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <functional>
 #include <set>
 #include <string>
 #include <utility>
@@ -232,6 +233,17 @@ class FolderHold {
 /// Installs `stop` for SIGHUP: a closed terminal or ssh session stops a run as Ctrl-C does, unless
 /// the user asked for it to outlive the session (nohup: SIGHUP ignored, and left so).
 void stop_on_hangup(const struct sigaction& stop);
+/// The arguments process `pid` was started with (argv[0] first), from /proc; empty if it is gone,
+/// a zombie, or not readable.
+std::vector<std::string> process_arguments(pid_t pid);
+/// The first live process on this host whose arguments `matches` accepts; -1 if there is none.
+pid_t find_process(const std::function<bool(const std::vector<std::string>&)>& matches);
+/// The first live process on this host whose argv[0] is `program` and whose arguments hold `flag`
+/// followed by `value`; -1 if there is none.
+pid_t find_process(const std::string& program, const std::string& flag, const std::string& value);
+/// Whether process `pid` is still the one find_process(program, flag, value) found (a pid can be
+/// reused once its process is gone).
+bool is_process(pid_t pid, const std::string& program, const std::string& flag, const std::string& value);
 /// The folder of the running executable (where pursuit-world and the others are built).
 std::string executable_dir();
 /// The full path of program `name` found on $PATH or in /usr/sbin and /sbin (where iproute2 and

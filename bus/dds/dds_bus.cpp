@@ -861,6 +861,14 @@ void DdsBus::Impl::reannounce(Nanos stalled) {
             "slow handler): announced {} endpoint(s) again in case peers dropped them{}",
             stalled / kMillis, lease_ns / kMillis, told,
             refused == 0 ? "" : " (" + std::to_string(refused) + " refused by Fast DDS)");
+  if (opt.discovery == "server" && stalled > lease_ns) {
+    // A discovery-server client hears of a peer's end only from the server, which tells no client
+    // it has dropped (Fast DDS 2.9.1 to 3.x, PDPClient): an end while this one was dropped is
+    // never seen here, and its matches stay (docs/failures.md).
+    log->warn("held up past the lease: the discovery server may have dropped this participant meanwhile, and "
+              "a peer that ended in that time would never be seen to end here (a robot then waits for a world "
+              "that is gone; pursuit slurm-run stops the robots left running once the world has ended)");
+  }
 }
 
 bool DdsBus::spin(const std::function<bool()>& done) {

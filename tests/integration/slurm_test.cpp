@@ -303,4 +303,49 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   }
 }
 
+// A robot that never sees the world end is stopped by slurm-run. A discovery-server client learns
+// of a peer's end only from the server, which tells nothing to a client it has dropped: chaser 3,
+// frozen until the server dropped it (its teammates say so), misses the world's end, killed
+// meanwhile, for good. Without the watch it would keep the job alive to its time limit.
+TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
+  const fs::path out = dir_ / "ghost";
+  const std::string job = start_long_run(out, domain_);
+  ASSERT_FALSE(job.empty());
+  const std::string out_abs = fs::absolute(out).string();
+  const pid_t world_pid = pursuit::testing::find_process({"pursuit-world", "--out " + out_abs + " "});
+  const pid_t chaser_pid = pursuit::testing::find_process({"pursuit-chaser", "--id 3 ", out_abs + "/config.toml"});
+  ASSERT_GT(world_pid, 0) << "no world process";
+  ASSERT_GT(chaser_pid, 0) << "no chaser 3 process";
+  struct Resume {  // a frozen process must not outlive a failed assertion frozen
+    pid_t pid;
+    ~Resume() { kill(pid, SIGCONT); }
+  } resume{chaser_pid};
+  ASSERT_EQ(kill(chaser_pid, SIGSTOP), 0);
+  const auto has = [&](const char* log, const char* text) {
+    return read_file(out / log).find(text) != std::string::npos;
+  };
+  ASSERT_TRUE(pursuit::testing::wait_until(
+      [&] { return has("chaser.1.log", "teammate 3 lost") || has("chaser.2.log", "teammate 3 lost"); },
+      std::chrono::seconds(30)))
+      << "the server did not drop the frozen chaser 3\n" << read_file(out / "chaser.1.log");
+  ASSERT_EQ(kill(world_pid, SIGKILL), 0);
+  ASSERT_TRUE(pursuit::testing::wait_until([&] { return has("escapee.log", "the world was lost"); },
+                                           std::chrono::seconds(30)))
+      << read_file(out / "escapee.log");
+  ASSERT_EQ(kill(chaser_pid, SIGCONT), 0);
+  // 15 s after the world, SIGTERM; up to 15 s more to save. The rest is a sanitizer build's slack.
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(90))) << read_file(out / "chaser.3.log") << cluster_.logs();
+  const std::string chaser3 = read_file(out / "chaser.3.log");
+  // The scenario held: chaser 3 did not see the world end (else this test shows nothing).
+  ASSERT_EQ(chaser3.find("the world was lost"), std::string::npos) << chaser3;
+  const std::string said = read_file(out / ("slurm-" + job + ".out"));
+  EXPECT_NE(said.find("the world task ended"), std::string::npos) << said;
+  EXPECT_NE(said.find("robot tasks still run"), std::string::npos) << said;
+  EXPECT_EQ(said.find("killing the step"), std::string::npos) << said;
+  // Stopped as a signal stops it: what it learned is saved.
+  EXPECT_NE(chaser3.find("stopped by signal; Q-table saved"), std::string::npos) << chaser3;
+  EXPECT_NE(chaser3.find("held up past the lease"), std::string::npos) << chaser3;
+  EXPECT_TRUE(fs::exists(out / "q" / "chaser-3.qtable"));
+}
+
 }  // namespace
