@@ -356,6 +356,13 @@ void rebuild_missing_summary(const fs::path& out, const ExperimentConfig& config
   }
 }
 
+// What killed or crashed processes left in /dev/shm, said once as a run starts (this run cleans up
+// after its own processes; nothing cleans up after a robot started by hand and killed).
+void say_stale_shm_files() {
+  const std::string hint = stale_shm_hint(look_at_shm());
+  if (!hint.empty()) spdlog::info("{}", hint);
+}
+
 // How long robots may take to end once the world has: they notice it within their lease, save and
 // say bye in well under a second; past this bound they are stopped (SIGTERM: they save as they go).
 constexpr auto kRobotsAfterWorld = std::chrono::seconds(15);
@@ -560,6 +567,7 @@ RunResult run_distributed(const ExperimentConfig& config_in, const RunOptions& o
   RunResult result;
   {
     ProcessGroup group;
+    say_stale_shm_files();
     const auto spawn = [&](const std::string& name, const std::vector<std::string>& argv, const std::string& log) {
       return group.spawn(name, options.wrap ? options.wrap(name, argv) : argv, log);
     };
@@ -753,6 +761,7 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
   RunResult result;
   {
     ProcessGroup group;
+    say_stale_shm_files();
     const std::size_t server = group.spawn(
         "discovery",
         {server_tool, "-i", "0", "-l", job.server.substr(0, colon), "-p", job.server.substr(colon + 1)},

@@ -621,6 +621,13 @@ std::set<std::string> stale_shm_files(const ShmView& view) {
   return stale;
 }
 
+std::string stale_shm_hint(const ShmView& view) {
+  const std::size_t n = stale_shm_files(view).size();
+  if (n == 0) return "";
+  return "/dev/shm holds " + std::to_string(n) + " Fast DDS file(s) of processes gone from this host (killed or " +
+         "crashed): `pursuit shm-clean` removes them (--dry-run to look first)";
+}
+
 std::vector<std::pair<std::string, std::uintmax_t>> remove_stale_shm_files(bool dry_run) {
   const std::set<std::string> first = stale_shm_files(look_at_shm());
   std::vector<std::pair<std::string, std::uintmax_t>> out;

@@ -122,6 +122,10 @@ ShmView look_at_shm();
 ///    and pools are never named again, so taking one a peer still maps costs nothing.
 /// Anything else, and ports below 7400, are left alone. Judged from `view` only (a pure function).
 std::set<std::string> stale_shm_files(const ShmView& view);
+/// One line for a run that starts beside files stale_shm_files(view) would take: how many, and
+/// that `pursuit shm-clean` removes them; "" if there are none. Nothing is removed: that is the
+/// user's call, and a single look cannot tell a file being taken up from a stale one.
+std::string stale_shm_hint(const ShmView& view);
 /// Looks twice, kShmSettleMs apart, and removes the files stale at both looks (with `dry_run`,
 /// removes nothing). Returns each removed file's name and size in bytes. A process that sees
 /// other processes only in its own pid namespace (a container sharing the host's /dev/shm) must

@@ -275,5 +275,20 @@ TEST(ShmCleanupTest, AHostSweepTakesOnlyFilesOfProcessesGoneFromTheHost) {
   EXPECT_EQ(stale_shm_files(v), (std::set<std::string>{dead_segment, dead_segment + "_el", orphan_pool}));
 }
 
+// A run that starts beside such files says so once, and how to remove them; beside none, nothing.
+TEST(ShmCleanupTest, ARunIsToldOfFilesOfGoneProcessesAndHowToRemoveThem) {
+  ShmView v;
+  v.live_pid16 = {1000};
+  const std::string live_segment = "fastrtps_00000000000000cc";
+  v.files = {live_segment, live_segment + "_el", pool_name(1000)};
+  v.in_use = {live_segment + "_el"};
+  EXPECT_EQ(stale_shm_hint(v), "");
+  const std::string dead_segment = "fastrtps_00000000000000dd";
+  v.files.insert({dead_segment, dead_segment + "_el", pool_name(3000)});
+  EXPECT_EQ(stale_shm_hint(v),
+            "/dev/shm holds 3 Fast DDS file(s) of processes gone from this host (killed or crashed): "
+            "`pursuit shm-clean` removes them (--dry-run to look first)");
+}
+
 }  // namespace
 }  // namespace pursuit::tools
