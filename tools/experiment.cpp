@@ -785,15 +785,19 @@ RunResult run_slurm_job(const ExperimentConfig& config_in, const RunOptions& opt
     };
     WorldTaskWatch world_task(exe + "/pursuit-world", out_abs);
     // SIGTERM to the step's tasks, through Slurm: each ends as under `pursuit run` (the world
-    // flushes its results, the robots save). srun itself, sent SIGTERM, passes it on but kills the
-    // tasks about a second later, which a robot slowed by its dead peers' shared memory (1 s per
-    // lock, docs/failures.md) does not always outlast: that is only the fallback.
+    // flushes its results, the robots save). srun itself, sent SIGTERM, does not pass it on: it
+    // kills the tasks ("forcing job termination"), so no table is saved and the world writes no
+    // summary (SlurmTest.SlurmRunStoppedAloneStopsItsTasksInOrder). That is only the fallback.
     const std::string scancel = find_program("scancel");
     const auto terminate_step = [&] {
       const bool told = !scancel.empty() && !world_task.step().empty() &&
                         run_program({scancel, "--signal=TERM", world_task.step()}, (out / "srun.log").string(),
                                     std::chrono::seconds(10)) == 0;
-      if (!told) kill(group.child(step).pid, SIGTERM);
+      if (told) return;
+      spdlog::warn("could not signal the step's tasks through scancel ({}): stopping srun, which kills them "
+                   "unsaved", scancel.empty() ? "not on PATH" : world_task.step().empty() ? "the step is not known"
+                                                                                        : "it failed, see srun.log");
+      kill(group.child(step).pid, SIGTERM);
     };
     enum class Stop { kNone, kTerm, kKill } robots_stopped = Stop::kNone;
     Clock::time_point robots_stopped_at;

@@ -303,6 +303,29 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   }
 }
 
+// slurm-run stopped alone (SIGTERM to the batch step, which execs it: `scancel --signal=TERM
+// --batch`, or a user's kill): it passes SIGTERM to the step's tasks through Slurm, not to srun
+// (which, sent SIGTERM, kills its tasks: no table was saved that way), so the world flushes its
+// results and every robot saves and says bye.
+TEST_F(SlurmTest, SlurmRunStoppedAloneStopsItsTasksInOrder) {
+  const fs::path out = dir_ / "stopped";
+  const std::string job = start_long_run(out, domain_);
+  ASSERT_FALSE(job.empty());
+  int rc = 0;
+  const std::string said_by_scancel = cluster_.run("scancel --signal=TERM --batch " + job, &rc);
+  ASSERT_EQ(rc, 0) << said_by_scancel;
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << read_file(out / "world.log") << cluster_.logs();
+  const std::string said = read_file(out / ("slurm-" + job + ".out"));
+  EXPECT_NE(said.find("stopping: the world flushes its results"), std::string::npos) << said;
+  EXPECT_EQ(read_file(out / "srun.log").find("forcing job termination"), std::string::npos) << read_file(out / "srun.log");
+  const std::string summary = read_file(out / "summary.json");
+  EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << said;
+  EXPECT_EQ(read_file(out / "world.log").find("not every robot said bye"), std::string::npos) << read_file(out / "world.log");
+  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
+    EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
+  }
+}
+
 // A robot that never sees the world end is stopped by slurm-run. A discovery-server client learns
 // of a peer's end only from the server, which tells nothing to a client it has dropped: chaser 3,
 // frozen until the server dropped it (its teammates say so), misses the world's end, killed
