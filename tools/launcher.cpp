@@ -161,6 +161,18 @@ void add_held_shm_files(const std::string& pid, std::set<std::string>& out) {
   }
 }
 
+// Every process id /proc lists now.
+std::vector<pid_t> live_pids() {
+  std::vector<pid_t> out;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    out.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return out;
+}
+
 }  // namespace
 
 std::set<std::string> held_shm_files(pid_t pid) {
@@ -171,14 +183,7 @@ std::set<std::string> held_shm_files(pid_t pid) {
 
 std::set<std::string> shm_files_in_use() {
   std::set<std::string> out;
-  DIR* proc = opendir("/proc");
-  if (!proc) return out;
-  while (dirent* p = readdir(proc)) {
-    const char* pid = p->d_name;
-    if (*pid < '0' || *pid > '9') continue;
-    add_held_shm_files(pid, out);
-  }
-  closedir(proc);
+  for (const pid_t pid : live_pids()) add_held_shm_files(std::to_string(pid), out);
   return out;
 }
 
@@ -524,12 +529,7 @@ int remove_unused_shm_files(const std::set<std::string>& before, int domain, con
 
 std::set<int> live_pid16s() {
   std::set<int> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
-    out.insert(static_cast<int>(std::stol(name) & 0xffff));
-  }
+  for (const pid_t pid : live_pids()) out.insert(static_cast<int>(pid & 0xffff));
   return out;
 }
 
@@ -564,11 +564,7 @@ bool is_process(pid_t pid, const std::string& program, const std::string& flag, 
 }
 
 pid_t find_process(const std::function<bool(const std::vector<std::string>&)>& matches) {
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
-    const pid_t pid = static_cast<pid_t>(std::stol(name));
+  for (const pid_t pid : live_pids()) {
     if (matches(process_arguments(pid))) return pid;
   }
   return -1;
