@@ -84,6 +84,28 @@ class SlurmTest : public ::testing::Test {
     return static_cast<long>(std::count(csv.begin(), csv.end(), '\n'));
   }
 
+  // The world task of the run in `out`, found by its --out (this test's folder only); -1 if none.
+  static pid_t world_process(const fs::path& out) {
+    return pursuit::testing::find_process({"pursuit-world", "--out " + fs::absolute(out).string() + " "});
+  }
+
+  // Every chaser's Q-table of the run in `out` is on disk.
+  static void expect_tables_saved(const fs::path& out) {
+    for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
+      EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
+    }
+  }
+
+  // The run in `out` was stopped in order: the world flushed a summary marked stopped, every robot
+  // said bye, every chaser saved.
+  static void expect_stopped_in_order(const fs::path& out) {
+    const std::string world_log = read_file(out / "world.log");
+    const std::string summary = read_file(out / "summary.json");
+    EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << world_log;
+    EXPECT_EQ(world_log.find("not every robot said bye"), std::string::npos) << world_log;
+    expect_tables_saved(out);
+  }
+
   // Submits `pursuit slurm-run` of a run that would go on for a long time (1,000,000 rounds) into
   // `out` on `domain`, and waits (bounded) until 3 rounds are on disk: the robots are in the
   // experiment. Returns its job id, or "" after a failure it has reported.
@@ -251,13 +273,7 @@ TEST_F(SlurmTest, SlurmRunWithFiveTasksEqualsInProcess) {
   EXPECT_FALSE(server_files.empty()) << "the server maps no port file of domain 0";
   cluster_.run("scancel " + long_job);
   EXPECT_TRUE(cluster_.wait_jobs_done({long_job}, std::chrono::seconds(20))) << read_file(cancelled / "world.log");
-  const std::string summary = read_file(cancelled / "summary.json");
-  EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << read_file(cancelled / "world.log");
-  EXPECT_EQ(read_file(cancelled / "world.log").find("not every robot said bye"), std::string::npos)
-      << read_file(cancelled / "world.log");
-  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
-    EXPECT_TRUE(fs::exists(cancelled / "q" / table)) << table;
-  }
+  expect_stopped_in_order(cancelled);
   // The server was stopped by a signal, which leaves its files: slurm-run removed them after it.
   const std::set<std::string> in_use = pursuit::tools::shm_files_in_use();
   for (const std::string& f : server_files) {
@@ -273,8 +289,7 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   const std::set<std::string> shm_before = pursuit::tools::fastdds_shm_files();  // before the world's
   const std::string job = start_long_run(out, domain_);
   ASSERT_FALSE(job.empty());
-  // The world task, found by its --out (this test's folder only).
-  const pid_t world_pid = pursuit::testing::find_process({"pursuit-world", "--out " + fs::absolute(out).string()});
+  const pid_t world_pid = world_process(out);
   ASSERT_GT(world_pid, 0) << "no world process";
   ASSERT_EQ(kill(world_pid, SIGKILL), 0);
   ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << cluster_.logs();
@@ -298,9 +313,7 @@ TEST_F(SlurmTest, AWorldKilledInTheStepLeavesARebuiltSummary) {
   EXPECT_NE(error.find("rebuilt by pursuit slurm-run from rounds.csv"), std::string::npos) << error;
   // What rounds.csv held when the world died: every row but the header is a training round.
   EXPECT_EQ(summary["rounds"].get<long>(), rows(out) - 1) << text;
-  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
-    EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
-  }
+  expect_tables_saved(out);
 }
 
 // slurm-run stopped alone (SIGTERM to the batch step, which execs it: `scancel --signal=TERM
@@ -318,12 +331,7 @@ TEST_F(SlurmTest, SlurmRunStoppedAloneStopsItsTasksInOrder) {
   const std::string said = read_file(out / ("slurm-" + job + ".out"));
   EXPECT_NE(said.find("stopping: the world flushes its results"), std::string::npos) << said;
   EXPECT_EQ(read_file(out / "srun.log").find("forcing job termination"), std::string::npos) << read_file(out / "srun.log");
-  const std::string summary = read_file(out / "summary.json");
-  EXPECT_NE(summary.find("\"stopped\": true"), std::string::npos) << summary << said;
-  EXPECT_EQ(read_file(out / "world.log").find("not every robot said bye"), std::string::npos) << read_file(out / "world.log");
-  for (const char* table : {"chaser-1.qtable", "chaser-2.qtable", "chaser-3.qtable"}) {
-    EXPECT_TRUE(fs::exists(out / "q" / table)) << table;
-  }
+  expect_stopped_in_order(out);
 }
 
 // A robot that never sees the world end is stopped by slurm-run. A discovery-server client learns
@@ -335,7 +343,7 @@ TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
   const std::string job = start_long_run(out, domain_);
   ASSERT_FALSE(job.empty());
   const std::string out_abs = fs::absolute(out).string();
-  const pid_t world_pid = pursuit::testing::find_process({"pursuit-world", "--out " + out_abs + " "});
+  const pid_t world_pid = world_process(out);
   const pid_t chaser_pid = pursuit::testing::find_process({"pursuit-chaser", "--id 3 ", out_abs + "/config.toml"});
   ASSERT_GT(world_pid, 0) << "no world process";
   ASSERT_GT(chaser_pid, 0) << "no chaser 3 process";
