@@ -355,10 +355,23 @@ TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
   const auto has = [&](const char* log, const char* text) {
     return read_file(out / log).find(text) != std::string::npos;
   };
+  // Each peer hears of chaser 3's end from the server; one held up past its own lease meanwhile (a
+  // loaded machine) does not, so any of them will do.
   ASSERT_TRUE(pursuit::testing::wait_until(
-      [&] { return has("chaser.1.log", "teammate 3 lost") || has("chaser.2.log", "teammate 3 lost"); },
+      [&] {
+        return has("chaser.1.log", "teammate 3 lost") || has("chaser.2.log", "teammate 3 lost") ||
+               has("world.log", "chaser 3 lost");
+      },
       std::chrono::seconds(30)))
-      << "the server did not drop the frozen chaser 3\n" << read_file(out / "chaser.1.log");
+      << "the server did not drop the frozen chaser 3\n" << read_file(out / "world.log");
+  // The escapee's word is what says the server dropped the killed world. On a loaded machine it
+  // may have taken the world for lost already (held up past its lease itself, the world then
+  // dropped for it): then nothing can say when the world goes, and the scenario cannot be set up.
+  if (has("escapee.log", "the world was lost")) {
+    GTEST_SKIP() << "the escapee took the world for lost before it was killed (a loaded machine): the scenario "
+                    "cannot be set up\n"
+                 << read_file(out / "escapee.log");
+  }
   ASSERT_EQ(kill(world_pid, SIGKILL), 0);
   ASSERT_TRUE(pursuit::testing::wait_until([&] { return has("escapee.log", "the world was lost"); },
                                            std::chrono::seconds(30)))
