@@ -15,6 +15,7 @@ pursuit_strict(pursuit_bus_dds_options)
 add_library(pursuit_bus_dds STATIC
   convert.cpp
   participant.cpp
+  watch_map.cpp
   dds_bus.cpp)
 target_include_directories(pursuit_bus_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(pursuit_bus_dds PUBLIC pursuit_bus_dds_options pursuit_bus pursuit_idl

@@ -19,6 +19,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -27,10 +28,12 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "bus/dds/convert.hpp"
 #include "bus/dds/participant.hpp"
+#include "bus/dds/watch_map.hpp"
 #include "bus/receive_faults.hpp"
 #include "pursuitPubSubTypes.h"
 
@@ -138,6 +141,18 @@ Nanos steady_ns() {
 
 class SpinWaker;
 
+template <class Bytes>
+ParticipantPrefix prefix_of(const Bytes& guid) {
+  ParticipantPrefix p;
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = guid[i];
+  return p;
+}
+
+// The watch's writers and readers: one topic a process writes at a low rate, read by those that
+// must notice its end (the world's pursuit/experiment, read by every robot; each robot's
+// pursuit/status, read by the world).
+bool watch_topic(Topic t) { return t == Topic::kExperiment || t == Topic::kStatus; }
+
 // One topic of this participant: its writer and reader, each made on first use.
 struct Endpoint {
   Endpoint(Topic k, int32_t id) : kind(k), robot_id(id) {}
@@ -158,6 +173,7 @@ struct Endpoint {
   uint32_t refused_readers = 0;  // peer readers this writer could not match for their QoS, at that poll
   Trim trim = Trim::kNone;
   uint32_t writes = 0;  // samples written, for Trim::kEvery
+  int watch_slot = -1;  // this per-robot reader's slot in the watch's map, or -1
 };
 
 }  // namespace
@@ -173,7 +189,8 @@ struct DdsBus::Impl final : FaultSink {
     typename WireOf<T>::Type out;  // preallocated: samples are converted into it to be written
   };
 
-  // Wakes spin() in listener mode; runs on Fast DDS threads and only sets flags.
+  // Wakes spin() in listener mode, and hands the watch's liveliness changes to spin(); runs on
+  // Fast DDS threads and only sets flags and queues notes.
   class Listener final : public fdds::DataReaderListener {
    public:
     Listener(Impl* impl, Endpoint* ep) : impl_(impl), ep_(ep) {}
@@ -183,6 +200,23 @@ struct DdsBus::Impl final : FaultSink {
         impl_->wake();
       } catch (...) {
         // Nothing may escape into Fast DDS; the next poll of spin() still sees `pending`.
+      }
+    }
+    void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& status) override {
+      try {
+        // Fast DDS 2.9.1 reports each change by itself here (the listener's read resets the
+        // counts). A lapse is ALIVE -> NOT_ALIVE; a writer removed with its match (alive -1,
+        // not-alive 0) is the participant lease's to report, and is not noted.
+        const bool lapsed = status.alive_count_change < 0 && status.not_alive_count_change > 0;
+        const bool back = status.alive_count_change > 0 && status.not_alive_count_change < 0;
+        if (!lapsed && !back) return;
+        {
+          std::lock_guard<std::mutex> lock(impl_->watch_mutex);
+          impl_->watch_notes.push_back({prefix_of(status.last_publication_handle.value), back});
+        }
+        impl_->wake();
+      } catch (...) {
+        // Nothing may escape into Fast DDS; a note lost to a failed allocation is the lease's to catch.
       }
     }
 
@@ -234,6 +268,16 @@ struct DdsBus::Impl final : FaultSink {
     if (lost_handler) lost_handler(l);
   }
   void poll_liveliness();
+  /// The watch: a writer on a watch topic (watch_topic) offers MANUAL_BY_TOPIC liveliness with
+  /// DdsOptions::watch_lease_ns(), asserted by a thread of its own; readers of those topics
+  /// request the same. Fast DDS's participant lease misses a peer's end where discovery never
+  /// reports it (a discovery-server client that the server dropped for a moment is never told
+  /// of ends meanwhile: docs/failures.md); the writer's liveliness is checked by each reader
+  /// itself, so a lapse is seen anyway. WatchMap says which per-robot topics it takes down.
+  void watch_writer(fdds::DataWriter* writer);
+  void assert_watched();
+  void poll_watch();
+  void report(const Liveliness& change);
   /// Names, once per endpoint and side, a peer that was discovered but not matched for its QoS.
   void poll_incompatible_qos(Endpoint& ep);
   /// Called on each pass of spin(): a pass that comes more than half the participant lease after
@@ -288,6 +332,18 @@ struct DdsBus::Impl final : FaultSink {
 
   std::vector<Timer> timers;
   TimerId next_timer = 1;
+
+  struct WatchNote {
+    ParticipantPrefix participant;
+    bool alive = false;
+  };
+  WatchMap watch_map;
+  std::mutex watch_mutex;  // guards watch_notes (Listener), watched and asserter_stop (the asserter)
+  std::vector<WatchNote> watch_notes;
+  std::vector<fdds::DataWriter*> watched;
+  bool asserter_stop = false;
+  std::condition_variable asserter_cv;
+  std::thread asserter;  // asserts the watched writers' liveliness; stopped first in teardown
 };
 
 // ---- set-up and tear-down ----
@@ -350,6 +406,15 @@ void DdsBus::Impl::start() {
 }
 
 void DdsBus::Impl::teardown() {
+  // The asserter uses the writers: it ends before they go.
+  if (asserter.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(watch_mutex);
+      asserter_stop = true;
+    }
+    asserter_cv.notify_all();
+    asserter.join();
+  }
   // Conditions belong to the readers: detach them before the readers go.
   for (const auto& [cond, ep] : conditions) waitset.detach_condition(*cond);
   conditions.clear();
@@ -418,8 +483,15 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   fdds::DataWriterQos qos;
   publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
+  const bool watched_writer = opt.watching() && watch_topic(ep.kind);
+  if (watched_writer) {
+    qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = to_duration(opt.watch_lease_ns());
+    qos.liveliness().announcement_period = to_duration(opt.watch_lease_ns() / 8);
+  }
   ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
+  if (watched_writer) watch_writer(ep.writer);
   if (qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS &&
       qos.durability().kind == fdds::VOLATILE_DURABILITY_QOS) {
     ep.trim = per_robot(ep.kind) ? Trim::kEvery : Trim::kWhenAcknowledged;
@@ -446,14 +518,22 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   fdds::DataReaderQos qos;
   subscriber->get_datareader_qos_from_profile(profile_of(ep.kind, opt) + "_reader", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
-  if (opt.dispatch == "listener") {
+  const bool watching = opt.watching() && watch_topic(ep.kind);
+  if (watching) {
+    qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+    qos.liveliness().lease_duration = to_duration(opt.watch_lease_ns());
+  }
+  if (opt.dispatch == "listener" || watching) {
+    fdds::StatusMask mask = fdds::StatusMask::none();
+    if (opt.dispatch == "listener") mask << fdds::StatusMask::data_available();
+    if (watching) mask << fdds::StatusMask::liveliness_changed();
     ep.listener = std::make_unique<Listener>(this, &ep);
-    ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, ep.listener.get(),
-                                                           fdds::StatusMask::data_available());
+    ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, ep.listener.get(), mask);
   } else {
     ep.reader = subscriber_for(ep.kind)->create_datareader(ep.topic, qos, nullptr, fdds::StatusMask::none());
   }
   if (ep.reader == nullptr) throw std::runtime_error("Fast DDS refused a reader on " + ep.topic->get_name());
+  if (opt.watching() && per_robot(ep.kind)) ep.watch_slot = watch_map.add(ep.kind, ep.robot_id);
   if (opt.dispatch != "listener") {
     fdds::StatusCondition& cond = ep.reader->get_statuscondition();
     cond.set_enabled_statuses(fdds::StatusMask::data_available());
@@ -517,6 +597,7 @@ void DdsBus::Impl::poll_liveliness() {
   if (now < next_liveliness_poll) return;
   next_liveliness_poll = now + kLivelinessPoll;
   for (auto& entry : endpoints) poll_incompatible_qos(*entry.second);
+  poll_watch();
   if (!liveliness_handler || opt.liveliness_ms == 0) return;
   for (auto& [key, ep] : endpoints) {
     if (ep->reader == nullptr || !per_robot(ep->kind)) continue;
@@ -547,6 +628,58 @@ void DdsBus::Impl::poll_liveliness() {
     if (alive_again && liveliness_handler) {
       const Handler<Liveliness> handler = liveliness_handler;
       handler(Liveliness{ep->kind, ep->robot_id, true});
+    }
+  }
+}
+
+void DdsBus::Impl::watch_writer(fdds::DataWriter* writer) {
+  std::lock_guard<std::mutex> lock(watch_mutex);
+  watched.push_back(writer);
+  if (asserter.joinable()) return;
+  asserter = std::thread([this] { assert_watched(); });
+}
+
+// Four assertions a participant lease, eight a watch lease: a hold-up of the process of up to a
+// lease leaves the watch alive; the thread, not spin(), asserts, so a node busy outside spin()
+// (a Q-table written to a slow disk) is not taken for dead, only a process that stopped.
+void DdsBus::Impl::assert_watched() {
+  const auto period = std::chrono::nanoseconds(opt.watch_lease_ns() / 8);
+  std::unique_lock<std::mutex> lock(watch_mutex);
+  while (!asserter_stop) {
+    const std::vector<fdds::DataWriter*> writers = watched;
+    lock.unlock();
+    for (fdds::DataWriter* w : writers) {
+      if (w->assert_liveliness() != ReturnCode_t::RETCODE_OK) log->debug("assert_liveliness on {} failed", w->get_topic()->get_name());
+    }
+    lock.lock();
+    asserter_cv.wait_for(lock, period, [this] { return asserter_stop; });
+  }
+}
+
+void DdsBus::Impl::report(const Liveliness& change) {
+  if (!liveliness_handler) return;
+  const Handler<Liveliness> handler = liveliness_handler;  // a handler may replace itself
+  handler(change);
+}
+
+void DdsBus::Impl::poll_watch() {
+  std::vector<WatchNote> notes;
+  {
+    std::lock_guard<std::mutex> lock(watch_mutex);
+    notes.swap(watch_notes);
+  }
+  for (const WatchNote& note : notes) {
+    for (const Liveliness& change : watch_map.change(note.participant, note.alive)) {
+      if (change.alive) {
+        log->info("writers of {}: their participant's liveliness is back (bus.watch)",
+                  topic_name(change.topic, change.robot_id));
+      } else {
+        log->warn("writers of {}: their participant asserted no liveliness for {} ms (bus.watch) although "
+                  "discovery still matches it: taken for lost (a discovery-server client that the server dropped "
+                  "for a moment is never told of ends meanwhile)",
+                  topic_name(change.topic, change.robot_id), opt.watch_lease_ns() / kMillis);
+      }
+      report(change);
     }
   }
 }
@@ -675,6 +808,13 @@ void DdsBus::Impl::drain(Typed<T>& ep) {
     // The writer's GUID: the nodes trust a topic's samples only from the participant they know.
     Origin origin;
     for (std::size_t i = 0; i < origin.bytes.size(); ++i) origin.bytes[i] = info.publication_handle.value[i];
+    if (ep.watch_slot >= 0) {
+      if (const std::optional<Liveliness> back = watch_map.sample(ep.watch_slot, prefix_of(origin.bytes))) {
+        log->info("writers of {}: a new participant writes it, after the watch took the last one for lost",
+                  topic_name(ep.kind, ep.robot_id));
+        report(*back);
+      }
+    }
     if constexpr (std::is_same_v<T, Observation> || std::is_same_v<T, TeamReport> ||
                   std::is_same_v<T, Action> || std::is_same_v<T, WorldState>) {
       faults.receive(msg, counters, *this, origin);

@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "bus/messages.hpp"
 #include "bus/params.hpp"
 
 namespace pursuit::bus {
@@ -78,6 +79,8 @@ std::string DdsOptions::check() const {
   }
   return "";
 }
+
+bool DdsOptions::watching() const { return watch && liveliness_ms != 0 && self_id < kFirstToolId; }
 
 std::string qos_file_path(const DdsOptions& options) {
   if (!options.qos_file.empty()) return options.qos_file;

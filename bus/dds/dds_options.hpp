@@ -42,6 +42,7 @@ struct DdsOptions {
   std::string qos_file;               // QoS XML; empty = bus/qos/pursuit_qos.xml of the source tree
   std::string dispatch = "waitset";   // how spin() learns of data: waitset | listener
   uint32_t liveliness_ms = 800;       // participant lease: a peer silent this long is lost; 0 = not watched
+  bool watch = true;  // robots and world also offer a liveliness of their own (DdsBus, "the watch"); needs liveliness_ms
 
   // Per process, set by the main from its flags (not part of the shared [bus] section).
   int32_t self_id = 0;          // Bus::self(): robot id, kWorldId or a tool id
@@ -67,9 +68,20 @@ struct DdsOptions {
     v("dispatch", dispatch, "how spin() learns of data: waitset | listener");
     v("liveliness_ms", liveliness_ms,
       "a robot or world silent this long (crashed, frozen) is reported lost; 0 = never", 0u, 600'000u);
+    v("watch", watch,
+      "robots and world also assert a liveliness of their own on pursuit/status and pursuit/experiment (lease "
+      "2 x liveliness_ms), so that a peer's end is seen where discovery never reports it (a discovery-server "
+      "client the server dropped for a moment); false: the participant lease alone");
   }
   /// "" if the options are consistent, else a one-line message naming the key.
   std::string check() const;
+  /// Whether this process offers and reads the watch's liveliness: robots and the world, with
+  /// `watch` and a lease; tools (ids >= kFirstToolId) read with Fast DDS's default, which any
+  /// offered liveliness satisfies, so they join experiments of any such setting.
+  bool watching() const;
+  /// The watch's lease: twice the participant lease, so that the participant lease stays the first
+  /// to notice what it can notice, and a hold-up of up to one lease trips neither.
+  int64_t watch_lease_ns() const { return 2 * static_cast<int64_t>(liveliness_ms) * 1'000'000; }
 };
 
 /// The QoS file a DdsBus loads for `options` (resolves the empty default).

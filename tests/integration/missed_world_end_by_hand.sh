@@ -9,7 +9,9 @@
 #
 # One line per run: "missed" if chaser 3 never logged that the world was lost (pursuit run then
 # stops it 15 s after the world, the bound every robot gets), "seen" if it did; only chaser 3 is
-# looked at, also with FREEZE=0. Exits with 1 if a run failed to set up. (The body is one function, read whole before it runs.)
+# looked at, also with FREEZE=0. KEEP=1 keeps the logs of a run that saw the end too; SETS adds
+# flags to pursuit run (SETS="--set bus.watch=false": the participant lease alone, as before the
+# watch). Exits with 1 if a run failed to set up. (The body is one function, read whole before it runs.)
 set -u
 main() {
   local BIN D RUNS O port server run world chaser t missed=0 seen=0 broken=0 i
@@ -24,7 +26,7 @@ main() {
     server=$!
     "$BIN/pursuit" run --mode distributed --rounds 1000000 --seed 9 --eval-rounds 0 --set world.max_cycles=80 \
       --fresh --no-plot --no-progress --set bus.discovery=server --set "bus.server=\"127.0.0.1:$port\"" \
-      --out "$O/run" --qtable-dir "$O/run/q" --domain "$D" > "$O/run.txt" 2>&1 &
+      --out "$O/run" --qtable-dir "$O/run/q" --domain "$D" ${SETS:-} > "$O/run.txt" 2>&1 &
     run=$!
     for t in $(seq 1 200); do
       [ -f "$O/run/rounds.csv" ] && [ "$(wc -l < "$O/run/rounds.csv")" -ge 4 ] && break
@@ -46,7 +48,7 @@ main() {
     wait "$run"
     kill "$server"; wait
     if grep -q "the world was lost" "$O/run/chaser.3.log"; then
-      echo "domain $D: seen"; seen=$((seen + 1)); rm -rf "$O"
+      echo "domain $D: seen"; seen=$((seen + 1)); [ -n "${KEEP:-}" ] && echo "  logs: $O" || rm -rf "$O"
     else
       echo "domain $D: missed (chaser 3's log: $O/run/chaser.3.log)"; missed=$((missed + 1))
     fi

@@ -109,12 +109,13 @@ class SlurmTest : public ::testing::Test {
   // Submits `pursuit slurm-run` of a run that would go on for a long time (1,000,000 rounds) into
   // `out` on `domain`, and waits (bounded) until 3 rounds are on disk: the robots are in the
   // experiment. Returns its job id, or "" after a failure it has reported.
-  std::string start_long_run(const fs::path& out, int domain) {
+  std::string start_long_run(const fs::path& out, int domain, const std::string& more = "") {
     int rc = 0;
     const std::string submitted =
         cluster_.run(bin("pursuit") + " slurm-run --rounds 1000000 --seed 9 --eval-rounds 0 --set world.max_cycles=80 "
                                       "--fresh --no-plot --out " +
-                         out.string() + " --qtable-dir " + (out / "q").string() + " --domain " + std::to_string(domain),
+                         out.string() + " --qtable-dir " + (out / "q").string() + " --domain " + std::to_string(domain) +
+                         more,
                      &rc);
     const std::vector<std::string> jobs = job_ids(submitted);
     if (rc != 0 || jobs.size() != 1) {
@@ -127,6 +128,8 @@ class SlurmTest : public ::testing::Test {
     }
     return jobs[0];
   }
+
+  std::string freeze_chaser_and_kill_world(const fs::path& out);
 
   pursuit::testing::SlurmCluster cluster_;
   fs::path dir_;
@@ -338,45 +341,61 @@ TEST_F(SlurmTest, SlurmRunStoppedAloneStopsItsTasksInOrder) {
 // of a peer's end only from the server, which tells nothing to a client it has dropped: chaser 3,
 // frozen until the server dropped it (its teammates say so), misses the world's end, killed
 // meanwhile, for good. Without the watch it would keep the job alive to its time limit.
-TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
-  const fs::path out = dir_ / "ghost";
-  const std::string job = start_long_run(out, domain_);
-  ASSERT_FALSE(job.empty());
+// The scenario of a robot that misses its world's end under a discovery server (docs/failures.md,
+// "A robot that never saw its world end"): chaser 3 frozen until the server dropped it, the world
+// killed and the server's word of it given out, chaser 3 resumed. Returns why it could not be set
+// up ("" when it was); fails the test on a broken step.
+std::string SlurmTest::freeze_chaser_and_kill_world(const fs::path& out) {
   const std::string out_abs = fs::absolute(out).string();
   const pid_t world_pid = world_process(out);
   const pid_t chaser_pid = pursuit::testing::find_process({"pursuit-chaser", "--id 3 ", out_abs + "/config.toml"});
-  ASSERT_GT(world_pid, 0) << "no world process";
-  ASSERT_GT(chaser_pid, 0) << "no chaser 3 process";
-  struct Resume {  // a frozen process must not outlive a failed assertion frozen
+  if (world_pid <= 0 || chaser_pid <= 0) {
+    ADD_FAILURE() << "no world or no chaser 3 process";
+    return "";
+  }
+  struct Resume {  // a frozen process must not outlive a failed step frozen
     pid_t pid;
     ~Resume() { kill(pid, SIGCONT); }
   } resume{chaser_pid};
-  ASSERT_EQ(kill(chaser_pid, SIGSTOP), 0);
+  EXPECT_EQ(kill(chaser_pid, SIGSTOP), 0);
   const auto has = [&](const char* log, const char* text) {
     return read_file(out / log).find(text) != std::string::npos;
   };
   // Each peer hears of chaser 3's end from the server; one held up past its own lease meanwhile (a
   // loaded machine) does not, so any of them will do.
-  ASSERT_TRUE(pursuit::testing::wait_until(
-      [&] {
-        return has("chaser.1.log", "teammate 3 lost") || has("chaser.2.log", "teammate 3 lost") ||
-               has("world.log", "chaser 3 lost");
-      },
-      std::chrono::seconds(30)))
-      << "the server did not drop the frozen chaser 3\n" << read_file(out / "world.log");
+  if (!pursuit::testing::wait_until(
+          [&] {
+            return has("chaser.1.log", "teammate 3 lost") || has("chaser.2.log", "teammate 3 lost") ||
+                   has("world.log", "chaser 3 lost");
+          },
+          std::chrono::seconds(30))) {
+    ADD_FAILURE() << "the server did not drop the frozen chaser 3\n" << read_file(out / "world.log");
+    return "";
+  }
   // The escapee's word is what says the server dropped the killed world. On a loaded machine it
   // may have taken the world for lost already (held up past its lease itself, the world then
   // dropped for it): then nothing can say when the world goes, and the scenario cannot be set up.
   if (has("escapee.log", "the world was lost")) {
-    GTEST_SKIP() << "the escapee took the world for lost before it was killed (a loaded machine): the scenario "
-                    "cannot be set up\n"
-                 << read_file(out / "escapee.log");
+    return "the escapee took the world for lost before it was killed (a loaded machine): the scenario cannot be "
+           "set up\n" + read_file(out / "escapee.log");
   }
-  ASSERT_EQ(kill(world_pid, SIGKILL), 0);
-  ASSERT_TRUE(pursuit::testing::wait_until([&] { return has("escapee.log", "the world was lost"); },
+  EXPECT_EQ(kill(world_pid, SIGKILL), 0);
+  EXPECT_TRUE(pursuit::testing::wait_until([&] { return has("escapee.log", "the world was lost"); },
                                            std::chrono::seconds(30)))
       << read_file(out / "escapee.log");
-  ASSERT_EQ(kill(chaser_pid, SIGCONT), 0);
+  return "";  // and chaser 3 resumes
+}
+
+// slurm-run's own bound on a robot that missed its world's end. The bus's watch (bus.watch) lets
+// robots see such an end themselves (the next test); it is off here, so that the discovery
+// server's gap is what the run meets, as with a build before the watch.
+TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
+  const fs::path out = dir_ / "ghost";
+  const std::string job = start_long_run(out, domain_, " --set bus.watch=false");
+  ASSERT_FALSE(job.empty());
+  const std::string skip = freeze_chaser_and_kill_world(out);
+  ASSERT_FALSE(HasFailure());
+  if (!skip.empty()) GTEST_SKIP() << skip;
   // 15 s after the world, SIGTERM; up to 15 s more to save. The rest is a sanitizer build's slack.
   ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(90))) << read_file(out / "chaser.3.log") << cluster_.logs();
   const std::string chaser3 = read_file(out / "chaser.3.log");
@@ -389,6 +408,27 @@ TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
   // Stopped as a signal stops it: what it learned is saved.
   EXPECT_NE(chaser3.find("stopped by signal; Q-table saved"), std::string::npos) << chaser3;
   EXPECT_NE(chaser3.find("held up past the lease"), std::string::npos) << chaser3;
+  EXPECT_TRUE(fs::exists(out / "q" / "chaser-3.qtable"));
+}
+
+// The same scenario with the watch on (the default): chaser 3 sees the world's end itself, from the
+// world's writer liveliness that its own reader checks, and saves and ends; slurm-run need not step in.
+TEST_F(SlurmTest, ARobotThatMissedTheWorldsEndInDiscoverySeesItByTheWatch) {
+  const fs::path out = dir_ / "watched";
+  const std::string job = start_long_run(out, domain_);
+  ASSERT_FALSE(job.empty());
+  const std::string skip = freeze_chaser_and_kill_world(out);
+  ASSERT_FALSE(HasFailure());
+  if (!skip.empty()) GTEST_SKIP() << skip;
+  // Well before slurm-run's bound (15 s after the world): the watch's lease is 1.6 s.
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << read_file(out / "chaser.3.log") << cluster_.logs();
+  const std::string chaser3 = read_file(out / "chaser.3.log");
+  EXPECT_NE(chaser3.find("asserted no liveliness for 1600 ms (bus.watch)"), std::string::npos) << chaser3;
+  EXPECT_NE(chaser3.find("the world was lost"), std::string::npos) << chaser3;
+  EXPECT_NE(chaser3.find("Q-table saved"), std::string::npos) << chaser3;
+  EXPECT_EQ(chaser3.find("stopped by signal"), std::string::npos) << chaser3;
+  const std::string said = read_file(out / ("slurm-" + job + ".out"));
+  EXPECT_EQ(said.find("robot tasks still run"), std::string::npos) << said;
   EXPECT_TRUE(fs::exists(out / "q" / "chaser-3.qtable"));
 }
 
