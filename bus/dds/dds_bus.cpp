@@ -337,7 +337,7 @@ struct DdsBus::Impl final : FaultSink {
     ParticipantPrefix participant;
     bool alive = false;
   };
-  WatchMap watch_map;
+  WatchMap watch_map{opt.watch_lease_ns() / 4};  // a lapse is held two assertion periods
   std::mutex watch_mutex;  // guards watch_notes (Listener), watched and asserter_stop (the asserter)
   std::vector<WatchNote> watch_notes;
   std::vector<fdds::DataWriter*> watched;
@@ -668,19 +668,23 @@ void DdsBus::Impl::poll_watch() {
     std::lock_guard<std::mutex> lock(watch_mutex);
     notes.swap(watch_notes);
   }
+  const Nanos now = steady_ns();
+  std::vector<Liveliness> changes;
   for (const WatchNote& note : notes) {
-    for (const Liveliness& change : watch_map.change(note.participant, note.alive)) {
-      if (change.alive) {
-        log->info("writers of {}: their participant's liveliness is back (bus.watch)",
-                  topic_name(change.topic, change.robot_id));
-      } else {
-        log->warn("writers of {}: their participant asserted no liveliness for {} ms (bus.watch) although "
-                  "discovery still matches it: taken for lost (a discovery-server client that the server dropped "
-                  "for a moment is never told of ends meanwhile)",
-                  topic_name(change.topic, change.robot_id), opt.watch_lease_ns() / kMillis);
-      }
-      report(change);
+    for (const Liveliness& change : watch_map.note(note.participant, note.alive, now)) changes.push_back(change);
+  }
+  for (const Liveliness& change : watch_map.due(now)) changes.push_back(change);
+  for (const Liveliness& change : changes) {
+    if (change.alive) {
+      log->info("writers of {}: their participant's liveliness is back (bus.watch)",
+                topic_name(change.topic, change.robot_id));
+    } else {
+      log->warn("writers of {}: their participant asserted no liveliness for {} ms (bus.watch) although "
+                "discovery still matches it: taken for lost (a discovery-server client that the server dropped "
+                "for a moment is never told of ends meanwhile)",
+                topic_name(change.topic, change.robot_id), opt.watch_lease_ns() / kMillis);
     }
+    report(change);
   }
 }
 

@@ -8,6 +8,12 @@
 // robot's pursuit/obs/<id> (its world), the world's pursuit/action/<id> (that robot). P's
 // liveliness back, or a sample on such a topic from another participant (a restarted robot),
 // brings the topic back. A topic that has not had a sample is nobody's yet: no lapse touches it.
+//
+// A lapse is held `hold` before it counts, and a return within that time cancels it. A process
+// that was itself stopped or held up past the lease finds, as it runs on, every peer's lease timer
+// run out before it has taken in the heartbeats that waited in its socket meanwhile: its readers
+// report each live peer lapsed, then back a few milliseconds later (seen here: 4 ms). A dead peer
+// sends nothing, so its lapse stands.
 
 #include <array>
 #include <cstdint>
@@ -23,16 +29,21 @@ using ParticipantPrefix = std::array<uint8_t, 12>;
 
 class WatchMap {
  public:
+  explicit WatchMap(int64_t hold_ns) : hold_ns_(hold_ns) {}
   /// Registers a per-robot reader's topic; the slot names it in sample().
   int add(Topic topic, int32_t robot_id);
   /// A sample on `slot` from participant `from`: the topic back, if the watch had taken it for
   /// lost and `from` is another participant; else nothing.
   std::optional<Liveliness> sample(int slot, const ParticipantPrefix& from);
-  /// A watched writer of `who` lapsed (alive false) or is back (alive true): the changes of the
-  /// topics last written by `who`, each once.
-  std::vector<Liveliness> change(const ParticipantPrefix& who, bool alive);
+  /// A watched writer of `who` lapsed (alive false) or is back (alive true) at `now_ns`: what to
+  /// report now (the return of topics taken for lost); a lapse waits for due().
+  std::vector<Liveliness> note(const ParticipantPrefix& who, bool alive, int64_t now_ns);
+  /// The lapses held `hold` by `now_ns` with no return: the topics they take down, each once.
+  std::vector<Liveliness> due(int64_t now_ns);
 
  private:
+  std::vector<Liveliness> change(const ParticipantPrefix& who, bool alive);
+
   struct Entry {
     Topic topic;
     int32_t robot_id;
@@ -40,7 +51,13 @@ class WatchMap {
     bool written = false;  // a sample has come
     bool lost = false;     // taken for lost by the watch
   };
+  struct Held {
+    ParticipantPrefix who;
+    int64_t until_ns;
+  };
   std::vector<Entry> entries_;
+  std::vector<Held> held_;
+  int64_t hold_ns_;
 };
 
 }  // namespace pursuit::bus

@@ -19,9 +19,18 @@ bool same(const Liveliness& a, const Liveliness& b) {
   return a.topic == b.topic && a.robot_id == b.robot_id && a.alive == b.alive;
 }
 
+constexpr int64_t kHold = 400;  // the map's hold, in its clock's units
+
+// A lapse of `who` at `t`, held and then due: what it takes down.
+std::vector<Liveliness> lapse(WatchMap& map, const ParticipantPrefix& who, int64_t t) {
+  EXPECT_TRUE(map.note(who, false, t).empty()) << "a lapse is held before it counts";
+  EXPECT_TRUE(map.due(t + kHold - 1).empty()) << "held until the hold is over";
+  return map.due(t + kHold);
+}
+
 // A world's view: the actions of chasers 1 and 2, written by two participants.
 struct WorldView : ::testing::Test {
-  WatchMap map;
+  WatchMap map{kHold};
   int one = map.add(Topic::kAction, 1);
   int two = map.add(Topic::kAction, 2);
   ParticipantPrefix chaser1 = participant(1);
@@ -33,53 +42,64 @@ struct WorldView : ::testing::Test {
 };
 
 TEST_F(WorldView, ALapseTakesDownOnlyTheTopicsItsParticipantWroteLast) {
-  const std::vector<Liveliness> down = map.change(chaser2, false);
+  const std::vector<Liveliness> down = lapse(map, chaser2, 1000);
   ASSERT_EQ(down.size(), 1u);
   EXPECT_TRUE(same(down[0], Liveliness{Topic::kAction, 2, false}));
+  EXPECT_TRUE(map.due(5000).empty()) << "reported once";
 }
 
 TEST_F(WorldView, ALapseIsReportedOnceAndItsReturnOnce) {
-  EXPECT_EQ(map.change(chaser1, false).size(), 1u);
-  EXPECT_TRUE(map.change(chaser1, false).empty()) << "a second lapse of a lost topic says nothing";
-  const std::vector<Liveliness> up = map.change(chaser1, true);
+  EXPECT_EQ(lapse(map, chaser1, 1000).size(), 1u);
+  EXPECT_TRUE(lapse(map, chaser1, 2000).empty()) << "a second lapse of a lost topic says nothing";
+  const std::vector<Liveliness> up = map.note(chaser1, true, 3000);
   ASSERT_EQ(up.size(), 1u);
   EXPECT_TRUE(same(up[0], Liveliness{Topic::kAction, 1, true}));
-  EXPECT_TRUE(map.change(chaser1, true).empty()) << "liveliness back on a live topic says nothing";
+  EXPECT_TRUE(map.note(chaser1, true, 3001).empty()) << "liveliness back on a live topic says nothing";
+}
+
+TEST_F(WorldView, ALapseThatComesBackWithinTheHoldIsThisProcesssOwnStall) {
+  // Resumed after a freeze: every peer's timer ran out, then its waiting heartbeats came in.
+  EXPECT_TRUE(map.note(chaser1, false, 1000).empty());
+  EXPECT_TRUE(map.note(chaser2, false, 1000).empty());
+  EXPECT_TRUE(map.note(chaser1, true, 1004).empty()) << "its return within the hold cancels the lapse";
+  const std::vector<Liveliness> down = map.due(1000 + kHold);
+  ASSERT_EQ(down.size(), 1u) << "chaser 2 sent nothing: its lapse stands";
+  EXPECT_TRUE(same(down[0], Liveliness{Topic::kAction, 2, false}));
 }
 
 TEST_F(WorldView, ASampleFromAnotherParticipantBringsALostTopicBack) {
-  ASSERT_EQ(map.change(chaser1, false).size(), 1u);
+  ASSERT_EQ(lapse(map, chaser1, 1000).size(), 1u);
   EXPECT_FALSE(map.sample(one, chaser1)) << "a late sample of the lapsed participant is not its return";
   const std::optional<Liveliness> back = map.sample(one, participant(9));  // chaser 1 restarted
   ASSERT_TRUE(back);
   EXPECT_TRUE(same(*back, Liveliness{Topic::kAction, 1, true}));
   EXPECT_FALSE(map.sample(one, participant(9)));
-  // The old participant's later return is not this topic's any more.
-  EXPECT_TRUE(map.change(chaser1, true).empty());
-  EXPECT_TRUE(map.change(chaser1, false).empty());
+  // The old participant's later return or lapse is not this topic's any more.
+  EXPECT_TRUE(map.note(chaser1, true, 2000).empty());
+  EXPECT_TRUE(lapse(map, chaser1, 3000).empty());
 }
 
 TEST_F(WorldView, AParticipantThatWroteNothingHereTakesNothingDown) {
-  EXPECT_TRUE(map.change(participant(7), false).empty());  // another experiment's world, a tool
-  EXPECT_TRUE(map.change(participant(7), true).empty());
+  EXPECT_TRUE(lapse(map, participant(7), 1000).empty());  // another experiment's world
+  EXPECT_TRUE(map.note(participant(7), true, 2000).empty());
 }
 
 TEST(WatchMapTest, ATopicWithNoSampleYetIsNobodys) {
-  WatchMap map;
+  WatchMap map{kHold};
   map.add(Topic::kObservation, 3);
   ParticipantPrefix zero{};  // what an unwritten entry holds
-  EXPECT_TRUE(map.change(zero, false).empty());
+  EXPECT_TRUE(lapse(map, zero, 1000).empty());
 }
 
 TEST(WatchMapTest, ARobotLosesEveryTopicItsWorldWrote) {
   // A chaser's view: its observations (the world) and a teammate's reports.
-  WatchMap map;
+  WatchMap map{kHold};
   const int obs = map.add(Topic::kObservation, 3);
   const int report = map.add(Topic::kReport, 1);
   const ParticipantPrefix world = participant(0);
   map.sample(obs, world);
   map.sample(report, participant(1));
-  const std::vector<Liveliness> down = map.change(world, false);
+  const std::vector<Liveliness> down = lapse(map, world, 1000);
   ASSERT_EQ(down.size(), 1u);
   EXPECT_TRUE(same(down[0], Liveliness{Topic::kObservation, 3, false}));
 }
