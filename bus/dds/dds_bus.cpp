@@ -649,7 +649,9 @@ void DdsBus::Impl::assert_watched() {
     const std::vector<fdds::DataWriter*> writers = watched;
     lock.unlock();
     for (fdds::DataWriter* w : writers) {
-      if (w->assert_liveliness() != ReturnCode_t::RETCODE_OK) log->debug("assert_liveliness on {} failed", w->get_topic()->get_name());
+      if (w->assert_liveliness() != ReturnCode_t::RETCODE_OK) {
+        log->debug("assert_liveliness on {} failed", w->get_topic()->get_name());
+      }
     }
     lock.lock();
     asserter_cv.wait_for(lock, period, [this] { return asserter_stop; });
@@ -671,6 +673,9 @@ void DdsBus::Impl::poll_watch() {
   const Nanos now = steady_ns();
   std::vector<Liveliness> changes;
   for (const WatchNote& note : notes) {
+    log->debug("watch: the writer of participant {:02x}{:02x}{:02x}{:02x}.{:02x}{:02x}{:02x}{:02x} {}", note.participant[0],
+               note.participant[1], note.participant[2], note.participant[3], note.participant[4], note.participant[5],
+               note.participant[6], note.participant[7], note.alive ? "is alive again" : "lapsed");
     for (const Liveliness& change : watch_map.note(note.participant, note.alive, now)) changes.push_back(change);
   }
   for (const Liveliness& change : watch_map.due(now)) changes.push_back(change);

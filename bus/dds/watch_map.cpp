@@ -9,15 +9,32 @@ int WatchMap::add(Topic topic, int32_t robot_id) {
   return static_cast<int>(entries_.size()) - 1;
 }
 
+bool WatchMap::Entry::wrote(const ParticipantPrefix& who) const {
+  return std::find(writers.begin(), writers.begin() + static_cast<std::ptrdiff_t>(writer_count), who) !=
+         writers.begin() + static_cast<std::ptrdiff_t>(writer_count);
+}
+
 std::optional<Liveliness> WatchMap::sample(int slot, const ParticipantPrefix& from) {
   Entry& e = entries_[static_cast<std::size_t>(slot)];
   std::optional<Liveliness> back;
-  if (e.lost && from != e.last) {
+  if (e.lost && from != e.lost_by) {
+    // Another participant writes it: back. The lapsed one is dead to this topic from now on.
     e.lost = false;
     back = Liveliness{e.topic, e.robot_id, true};
+    auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);
+    if (std::remove(e.writers.begin(), end, e.lost_by) != end) e.writer_count--;
   }
-  e.last = from;
-  e.written = true;
+  if (e.writer_count == 0 || e.writers[0] != from) {
+    // Latest first, each once; the oldest goes when the list is full.
+    auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);
+    auto at = std::find(e.writers.begin(), end, from);
+    if (at == end) {
+      if (e.writer_count < kWriters) e.writer_count++;
+      at = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count) - 1;
+    }
+    std::rotate(e.writers.begin(), at, at + 1);
+    e.writers[0] = from;
+  }
   return back;
 }
 
@@ -50,8 +67,9 @@ std::vector<Liveliness> WatchMap::due(int64_t now_ns) {
 std::vector<Liveliness> WatchMap::change(const ParticipantPrefix& who, bool alive) {
   std::vector<Liveliness> out;
   for (Entry& e : entries_) {
-    if (!e.written || e.last != who || e.lost == !alive) continue;
+    if (alive ? !(e.lost && e.lost_by == who) : (e.lost || !e.wrote(who))) continue;
     e.lost = !alive;
+    e.lost_by = who;
     out.push_back(Liveliness{e.topic, e.robot_id, alive});
   }
   return out;

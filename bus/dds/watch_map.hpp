@@ -4,10 +4,13 @@
 // every liveliness change of a watched writer (ALIVE to NOT_ALIVE, or back), and reports what it
 // returns as Liveliness events, as it reports lost matches.
 //
-// A lapse of participant P is a loss of every per-robot topic whose last sample came from P: a
-// robot's pursuit/obs/<id> (its world), the world's pursuit/action/<id> (that robot). P's
-// liveliness back, or a sample on such a topic from another participant (a restarted robot),
-// brings the topic back. A topic that has not had a sample is nobody's yet: no lapse touches it.
+// A lapse of participant P is a loss of every per-robot topic that P has written: a robot's
+// pursuit/obs/<id> (its world), the world's pursuit/action/<id> (that robot), also when another
+// participant writes it now. The node decides what a loss means: the world then trusts a second
+// process that said ready as that robot (its restart), which it refused while the dead one
+// seemed alive (docs/failures.md, "The watch"). P's liveliness back, or a sample on such a topic
+// from another participant, brings the topic back. A topic that has not had a sample is nobody's
+// yet: no lapse touches it.
 //
 // A lapse is held `hold` before it counts, and a return within that time cancels it. A process
 // that was itself stopped or held up past the lease finds, as it runs on, every peer's lease timer
@@ -44,12 +47,15 @@ class WatchMap {
  private:
   std::vector<Liveliness> change(const ParticipantPrefix& who, bool alive);
 
+  static constexpr std::size_t kWriters = 4;  // the participants a topic remembers, latest first
   struct Entry {
     Topic topic;
     int32_t robot_id;
-    ParticipantPrefix last{};
-    bool written = false;  // a sample has come
-    bool lost = false;     // taken for lost by the watch
+    std::array<ParticipantPrefix, kWriters> writers{};
+    std::size_t writer_count = 0;
+    bool lost = false;           // taken for lost by the watch
+    ParticipantPrefix lost_by{};  // whose lapse took it down
+    bool wrote(const ParticipantPrefix& who) const;
   };
   struct Held {
     ParticipantPrefix who;

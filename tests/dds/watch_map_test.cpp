@@ -79,6 +79,31 @@ TEST_F(WorldView, ASampleFromAnotherParticipantBringsALostTopicBack) {
   EXPECT_TRUE(lapse(map, chaser1, 3000).empty());
 }
 
+TEST_F(WorldView, ALapseOfAnEarlierWriterTakesTheTopicDownThoughAnotherWritesItNow) {
+  // Chaser 1 died unseen by discovery; its restart already writes chaser 1's actions, and the
+  // world refused it while the dead one seemed alive. The loss lets the world trust the restart.
+  const ParticipantPrefix restart = participant(9);
+  EXPECT_FALSE(map.sample(one, restart));
+  const std::vector<Liveliness> down = lapse(map, chaser1, 1000);
+  ASSERT_EQ(down.size(), 1u);
+  EXPECT_TRUE(same(down[0], Liveliness{Topic::kAction, 1, false}));
+  const std::optional<Liveliness> back = map.sample(one, restart);
+  ASSERT_TRUE(back) << "the restart's next sample brings the topic back";
+  EXPECT_TRUE(same(*back, Liveliness{Topic::kAction, 1, true}));
+  EXPECT_TRUE(lapse(map, chaser1, 3000).empty()) << "the dead one is no writer of the topic any more";
+  EXPECT_EQ(lapse(map, restart, 5000).size(), 1u) << "the restart's own lapse is a loss";
+}
+
+TEST(WatchMapTest, ATopicRemembersItsLatestWritersEachOnce) {
+  WatchMap map{kHold};
+  const int obs = map.add(Topic::kObservation, 3);
+  for (uint8_t n = 1; n <= 6; ++n) map.sample(obs, participant(n));
+  map.sample(obs, participant(5));  // again: no second place
+  EXPECT_TRUE(lapse(map, participant(1), 1000).empty()) << "the oldest of six went out of a list of four";
+  EXPECT_TRUE(lapse(map, participant(2), 2000).empty());
+  EXPECT_EQ(lapse(map, participant(3), 3000).size(), 1u) << "the oldest of the four kept";
+}
+
 TEST_F(WorldView, AParticipantThatWroteNothingHereTakesNothingDown) {
   EXPECT_TRUE(lapse(map, participant(7), 1000).empty());  // another experiment's world
   EXPECT_TRUE(map.note(participant(7), true, 2000).empty());

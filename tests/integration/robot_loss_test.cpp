@@ -103,12 +103,13 @@ std::pair<int, int> count_rows(const std::string& csv) {
   return {train, cut_short};
 }
 
-enum class Victim { kKillChaser, kFreezeChaser, kKillWorld, kFreezeWorld };
+enum class Victim { kKillChaser, kFreezeChaser, kKillWorld, kFreezeWorld, kMissedInDiscovery };
 
 struct LossCase {
   const char* name;
   Victim victim;
   const char* transport = "udp";  // bus.transport of the run
+  bool server = false;            // over a discovery server of the case's own, not multicast
 };
 
 class RobotLossTest : public ::testing::TestWithParam<LossCase> {
@@ -137,11 +138,41 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
       int status = 0;
       waitpid(pid_, &status, 0);
     }
+    if (server_ > 0) {
+      // Its participant is on domain 0 and leaves its shared-memory port files there when it is
+      // stopped by a signal: its own ports only (another test's server may be starting).
+      const std::set<long> ports = pursuit::tools::ports_owned_by(server_);
+      kill(server_, SIGTERM);
+      int status = 0;
+      waitpid(server_, &status, 0);
+      pursuit::tools::remove_unused_ports(ports);
+    }
     if (!HasFailure()) fs::remove_all(dir_);
     if (lock_fd_ >= 0) ::close(lock_fd_);  // and the next loss case may start
   }
 
+  // A discovery server for this case, on 127.0.0.1 and a port of its leased domain's own.
+  void start_server() {
+    const std::string port = std::to_string(11811 + domain_);
+    server_address_ = "bus.server=\"127.0.0.1:" + port + "\"";
+    const std::string log = (dir_ / "server.log").string();
+    server_ = fork();
+    ASSERT_GE(server_, 0);
+    if (server_ == 0) {
+      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      execlp("fast-discovery-server", "fast-discovery-server", "-i", "0", "-l", "127.0.0.1", "-p", port.c_str(),
+             static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // Not waited for: its output is buffered, and the clients keep asking for it until it answers.
+  }
+
   void start(int rounds) {
+    if (GetParam().server) {
+      ASSERT_NO_FATAL_FAILURE(start_server());
+    }
     const std::string exe = std::string(PURSUIT_BIN_DIR) + "/pursuit";
     const std::string q = (dir_ / "q").string();
     log_ = (dir_ / "pursuit.out").string();
@@ -161,10 +192,16 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
       // seen in about 1 of 4 runs: the world then heard no one, or a restarted chaser never received
       // the experiment; docs/failures.md). The _shm cases run the default transport, as users do:
       // a killed chaser comes back over UDP, a thawed one announces its endpoints again.
-      execl(exe.c_str(), exe.c_str(), "run", "--rounds", rounds_text.c_str(), "--seed", "6", "--eval-rounds", "0",
-            "--out", out_.c_str(), "--qtable-dir", q.c_str(), "--domain", domain.c_str(), "--no-progress",
-            "--no-plot", "--record", "none", "--set", "world.max_cycles=60", "--set", "run.sleep_ms=2",
-            "--set", transport.c_str(), static_cast<char*>(nullptr));
+      std::vector<const char*> argv{exe.c_str(), "run", "--rounds", rounds_text.c_str(), "--seed", "6",
+                                    "--eval-rounds", "0", "--out", out_.c_str(), "--qtable-dir", q.c_str(),
+                                    "--domain", domain.c_str(), "--no-progress", "--no-plot", "--record", "none",
+                                    "--set", "world.max_cycles=60", "--set", "run.sleep_ms=2",
+                                    "--set", transport.c_str()};
+      if (GetParam().server) {
+        for (const char* a : {"--set", "bus.discovery=server", "--set", server_address_.c_str()}) argv.push_back(a);
+      }
+      argv.push_back(nullptr);
+      execv(exe.c_str(), const_cast<char* const*>(argv.data()));
       _exit(127);
     }
     setpgid(pid_, pid_);
@@ -203,6 +240,8 @@ class RobotLossTest : public ::testing::TestWithParam<LossCase> {
   std::set<std::string> shm_before_;
   pid_t pid_ = -1;
   pid_t saved_group_ = -1;
+  pid_t server_ = -1;
+  std::string server_address_;
   int lock_fd_ = -1;  // holds the loss tests' lock (flock) while this case runs
 };
 
@@ -358,6 +397,69 @@ INSTANTIATE_TEST_SUITE_P(Failures, RobotLossTest,
                                            LossCase{"kill_world", Victim::kKillWorld},
                                            LossCase{"kill_chaser_shm", Victim::kKillChaser, "default"},
                                            LossCase{"freeze_chaser_shm", Victim::kFreezeChaser, "default"}),
+                         [](const ::testing::TestParamInfo<LossCase>& i) { return std::string(i.param.name); });
+
+// A world that misses a robot's end in discovery (docs/failures.md, "The watch"). Over a discovery
+// server the world, the escapee and chasers 1 and 2 are frozen together until the server has
+// dropped them and chaser 3 has seen the world dropped and ended (pursuit run restarts it); then
+// they run on. The server told only chaser 3 of their drop, and them nothing of chaser 3's end:
+// they keep its old participant matched for good. Without the watch the world then refused the
+// restarted chaser 3 as a second process of the dead one and waited 2 s for the dead one every
+// cycle (tests/integration/missed_robot_end_by_hand.sh, SETS="--set bus.watch=false"); with it,
+// the world sees the old chaser 3's status writer lapse and takes the restart back.
+class DiscoveryGapTest : public RobotLossTest {};
+
+TEST_P(DiscoveryGapTest, AWorldThatMissedARobotsEndInDiscoverySeesItByTheWatch) {
+  constexpr int kRounds = 40;
+  ASSERT_NO_FATAL_FAILURE(start(kRounds));
+  saved_group_ = pid_;
+  ASSERT_TRUE(wait_until([&] { return rows() >= 4; }, std::chrono::seconds(90)))
+      << read(log_) << read(dir_ / "server.log");
+  const std::string config = out_ + "/config.toml";
+  std::vector<pid_t> frozen{find_process({"pursuit-world", config}), find_process({"pursuit-escapee", config}),
+                            find_process({"pursuit-chaser", "--id 1 ", config}),
+                            find_process({"pursuit-chaser", "--id 2 ", config})};
+  for (pid_t p : frozen) ASSERT_GT(p, 0) << "not every process of this run found";
+  struct Resume {  // frozen processes must not outlive a failed assertion frozen
+    std::vector<pid_t>& pids;
+    ~Resume() {
+      for (pid_t p : pids) kill(p, SIGCONT);
+    }
+  } resume{frozen};
+  for (pid_t p : frozen) ASSERT_EQ(kill(p, SIGSTOP), 0);
+  // Chaser 3 alone runs on: the server drops the four frozen ones and tells it so.
+  ASSERT_TRUE(wait_until([&] { return read(log_).find("chaser.3 exited with") != std::string::npos; },
+                         std::chrono::seconds(30)))
+      << "chaser 3 did not end on its own while its world was frozen\n" << read(fs::path(out_) / "chaser.3.log");
+  ASSERT_NE(read(fs::path(out_) / "chaser.3.log").find("the world was lost"), std::string::npos)
+      << read(fs::path(out_) / "chaser.3.log");
+  const double resumed_at = now_of_day();
+  for (pid_t p : frozen) ASSERT_EQ(kill(p, SIGCONT), 0);
+  const int rc = wait_exit(std::chrono::seconds(180));
+  ASSERT_NE(rc, -1) << "pursuit run did not end within 180 s\n" << read(log_) << read(fs::path(out_) / "world.log");
+  const std::string world_log = read(fs::path(out_) / "world.log");
+  const std::string lapse =
+      line_with(world_log, "writers of pursuit/action/3: their participant asserted no liveliness");
+  ASSERT_FALSE(lapse.empty()) << "the world did not see chaser 3's end by the watch\n" << world_log;
+  const double latency = stamp_of(lapse) - resumed_at;
+  RecordProperty("noticed_after_resume_s", std::to_string(latency));
+  // The watch's lease (1.6 s) and hold (0.4 s), counted from the old chaser 3's last assertion
+  // (before the resume), plus a sanitizer build's slack.
+  EXPECT_LT(latency, 6.0) << "the world saw chaser 3's end " << latency << " s after it ran on";
+  EXPECT_NE(world_log.find("chaser 3 lost"), std::string::npos) << world_log;
+  // The robots frozen with it may take it for lost as they run on, and are restarted: the run
+  // completes every round either way.
+  EXPECT_EQ(rc, 0) << read(log_) << "\n" << world_log;
+  const nlohmann::json s = nlohmann::json::parse(read(fs::path(out_) / "summary.json"));
+  EXPECT_EQ(s["rounds"].get<int>(), kRounds) << s.dump(2);
+  const auto [train, degraded] = count_rows(read(fs::path(out_) / "rounds.csv"));
+  EXPECT_EQ(train, kRounds);
+  EXPECT_GE(degraded, 1);
+  expect_clean();
+}
+
+INSTANTIATE_TEST_SUITE_P(Failures, DiscoveryGapTest,
+                         ::testing::Values(LossCase{"missed_in_discovery", Victim::kMissedInDiscovery, "udp", true}),
                          [](const ::testing::TestParamInfo<LossCase>& i) { return std::string(i.param.name); });
 
 // A frozen world is not among those: thawed after every robot had left, it died 1 time in 10 on a

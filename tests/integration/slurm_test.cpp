@@ -387,8 +387,8 @@ std::string SlurmTest::freeze_chaser_and_kill_world(const fs::path& out) {
 }
 
 // slurm-run's own bound on a robot that missed its world's end. The bus's watch (bus.watch) lets
-// robots see such an end themselves (the next test); it is off here, so that the discovery
-// server's gap is what the run meets, as with a build before the watch.
+// robots see such an end themselves (the next test; the world's side: DiscoveryGapTest); it is off
+// here, so that the discovery server's gap is what the run meets, as with a build before the watch.
 TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
   const fs::path out = dir_ / "ghost";
   const std::string job = start_long_run(out, domain_, " --set bus.watch=false");
@@ -397,7 +397,8 @@ TEST_F(SlurmTest, ARobotThatNeverSawTheWorldEndIsStopped) {
   ASSERT_FALSE(HasFailure());
   if (!skip.empty()) GTEST_SKIP() << skip;
   // 15 s after the world, SIGTERM; up to 15 s more to save. The rest is a sanitizer build's slack.
-  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(90))) << read_file(out / "chaser.3.log") << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(90)))
+      << read_file(out / "chaser.3.log") << cluster_.logs();
   const std::string chaser3 = read_file(out / "chaser.3.log");
   // The scenario held: chaser 3 did not see the world end (else this test shows nothing).
   ASSERT_EQ(chaser3.find("the world was lost"), std::string::npos) << chaser3;
@@ -421,7 +422,8 @@ TEST_F(SlurmTest, ARobotThatMissedTheWorldsEndInDiscoverySeesItByTheWatch) {
   ASSERT_FALSE(HasFailure());
   if (!skip.empty()) GTEST_SKIP() << skip;
   // Well before slurm-run's bound (15 s after the world): the watch's lease is 1.6 s.
-  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60))) << read_file(out / "chaser.3.log") << cluster_.logs();
+  ASSERT_TRUE(cluster_.wait_jobs_done({job}, std::chrono::seconds(60)))
+      << read_file(out / "chaser.3.log") << cluster_.logs();
   const std::string chaser3 = read_file(out / "chaser.3.log");
   EXPECT_NE(chaser3.find("asserted no liveliness for 1600 ms (bus.watch)"), std::string::npos) << chaser3;
   EXPECT_NE(chaser3.find("the world was lost"), std::string::npos) << chaser3;
