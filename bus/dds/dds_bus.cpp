@@ -174,6 +174,7 @@ struct Endpoint {
   Trim trim = Trim::kNone;
   uint32_t writes = 0;  // samples written, for Trim::kEvery
   int watch_slot = -1;  // this per-robot reader's slot in the watch's map, or -1
+  int32_t ghosts = 0;   // writers the watch took for lost that discovery still matches
 };
 
 }  // namespace
@@ -278,6 +279,8 @@ struct DdsBus::Impl final : FaultSink {
   void assert_watched();
   void poll_watch();
   void report(const Liveliness& change);
+  /// After the watch took `ep`'s writer for lost: alive again if another writer of it is matched.
+  void check_another_writer(Endpoint& ep);
   /// Names, once per endpoint and side, a peer that was discovered but not matched for its QoS.
   void poll_incompatible_qos(Endpoint& ep);
   /// Called on each pass of spin(): a pass that comes more than half the participant lease after
@@ -619,6 +622,7 @@ void DdsBus::Impl::poll_liveliness() {
     // Matches lost since the last poll: those added minus the net change.
     const int32_t lost = (total - total_before) - (now_matched - before);
     const bool dropped = lost > 0;
+    if (dropped) ep->ghosts = std::max(0, ep->ghosts - lost);  // discovery removed them after all
     const bool alive_again = now_matched > 0 && (dropped || before == 0);
     // Copies: a handler may replace itself.
     if (dropped) {
@@ -629,6 +633,7 @@ void DdsBus::Impl::poll_liveliness() {
       const Handler<Liveliness> handler = liveliness_handler;
       handler(Liveliness{ep->kind, ep->robot_id, true});
     }
+    if (ep->ghosts > 0 && now_matched > before) check_another_writer(*ep);  // a restart matched later
   }
 }
 
@@ -680,16 +685,34 @@ void DdsBus::Impl::poll_watch() {
   }
   for (const Liveliness& change : watch_map.due(now)) changes.push_back(change);
   for (const Liveliness& change : changes) {
+    auto it = endpoints.find({static_cast<int>(change.topic), change.robot_id});
+    Endpoint* ep = it == endpoints.end() ? nullptr : it->second.get();
     if (change.alive) {
       log->info("writers of {}: their participant's liveliness is back (bus.watch)",
                 topic_name(change.topic, change.robot_id));
+      if (ep != nullptr && ep->ghosts > 0) ep->ghosts--;
     } else {
       log->warn("writers of {}: their participant asserted no liveliness for {} ms (bus.watch) although "
                 "discovery still matches it: taken for lost (a discovery-server client that the server dropped "
                 "for a moment is never told of ends meanwhile)",
                 topic_name(change.topic, change.robot_id), opt.watch_lease_ns() / kMillis);
+      if (ep != nullptr) ep->ghosts++;
     }
     report(change);
+    if (!change.alive && ep != nullptr) check_another_writer(*ep);
+  }
+}
+
+void DdsBus::Impl::check_another_writer(Endpoint& ep) {
+  if (ep.watch_slot < 0 || ep.reader == nullptr) return;
+  fdds::SubscriptionMatchedStatus status;
+  if (ep.reader->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) return;
+  const int32_t own = ep.writer != nullptr ? 1 : 0;
+  if (status.current_count - own - ep.ghosts < 1) return;
+  if (const std::optional<Liveliness> back = watch_map.another_writer(ep.watch_slot)) {
+    log->info("writers of {}: another participant's writer of it is matched (a restart): alive again",
+              topic_name(ep.kind, ep.robot_id));
+    report(*back);
   }
 }
 

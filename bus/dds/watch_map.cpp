@@ -14,16 +14,20 @@ bool WatchMap::Entry::wrote(const ParticipantPrefix& who) const {
          writers.begin() + static_cast<std::ptrdiff_t>(writer_count);
 }
 
+std::optional<Liveliness> WatchMap::another_writer(int slot) {
+  Entry& e = entries_[static_cast<std::size_t>(slot)];
+  if (!e.lost) return std::nullopt;
+  // Back; the lapsed participant is dead to this topic from now on.
+  e.lost = false;
+  auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);
+  if (std::remove(e.writers.begin(), end, e.lost_by) != end) e.writer_count--;
+  return Liveliness{e.topic, e.robot_id, true};
+}
+
 std::optional<Liveliness> WatchMap::sample(int slot, const ParticipantPrefix& from) {
   Entry& e = entries_[static_cast<std::size_t>(slot)];
   std::optional<Liveliness> back;
-  if (e.lost && from != e.lost_by) {
-    // Another participant writes it: back. The lapsed one is dead to this topic from now on.
-    e.lost = false;
-    back = Liveliness{e.topic, e.robot_id, true};
-    auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);
-    if (std::remove(e.writers.begin(), end, e.lost_by) != end) e.writer_count--;
-  }
+  if (e.lost && from != e.lost_by) back = another_writer(slot);  // another participant writes it
   if (e.writer_count == 0 || e.writers[0] != from) {
     // Latest first, each once; the oldest goes when the list is full.
     auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);

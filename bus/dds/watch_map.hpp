@@ -43,6 +43,10 @@ class WatchMap {
   std::vector<Liveliness> note(const ParticipantPrefix& who, bool alive, int64_t now_ns);
   /// The lapses held `hold` by `now_ns` with no return: the topics they take down, each once.
   std::vector<Liveliness> due(int64_t now_ns);
+  /// Another writer of `slot`'s topic is matched besides the lapsed one (a restart that has sent
+  /// nothing yet: a world that holds a robot lost sends it no observation to answer): the topic
+  /// back, if the watch had taken it for lost; else nothing.
+  std::optional<Liveliness> another_writer(int slot);
 
  private:
   std::vector<Liveliness> change(const ParticipantPrefix& who, bool alive);

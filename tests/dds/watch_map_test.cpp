@@ -94,6 +94,18 @@ TEST_F(WorldView, ALapseOfAnEarlierWriterTakesTheTopicDownThoughAnotherWritesItN
   EXPECT_EQ(lapse(map, restart, 5000).size(), 1u) << "the restart's own lapse is a loss";
 }
 
+TEST_F(WorldView, AnotherMatchedWriterBringsALostTopicBackBeforeItSendsAnything) {
+  // The world holds the run while chaser 1 is lost and sends its restart nothing to answer: the
+  // restart's matched writer is all there is to go by.
+  EXPECT_FALSE(map.another_writer(one)) << "a live topic is not brought back";
+  ASSERT_EQ(lapse(map, chaser1, 1000).size(), 1u);
+  const std::optional<Liveliness> back = map.another_writer(one);
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(same(*back, Liveliness{Topic::kAction, 1, true}));
+  EXPECT_FALSE(map.another_writer(one)) << "once";
+  EXPECT_TRUE(lapse(map, chaser1, 3000).empty()) << "the dead one is no writer of the topic any more";
+}
+
 TEST(WatchMapTest, ATopicRemembersItsLatestWritersEachOnce) {
   WatchMap map{kHold};
   const int obs = map.add(Topic::kObservation, 3);
