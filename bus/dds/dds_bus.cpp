@@ -678,9 +678,9 @@ void DdsBus::Impl::poll_watch() {
   const Nanos now = steady_ns();
   std::vector<Liveliness> changes;
   for (const WatchNote& note : notes) {
-    log->debug("watch: the writer of participant {:02x}{:02x}{:02x}{:02x}.{:02x}{:02x}{:02x}{:02x} {}", note.participant[0],
-               note.participant[1], note.participant[2], note.participant[3], note.participant[4], note.participant[5],
-               note.participant[6], note.participant[7], note.alive ? "is alive again" : "lapsed");
+    const ParticipantPrefix& p = note.participant;
+    log->debug("watch: the writer of participant {:02x}{:02x}{:02x}{:02x}.{:02x}{:02x}{:02x}{:02x} {}", p[0], p[1],
+               p[2], p[3], p[4], p[5], p[6], p[7], note.alive ? "is alive again" : "lapsed");
     for (const Liveliness& change : watch_map.note(note.participant, note.alive, now)) changes.push_back(change);
   }
   for (const Liveliness& change : watch_map.due(now)) changes.push_back(change);
