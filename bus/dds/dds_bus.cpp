@@ -153,6 +153,14 @@ ParticipantPrefix prefix_of(const Bytes& guid) {
 // pursuit/status, read by the world).
 bool watch_topic(Topic t) { return t == Topic::kExperiment || t == Topic::kStatus; }
 
+// The watch's liveliness, the same offered by its writers and requested by its readers (a reader
+// requesting a shorter lease than a writer offers is not matched to it).
+void set_watch_liveliness(const DdsOptions& opt, fdds::LivelinessQosPolicy* liveliness) {
+  liveliness->kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
+  liveliness->lease_duration = to_duration(opt.watch_lease_ns());
+  liveliness->announcement_period = to_duration(opt.watch_lease_ns() / 8);  // unused by MANUAL_BY_TOPIC
+}
+
 // One topic of this participant: its writer and reader, each made on first use.
 struct Endpoint {
   Endpoint(Topic k, int32_t id) : kind(k), robot_id(id) {}
@@ -174,7 +182,6 @@ struct Endpoint {
   Trim trim = Trim::kNone;
   uint32_t writes = 0;  // samples written, for Trim::kEvery
   int watch_slot = -1;  // this per-robot reader's slot in the watch's map, or -1
-  int32_t ghosts = 0;   // writers the watch took for lost that discovery still matches
 };
 
 }  // namespace
@@ -279,8 +286,9 @@ struct DdsBus::Impl final : FaultSink {
   void assert_watched();
   void poll_watch();
   void report(const Liveliness& change);
-  /// After the watch took `ep`'s writer for lost: alive again if another writer of it is matched.
-  void check_another_writer(Endpoint& ep);
+  /// Discovery matches `writers` writers of `ep`'s topic: alive again if the watch had taken it for
+  /// lost and another writer is matched besides the lapsed ones (WatchMap::matched).
+  void check_matched(Endpoint& ep, int32_t writers);
   /// Names, once per endpoint and side, a peer that was discovered but not matched for its QoS.
   void poll_incompatible_qos(Endpoint& ep);
   /// Called on each pass of spin(): a pass that comes more than half the participant lease after
@@ -487,11 +495,7 @@ void DdsBus::Impl::make_writer(Typed<T>& ep) {
   publisher->get_datawriter_qos_from_profile(profile_of(ep.kind, opt) + "_writer", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
   const bool watched_writer = opt.watching() && watch_topic(ep.kind);
-  if (watched_writer) {
-    qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    qos.liveliness().lease_duration = to_duration(opt.watch_lease_ns());
-    qos.liveliness().announcement_period = to_duration(opt.watch_lease_ns() / 8);
-  }
+  if (watched_writer) set_watch_liveliness(opt, &qos.liveliness());
   ep.writer = publisher_for(ep.kind)->create_datawriter(ep.topic, qos, nullptr, fdds::StatusMask::none());
   if (ep.writer == nullptr) throw std::runtime_error("Fast DDS refused a writer on " + ep.topic->get_name());
   if (watched_writer) watch_writer(ep.writer);
@@ -522,10 +526,7 @@ void DdsBus::Impl::make_reader(Typed<T>& ep) {
   subscriber->get_datareader_qos_from_profile(profile_of(ep.kind, opt) + "_reader", qos);
   if (!opt.data_sharing) qos.data_sharing().off();
   const bool watching = opt.watching() && watch_topic(ep.kind);
-  if (watching) {
-    qos.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
-    qos.liveliness().lease_duration = to_duration(opt.watch_lease_ns());
-  }
+  if (watching) set_watch_liveliness(opt, &qos.liveliness());
   if (opt.dispatch == "listener" || watching) {
     fdds::StatusMask mask = fdds::StatusMask::none();
     if (opt.dispatch == "listener") mask << fdds::StatusMask::data_available();
@@ -622,7 +623,7 @@ void DdsBus::Impl::poll_liveliness() {
     // Matches lost since the last poll: those added minus the net change.
     const int32_t lost = (total - total_before) - (now_matched - before);
     const bool dropped = lost > 0;
-    if (dropped) ep->ghosts = std::max(0, ep->ghosts - lost);  // discovery removed them after all
+    if (dropped && ep->watch_slot >= 0) watch_map.removed(ep->watch_slot, lost);  // discovery removed them
     const bool alive_again = now_matched > 0 && (dropped || before == 0);
     // Copies: a handler may replace itself.
     if (dropped) {
@@ -633,7 +634,7 @@ void DdsBus::Impl::poll_liveliness() {
       const Handler<Liveliness> handler = liveliness_handler;
       handler(Liveliness{ep->kind, ep->robot_id, true});
     }
-    if (ep->ghosts > 0 && now_matched > before) check_another_writer(*ep);  // a restart matched later
+    if (now_matched > before) check_matched(*ep, now_matched);  // a restart matched after the lapse
   }
 }
 
@@ -685,31 +686,27 @@ void DdsBus::Impl::poll_watch() {
   }
   for (const Liveliness& change : watch_map.due(now)) changes.push_back(change);
   for (const Liveliness& change : changes) {
-    auto it = endpoints.find({static_cast<int>(change.topic), change.robot_id});
-    Endpoint* ep = it == endpoints.end() ? nullptr : it->second.get();
     if (change.alive) {
       log->info("writers of {}: their participant's liveliness is back (bus.watch)",
                 topic_name(change.topic, change.robot_id));
-      if (ep != nullptr && ep->ghosts > 0) ep->ghosts--;
     } else {
       log->warn("writers of {}: their participant asserted no liveliness for {} ms (bus.watch) although "
                 "discovery still matches it: taken for lost (a discovery-server client that the server dropped "
                 "for a moment is never told of ends meanwhile)",
                 topic_name(change.topic, change.robot_id), opt.watch_lease_ns() / kMillis);
-      if (ep != nullptr) ep->ghosts++;
     }
     report(change);
-    if (!change.alive && ep != nullptr) check_another_writer(*ep);
+    if (!change.alive) {
+      // The matches as of the last poll (at most kLivelinessPoll old): a restart may be one of them.
+      auto it = endpoints.find({static_cast<int>(change.topic), change.robot_id});
+      if (it != endpoints.end()) check_matched(*it->second, std::max(0, it->second->alive));
+    }
   }
 }
 
-void DdsBus::Impl::check_another_writer(Endpoint& ep) {
-  if (ep.watch_slot < 0 || ep.reader == nullptr) return;
-  fdds::SubscriptionMatchedStatus status;
-  if (ep.reader->get_subscription_matched_status(status) != ReturnCode_t::RETCODE_OK) return;
-  const int32_t own = ep.writer != nullptr ? 1 : 0;
-  if (status.current_count - own - ep.ghosts < 1) return;
-  if (const std::optional<Liveliness> back = watch_map.another_writer(ep.watch_slot)) {
+void DdsBus::Impl::check_matched(Endpoint& ep, int32_t writers) {
+  if (ep.watch_slot < 0) return;
+  if (const std::optional<Liveliness> back = watch_map.matched(ep.watch_slot, writers)) {
     log->info("writers of {}: another participant's writer of it is matched (a restart): alive again",
               topic_name(ep.kind, ep.robot_id));
     report(*back);

@@ -14,7 +14,18 @@ bool WatchMap::Entry::wrote(const ParticipantPrefix& who) const {
          writers.begin() + static_cast<std::ptrdiff_t>(writer_count);
 }
 
-std::optional<Liveliness> WatchMap::another_writer(int slot) {
+std::optional<Liveliness> WatchMap::matched(int slot, int32_t writers) {
+  const Entry& e = entries_[static_cast<std::size_t>(slot)];
+  if (!e.lost || writers - e.ghosts < 1) return std::nullopt;
+  return back(slot);
+}
+
+void WatchMap::removed(int slot, int32_t writers) {
+  Entry& e = entries_[static_cast<std::size_t>(slot)];
+  e.ghosts = std::max(0, e.ghosts - writers);
+}
+
+std::optional<Liveliness> WatchMap::back(int slot) {
   Entry& e = entries_[static_cast<std::size_t>(slot)];
   if (!e.lost) return std::nullopt;
   // Back; the lapsed participant is dead to this topic from now on.
@@ -26,8 +37,8 @@ std::optional<Liveliness> WatchMap::another_writer(int slot) {
 
 std::optional<Liveliness> WatchMap::sample(int slot, const ParticipantPrefix& from) {
   Entry& e = entries_[static_cast<std::size_t>(slot)];
-  std::optional<Liveliness> back;
-  if (e.lost && from != e.lost_by) back = another_writer(slot);  // another participant writes it
+  std::optional<Liveliness> returned;
+  if (e.lost && from != e.lost_by) returned = back(slot);  // another participant writes it
   if (e.writer_count == 0 || e.writers[0] != from) {
     // Latest first, each once; the oldest goes when the list is full.
     auto end = e.writers.begin() + static_cast<std::ptrdiff_t>(e.writer_count);
@@ -39,7 +50,7 @@ std::optional<Liveliness> WatchMap::sample(int slot, const ParticipantPrefix& fr
     std::rotate(e.writers.begin(), at, at + 1);
     e.writers[0] = from;
   }
-  return back;
+  return returned;
 }
 
 std::vector<Liveliness> WatchMap::note(const ParticipantPrefix& who, bool alive, int64_t now_ns) {
@@ -74,6 +85,7 @@ std::vector<Liveliness> WatchMap::change(const ParticipantPrefix& who, bool aliv
     if (alive ? !(e.lost && e.lost_by == who) : (e.lost || !e.wrote(who))) continue;
     e.lost = !alive;
     e.lost_by = who;
+    e.ghosts = std::max(0, e.ghosts + (alive ? -1 : 1));  // a lapsed writer stays matched; back, it is none
     out.push_back(Liveliness{e.topic, e.robot_id, alive});
   }
   return out;

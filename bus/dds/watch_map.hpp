@@ -43,13 +43,16 @@ class WatchMap {
   std::vector<Liveliness> note(const ParticipantPrefix& who, bool alive, int64_t now_ns);
   /// The lapses held `hold` by `now_ns` with no return: the topics they take down, each once.
   std::vector<Liveliness> due(int64_t now_ns);
-  /// Another writer of `slot`'s topic is matched besides the lapsed one (a restart that has sent
-  /// nothing yet: a world that holds a robot lost sends it no observation to answer): the topic
-  /// back, if the watch had taken it for lost; else nothing.
-  std::optional<Liveliness> another_writer(int slot);
+  /// Discovery matches `writers` writers of `slot`'s topic now. If the watch had taken it for lost
+  /// and more are matched than the lapsed ones it still matches (a restart that has sent nothing
+  /// yet: a world that holds a robot lost sends it no observation to answer): the topic back.
+  std::optional<Liveliness> matched(int slot, int32_t writers);
+  /// Discovery removed `writers` writers of `slot`'s topic: lapsed ones first, by assumption.
+  void removed(int slot, int32_t writers);
 
  private:
   std::vector<Liveliness> change(const ParticipantPrefix& who, bool alive);
+  std::optional<Liveliness> back(int slot);
 
   static constexpr std::size_t kWriters = 4;  // the participants a topic remembers, latest first
   struct Entry {
@@ -59,6 +62,7 @@ class WatchMap {
     std::size_t writer_count = 0;
     bool lost = false;           // taken for lost by the watch
     ParticipantPrefix lost_by{};  // whose lapse took it down
+    int32_t ghosts = 0;          // lapsed writers that discovery still matches
     bool wrote(const ParticipantPrefix& who) const;
   };
   struct Held {

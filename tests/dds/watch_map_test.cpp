@@ -97,13 +97,22 @@ TEST_F(WorldView, ALapseOfAnEarlierWriterTakesTheTopicDownThoughAnotherWritesItN
 TEST_F(WorldView, AnotherMatchedWriterBringsALostTopicBackBeforeItSendsAnything) {
   // The world holds the run while chaser 1 is lost and sends its restart nothing to answer: the
   // restart's matched writer is all there is to go by.
-  EXPECT_FALSE(map.another_writer(one)) << "a live topic is not brought back";
+  EXPECT_FALSE(map.matched(one, 2)) << "a live topic is not brought back";
   ASSERT_EQ(lapse(map, chaser1, 1000).size(), 1u);
-  const std::optional<Liveliness> back = map.another_writer(one);
+  EXPECT_FALSE(map.matched(one, 1)) << "the one matched writer is the lapsed one, which discovery keeps";
+  const std::optional<Liveliness> back = map.matched(one, 2);
   ASSERT_TRUE(back);
   EXPECT_TRUE(same(*back, Liveliness{Topic::kAction, 1, true}));
-  EXPECT_FALSE(map.another_writer(one)) << "once";
+  EXPECT_FALSE(map.matched(one, 2)) << "once";
   EXPECT_TRUE(lapse(map, chaser1, 3000).empty()) << "the dead one is no writer of the topic any more";
+}
+
+TEST_F(WorldView, AWriterDiscoveryRemovesIsTakenForALapsedOneFirst) {
+  ASSERT_EQ(lapse(map, chaser1, 1000).size(), 1u);
+  map.removed(one, 1);  // discovery dropped the dead one's writer after all
+  const std::optional<Liveliness> back = map.matched(one, 1);
+  ASSERT_TRUE(back) << "the one matched writer left is another (a restart)";
+  EXPECT_TRUE(same(*back, Liveliness{Topic::kAction, 1, true}));
 }
 
 TEST(WatchMapTest, ATopicRemembersItsLatestWritersEachOnce) {

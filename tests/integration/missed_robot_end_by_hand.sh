@@ -13,25 +13,16 @@
 # the participant lease alone); KEEP=1 keeps the logs of every run. Exits with 1 if a run failed
 # to set up. (The body is one function, read whole before it runs.)
 set -u
+. "$(dirname "$0")/server_run_by_hand.sh"
 main() {
-  local BIN D RUNS O port server run world others t missed=0 seen=0 broken=0 i
+  local BIN D RUNS O server run world others t missed=0 seen=0 broken=0 i
   BIN=$(cd "${1:-build/release/bin}" && pwd)
   D=${2:-190}
   RUNS=${3:-3}
-  command -v fast-discovery-server > /dev/null || { echo "fast-discovery-server: not found (apt install fastdds-tools)"; return 1; }
+  need_server_tool || return 1
   for ((i = 0; i < RUNS; i++, D++)); do
     O=$(mktemp -d /tmp/pursuit-missed-robot-end.XXXXXX)
-    port=$((11811 + D))
-    fast-discovery-server -i 0 -l 127.0.0.1 -p "$port" > "$O/server.log" 2>&1 &
-    server=$!
-    "$BIN/pursuit" run --mode distributed --rounds 60 --seed 9 --eval-rounds 0 --set world.max_cycles=80 \
-      --fresh --no-plot --no-progress --set bus.discovery=server --set "bus.server=\"127.0.0.1:$port\"" \
-      --set bus.transport=udp --out "$O/run" --qtable-dir "$O/run/q" --domain "$D" ${SETS:-} > "$O/run.txt" 2>&1 &
-    run=$!
-    for t in $(seq 1 200); do
-      [ -f "$O/run/rounds.csv" ] && [ "$(wc -l < "$O/run/rounds.csv")" -ge 4 ] && break
-      sleep 0.1
-    done
+    start_server_run "$BIN" "$D" "$O" 60 --set bus.transport=udp
     world=$(pgrep -f "pursuit-world .*--out $O/run( |$)")
     others="$world $(pgrep -f "pursuit-escapee .*$O/run/config.toml") $(pgrep -f "pursuit-chaser --id [12] .*$O/run/config.toml" | tr '\n' ' ')"
     if [ -z "$world" ] || [ "$(echo $others | wc -w)" -ne 4 ]; then
@@ -54,9 +45,7 @@ main() {
     fi
     if [ -n "${KEEP:-}" ]; then echo "  logs: $O"; else rm -rf "$O"; fi
   done
-  # The server, stopped after each run, leaves its own port files (domain 0): what no live process
-  # holds goes.
-  "$BIN/pursuit" shm-clean > /dev/null
+  clean_server_files "$BIN"
   echo "missed $missed, seen $seen, failed to set up $broken"
   [ "$broken" -eq 0 ]
 }
